@@ -1,0 +1,55 @@
+# Default scenario (until DEM impactors land): the layered leading-edge section of the seed
+# paper (sections 4.2 and 5.1) struck at its apex. The impact is modelled PD-only as an initial
+# velocity field: the gelcoat within 1 mm of the apex starts at -70 m/s (towards the blade), as a
+# 2 mm sand grain at 70 m/s would set it moving. The DEM issue replaces this with a real grain.
+name: leading_edge_pd_impact
+description: Layered leading edge (Table 3), apex struck at 70 m/s (initial velocity field)
+
+materials:
+  gelcoat:     {density: 1400 kg/m^3, youngs_modulus: 7 GPa,   poisson_ratio: 0.33, fracture_energy: 150 J/m^2,  compressive_yield_stretch: -0.02}
+  csm:         {density: 1100 kg/m^3, youngs_modulus: 3.5 GPa, poisson_ratio: 0.33, fracture_energy: 1000 J/m^2, compressive_yield_stretch: -0.03}
+  glass_epoxy: {density: 2540 kg/m^3, youngs_modulus: 26 GPa,  poisson_ratio: 0.25, fracture_energy: 1000 J/m^2, compressive_yield_stretch: -0.015}
+
+interfaces:                     # delamination toughness (materials.md section 3)
+  - {between: [gelcoat, csm],     fracture_energy: 150 J/m^2}
+  - {between: [csm, glass_epoxy], fracture_energy: 500 J/m^2}
+
+target:
+  shape:
+    type: leading_edge          # outer surface y = apex_height - x^2 / (2 apex_radius)
+    apex_radius: 11.8 mm        # 157,120 particles at 0.5 mm (paper: 157,160; -0.03%)
+    apex_height: 20 mm
+    half_width: 20 mm
+    y_min: -20 mm
+    length: 40 mm
+  spacing: 0.5 mm               # PD particle diameter (paper: radius 0.25 mm)
+  horizon: 3.0001 dx
+  layers:                       # outermost first, measured inward along the surface normal
+    - {name: gelcoat,       material: gelcoat,     thickness: 2 mm}
+    - {name: csm,           material: csm,         thickness: 2 mm}
+    - {name: glass_epoxy_1, material: glass_epoxy, thickness: 2 mm}
+    - {name: glass_epoxy_2, material: glass_epoxy, thickness: 2 mm}
+  boundary:
+    # The section is cut out of a blade: its two legs continue into the rest of the shell, so
+    # the cut faces at the bottom (y < -18.5 mm, one horizon deep) are clamped.
+    - type: clamped
+      region: {type: box, min: [-25 mm, -25 mm, -1 mm], max: [25 mm, -18.5 mm, 41 mm]}
+  initial_velocity:
+    - type: uniform
+      region: {type: sphere, center: [0, 20 mm, 20 mm], radius: 1 mm}
+      velocity: [0, -70 m/s, 0]
+
+time:
+  end: 20 us
+  safety: 0.8
+
+output:
+  interval: 50
+  images:
+    - {field: damage, view: iso}
+    - {field: damage, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], name: damage_section}
+    - {field: displacement, view: iso}
+    - {field: stress, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], name: stress_section}
+
+metrics:
+  damage_threshold: 0.8

@@ -1,0 +1,13 @@
+#pragma once
+// Regions select particles for boundary conditions, initial fields and reports.
+#include <cstdint>
+#include <vector>
+
+#include "pdlee/pd/body.hpp"
+
+namespace pdlee {
+
+bool in_region(const RegionSpec& r, const PdBody& b, size_t i, const Scenario& sc);
+std::vector<uint32_t> select_region(const RegionSpec& r, const PdBody& b, const Scenario& sc);
+
+}  // namespace pdlee

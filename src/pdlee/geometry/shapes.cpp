@@ -1,0 +1,139 @@
+#include "pdlee/geometry/shapes.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace pdlee {
+
+using ST = ShapeSpec::Type;
+
+double leading_edge_depth(const ShapeSpec& s, double x, double y, double* nx, double* ny) {
+  // Outer surface y = h - x^2/(2R). Minimise (t-x)^2 + (f(t)-y)^2 over t by Newton on the
+  // cubic derivative, started from t = x (converges: the function is convex near the answer).
+  const double R = s.apex_radius, h = s.apex_height;
+  auto f = [&](double t) { return h - t * t / (2 * R); };
+  double t = x;
+  for (int it = 0; it < 50; ++it) {
+    double ft = f(t), fp = -t / R;
+    double g = (t - x) + (ft - y) * fp;       // half derivative of the squared distance
+    double gp = 1 + fp * fp + (ft - y) * (-1 / R);
+    if (gp <= 0) gp = 1 + fp * fp;             // keep stepping downhill far from the curve
+    double dt = g / gp;
+    t -= dt;
+    if (std::abs(dt) < 1e-15 * (1 + std::abs(t))) break;
+  }
+  double dx = x - t, dy = y - f(t);
+  double d = std::sqrt(dx * dx + dy * dy);
+  // outward normal of the curve at t: (t/R, 1)/|.|
+  double ox = t / R, oy = 1.0, on = std::sqrt(ox * ox + oy * oy);
+  ox /= on;
+  oy /= on;
+  if (nx) *nx = ox;
+  if (ny) *ny = oy;
+  double sign = (dx * ox + dy * oy) > 0 ? -1.0 : 1.0;  // positive inside (below the curve)
+  return sign * d;
+}
+
+double surface_depth(const ShapeSpec& s, Vec3 p) {
+  switch (s.type) {
+    case ST::Box:
+    case ST::HalfSpaceBlock: {
+      double top = -std::numeric_limits<double>::infinity();
+      for (int c = 0; c < 8; ++c) {
+        Vec3 corner{(c & 1) ? s.max.x : s.min.x, (c & 2) ? s.max.y : s.min.y, (c & 4) ? s.max.z : s.min.z};
+        top = std::max(top, dot(corner, s.normal));
+      }
+      return top - dot(p, s.normal);
+    }
+    case ST::Sphere: return s.radius - norm(p - s.center);
+    case ST::Cylinder: {
+      Vec3 r = p - s.center;
+      r[s.axis] = 0;
+      return s.radius - norm(r);
+    }
+    case ST::LeadingEdge: return leading_edge_depth(s, p.x, p.y);
+  }
+  return 0;
+}
+
+bool inside_shape(const ShapeSpec& s, Vec3 p) {
+  switch (s.type) {
+    case ST::Box:
+    case ST::HalfSpaceBlock:
+      return p.x >= s.min.x && p.x <= s.max.x && p.y >= s.min.y && p.y <= s.max.y && p.z >= s.min.z && p.z <= s.max.z;
+    case ST::Sphere: return norm(p - s.center) <= s.radius;
+    case ST::Cylinder: {
+      Vec3 r = p - s.center;
+      double a = r[s.axis];
+      r[s.axis] = 0;
+      return norm(r) <= s.radius && a >= 0 && a <= s.height;
+    }
+    case ST::LeadingEdge: {
+      if (std::abs(p.x) > s.half_width || p.y < s.y_min || p.z < 0 || p.z > s.length) return false;
+      double d = leading_edge_depth(s, p.x, p.y);
+      return d >= 0 && d <= s.thickness;
+    }
+  }
+  return false;
+}
+
+static void bounding_box(const ShapeSpec& s, Vec3& lo, Vec3& hi) {
+  switch (s.type) {
+    case ST::Box:
+    case ST::HalfSpaceBlock: lo = s.min; hi = s.max; return;
+    case ST::Sphere: lo = s.center - Vec3{s.radius, s.radius, s.radius}; hi = s.center + Vec3{s.radius, s.radius, s.radius}; return;
+    case ST::Cylinder:
+      lo = s.center - Vec3{s.radius, s.radius, s.radius};
+      hi = s.center + Vec3{s.radius, s.radius, s.radius};
+      lo[s.axis] = s.center[s.axis];
+      hi[s.axis] = s.center[s.axis] + s.height;
+      return;
+    case ST::LeadingEdge:
+      lo = {-s.half_width, s.y_min, 0};
+      hi = {s.half_width, s.apex_height, s.length};
+      return;
+  }
+}
+
+LatticeFill fill_lattice(const TargetSpec& t, const SourceLocation& where) {
+  LatticeFill L;
+  Vec3 lo, hi;
+  bounding_box(t.shape, lo, hi);
+  const double dx = t.spacing;
+  for (int d = 0; d < 3; ++d) {
+    // Cells of size dx tile [lo, hi]; a remainder below half a cell is dropped.
+    double n = std::floor((hi[d] - lo[d]) / dx + 0.5);
+    if (n < 1) n = 1;
+    if (n > 1e5) throw InputError(where, "target.spacing", fmt::format("{:g} lattice cells along one axis: the spacing is too small for the shape", n));
+    L.dims[d] = static_cast<int>(n);
+    L.origin[d] = 0.5 * (lo[d] + hi[d]) - 0.5 * (n - 1) * dx;
+  }
+  double cells = double(L.dims[0]) * L.dims[1] * L.dims[2];
+  if (cells > 2e9) throw InputError(where, "target.spacing", "more than 2e9 lattice cells in the bounding box");
+  for (int k = 0; k < L.dims[2]; ++k)
+    for (int j = 0; j < L.dims[1]; ++j)
+      for (int i = 0; i < L.dims[0]; ++i) {
+        Vec3 p = L.origin + dx * Vec3{double(i), double(j), double(k)};
+        if (!inside_shape(t.shape, p)) continue;
+        L.cell.push_back({i, j, k});
+        L.depth.push_back(surface_depth(t.shape, p));
+      }
+  if (L.cell.empty())
+    throw InputError(where, "target.shape", "the shape contains no lattice points: it is empty or smaller than the spacing");
+  if (L.cell.size() > 0xFFFFFFF0u) throw InputError(where, "target.spacing", "more than 4e9 particles");
+  return L;
+}
+
+int layer_at_depth(const std::vector<LayerSpec>& layers, double depth) {
+  double acc = 0;
+  for (size_t l = 0; l < layers.size(); ++l) {
+    acc += layers[l].thickness;
+    if (depth < acc) return static_cast<int>(l);
+  }
+  return static_cast<int>(layers.size()) - 1;
+}
+
+}  // namespace pdlee

@@ -1,0 +1,32 @@
+#pragma once
+// Shapes filled with a simple cubic lattice (section 4.2: lattice constant = PD particle diameter),
+// layer depth measured inward from the impact surface, and regions that select particles.
+#include <cstdint>
+#include <vector>
+
+#include "pdlee/core/vec3.hpp"
+#include "pdlee/scenario/scenario.hpp"
+
+namespace pdlee {
+
+struct LatticeFill {
+  Vec3 origin;                          // centre of lattice cell (0,0,0)
+  std::array<int, 3> dims{0, 0, 0};     // lattice cells of the bounding box
+  std::vector<std::array<int32_t, 3>> cell;  // lattice coordinates of each particle
+  std::vector<double> depth;            // inward distance from the impact surface
+  std::vector<uint8_t> surface_mask;    // unused until bonds are known
+};
+
+// Inside test and inward depth for every shape.
+bool inside_shape(const ShapeSpec& s, Vec3 p);
+double surface_depth(const ShapeSpec& s, Vec3 p);
+// Closest point on the leading edge's outer parabola y = h - x^2/(2R), and inward distance.
+double leading_edge_depth(const ShapeSpec& s, double x, double y, double* nx = nullptr, double* ny = nullptr);
+
+// Fills the bounding box of the shape on the lattice. Throws InputError if nothing is inside.
+LatticeFill fill_lattice(const TargetSpec& t, const SourceLocation& where);
+
+// Layer index for a depth (the innermost layer extends to the back of the body).
+int layer_at_depth(const std::vector<LayerSpec>& layers, double depth);
+
+}  // namespace pdlee

@@ -1,0 +1,79 @@
+#pragma once
+// The PD body: structure of arrays for particles, compressed (CSR) directed bond lists with a
+// lattice-stencil index per bond, and a material-pair table. Flat arrays only (GPU-ready).
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "pdlee/pd/constants.hpp"
+#include "pdlee/scenario/scenario.hpp"
+
+namespace pdlee {
+
+// Parameters of the bond law for one material pair (symmetric).
+struct BondParams {
+  double c = 0;                  // micromodulus (N/m^6), after calibration
+  double critical_stretch = std::numeric_limits<double>::infinity();
+  double yield_stretch = -std::numeric_limits<double>::infinity();  // s_yc (Eq. 6), <= 0
+  double contact_k = 0;          // short-range repulsion stiffness per V_i V_j (N/m per m^6)
+};
+
+// What was derived for one material or interface, reported in summary.json and resolved.yaml.
+struct DerivedPair {
+  std::string name;
+  int a = 0, b = 0;
+  double micromodulus = 0, critical_stretch = 0, yield_stretch = 0;
+  double effective_youngs_modulus = 0;   // discrete bulk lattice, uniaxial-strain calibration, nu = 1/4
+  double effective_fracture_energy = 0;  // energy to cut every bond crossing a lattice plane
+  double input_fracture_energy = 0;      // 0 when not given
+};
+
+constexpr uint16_t kBondBroken = 0x8000;
+
+struct PdBody {
+  // lattice
+  double spacing = 0, horizon = 0;
+  Vec3 origin;
+  std::array<int, 3> dims{0, 0, 0};
+  std::array<bool, 3> periodic{false, false, false};
+  std::vector<StencilEntry> stencil;
+
+  // particles (SoA)
+  size_t n = 0;
+  std::array<std::vector<double>, 3> X, u, v, f;  // reference position, displacement, velocity, force
+  std::vector<double> mass, volume;
+  std::vector<double> family_volume;  // sum_j V_j of the initial family (Eq. 7 denominator)
+  std::vector<uint8_t> material, layer;
+  std::vector<double> depth;            // inward distance from the impact surface (layers, surface regions)
+  std::vector<double> released_energy;  // energy of the bonds broken at i (half per directed bond)
+  std::vector<double> plastic_work;     // dissipated by the plastic compression law at i
+
+  // directed bonds (CSR): each bond i->j stored in i's row; both copies see the same stretch
+  std::vector<uint32_t> bond_offset;  // n + 1
+  std::vector<uint32_t> bond_j;
+  std::vector<uint16_t> bond_code;    // stencil index | kBondBroken
+  std::vector<float> bond_scale;      // partial volume x surface correction
+  std::vector<float> bond_plastic;    // plastic stretch (Compression::Plastic only)
+
+  // material pairs
+  int nmat = 0;
+  std::vector<BondParams> pair;  // nmat x nmat
+  std::vector<DerivedPair> derived;
+  std::vector<std::string> material_names, layer_names;
+  LatticeSums sums{};
+
+  [[nodiscard]] size_t bonds() const { return bond_j.size(); }
+  [[nodiscard]] const BondParams& params(int a, int b) const { return pair[a * nmat + b]; }
+  [[nodiscard]] Vec3 position(size_t i) const { return {X[0][i] + u[0][i], X[1][i] + u[1][i], X[2][i] + u[2][i]}; }
+  [[nodiscard]] Vec3 box_length() const { return {dims[0] * spacing, dims[1] * spacing, dims[2] * spacing}; }
+};
+
+// Builds the body from a validated scenario: lattice fill, materials, bonds, corrections.
+PdBody build_body(const Scenario& sc);
+
+// Material-pair table from the scenario's materials, interfaces and PD options.
+void build_pair_table(const Scenario& sc, PdBody& b);
+
+}  // namespace pdlee

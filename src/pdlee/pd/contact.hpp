@@ -1,0 +1,34 @@
+#pragma once
+// Short-range repulsion between any two PD particles closer than the contact distance, bonded or
+// not (so crushed material under Eq. 6's cap cannot pass through itself, and fragments collide).
+// Candidate pairs come from a cell list with a skin; the list is rebuilt only when some particle
+// has moved more than half the skin since the last build.
+#include <cstdint>
+#include <vector>
+
+#include "pdlee/pd/body.hpp"
+
+namespace pdlee {
+
+class ShortRangeContact {
+ public:
+  ShortRangeContact() = default;
+  ShortRangeContact(double contact_distance, double skin) : distance_(contact_distance), skin_(skin) {}
+
+  // Adds the repulsion to b.f; returns nothing. Rebuilds the list when needed.
+  void compute(PdBody& b);
+  [[nodiscard]] double energy(const PdBody& b) const;
+  [[nodiscard]] size_t rebuilds() const { return rebuilds_; }
+  [[nodiscard]] size_t candidate_pairs() const { return nbr_.size(); }
+  [[nodiscard]] double distance() const { return distance_; }
+  void build(const PdBody& b);
+
+ private:
+  bool needs_rebuild(const PdBody& b) const;
+  double distance_ = 0, skin_ = 0;
+  std::vector<uint32_t> offset_, nbr_;
+  std::array<std::vector<double>, 3> u_at_build_;
+  size_t rebuilds_ = 0;
+};
+
+}  // namespace pdlee

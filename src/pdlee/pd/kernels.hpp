@@ -1,0 +1,38 @@
+#pragma once
+// Loops over bonds and pairs; each adds into the force arrays of the body.
+#include <cstdint>
+#include <vector>
+
+#include "pdlee/pd/body.hpp"
+
+namespace pdlee {
+
+// Eq. 1-6: bond forces of every intact bond; bonds whose stretch exceeds the critical stretch break
+// (irreversibly) before contributing. Returns the number of directed bonds broken in this call.
+uint64_t bond_forces(PdBody& b, Compression law);
+
+struct Energies {
+  double kinetic = 0, bond = 0, contact = 0, released = 0, plastic = 0;
+  [[nodiscard]] double total() const { return kinetic + bond + contact + released + plastic; }
+};
+double kinetic_energy(const PdBody& b);
+double bond_energy(const PdBody& b, Compression law);
+
+// Eq. 7 (with V_j weights): 0 intact, 1 isolated.
+void compute_damage(const PdBody& b, std::vector<double>& damage);
+uint64_t broken_bond_count(const PdBody& b);
+
+// Per-particle virial stress sigma_i = 1/(2 V_i) sum_j (x_j - x_i) (x) f_ij, 6 components (xx yy zz xy yz xz).
+void compute_stress(const PdBody& b, Compression law, std::vector<double>& stress6, std::vector<double>& von_mises);
+
+// Silling-Askari stable step: min_i sqrt(2 m_i / sum_j c_ij V_i V_j nu_ij / |xi_ij|).
+double stable_time_step(const PdBody& b);
+
+// Minimum-image correction for periodic boxes.
+inline void minimum_image(const PdBody& b, double& dx, double& dy, double& dz) {
+  if (b.periodic[0]) { double L = b.dims[0] * b.spacing; dx -= L * std::nearbyint(dx / L); }
+  if (b.periodic[1]) { double L = b.dims[1] * b.spacing; dy -= L * std::nearbyint(dy / L); }
+  if (b.periodic[2]) { double L = b.dims[2] * b.spacing; dz -= L * std::nearbyint(dz / L); }
+}
+
+}  // namespace pdlee

@@ -1,0 +1,733 @@
+// YAML -> Scenario with validation against the schema table (schema.cpp).
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "pdlee/scenario/scenario.hpp"
+#include "pdlee/scenario/schema.hpp"
+
+namespace pdlee {
+
+int Scenario::material_index(const std::string& n) const {
+  for (size_t i = 0; i < materials.size(); ++i)
+    if (materials[i].name == n) return static_cast<int>(i);
+  return -1;
+}
+
+namespace {
+
+size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string did_you_mean(const std::string& word, const std::vector<std::string>& options) {
+  std::string best;
+  size_t best_d = std::string::npos;
+  for (const auto& o : options) {
+    size_t d = edit_distance(word, o);
+    if (d < best_d) { best_d = d; best = o; }
+  }
+  std::string list;
+  for (size_t i = 0; i < options.size(); ++i) list += (i ? ", " : "") + options[i];
+  if (!best.empty() && best_d <= std::max<size_t>(2, word.size() / 3))
+    return fmt::format("; did you mean '{}'? (allowed: {})", best, list);
+  return fmt::format(" (allowed: {})", list);
+}
+
+std::string fmt_si(double v) { return fmt::format("{:.12g}", v); }
+
+class Loader;
+
+// Reads one YAML map against the schema, remembering which keys were used.
+class MapReader {
+ public:
+  MapReader(Loader& l, YAML::Node node, std::string path, std::string pattern, YAML::Node out)
+      : l_(l), node_(std::move(node)), path_(std::move(path)), pattern_(std::move(pattern)), out_(std::move(out)) {}
+
+  [[nodiscard]] bool has(const std::string& k) const { return node_[k] && !node_[k].IsNull(); }
+  [[nodiscard]] SourceLocation where(const std::string& k = "") const;
+  [[noreturn]] void fail(const std::string& k, const std::string& msg) const;
+
+  std::optional<double> opt_quantity(const std::string& k);
+  double quantity(const std::string& k) { return must(k, opt_quantity(k)); }
+  std::optional<double> opt_number(const std::string& k);
+  double number(const std::string& k) { return must(k, opt_number(k)); }
+  long integer(const std::string& k);
+  bool boolean(const std::string& k);
+  std::optional<std::string> opt_string(const std::string& k);
+  std::string enumeration(const std::string& k);
+  std::optional<Vec3> opt_vec3(const std::string& k);
+  Vec3 vec3(const std::string& k) { return must(k, opt_vec3(k)); }
+  std::vector<std::string> string_list(const std::string& k);
+  std::optional<YAML::Node> raw(const std::string& k);
+
+  MapReader map(const std::string& k);
+  std::vector<MapReader> list(const std::string& k);
+  std::vector<std::pair<std::string, MapReader>> named_maps();  // for "materials.*"
+  void finish();  // unknown keys -> error with "did you mean"
+
+  [[nodiscard]] const std::string& path() const { return path_; }
+  [[nodiscard]] YAML::Node out() const { return out_; }
+  void set_out(const std::string& k, const std::string& v) { out_[k] = v; }
+
+ private:
+  template <class T>
+  T must(const std::string& k, std::optional<T> v) {
+    if (!v) fail(k, "required key is missing");
+    return *v;
+  }
+  const KeySpec& spec(const std::string& k) const;
+  YAML::Node value_node(const std::string& k, const KeySpec& s);
+  std::string key_path(const std::string& k) const { return path_.empty() ? k : path_ + "." + k; }
+  std::string key_pattern(const std::string& k) const { return pattern_.empty() ? k : pattern_ + "." + k; }
+  double check_range(const std::string& k, const KeySpec& s, double v, const YAML::Node& n);
+
+  Loader& l_;
+  YAML::Node node_;
+  std::string path_, pattern_;
+  YAML::Node out_;
+  std::set<std::string> used_;
+};
+
+class Loader {
+ public:
+  std::string file;
+  std::set<std::string> overridden;
+  SourceLocation loc(const YAML::Node& n, const std::string& path) const {
+    SourceLocation s;
+    s.file = file;
+    if (overridden.count(path)) {
+      s.origin = "--set " + path;
+      return s;
+    }
+    if (n && n.Mark().line >= 0) {
+      s.line = n.Mark().line + 1;
+      s.column = n.Mark().column + 1;
+    }
+    return s;
+  }
+};
+
+SourceLocation MapReader::where(const std::string& k) const {
+  if (!k.empty() && node_[k]) return l_.loc(node_[k], key_path(k));
+  return l_.loc(node_, path_);
+}
+
+void MapReader::fail(const std::string& k, const std::string& msg) const {
+  throw InputError(where(k), k.empty() ? path_ : key_path(k), msg);
+}
+
+const KeySpec& MapReader::spec(const std::string& k) const {
+  const KeySpec* s = find_key(key_pattern(k));
+  if (!s) throw std::logic_error("schema lacks key " + key_pattern(k));
+  return *s;
+}
+
+YAML::Node MapReader::value_node(const std::string& k, const KeySpec& s) {
+  used_.insert(k);
+  if (has(k)) return node_[k];
+  if (s.required) fail(k, fmt::format("required key is missing ({})", s.help));
+  if (s.default_value.empty()) return YAML::Node();
+  return YAML::Load(s.default_value);
+}
+
+double MapReader::check_range(const std::string& k, const KeySpec& s, double v, const YAML::Node&) {
+  auto bad = [&](const char* rel, double b) {
+    fail(k, fmt::format("value {:g} is not allowed: it must be {} {:g} ({})", v, rel, b, s.help));
+  };
+  if (s.min && (s.min_exclusive ? !(v > *s.min) : !(v >= *s.min))) bad(s.min_exclusive ? ">" : ">=", *s.min);
+  if (s.max && (s.max_exclusive ? !(v < *s.max) : !(v <= *s.max))) bad(s.max_exclusive ? "<" : "<=", *s.max);
+  return v;
+}
+
+std::optional<double> MapReader::opt_quantity(const std::string& k) {
+  const auto& s = spec(k);
+  auto n = value_node(k, s);
+  if (!n || n.IsNull()) return std::nullopt;
+  if (!n.IsScalar()) fail(k, fmt::format("expected a quantity with unit {} (e.g. '2 mm'), got a {}", s.dimension.str(), n.IsMap() ? "map" : "list"));
+  std::string why;
+  auto qv = parse_quantity(n.Scalar(), &why);
+  if (!qv) fail(k, why);
+  // A bare number is taken as SI; a unit must match the key's dimension.
+  std::string text = n.Scalar();
+  bool has_unit = qv->dimension != dim::none;
+  if (has_unit && qv->dimension != s.dimension)
+    fail(k, fmt::format("'{}' has unit {} but {} needs {}", text, qv->dimension.str(), k, s.dimension.str()));
+  double v = check_range(k, s, qv->value, n);
+  out_[k] = fmt_si(v);
+  return v;
+}
+
+std::optional<double> MapReader::opt_number(const std::string& k) {
+  const auto& s = spec(k);
+  auto n = value_node(k, s);
+  if (!n || n.IsNull()) return std::nullopt;
+  if (!n.IsScalar()) fail(k, "expected a number");
+  std::string why;
+  auto qv = parse_quantity(n.Scalar(), &why);
+  if (!qv) fail(k, why);
+  if (qv->dimension != dim::none) fail(k, fmt::format("expected a plain number, got '{}' with unit {}", n.Scalar(), qv->dimension.str()));
+  double v = check_range(k, s, qv->value, n);
+  out_[k] = fmt_si(v);
+  return v;
+}
+
+long MapReader::integer(const std::string& k) {
+  auto v = number(k);
+  if (std::floor(v) != v) fail(k, fmt::format("expected a whole number, got {:g}", v));
+  out_[k] = fmt::format("{}", static_cast<long>(v));
+  return static_cast<long>(v);
+}
+
+bool MapReader::boolean(const std::string& k) {
+  const auto& s = spec(k);
+  auto n = value_node(k, s);
+  if (!n || n.IsNull()) return false;
+  bool b = false;
+  if (!n.IsScalar() || !YAML::convert<bool>::decode(n, b)) fail(k, "expected true or false");
+  out_[k] = b;
+  return b;
+}
+
+std::optional<std::string> MapReader::opt_string(const std::string& k) {
+  const auto& s = spec(k);
+  auto n = value_node(k, s);
+  if (!n || n.IsNull()) return std::nullopt;
+  if (!n.IsScalar()) fail(k, "expected a string");
+  out_[k] = n.Scalar();
+  return n.Scalar();
+}
+
+std::string MapReader::enumeration(const std::string& k) {
+  const auto& s = spec(k);
+  auto n = value_node(k, s);
+  if (!n || n.IsNull()) fail(k, "required key is missing");
+  if (!n.IsScalar()) fail(k, "expected one of the listed words");
+  const std::string v = n.Scalar();
+  if (std::find(s.choices.begin(), s.choices.end(), v) == s.choices.end())
+    fail(k, fmt::format("'{}' is not a valid choice{}", v, did_you_mean(v, s.choices)));
+  out_[k] = v;
+  return v;
+}
+
+std::optional<Vec3> MapReader::opt_vec3(const std::string& k) {
+  const auto& s = spec(k);
+  auto n = value_node(k, s);
+  if (!n || n.IsNull()) return std::nullopt;
+  if (!n.IsSequence() || n.size() != 3) fail(k, "expected a list of three values, e.g. [0, 0, -70 m/s]");
+  Vec3 v;
+  YAML::Node o;
+  for (int i = 0; i < 3; ++i) {
+    if (!n[i].IsScalar()) fail(k, "expected a list of three values");
+    std::string why;
+    auto qv = parse_quantity(n[i].Scalar(), &why);
+    if (!qv) fail(k, why);
+    if (qv->dimension != dim::none && qv->dimension != s.dimension)
+      fail(k, fmt::format("component '{}' has unit {} but needs {}", n[i].Scalar(), qv->dimension.str(), s.dimension.str()));
+    v[i] = qv->value;
+    o.push_back(fmt_si(v[i]));
+  }
+  o.SetStyle(YAML::EmitterStyle::Flow);
+  out_[k] = o;
+  return v;
+}
+
+std::vector<std::string> MapReader::string_list(const std::string& k) {
+  const auto& s = spec(k);
+  auto n = value_node(k, s);
+  std::vector<std::string> v;
+  if (!n || n.IsNull()) return v;
+  if (n.IsScalar()) n = YAML::Load("[" + n.Scalar() + "]");
+  if (!n.IsSequence()) fail(k, "expected a list of strings");
+  YAML::Node o;
+  for (const auto& e : n) {
+    if (!e.IsScalar()) fail(k, "expected a list of strings");
+    v.push_back(e.Scalar());
+    o.push_back(e.Scalar());
+  }
+  o.SetStyle(YAML::EmitterStyle::Flow);
+  out_[k] = o;
+  return v;
+}
+
+std::optional<YAML::Node> MapReader::raw(const std::string& k) {
+  const auto& s = spec(k);
+  auto n = value_node(k, s);
+  if (!n || n.IsNull()) return std::nullopt;
+  return n;
+}
+
+MapReader MapReader::map(const std::string& k) {
+  const auto& s = spec(k);
+  auto n = value_node(k, s);
+  if (n && !n.IsNull() && !n.IsMap()) fail(k, fmt::format("expected a map of keys ({})", s.help));
+  if (!n || n.IsNull()) n = YAML::Node(YAML::NodeType::Map);
+  YAML::Node o(YAML::NodeType::Map);
+  out_[k] = o;
+  return MapReader(l_, n, key_path(k), key_pattern(k), out_[k]);
+}
+
+std::vector<MapReader> MapReader::list(const std::string& k) {
+  const auto& s = spec(k);
+  auto n = value_node(k, s);
+  std::vector<MapReader> v;
+  if (!n || n.IsNull()) return v;
+  if (!n.IsSequence()) fail(k, fmt::format("expected a list ({})", s.help));
+  YAML::Node o(YAML::NodeType::Sequence);
+  for (size_t i = 0; i < n.size(); ++i) {
+    if (!n[i].IsMap())
+      throw InputError(l_.loc(n[i], key_path(k)), fmt::format("{}[{}]", key_path(k), i), "expected a map");
+    o.push_back(YAML::Node(YAML::NodeType::Map));
+  }
+  out_[k] = o;
+  for (size_t i = 0; i < n.size(); ++i)
+    v.emplace_back(l_, n[i], fmt::format("{}[{}]", key_path(k), i), key_pattern(k) + "[]", out_[k][i]);
+  return v;
+}
+
+std::vector<std::pair<std::string, MapReader>> MapReader::named_maps() {
+  std::vector<std::pair<std::string, MapReader>> v;
+  for (auto it = node_.begin(); it != node_.end(); ++it) {
+    std::string name = it->first.Scalar();
+    used_.insert(name);
+    if (!it->second.IsMap())
+      throw InputError(l_.loc(it->second, key_path(name)), key_path(name), "expected a map of properties");
+    out_[name] = YAML::Node(YAML::NodeType::Map);
+    v.emplace_back(name, MapReader(l_, it->second, key_path(name), pattern_ + ".*", out_[name]));
+  }
+  return v;
+}
+
+void MapReader::finish() {
+  std::vector<std::string> allowed;
+  for (const auto* c : children_of(pattern_)) {
+    auto name = c->path.substr(pattern_.empty() ? 0 : pattern_.size() + 1);
+    if (name != "*") allowed.push_back(name);
+  }
+  for (auto it = node_.begin(); it != node_.end(); ++it) {
+    std::string k = it->first.Scalar();
+    if (used_.count(k)) continue;
+    bool known = std::find(allowed.begin(), allowed.end(), k) != allowed.end();
+    throw InputError(l_.loc(it->first, key_path(k)), key_path(k),
+                     known ? "this key does not apply here (see docs/scenario-reference.md)"
+                           : "unknown key" + did_you_mean(k, allowed));
+  }
+}
+
+RegionSpec read_region(MapReader r, const Scenario& sc) {
+  RegionSpec g;
+  g.where = r.where();
+  auto t = r.enumeration("type");
+  using T = RegionSpec::Type;
+  if (t == "all") g.type = T::All;
+  else if (t == "box") {
+    g.type = T::Box;
+    g.min = r.vec3("min");
+    g.max = r.vec3("max");
+    for (int d = 0; d < 3; ++d)
+      if (!(g.max[d] > g.min[d])) r.fail("max", "box region must have max > min in every component");
+  } else if (t == "sphere") {
+    g.type = T::Sphere;
+    g.center = r.vec3("center");
+    g.radius = r.quantity("radius");
+  } else if (t == "half_space") {
+    g.type = T::HalfSpace;
+    g.point = r.vec3("point");
+    g.normal = r.vec3("normal");
+    if (norm(g.normal) == 0) r.fail("normal", "normal must not be zero");
+    g.normal = normalized(g.normal);
+  } else if (t == "layer") {
+    g.type = T::Layer;
+    g.layer = r.opt_string("layer").value_or("");
+    if (g.layer.empty()) r.fail("layer", "required key is missing");
+  } else if (t == "material") {
+    g.type = T::Material;
+    g.material = r.opt_string("material").value_or("");
+    if (sc.material_index(g.material) < 0) {
+      std::vector<std::string> names;
+      for (auto& m : sc.materials) names.push_back(m.name);
+      r.fail("material", fmt::format("unknown material '{}'{}", g.material, did_you_mean(g.material, names)));
+    }
+  } else if (t == "surface") {
+    g.type = T::Surface;
+    g.depth = r.quantity("depth");
+  }
+  r.finish();
+  return g;
+}
+
+int axis_of(const std::string& a) { return a == "x" ? 0 : (a == "y" ? 1 : 2); }
+
+void read_target(MapReader t, Scenario& sc) {
+  auto& tg = sc.target;
+  tg.spacing = t.quantity("spacing");
+  {
+    auto n = t.raw("horizon");
+    std::string text = n->IsScalar() ? n->Scalar() : "";
+    std::string why;
+    auto pos = text.find("dx");
+    if (pos != std::string::npos) {
+      auto qv = parse_quantity(text.substr(0, pos), &why);
+      if (!qv || qv->dimension != dim::none || text.substr(pos) != "dx")
+        t.fail("horizon", fmt::format("'{}' is not 'N dx'", text));
+      tg.horizon = qv->value * tg.spacing;
+    } else {
+      auto qv = parse_quantity(text, &why);
+      if (!qv) t.fail("horizon", why);
+      if (qv->dimension != dim::length && qv->dimension != dim::none)
+        t.fail("horizon", fmt::format("'{}' is not a length or 'N dx'", text));
+      tg.horizon = qv->value;
+    }
+    if (!(tg.horizon >= tg.spacing))
+      t.fail("horizon", fmt::format("horizon {:g} m is smaller than the spacing {:g} m: particles would have no bonds",
+                                    tg.horizon, tg.spacing));
+    if (tg.horizon > 12 * tg.spacing)
+      t.fail("horizon", fmt::format("horizon {:g} spacings is above the supported 12", tg.horizon / tg.spacing));
+    t.set_out("horizon", fmt_si(tg.horizon));
+  }
+
+  auto s = t.map("shape");
+  auto& sh = tg.shape;
+  auto type = s.enumeration("type");
+  using ST = ShapeSpec::Type;
+  if (type == "box" || type == "half_space_block") {
+    sh.type = type == "box" ? ST::Box : ST::HalfSpaceBlock;
+    sh.min = s.vec3("min");
+    sh.max = s.vec3("max");
+    for (int d = 0; d < 3; ++d)
+      if (!(sh.max[d] > sh.min[d])) s.fail("max", "max must exceed min in every component");
+    if (sh.type == ST::HalfSpaceBlock) {
+      sh.normal = s.opt_vec3("normal").value();
+      if (norm(sh.normal) == 0) s.fail("normal", "normal must not be zero");
+      sh.normal = normalized(sh.normal);
+    }
+  } else if (type == "cylinder") {
+    sh.type = ST::Cylinder;
+    sh.center = s.vec3("center");
+    sh.radius = s.quantity("radius");
+    sh.height = s.quantity("height");
+    sh.axis = axis_of(s.enumeration("axis"));
+  } else if (type == "sphere") {
+    sh.type = ST::Sphere;
+    sh.center = s.vec3("center");
+    sh.radius = s.quantity("radius");
+  } else {
+    sh.type = ST::LeadingEdge;
+    sh.apex_radius = s.quantity("apex_radius");
+    sh.apex_height = s.quantity("apex_height");
+    sh.half_width = s.quantity("half_width");
+    sh.y_min = s.quantity("y_min");
+    sh.length = s.quantity("length");
+    if (!(sh.y_min < sh.apex_height)) s.fail("y_min", "y_min must be below apex_height");
+    sh.thickness = s.opt_quantity("thickness").value_or(0.0);
+  }
+  s.finish();
+
+  auto check_material = [&](MapReader& r, const std::string& k, const std::string& name) {
+    if (sc.material_index(name) < 0) {
+      std::vector<std::string> names;
+      for (auto& m : sc.materials) names.push_back(m.name);
+      r.fail(k, fmt::format("unknown material '{}'{}", name, did_you_mean(name, names)));
+    }
+  };
+  if (t.has("material")) {
+    tg.material = *t.opt_string("material");
+    check_material(t, "material", tg.material);
+  }
+  auto layers = t.list("layers");
+  if (t.has("material") && !layers.empty()) t.fail("layers", "give either 'material' or 'layers', not both");
+  if (!t.has("material") && layers.empty()) t.fail("material", "required key is missing (or give 'layers')");
+  double total = 0;
+  for (auto& l : layers) {
+    LayerSpec ls;
+    ls.material = *l.opt_string("material");
+    check_material(l, "material", ls.material);
+    ls.thickness = l.quantity("thickness");
+    ls.name = l.opt_string("name").value_or(ls.material);
+    l.set_out("name", ls.name);
+    total += ls.thickness;
+    tg.layers.push_back(ls);
+    l.finish();
+  }
+  if (!layers.empty()) {
+    double body = 0;
+    std::string what;
+    switch (sh.type) {
+      case ST::LeadingEdge:
+        if (sh.thickness == 0) sh.thickness = total;
+        s.set_out("thickness", fmt_si(sh.thickness));
+        body = sh.thickness;
+        what = "the shell thickness";
+        break;
+      case ST::Sphere: body = sh.radius; what = "the sphere radius"; break;
+      case ST::Cylinder: body = sh.radius; what = "the cylinder radius"; break;
+      default: {
+        // Layers are measured inward from the face whose outward normal is `normal` (+z for a box).
+        Vec3 ext = sh.max - sh.min;
+        body = std::abs(dot(ext, sh.normal));
+        what = "the body's extent along its normal";
+      }
+    }
+    if (total > body * (1 + 1e-12))
+      t.fail("layers", fmt::format("the layers are {:g} m thick in all, more than {} ({:g} m)", total, what, body));
+  } else if (sh.type == ST::LeadingEdge) {
+    if (sh.thickness == 0) s.fail("thickness", "required for a leading edge without layers");
+  }
+
+  for (const auto& p : t.string_list("periodic")) {
+    if (p != "x" && p != "y" && p != "z") t.fail("periodic", fmt::format("'{}' is not one of x, y, z", p));
+    if (sh.type != ST::Box) t.fail("periodic", "periodic directions need a box shape");
+    tg.periodic[axis_of(p)] = true;
+  }
+  for (auto& b : t.list("boundary")) {
+    BoundarySpec bs;
+    auto bt = b.enumeration("type");
+    bs.type = bt == "clamped" ? BoundarySpec::Type::Clamped : BoundarySpec::Type::Velocity;
+    bs.region = read_region(b.map("region"), sc);
+    if (bs.type == BoundarySpec::Type::Velocity) bs.velocity = b.vec3("velocity");
+    b.finish();
+    tg.boundary.push_back(bs);
+  }
+  for (auto& v : t.list("initial_velocity")) {
+    InitialVelocitySpec iv;
+    auto vt = v.enumeration("type");
+    iv.region = read_region(v.map("region"), sc);
+    if (vt == "uniform") {
+      iv.velocity = v.vec3("velocity");
+    } else {
+      iv.type = InitialVelocitySpec::Type::Pulse;
+      iv.center = v.vec3("center");
+      iv.direction = v.vec3("direction");
+      if (norm(iv.direction) == 0) v.fail("direction", "direction must not be zero");
+      iv.direction = normalized(iv.direction);
+      iv.width = v.quantity("width");
+      iv.amplitude = v.quantity("amplitude");
+    }
+    v.finish();
+    tg.initial_velocity.push_back(iv);
+  }
+  t.finish();
+}
+
+template <class E>
+E pick(const std::string& v, std::initializer_list<std::pair<const char*, E>> m) {
+  for (auto& [k, e] : m)
+    if (v == k) return e;
+  throw std::logic_error("enum value not mapped: " + v);
+}
+
+void read_pd(MapReader p, PdOptions& o) {
+  o.micromodulus = pick<MicromodulusForm>(p.enumeration("micromodulus"), {{"paper", MicromodulusForm::Paper}, {"bulk", MicromodulusForm::Bulk}});
+  o.partial_volume = pick<PartialVolume>(p.enumeration("partial_volume"), {{"none", PartialVolume::None}, {"linear", PartialVolume::Linear}});
+  o.surface_correction = pick<SurfaceCorrection>(p.enumeration("surface_correction"), {{"none", SurfaceCorrection::None}, {"energy", SurfaceCorrection::Energy}});
+  o.calibration = pick<Calibration>(p.enumeration("calibration"), {{"none", Calibration::None}, {"lattice", Calibration::Lattice}});
+  o.mass = pick<MassMode>(p.enumeration("mass"), {{"cell", MassMode::Cell}, {"sphere", MassMode::Sphere}});
+  o.compression = pick<Compression>(p.enumeration("compression"), {{"elastic", Compression::Elastic}, {"capped", Compression::Capped}, {"plastic", Compression::Plastic}});
+  o.interface_stiffness = pick<InterfaceStiffness>(p.enumeration("interface_stiffness"), {{"series", InterfaceStiffness::Series}, {"arithmetic", InterfaceStiffness::Arithmetic}, {"weaker", InterfaceStiffness::Weaker}});
+  o.interface_strength = pick<InterfaceStrength>(p.enumeration("interface_strength"), {{"fracture_energy", InterfaceStrength::FractureEnergy}, {"weaker", InterfaceStrength::Weaker}});
+  o.contact_distance = p.number("contact_distance");
+  o.contact_stiffness = p.number("contact_stiffness");
+  if (o.calibration == Calibration::Lattice && o.surface_correction == SurfaceCorrection::Energy)
+    p.fail("calibration", "lattice calibration and the energy surface correction both rescale the bulk; choose one");
+  p.finish();
+}
+
+void read_output(MapReader o, OutputSpec& out) {
+  out.interval = o.integer("interval");
+  out.timeseries_interval = o.integer("timeseries_interval");
+  out.snapshots = o.boolean("snapshots");
+  for (auto& im : o.list("images")) {
+    ImageSpec is;
+    is.field = im.enumeration("field");
+    is.view = im.enumeration("view");
+    is.title = im.opt_string("title").value_or("");
+    is.section_point = im.opt_vec3("section_point");
+    is.section_normal = im.opt_vec3("section_normal");
+    if (is.section_point.has_value() != is.section_normal.has_value())
+      im.fail(is.section_point ? "section_normal" : "section_point", "a section needs both section_point and section_normal");
+    if (is.section_normal && norm(*is.section_normal) == 0) im.fail("section_normal", "normal must not be zero");
+    is.width = static_cast<int>(im.integer("width"));
+    is.height = static_cast<int>(im.integer("height"));
+    is.min = im.opt_number("min");
+    is.max = im.opt_number("max");
+    if (is.min && is.max && !(*is.max > *is.min)) im.fail("max", "max must exceed min");
+    is.deformed = im.boolean("deformed");
+    is.name = im.opt_string("name").value_or(is.field + "_" + is.view + (is.section_point ? "_section" : ""));
+    for (char c : is.name)
+      if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) im.fail("name", "use letters, digits, '_' and '-' only");
+    im.finish();
+    out.images.push_back(is);
+  }
+  o.finish();
+}
+
+std::string base_name(const std::string& path) {
+  auto s = path.substr(path.find_last_of('/') + 1);
+  auto dot = s.find_last_of('.');
+  return dot == std::string::npos ? s : s.substr(0, dot);
+}
+
+void apply_override(YAML::Node root, const Override& o, Loader& l) {
+  std::vector<std::string> parts;
+  std::stringstream ss(o.path);
+  for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
+  YAML::Node value;
+  try {
+    value = YAML::Load(o.value);
+  } catch (const YAML::Exception& e) {
+    SourceLocation s;
+    s.file = l.file;
+    s.origin = "--set " + o.path;
+    throw InputError(s, o.path, fmt::format("cannot read value '{}': {}", o.value, e.msg));
+  }
+  std::vector<YAML::Node> chain{root};
+  std::string concrete;
+  for (size_t i = 0; i < parts.size(); ++i) {
+    YAML::Node cur = chain.back();
+    const auto& p = parts[i];
+    bool last = i + 1 == parts.size();
+    bool is_index = !p.empty() && std::all_of(p.begin(), p.end(), ::isdigit);
+    if (is_index && cur.IsSequence()) {
+      size_t idx = std::stoul(p);
+      concrete += fmt::format("[{}]", idx);
+      if (idx >= cur.size()) {
+        SourceLocation s;
+        s.file = l.file;
+        s.origin = "--set " + o.path;
+        throw InputError(s, o.path, fmt::format("list has only {} elements", cur.size()));
+      }
+      if (last) cur[idx] = value;
+      else chain.push_back(cur[idx]);
+    } else {
+      concrete += (concrete.empty() ? "" : ".") + p;
+      if (last) cur[p] = value;
+      else {
+        if (!cur[p] || !cur[p].IsMap()) cur[p] = YAML::Node(YAML::NodeType::Map);
+        chain.push_back(cur[p]);
+      }
+    }
+  }
+  l.overridden.insert(concrete);
+}
+
+}  // namespace
+
+Override parse_override(const std::string& arg) {
+  auto eq = arg.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    SourceLocation s;
+    s.origin = "--set";
+    throw InputError(s, arg, "expected --set key.path=value");
+  }
+  return {arg.substr(0, eq), arg.substr(eq + 1)};
+}
+
+Scenario load_scenario_text(const std::string& text, const std::string& display_name, const std::vector<Override>& overrides) {
+  Loader l;
+  l.file = display_name;
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    SourceLocation s{display_name, e.mark.line + 1, e.mark.column + 1, ""};
+    throw InputError(s, "", fmt::format("YAML syntax: {}", e.msg));
+  }
+  if (!root || root.IsNull()) throw InputError(SourceLocation{display_name, 1, 1, ""}, "", "the file is empty");
+  if (!root.IsMap()) throw InputError(l.loc(root, ""), "", "a scenario must be a map of keys (materials, target, time, ...)");
+  for (const auto& o : overrides) apply_override(root, o, l);
+
+  Scenario sc;
+  sc.source_file = display_name;
+  YAML::Node out(YAML::NodeType::Map);
+  MapReader top(l, root, "", "", out);
+  sc.name = top.opt_string("name").value_or(base_name(display_name));
+  top.set_out("name", sc.name);
+  sc.description = top.opt_string("description").value_or("");
+  (void)top.raw("derived");  // resolved.yaml can be run again
+
+  auto mats = top.map("materials");
+  for (auto& [name, m] : mats.named_maps()) {
+    MaterialSpec ms;
+    ms.name = name;
+    ms.where = m.where();
+    ms.density = m.quantity("density");
+    ms.youngs_modulus = m.quantity("youngs_modulus");
+    ms.poisson_ratio = m.number("poisson_ratio");
+    ms.fracture_energy = m.opt_quantity("fracture_energy");
+    ms.critical_stretch = m.opt_number("critical_stretch");
+    if (ms.fracture_energy && ms.critical_stretch) m.fail("critical_stretch", "give fracture_energy or critical_stretch, not both");
+    ms.micromodulus = m.opt_quantity("micromodulus");
+    ms.compressive_yield_stretch = m.opt_number("compressive_yield_stretch");
+    m.finish();
+    sc.materials.push_back(ms);
+  }
+  if (sc.materials.empty()) mats.fail("", "at least one material is required");
+  if (sc.materials.size() > 250) mats.fail("", "at most 250 materials are supported");
+  mats.finish();
+
+  for (auto& i : top.list("interfaces")) {
+    InterfaceSpec is;
+    is.where = i.where();
+    auto names = i.string_list("between");
+    if (names.size() != 2) i.fail("between", "expected exactly two material names");
+    for (auto& n : names)
+      if (sc.material_index(n) < 0) i.fail("between", fmt::format("unknown material '{}'", n));
+    if (names[0] == names[1]) i.fail("between", "an interface joins two different materials");
+    is.a = names[0];
+    is.b = names[1];
+    is.fracture_energy = i.opt_quantity("fracture_energy");
+    is.critical_stretch = i.opt_number("critical_stretch");
+    if (is.fracture_energy && is.critical_stretch) i.fail("critical_stretch", "give fracture_energy or critical_stretch, not both");
+    i.finish();
+    sc.interfaces.push_back(is);
+  }
+
+  read_target(top.map("target"), sc);
+  read_pd(top.map("pd"), sc.pd);
+  {
+    auto t = top.map("time");
+    sc.time.end = t.quantity("end");
+    sc.time.max_step = t.opt_quantity("max_step");
+    sc.time.safety = t.number("safety");
+    sc.time.step_where = t.where("step");
+    sc.time.step = t.opt_quantity("step");
+    sc.time.allow_unstable_step = t.boolean("allow_unstable_step");
+    if (sc.time.step && sc.time.step > sc.time.end) t.fail("step", "the step is longer than the whole run");
+    t.finish();
+  }
+  read_output(top.map("output"), sc.output);
+  {
+    auto m = top.map("metrics");
+    sc.damage_threshold = m.number("damage_threshold");
+    m.finish();
+  }
+  top.finish();
+  YAML::Emitter em;
+  em << out;
+  sc.resolved_yaml = em.c_str();
+  return sc;
+}
+
+Scenario load_scenario(const std::string& path, const std::vector<Override>& overrides) {
+  std::ifstream in(path);
+  if (!in) throw InputError(SourceLocation{path, 0, 0, ""}, "", "cannot open the scenario file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return load_scenario_text(ss.str(), path, overrides);
+}
+
+}  // namespace pdlee

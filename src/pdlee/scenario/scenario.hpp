@@ -1,0 +1,141 @@
+#pragma once
+// The scenario as plain structs in SI units, with every default resolved.
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pdlee/core/error.hpp"
+#include "pdlee/core/vec3.hpp"
+
+namespace pdlee {
+
+struct MaterialSpec {
+  std::string name;
+  double density = 0, youngs_modulus = 0, poisson_ratio = 0;
+  std::optional<double> fracture_energy, critical_stretch, micromodulus, compressive_yield_stretch;
+  SourceLocation where;
+};
+
+struct InterfaceSpec {
+  std::string a, b;
+  std::optional<double> fracture_energy, critical_stretch;
+  SourceLocation where;
+};
+
+struct RegionSpec {
+  enum class Type { All, Box, Sphere, HalfSpace, Layer, Material, Surface } type = Type::All;
+  Vec3 min, max, center, point, normal{0, 0, 1};
+  double radius = 0, depth = 0;
+  std::string layer, material;
+  SourceLocation where;
+};
+
+struct ShapeSpec {
+  enum class Type { Box, Cylinder, Sphere, HalfSpaceBlock, LeadingEdge } type = Type::Box;
+  Vec3 min, max, center, normal{0, 0, 1};
+  double radius = 0, height = 0;
+  int axis = 2;
+  // leading edge: outer surface y = apex_height - x^2 / (2 apex_radius), |x| <= half_width, y >= y_min, 0 <= z <= length
+  double apex_radius = 0, apex_height = 0.02, half_width = 0.02, y_min = -0.02, length = 0.04, thickness = 0;
+};
+
+struct LayerSpec {
+  std::string name, material;
+  double thickness = 0;
+};
+
+struct BoundarySpec {
+  enum class Type { Clamped, Velocity } type = Type::Clamped;
+  RegionSpec region;
+  Vec3 velocity;
+};
+
+struct InitialVelocitySpec {
+  enum class Type { Uniform, Pulse } type = Type::Uniform;
+  RegionSpec region;
+  Vec3 velocity, center, direction{0, 0, 1};
+  double width = 0, amplitude = 0;
+};
+
+struct TargetSpec {
+  ShapeSpec shape;
+  double spacing = 0;
+  double horizon = 0;  // absolute, resolved
+  std::string material;
+  std::vector<LayerSpec> layers;
+  std::array<bool, 3> periodic{false, false, false};
+  std::vector<BoundarySpec> boundary;
+  std::vector<InitialVelocitySpec> initial_velocity;
+};
+
+enum class MicromodulusForm { Paper, Bulk };
+enum class PartialVolume { None, Linear };
+enum class SurfaceCorrection { None, Energy };
+enum class Calibration { None, Lattice };
+enum class MassMode { Cell, Sphere };
+enum class Compression { Elastic, Capped, Plastic };
+enum class InterfaceStiffness { Series, Arithmetic, Weaker };
+enum class InterfaceStrength { FractureEnergy, Weaker };
+
+struct PdOptions {
+  MicromodulusForm micromodulus = MicromodulusForm::Paper;
+  PartialVolume partial_volume = PartialVolume::None;
+  SurfaceCorrection surface_correction = SurfaceCorrection::None;
+  Calibration calibration = Calibration::None;
+  MassMode mass = MassMode::Cell;
+  Compression compression = Compression::Capped;
+  InterfaceStiffness interface_stiffness = InterfaceStiffness::Series;
+  InterfaceStrength interface_strength = InterfaceStrength::FractureEnergy;
+  double contact_distance = 0.9;   // in spacings
+  double contact_stiffness = 15.0;  // k = factor * c V_i V_j / delta
+};
+
+struct TimeSpec {
+  double end = 0;
+  std::optional<double> max_step, step;
+  double safety = 0.8;
+  bool allow_unstable_step = false;
+  SourceLocation step_where;
+};
+
+struct ImageSpec {
+  std::string field = "damage", view = "iso", title, name;
+  std::optional<Vec3> section_point, section_normal;
+  int width = 900, height = 700;
+  std::optional<double> min, max;
+  bool deformed = true;
+};
+
+struct OutputSpec {
+  long interval = 0;
+  long timeseries_interval = 0;
+  bool snapshots = true;
+  std::vector<ImageSpec> images;
+};
+
+struct Scenario {
+  std::string name, description, source_file;
+  std::vector<MaterialSpec> materials;
+  std::vector<InterfaceSpec> interfaces;
+  TargetSpec target;
+  PdOptions pd;
+  TimeSpec time;
+  OutputSpec output;
+  double damage_threshold = 0.8;
+  std::string resolved_yaml;  // the input with all defaults filled (SI), without derived values
+
+  [[nodiscard]] int material_index(const std::string& name) const;
+};
+
+struct Override {
+  std::string path, value;
+};
+
+// Loads and validates a scenario file; throws InputError naming file:line:col and key.
+Scenario load_scenario(const std::string& path, const std::vector<Override>& overrides = {});
+Scenario load_scenario_text(const std::string& text, const std::string& display_name,
+                            const std::vector<Override>& overrides = {});
+Override parse_override(const std::string& arg);  // "key.path=value"
+
+}  // namespace pdlee

@@ -1,0 +1,233 @@
+#include "pdlee/scenario/schema.hpp"
+
+#include <fmt/format.h>
+
+namespace pdlee {
+
+namespace {
+
+using KT = KeyType;
+
+KeySpec key(std::string path, KT t, std::string help) {
+  KeySpec k;
+  k.path = std::move(path);
+  k.type = t;
+  k.help = std::move(help);
+  return k;
+}
+KeySpec q(std::string path, Dimension d, std::string def, std::string help) {
+  auto k = key(std::move(path), KT::Quantity, std::move(help));
+  k.dimension = d;
+  k.default_value = std::move(def);
+  return k;
+}
+KeySpec req(KeySpec k) { k.required = true; return k; }
+KeySpec positive(KeySpec k) { k.min = 0.0; k.min_exclusive = true; return k; }
+KeySpec range(KeySpec k, double lo, double hi, bool lo_ex = false, bool hi_ex = false) {
+  k.min = lo; k.max = hi; k.min_exclusive = lo_ex; k.max_exclusive = hi_ex; return k;
+}
+KeySpec e(std::string path, std::vector<std::string> choices, std::string def, std::string help) {
+  auto k = key(std::move(path), KT::Enum, std::move(help));
+  k.choices = std::move(choices);
+  k.default_value = std::move(def);
+  return k;
+}
+KeySpec v3(std::string path, Dimension d, std::string help) {
+  auto k = key(std::move(path), KT::Vec3, std::move(help));
+  k.dimension = d;
+  return k;
+}
+KeySpec def(KeySpec k, std::string d) { k.default_value = std::move(d); return k; }
+
+// Region keys are shared by boundary conditions, initial velocities and reports.
+void add_region(std::vector<KeySpec>& s, const std::string& p) {
+  s.push_back(key(p, KT::Map, "Region selecting particles"));
+  s.push_back(req(e(p + ".type", {"all", "box", "sphere", "half_space", "layer", "material", "surface"}, "",
+                    "Region kind")));
+  s.push_back(v3(p + ".min", dim::length, "box: lower corner"));
+  s.push_back(v3(p + ".max", dim::length, "box: upper corner"));
+  s.push_back(v3(p + ".center", dim::length, "sphere: centre"));
+  s.push_back(positive(q(p + ".radius", dim::length, "", "sphere: radius")));
+  s.push_back(v3(p + ".point", dim::length, "half_space: a point on the plane"));
+  s.push_back(v3(p + ".normal", dim::none, "half_space: outward normal; selects points with (x-point).normal >= 0"));
+  s.push_back(key(p + ".layer", KT::String, "layer: layer name (or 0-based index) in the target's layer stack"));
+  s.push_back(key(p + ".material", KT::String, "material: material name"));
+  s.push_back(positive(q(p + ".depth", dim::length, "", "surface: particles within this depth of the free surface")));
+}
+
+std::vector<KeySpec> build() {
+  std::vector<KeySpec> s;
+  s.push_back(key("name", KT::String, "Scenario name; names the results folder (default: file name)"));
+  s.push_back(key("description", KT::String, "Free text, echoed into the summary"));
+  s.push_back(key("derived", KT::Map, "Written by pdlee into resolved.yaml (derived values); ignored on input"));
+
+  s.push_back(key("materials", KT::Map, "Materials by name"));
+  s.push_back(req(key("materials.*", KT::Map, "One material")));
+  s.push_back(req(positive(q("materials.*.density", dim::density, "", "Mass density"))));
+  s.push_back(req(positive(q("materials.*.youngs_modulus", dim::pressure, "", "Young's modulus E (Eq. 3)"))));
+  s.push_back(req(range(key("materials.*.poisson_ratio", KT::Number, "Poisson's ratio nu (Eq. 3); bond-based PD behaves with 1/4"), -1.0, 0.5, true, true)));
+  s.push_back(positive(q("materials.*.fracture_energy", dim::fracture_energy, "", "Fracture energy G_c; gives the critical stretch by Eq. 5")));
+  s.push_back(positive(key("materials.*.critical_stretch", KT::Number, "Critical stretch s_c given directly (instead of fracture_energy)")));
+  s.push_back(positive(q("materials.*.micromodulus", dim::micromodulus, "", "Micromodulus c given directly (overrides pd.micromodulus)")));
+  s.push_back(range(key("materials.*.compressive_yield_stretch", KT::Number, "s_yc of Eq. 6 (negative); absent = no compressive plateau"), -1.0, 0.0, true, true));
+
+  s.push_back(key("interfaces", KT::List, "Interface (delamination) properties between two materials"));
+  s.push_back(req(key("interfaces[].between", KT::StringList, "The two material names")));
+  s.push_back(positive(q("interfaces[].fracture_energy", dim::fracture_energy, "", "Interface fracture energy G_int -> interface critical stretch")));
+  s.push_back(positive(key("interfaces[].critical_stretch", KT::Number, "Interface critical stretch given directly")));
+
+  s.push_back(req(key("target", KT::Map, "The peridynamic body")));
+  s.push_back(req(key("target.shape", KT::Map, "Geometry filled with a simple cubic lattice")));
+  s.push_back(req(e("target.shape.type", {"box", "cylinder", "sphere", "half_space_block", "leading_edge"}, "", "Shape kind")));
+  s.push_back(v3("target.shape.min", dim::length, "box / half_space_block: lower corner"));
+  s.push_back(v3("target.shape.max", dim::length, "box / half_space_block: upper corner"));
+  s.push_back(v3("target.shape.center", dim::length, "cylinder (base centre) / sphere: centre"));
+  s.push_back(positive(q("target.shape.radius", dim::length, "", "cylinder / sphere radius")));
+  s.push_back(positive(q("target.shape.height", dim::length, "", "cylinder height along its axis")));
+  s.push_back(e("target.shape.axis", {"x", "y", "z"}, "z", "cylinder axis"));
+  s.push_back(def(v3("target.shape.normal", dim::none, "half_space_block: outward normal of the free (impact) face"), "[0, 0, 1]"));
+  s.push_back(positive(q("target.shape.apex_radius", dim::length, "", "leading_edge: radius of curvature at the apex of the parabola y = y_apex - x^2/(2 R)")));
+  s.push_back(q("target.shape.apex_height", dim::length, "20 mm", "leading_edge: y of the apex (outer surface)"));
+  s.push_back(positive(q("target.shape.half_width", dim::length, "20 mm", "leading_edge: the section spans x in [-half_width, half_width]")));
+  s.push_back(q("target.shape.y_min", dim::length, "-20 mm", "leading_edge: the section spans y in [y_min, apex_height]"));
+  s.push_back(positive(q("target.shape.length", dim::length, "40 mm", "leading_edge: extent along the blade (z in [0, length])")));
+  s.push_back(positive(q("target.shape.thickness", dim::length, "", "leading_edge: shell thickness (default: sum of the layers)")));
+  s.push_back(req(positive(q("target.spacing", dim::length, "", "Lattice constant = PD particle diameter (section 4.2)"))));
+  s.push_back(def(key("target.horizon", KT::Horizon, "Horizon delta: a length ('1.5 mm') or a multiple of the spacing ('3.0001 dx')"), "3.0001 dx"));
+  s.push_back(key("target.material", KT::String, "Material of a single-material body (instead of layers)"));
+  s.push_back(key("target.layers", KT::List, "Layer stack, outermost first, measured inward from the impact surface"));
+  s.push_back(req(key("target.layers[].material", KT::String, "Material of this layer")));
+  s.push_back(req(positive(q("target.layers[].thickness", dim::length, "", "Layer thickness"))));
+  s.push_back(key("target.layers[].name", KT::String, "Layer name (default: material name)"));
+  s.push_back(key("target.periodic", KT::StringList, "Periodic directions among x, y, z (box shapes only)"));
+  s.push_back(key("target.boundary", KT::List, "Boundary conditions"));
+  s.push_back(req(e("target.boundary[].type", {"clamped", "velocity"}, "", "clamped: u = v = 0; velocity: prescribed velocity")));
+  add_region(s, "target.boundary[].region");
+  s.push_back(v3("target.boundary[].velocity", dim::velocity, "velocity: the prescribed velocity"));
+  s.push_back(key("target.initial_velocity", KT::List, "Initial velocity fields, applied in order"));
+  s.push_back(def(e("target.initial_velocity[].type", {"uniform", "pulse"}, "uniform",
+                    "uniform: v in the region; pulse: v = amplitude*exp(-((x-center).direction/width)^2) along direction"), "uniform"));
+  add_region(s, "target.initial_velocity[].region");
+  s.push_back(v3("target.initial_velocity[].velocity", dim::velocity, "uniform: velocity"));
+  s.push_back(v3("target.initial_velocity[].center", dim::length, "pulse: centre"));
+  s.push_back(v3("target.initial_velocity[].direction", dim::none, "pulse: propagation direction (unit after normalisation)"));
+  s.push_back(positive(q("target.initial_velocity[].width", dim::length, "", "pulse: Gaussian width")));
+  s.push_back(q("target.initial_velocity[].amplitude", dim::velocity, "", "pulse: peak particle velocity along the direction"));
+
+  s.push_back(key("pd", KT::Map, "Peridynamic model options (docs/model.md)"));
+  s.push_back(e("pd.micromodulus", {"paper", "bulk"}, "paper", "paper: c = 15E/(pi delta^4 (1+nu)) (Eq. 3); bulk: c = 18K/(pi delta^4)"));
+  s.push_back(e("pd.partial_volume", {"none", "linear"}, "none", "Partial-volume factor for bonds cut by the horizon (linear = LAMMPS's)"));
+  s.push_back(e("pd.surface_correction", {"none", "energy"}, "none", "Energy-based surface correction (Le & Bobaru 2018)"));
+  s.push_back(e("pd.calibration", {"none", "lattice"}, "none", "lattice: scale c and s_c so the discrete lattice has the input E and G_c"));
+  s.push_back(e("pd.mass", {"cell", "sphere"}, "cell", "Particle mass rho*dx^3 (cell) or rho*pi/6*dx^3 (sphere, Table 3)"));
+  s.push_back(e("pd.compression", {"elastic", "capped", "plastic"}, "capped",
+                "Bond law below s_yc (Eq. 6): elastic = none; capped = force c*s_yc (as printed); plastic = plastic stretch state"));
+  s.push_back(e("pd.interface_stiffness", {"series", "arithmetic", "weaker"}, "series", "Micromodulus of bonds joining two materials"));
+  s.push_back(e("pd.interface_strength", {"fracture_energy", "weaker"}, "fracture_energy",
+                "Interface critical stretch from the interface fracture energy, or the weaker side's"));
+  s.push_back(range(key("pd.contact_distance", KT::Number, "Short-range repulsion acts below this distance, in spacings"), 0.0, 10.0, true, false));
+  s.back().default_value = "0.9";
+  s.push_back(range(key("pd.contact_stiffness", KT::Number, "Repulsion stiffness k = factor * c * V_i V_j / delta"), 0.0, 1e6, false, false));
+  s.back().default_value = "15";
+
+  s.push_back(req(key("time", KT::Map, "Time integration (velocity Verlet)")));
+  s.push_back(req(positive(q("time.end", dim::time, "", "End time"))));
+  s.push_back(positive(q("time.max_step", dim::time, "", "Largest step allowed (e.g. 1e-8 s as in the paper)")));
+  s.push_back(range(key("time.safety", KT::Number, "Step = safety * stable step (Silling-Askari), unless max_step is smaller"), 0.0, 2.0, true, false));
+  s.back().default_value = "0.8";
+  s.push_back(positive(q("time.step", dim::time, "", "Fixed step; refused when above the stable step unless allow_unstable_step")));
+  s.push_back(def(key("time.allow_unstable_step", KT::Bool, "Accept a fixed step above the stable one"), "false"));
+
+  s.push_back(key("output", KT::Map, "What is written to results/<name>/"));
+  s.push_back(range(key("output.interval", KT::Integer, "Steps between snapshots (0 = first and last only)"), 0, 1e12));
+  s.back().default_value = "0";
+  s.push_back(range(key("output.timeseries_interval", KT::Integer, "Steps between timeseries.csv rows (0 = about 100 rows)"), 0, 1e12));
+  s.back().default_value = "0";
+  s.push_back(def(key("output.snapshots", KT::Bool, "Write VTU snapshots and the .pvd collection"), "true"));
+  s.push_back(key("output.images", KT::List, "PNG pictures of the final state"));
+  s.push_back(req(e("output.images[].field", {"damage", "displacement", "stress", "velocity", "material", "layer", "force"}, "", "Field to colour by")));
+  s.push_back(e("output.images[].view", {"iso", "top", "bottom", "front", "back", "left", "right"}, "iso", "Viewing direction"));
+  s.push_back(key("output.images[].title", KT::String, "Title (default: field and time)"));
+  s.push_back(v3("output.images[].section_point", dim::length, "Section view: a point on the cut plane"));
+  s.push_back(v3("output.images[].section_normal", dim::none, "Section view: particles with (x-point).normal > 0 are cut away"));
+  s.push_back(range(key("output.images[].width", KT::Integer, "Picture width in pixels"), 64, 8192));
+  s.back().default_value = "900";
+  s.push_back(range(key("output.images[].height", KT::Integer, "Picture height in pixels"), 64, 8192));
+  s.back().default_value = "700";
+  s.push_back(key("output.images[].min", KT::Number, "Colour scale minimum (SI; default: data range)"));
+  s.push_back(key("output.images[].max", KT::Number, "Colour scale maximum (SI; default: data range)"));
+  s.push_back(key("output.images[].name", KT::String, "File name without extension (default: field, view)"));
+  s.push_back(def(key("output.images[].deformed", KT::Bool, "Draw particles at their current positions"), "true"));
+
+  s.push_back(key("metrics", KT::Map, "Reported metrics"));
+  s.push_back(range(key("metrics.damage_threshold", KT::Number, "Particles with damage above this count as removed (mass loss)"), 0.0, 1.0, false, true));
+  s.back().default_value = "0.8";
+  return s;
+}
+
+}  // namespace
+
+const std::vector<KeySpec>& schema() {
+  static const std::vector<KeySpec> s = build();
+  return s;
+}
+
+const KeySpec* find_key(const std::string& pattern) {
+  for (const auto& k : schema())
+    if (k.path == pattern) return &k;
+  return nullptr;
+}
+
+std::vector<const KeySpec*> children_of(const std::string& parent) {
+  std::vector<const KeySpec*> out;
+  for (const auto& k : schema()) {
+    const std::string& p = k.path;
+    std::string prefix = parent.empty() ? "" : parent + ".";
+    if (p.size() <= prefix.size() || p.compare(0, prefix.size(), prefix) != 0) continue;
+    std::string rest = p.substr(prefix.size());
+    if (rest.find('.') == std::string::npos && rest.find("[]") == std::string::npos) out.push_back(&k);
+  }
+  return out;
+}
+
+static const char* type_name(const KeySpec& k) {
+  switch (k.type) {
+    case KeyType::Quantity: return "quantity";
+    case KeyType::Number: return "number";
+    case KeyType::Integer: return "integer";
+    case KeyType::Bool: return "bool";
+    case KeyType::String: return "string";
+    case KeyType::Enum: return "choice";
+    case KeyType::Vec3: return "3-vector";
+    case KeyType::StringList: return "list of strings";
+    case KeyType::Map: return "map";
+    case KeyType::List: return "list";
+    case KeyType::Horizon: return "length or 'N dx'";
+  }
+  return "?";
+}
+
+std::string schema_markdown() {
+  std::string out =
+      "# Scenario file reference\n\n"
+      "Generated by `pdlee schema` from the schema table in `src/pdlee/scenario/schema.cpp`; do not edit.\n\n"
+      "Values are SI numbers or strings with units (`2 mm`, `70 m/s`, `7 GPa`, `400 us`, `150 J/m^2`).\n"
+      "`*` stands for a name you choose, `[]` for an element of a list.\n\n"
+      "| key | type | unit | default | range / choices | meaning |\n|---|---|---|---|---|---|\n";
+  for (const auto& k : schema()) {
+    std::string unit = (k.type == KeyType::Quantity || (k.type == KeyType::Vec3 && !(k.dimension == dim::none)))
+                           ? k.dimension.str() : "";
+    std::string rng;
+    if (!k.choices.empty()) {
+      for (size_t i = 0; i < k.choices.size(); ++i) rng += (i ? ", " : "") + std::string("`") + k.choices[i] + "`";
+    } else if (k.min || k.max) {
+      rng = fmt::format("{}{}, {}{}", k.min_exclusive ? "(" : "[", k.min ? fmt::format("{:g}", *k.min) : "-inf",
+                        k.max ? fmt::format("{:g}", *k.max) : "inf", k.max_exclusive ? ")" : "]");
+    }
+    std::string d = k.required ? "**required**" : (k.default_value.empty() ? "" : "`" + k.default_value + "`");
+    out += fmt::format("| `{}` | {} | {} | {} | {} | {} |\n", k.path, type_name(k), unit, d, rng, k.help);
+  }
+  return out;
+}
+
+}  // namespace pdlee

@@ -1,0 +1,330 @@
+#include "pdlee/solver/run.hpp"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <omp.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "pdlee/analysis/metrics.hpp"
+#include "pdlee/core/version.hpp"
+#include "pdlee/io/vtu.hpp"
+#include "pdlee/render/render.hpp"
+#include "pdlee/solver/simulation.hpp"
+
+namespace fs = std::filesystem;
+
+namespace pdlee {
+
+std::atomic<bool> g_stop_requested{false};
+
+extern "C" void pdlee_on_sigint(int) { g_stop_requested.store(true); }
+
+void install_interrupt_handler() { std::signal(SIGINT, pdlee_on_sigint); }
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string num(double v) { return fmt::format("{:.10g}", v); }
+
+void write_state(const std::string& path, const PdBody& b) {
+  std::ofstream o(path, std::ios::binary);
+  if (!o) throw IoError("cannot write " + path);
+  auto put = [&](const auto& vec) {
+    o.write(reinterpret_cast<const char*>(vec.data()), static_cast<std::streamsize>(vec.size() * sizeof(vec[0])));
+  };
+  for (int d = 0; d < 3; ++d) put(b.u[d]);
+  for (int d = 0; d < 3; ++d) put(b.v[d]);
+  put(b.bond_code);
+  put(b.bond_plastic);
+}
+
+const char* field_label(const std::string& f) {
+  if (f == "damage") return "damage (-)";
+  if (f == "displacement") return "|u| (m)";
+  if (f == "stress") return "von Mises (Pa)";
+  if (f == "velocity") return "|v| (m/s)";
+  if (f == "force") return "|f| (N)";
+  if (f == "material") return "material";
+  return "layer";
+}
+
+void write_images(const Simulation& sim, const Fields& f, const std::string& dir, std::vector<std::string>& written) {
+  const auto& sc = sim.scenario();
+  const PdBody& b = sim.body();
+  for (const auto& im : sc.output.images) {
+    RenderRequest r;
+    r.positions.resize(b.n);
+    r.values.resize(b.n);
+    for (size_t i = 0; i < b.n; ++i) {
+      r.positions[i] = im.deformed ? b.position(i) : Vec3{b.X[0][i], b.X[1][i], b.X[2][i]};
+      double val = 0;
+      if (im.field == "damage") val = f.damage[i];
+      else if (im.field == "displacement") val = f.displacement_magnitude[i];
+      else if (im.field == "stress") val = f.von_mises[i];
+      else if (im.field == "velocity") val = std::sqrt(b.v[0][i] * b.v[0][i] + b.v[1][i] * b.v[1][i] + b.v[2][i] * b.v[2][i]);
+      else if (im.field == "force") val = f.force_magnitude[i];
+      else if (im.field == "material") val = b.material[i];
+      else val = b.layer[i];
+      r.values[i] = val;
+    }
+    r.particle_diameter = b.spacing;
+    r.view = im.view;
+    r.section_point = im.section_point;
+    r.section_normal = im.section_normal;
+    r.vmin = im.min;
+    r.vmax = im.max;
+    if (im.field == "damage") {
+      if (!r.vmin) r.vmin = 0.0;
+      if (!r.vmax) r.vmax = 1.0;
+    }
+    r.width = im.width;
+    r.height = im.height;
+    r.label = field_label(im.field);
+    r.title = im.title.empty() ? fmt::format("{}: {} at t = {:.4g} s", sc.name, im.field, sim.system().time) : im.title;
+    const std::string p = dir + "/images/" + im.name + ".png";
+    render_png(r, p);
+    written.push_back(p);
+  }
+}
+
+class Progress {
+ public:
+  Progress(RunOptions::Progress mode, bool quiet, long total) : total_(total), start_(Clock::now()), last_(start_) {
+    if (quiet) mode = RunOptions::Progress::None;
+    if (mode == RunOptions::Progress::Auto) mode = isatty(STDERR_FILENO) ? RunOptions::Progress::Bar : RunOptions::Progress::Lines;
+    mode_ = mode;
+  }
+  void update(long step, bool force = false) {
+    if (mode_ == RunOptions::Progress::None) return;
+    auto now = Clock::now();
+    double since = std::chrono::duration<double>(now - last_).count();
+    double el = std::chrono::duration<double>(now - start_).count();
+    if (!force && since < (mode_ == RunOptions::Progress::Bar ? 0.2 : 10.0)) return;
+    last_ = now;
+    double frac = total_ > 0 ? double(step) / total_ : 1.0;
+    double sps = el > 0 ? step / el : 0.0;
+    double eta = sps > 0 ? (total_ - step) / sps : 0.0;
+    if (mode_ == RunOptions::Progress::Bar) {
+      int w = 30, fill = static_cast<int>(frac * w);
+      fmt::print(stderr, "\r[{}{}] {:5.1f}%  step {}/{}  {:.0f} steps/s  ETA {:.0f} s ", std::string(fill, '#'),
+                 std::string(w - fill, '.'), 100 * frac, step, total_, sps, eta);
+      if (step >= total_) fmt::print(stderr, "\n");
+    } else {
+      fmt::print(stderr, "progress: {:5.1f}%  step {}/{}  {:.0f} steps/s  ETA {:.0f} s\n", 100 * frac, step, total_, sps, eta);
+    }
+    std::fflush(stderr);
+  }
+  void finish_line() {
+    if (mode_ == RunOptions::Progress::Bar) fmt::print(stderr, "\n");
+  }
+
+ private:
+  RunOptions::Progress mode_;
+  long total_;
+  Clock::time_point start_, last_;
+};
+
+}  // namespace
+
+std::string derived_yaml(const Scenario& sc, const PdBody& b, const TimeStepInfo& ts) {
+  YAML::Emitter e;
+  e << YAML::BeginMap << YAML::Key << "derived" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "particles" << YAML::Value << b.n;
+  e << YAML::Key << "bonds_directed" << YAML::Value << b.bonds();
+  e << YAML::Key << "horizon" << YAML::Value << num(b.horizon);
+  e << YAML::Key << "horizon_in_spacings" << YAML::Value << num(b.horizon / b.spacing);
+  e << YAML::Key << "stencil_bonds" << YAML::Value << b.stencil.size();
+  e << YAML::Key << "lattice_isotropic_ratio" << YAML::Value << num(b.sums.isotropic_ratio);
+  e << YAML::Key << "lattice_uniaxial_ratio" << YAML::Value << num(b.sums.uniaxial_ratio);
+  e << YAML::Key << "dt_stable" << YAML::Value << num(ts.stable);
+  e << YAML::Key << "dt" << YAML::Value << num(ts.dt);
+  e << YAML::Key << "dt_rule" << YAML::Value << ts.rule;
+  e << YAML::Key << "steps" << YAML::Value << ts.steps;
+  e << YAML::Key << "pairs" << YAML::Value << YAML::BeginSeq;
+  for (const auto& d : b.derived) {
+    e << YAML::BeginMap << YAML::Key << "name" << YAML::Value << d.name;
+    e << YAML::Key << "micromodulus" << YAML::Value << num(d.micromodulus);
+    e << YAML::Key << "critical_stretch" << YAML::Value << num(d.critical_stretch);
+    if (std::isfinite(d.yield_stretch)) e << YAML::Key << "compressive_yield_stretch" << YAML::Value << num(d.yield_stretch);
+    e << YAML::Key << "effective_youngs_modulus" << YAML::Value << num(d.effective_youngs_modulus);
+    e << YAML::Key << "effective_fracture_energy" << YAML::Value << num(d.effective_fracture_energy);
+    if (d.input_fracture_energy > 0) e << YAML::Key << "input_fracture_energy" << YAML::Value << num(d.input_fracture_energy);
+    e << YAML::EndMap;
+  }
+  e << YAML::EndSeq;
+  std::vector<size_t> per(b.nmat, 0);
+  for (size_t i = 0; i < b.n; ++i) ++per[b.material[i]];
+  e << YAML::Key << "particles_per_material" << YAML::Value << YAML::BeginMap;
+  for (int m = 0; m < b.nmat; ++m) e << YAML::Key << sc.materials[m].name << YAML::Value << per[m];
+  e << YAML::EndMap << YAML::EndMap << YAML::EndMap;
+  return std::string(e.c_str()) + "\n";
+}
+
+RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
+  RunResult res;
+  res.output_dir = opt.output_dir.empty() ? "results/" + sc.name : opt.output_dir;
+  const std::string dir = res.output_dir;
+  std::error_code ec;
+  fs::create_directories(dir + "/snapshots", ec);
+  fs::create_directories(dir + "/images", ec);
+  if (ec) throw IoError(fmt::format("cannot create {}: {}", dir, ec.message()));
+
+  auto t_build = Clock::now();
+  Simulation sim(sc);
+  const PdBody& b = sim.body();
+  const TimeStepInfo& ts = sim.time_step();
+  const double build_s = std::chrono::duration<double>(Clock::now() - t_build).count();
+  write_text_atomic(dir + "/resolved.yaml", "# Scenario as run by pdlee " + std::string(kVersion) +
+                                               ": every default filled in, SI units.\n" + sc.resolved_yaml + "\n" +
+                                               derived_yaml(sc, b, ts));
+  if (!opt.quiet)
+    fmt::print("pdlee: {} particles, {} directed bonds, dt = {:.4g} s ({}; stable {:.4g} s), {} steps\n", b.n, b.bonds(),
+               ts.dt, ts.rule, ts.stable, ts.steps);
+
+  const long steps = ts.steps;
+  const long ts_every = sc.output.timeseries_interval > 0 ? sc.output.timeseries_interval : std::max(1L, (steps + 99) / 100);
+  const long snap_every = sc.output.interval;
+  Fields fields;
+  PvdCollection pvd(dir + "/run.pvd");
+  int snap_count = 0;
+  auto snapshot = [&]() {
+    if (!sc.output.snapshots) return;
+    const std::string name = fmt::format("snapshots/step_{:08d}.vtu", sim.system().step);
+    write_vtu(dir + "/" + name, sim, fields);
+    pvd.add(sim.system().time, name);
+    ++snap_count;
+  };
+
+  std::ofstream csv(dir + "/timeseries.csv");
+  if (!csv) throw IoError("cannot write " + dir + "/timeseries.csv");
+  csv << "time,step,dt,kinetic_energy,bond_energy,contact_energy,released_energy,plastic_energy,external_work,"
+         "total_energy,broken_bonds,damaged_particles,removed_particles,mass_removed,mean_displacement,"
+         "max_force_per_particle,max_von_mises_per_particle\n";
+  double peak_force = 0, peak_stress = 0;
+  Sample last;
+  bool numerical_failure = false;
+  auto record = [&](bool with_fields_only = false) {
+    last = take_sample(sim, sc.damage_threshold, fields);
+    if (with_fields_only) return;
+    const auto& e = last.energy;
+    peak_force = std::max(peak_force, last.max_force);
+    peak_stress = std::max(peak_stress, last.max_von_mises);
+    csv << fmt::format("{:.10g},{},{:.6g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{},{},{},{:.10g},{:.10g},{:.10g},{:.10g}\n",
+                       last.time, last.step, last.dt, e.kinetic, e.bond, e.contact, e.released, e.plastic, last.external_work,
+                       e.total() - last.external_work, last.broken_bonds, last.damaged_particles, last.removed_particles,
+                       last.mass_removed, last.mean_displacement, last.max_force, last.max_von_mises);
+    csv.flush();
+    if (!std::isfinite(e.total())) numerical_failure = true;
+  };
+  record();
+  snapshot();
+
+  Progress prog(opt.progress, opt.quiet, steps);
+  double loop_s = 0;
+  res.status = "completed";
+  for (long s = 1; s <= steps; ++s) {
+    auto t0 = Clock::now();
+    sim.step();
+    loop_s += std::chrono::duration<double>(Clock::now() - t0).count();
+    const bool last_step = s == steps;
+    const bool stop = g_stop_requested.load();
+    if (s % ts_every == 0 || last_step || stop) record();
+    if ((snap_every > 0 && s % snap_every == 0 && !last_step) ) {
+      if (last.step != s) record(true);
+      snapshot();
+    }
+    prog.update(s, last_step);
+    if (numerical_failure) { res.status = "numerical_failure"; break; }
+    if (stop) { res.status = "interrupted"; prog.finish_line(); break; }
+  }
+  if (last.step != sim.system().step) record();
+  if (!numerical_failure) snapshot();  // the final state (skipped if it holds NaN: the last good one stays)
+  std::vector<std::string> images;
+  if (opt.write_images && !numerical_failure) write_images(sim, fields, dir, images);
+  if (!opt.state_file.empty()) write_state(opt.state_file, b);
+
+  nlohmann::ordered_json j;
+  j["pdlee_version"] = kVersion;
+  j["scenario"] = sc.name;
+  j["source"] = sc.source_file;
+  j["status"] = res.status;
+  j["particles"] = b.n;
+  j["bonds"] = b.bonds();
+  {
+    std::vector<size_t> per(b.nmat, 0);
+    for (size_t i = 0; i < b.n; ++i) ++per[b.material[i]];
+    auto& pm = j["particles_per_material"];
+    pm = nlohmann::ordered_json::object();
+    for (int m = 0; m < b.nmat; ++m) pm[sc.materials[m].name] = per[m];
+  }
+  auto& d = j["derived"];
+  d["spacing"] = b.spacing;
+  d["horizon"] = b.horizon;
+  d["lattice_isotropic_ratio"] = b.sums.isotropic_ratio;
+  d["lattice_uniaxial_ratio"] = b.sums.uniaxial_ratio;
+  d["dt_stable"] = ts.stable;
+  d["dt"] = ts.dt;
+  d["dt_rule"] = ts.rule;
+  d["steps"] = ts.steps;
+  d["steps_run"] = sim.system().step;
+  for (const auto& p : b.derived) {
+    nlohmann::ordered_json q;
+    q["micromodulus"] = p.micromodulus;
+    q["critical_stretch"] = std::isfinite(p.critical_stretch) ? nlohmann::ordered_json(p.critical_stretch) : nlohmann::ordered_json(nullptr);
+    q["effective_youngs_modulus"] = p.effective_youngs_modulus;
+    q["effective_fracture_energy"] = std::isfinite(p.effective_fracture_energy) ? nlohmann::ordered_json(p.effective_fracture_energy) : nlohmann::ordered_json(nullptr);
+    if (std::isfinite(p.yield_stretch)) q["compressive_yield_stretch"] = p.yield_stretch;
+    (p.a == p.b ? d["materials"] : d["interfaces"])[p.name] = q;
+  }
+  auto& m = j["metrics"];
+  m["time"] = sim.system().time;
+  m["damage_threshold"] = sc.damage_threshold;
+  m["mass_loss"] = last.mass_removed;
+  m["removed_particles"] = last.removed_particles;
+  m["mean_displacement"] = last.mean_displacement;
+  m["max_force_per_particle"] = peak_force;
+  m["max_stress_per_particle"] = peak_stress;
+  m["damaged_particles"] = last.damaged_particles;
+  m["broken_bonds"] = last.broken_bonds;
+  auto& en = j["energy"];
+  en["kinetic"] = last.energy.kinetic;
+  en["bond"] = last.energy.bond;
+  en["contact"] = last.energy.contact;
+  en["released_by_broken_bonds"] = last.energy.released;
+  en["plastic"] = last.energy.plastic;
+  en["external_work"] = last.external_work;
+  auto& t = j["timing"];
+  t["wall_s"] = loop_s + build_s;
+  t["build_s"] = build_s;
+  t["loop_s"] = loop_s;
+  t["threads"] = omp_get_max_threads();
+  const double bond_steps = double(b.bonds()) * double(std::max<long>(1, sim.system().step));
+  t["ns_per_bond_step"] = b.bonds() ? loop_s * 1e9 / bond_steps : 0.0;
+  j["outputs"]["timeseries"] = "timeseries.csv";
+  j["outputs"]["snapshots"] = snap_count;
+  for (auto& p : images) j["outputs"]["images"].push_back(fs::path(p).filename().string());
+  write_text_atomic(dir + "/summary.json", j.dump(2) + "\n");
+
+  if (!opt.quiet) {
+    fmt::print("pdlee: {} at t = {:.4g} s after {} steps; {} broken bonds, {} damaged particles, mass loss {:.4g} kg\n",
+               res.status, sim.system().time, sim.system().step, last.broken_bonds, last.damaged_particles, last.mass_removed);
+    fmt::print("pdlee: loop {:.2f} s, {:.3g} ns per directed bond-step, {} thread(s)\n", loop_s, t["ns_per_bond_step"].get<double>(), omp_get_max_threads());
+    fmt::print("pdlee: summary   {}/summary.json\n", dir);
+    fmt::print("pdlee: series    {}/timeseries.csv\n", dir);
+    if (snap_count) fmt::print("pdlee: ParaView  {}/run.pvd ({} snapshots)\n", dir, snap_count);
+    for (auto& p : images) fmt::print("pdlee: picture   {}\n", p);
+  }
+  res.exit_code = res.status == "completed" ? kExitOk : (res.status == "interrupted" ? kExitInterrupted : kExitNumerical);
+  return res;
+}
+
+}  // namespace pdlee

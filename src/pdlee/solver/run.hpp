@@ -1,0 +1,34 @@
+#pragma once
+// Runs a scenario end to end: build, time loop, observers (time series, snapshots, images,
+// summary), progress display and Ctrl-C handling.
+#include <atomic>
+#include <string>
+
+#include "pdlee/scenario/scenario.hpp"
+
+namespace pdlee {
+
+struct RunOptions {
+  std::string output_dir;  // default results/<name>
+  bool quiet = false;
+  enum class Progress { Auto, Bar, Lines, None } progress = Progress::Auto;
+  std::string state_file;  // binary final state (positions, velocities, bond states) if set
+  bool write_images = true;
+};
+
+struct RunResult {
+  int exit_code = 0;
+  std::string output_dir;
+  std::string status;  // completed, interrupted, numerical_failure
+};
+
+// Set by the SIGINT handler; the loop stops at the end of the current step.
+extern std::atomic<bool> g_stop_requested;
+void install_interrupt_handler();
+
+RunResult run_scenario(const Scenario& sc, const RunOptions& opt);
+
+// Derived values as YAML text (appended to resolved.yaml and printed by `pdlee check`).
+std::string derived_yaml(const Scenario& sc, const struct PdBody& b, const struct TimeStepInfo& ts);
+
+}  // namespace pdlee

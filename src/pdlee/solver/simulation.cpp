@@ -1,0 +1,149 @@
+#include "pdlee/solver/simulation.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "pdlee/geometry/regions.hpp"
+
+namespace pdlee {
+
+TimeStepInfo choose_time_step(const Scenario& sc, double stable) {
+  TimeStepInfo t;
+  t.stable = stable;
+  double dt;
+  if (sc.time.step) {
+    dt = *sc.time.step;
+    t.rule = "fixed (time.step)";
+    if (dt > stable && !sc.time.allow_unstable_step)
+      throw InputError(sc.time.step_where, "time.step",
+                       fmt::format("step {:.4g} s is above the stable step {:.4g} s (Silling-Askari, from the stiffest "
+                                   "particle's bonds); velocity Verlet would diverge. Use at most {:.4g} s, or set "
+                                   "time.allow_unstable_step: true to run it anyway",
+                                   dt, stable, stable));
+  } else {
+    dt = sc.time.safety * stable;
+    t.rule = "safety x stable";
+    if (sc.time.max_step && *sc.time.max_step < dt) {
+      dt = *sc.time.max_step;
+      t.rule = "time.max_step";
+    }
+  }
+  // A whole number of steps that ends exactly at time.end, never above the chosen step.
+  t.steps = static_cast<long>(std::ceil(sc.time.end / dt * (1 - 1e-12)));
+  if (t.steps < 1) t.steps = 1;
+  t.dt = sc.time.end / static_cast<double>(t.steps);
+  return t;
+}
+
+Simulation::Simulation(const Scenario& sc) : Simulation(sc, build_body(sc)) {}
+
+Simulation::Simulation(const Scenario& sc, PdBody body) : sc_(sc) {
+  sys_.body = std::move(body);
+  setup();
+}
+
+void Simulation::setup() {
+  PdBody& b = sys_.body;
+  const double dc = sc_.pd.contact_distance * b.spacing;
+  contact_ = ShortRangeContact(dc, 0.3 * b.spacing);
+  ts_ = choose_time_step(sc_, stable_time_step(b));
+  // Initial velocity fields, in order.
+  for (const auto& iv : sc_.target.initial_velocity) {
+    for (uint32_t i : select_region(iv.region, b, sc_)) {
+      Vec3 v = iv.velocity;
+      if (iv.type == InitialVelocitySpec::Type::Pulse) {
+        const double xi = dot(Vec3{b.X[0][i], b.X[1][i], b.X[2][i]} - iv.center, iv.direction) / iv.width;
+        v = iv.amplitude * std::exp(-xi * xi) * iv.direction;
+      }
+      for (int d = 0; d < 3; ++d) b.v[d][i] = v[d];
+    }
+  }
+  // Boundary conditions: later entries win where regions overlap.
+  std::vector<int> owner(b.n, -1);
+  for (size_t k = 0; k < sc_.target.boundary.size(); ++k)
+    for (uint32_t i : select_region(sc_.target.boundary[k].region, b, sc_)) owner[i] = static_cast<int>(k);
+  for (size_t i = 0; i < b.n; ++i) {
+    if (owner[i] < 0) continue;
+    const auto& bc = sc_.target.boundary[owner[i]];
+    if (bc.type == BoundarySpec::Type::Clamped) {
+      clamped_.push_back(static_cast<uint32_t>(i));
+      for (int d = 0; d < 3; ++d) b.v[d][i] = 0;
+    } else {
+      driven_.push_back(static_cast<uint32_t>(i));
+      driven_v_.push_back(bc.velocity);
+      for (int d = 0; d < 3; ++d) b.v[d][i] = bc.velocity[d];
+    }
+  }
+  compute_forces();
+}
+
+void Simulation::compute_forces() {
+  PdBody& b = sys_.body;
+  for (int d = 0; d < 3; ++d) std::fill(b.f[d].begin(), b.f[d].end(), 0.0);
+  broken_total_ += bond_forces(b, sc_.pd.compression);
+  contact_.compute(b);
+}
+
+void Simulation::step() {
+  PdBody& b = sys_.body;
+  const double dt = ts_.dt, h = 0.5 * dt;
+  // Velocity Verlet: half kick + drift, forces, half kick.
+#pragma omp parallel for schedule(static)
+  for (size_t i = 0; i < b.n; ++i) {
+    const double im = h / b.mass[i];
+    for (int d = 0; d < 3; ++d) {
+      b.v[d][i] += im * b.f[d][i];
+      b.u[d][i] += dt * b.v[d][i];
+    }
+  }
+  // Constraints: clamped particles stay at rest at their reference place; driven ones move at
+  // their prescribed velocity from t = 0. The reaction force does work on the body (booked).
+  const double t1 = sys_.time + dt;
+  double work = 0;
+  for (uint32_t i : clamped_)
+    for (int d = 0; d < 3; ++d) { b.u[d][i] = 0; b.v[d][i] = 0; }
+  for (size_t k = 0; k < driven_.size(); ++k) {
+    const uint32_t i = driven_[k];
+    for (int d = 0; d < 3; ++d) {
+      work -= b.f[d][i] * driven_v_[k][d] * h;  // first half of the step, with the old force
+      b.u[d][i] = driven_v_[k][d] * t1;
+      b.v[d][i] = driven_v_[k][d];
+    }
+  }
+  compute_forces();
+#pragma omp parallel for schedule(static)
+  for (size_t i = 0; i < b.n; ++i) {
+    const double im = h / b.mass[i];
+    for (int d = 0; d < 3; ++d) b.v[d][i] += im * b.f[d][i];
+  }
+  for (uint32_t i : clamped_)
+    for (int d = 0; d < 3; ++d) b.v[d][i] = 0;
+  for (size_t k = 0; k < driven_.size(); ++k) {
+    const uint32_t i = driven_[k];
+    for (int d = 0; d < 3; ++d) {
+      work -= b.f[d][i] * driven_v_[k][d] * h;
+      b.v[d][i] = driven_v_[k][d];
+    }
+  }
+  // The constraint force is minus the internal force on a driven particle (its acceleration is
+  // zero), so its power is -f . v. Clamped particles do not move: no work.
+  external_work_ += work;
+  sys_.time = t1;
+  ++sys_.step;
+}
+
+Energies Simulation::energies() const {
+  Energies e;
+  const PdBody& b = sys_.body;
+  e.kinetic = kinetic_energy(b);
+  e.bond = bond_energy(b, sc_.pd.compression);
+  e.contact = contact_.energy(b);
+  double rel = 0, pl = 0;
+  for (size_t i = 0; i < b.n; ++i) { rel += b.released_energy[i]; pl += b.plastic_work[i]; }
+  e.released = rel;
+  e.plastic = pl;
+  return e;
+}
+
+}  // namespace pdlee

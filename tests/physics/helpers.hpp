@@ -1,0 +1,42 @@
+#pragma once
+#include <fmt/format.h>
+
+#include <string>
+
+#include "pdlee/pd/body.hpp"
+#include "pdlee/scenario/scenario.hpp"
+
+namespace pdlee::test {
+
+// Materials of Table 3 (paper) with the project's fracture-energy defaults (materials.md).
+inline const char* kLaminateMaterials = R"(
+materials:
+  gelcoat: {density: 1400 kg/m^3, youngs_modulus: 7 GPa, poisson_ratio: 0.33, fracture_energy: 150 J/m^2}
+  csm: {density: 1100 kg/m^3, youngs_modulus: 3.5 GPa, poisson_ratio: 0.33, fracture_energy: 1000 J/m^2}
+  glass_epoxy: {density: 2540 kg/m^3, youngs_modulus: 26 GPa, poisson_ratio: 0.25, fracture_energy: 1000 J/m^2}
+interfaces:
+  - {between: [gelcoat, csm], fracture_energy: 150 J/m^2}
+  - {between: [csm, glass_epoxy], fracture_energy: 500 J/m^2}
+)";
+
+inline Scenario scenario(const std::string& yaml) { return load_scenario_text(yaml, "test.yaml"); }
+
+// A box of nx x ny x nz cells of the given material. target_extra goes inside `target:` (indent
+// two spaces), top_extra at the top level (pd:, time:, ...).
+inline std::string box_yaml(int nx, int ny, int nz, double dx, const std::string& material,
+                            const std::string& target_extra = "", const std::string& top_extra = "",
+                            const std::string& horizon = "3.0001 dx") {
+  return fmt::format(R"({}
+target:
+  shape: {{type: box, min: [0, 0, 0], max: [{}, {}, {}]}}
+  spacing: {}
+  horizon: {}
+  material: {}
+{}
+{}
+)",
+                     kLaminateMaterials, nx * dx, ny * dx, nz * dx, dx, horizon, material, target_extra,
+                     top_extra.find("time:") == std::string::npos ? top_extra + "\ntime: {end: 1e-6}" : top_extra);
+}
+
+}  // namespace pdlee::test

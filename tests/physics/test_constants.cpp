@@ -1,0 +1,102 @@
+// Constants against the independent numbers of reference/physics/validation.md and report.md.
+#include <gtest/gtest.h>
+
+#include "helpers.hpp"
+#include "pdlee/pd/constants.hpp"
+#include "pdlee/pd/kernels.hpp"
+
+using namespace pdlee;
+
+constexpr double kRel = 5e-4;  // the issue's tolerance for constants
+#define EXPECT_REL(a, b, tol) EXPECT_NEAR((a) / (b), 1.0, tol) << #a " = " << (a) << " vs " << (b)
+
+TEST(Constants, MicromodulusEq3AndBulkForm) {
+  const double delta = 1.5e-3;
+  EXPECT_REL(micromodulus_paper(7e9, 0.33, delta), 4.964e21, kRel);     // gelcoat, Eq. 3
+  EXPECT_REL(micromodulus_bulk(7e9, 0.33, delta), 7.767e21, kRel);      // gelcoat, 18K form
+  EXPECT_REL(micromodulus_paper(3.5e9, 0.33, delta), 2.482e21, kRel);   // CSM
+  EXPECT_REL(micromodulus_bulk(3.5e9, 0.33, delta), 3.884e21, kRel);
+  // nu = 1/4: both forms agree exactly (glass/epoxy)
+  EXPECT_REL(micromodulus_paper(26e9, 0.25, delta), 1.962e22, kRel);
+  EXPECT_NEAR(micromodulus_paper(26e9, 0.25, delta) / micromodulus_bulk(26e9, 0.25, delta), 1.0, 1e-12);
+  // LAMMPS example: K = 14.9 GPa, delta = 1.5 mm -> c = 18K/(pi delta^4) = 1.6863e22
+  const double K = 14.9e9, nu = 0.25, E = 3 * K * (1 - 2 * nu);
+  EXPECT_REL(micromodulus_bulk(E, nu, delta), 1.6863e22, kRel);
+}
+
+TEST(Constants, CriticalStretchEq5) {
+  const double delta = 1.5e-3;
+  const double c_gel = micromodulus_paper(7e9, 0.33, delta);
+  EXPECT_REL(critical_stretch_from_energy(150, c_gel, delta), 3.56e-3, 2e-3);  // quoted to 3 digits
+  EXPECT_REL(critical_stretch_from_energy(300, c_gel, delta), 5.03e-3, 2e-3);
+  EXPECT_REL(critical_stretch_from_energy(600, c_gel, delta), 7.12e-3, 2e-3);
+  const double c_ge = micromodulus_paper(26e9, 0.25, delta);
+  EXPECT_REL(critical_stretch_from_energy(1000, c_ge, delta), 4.62e-3, 2e-3);
+  EXPECT_REL(critical_stretch_from_energy(5000, c_ge, delta), 1.03e-2, 5e-3);
+  // LAMMPS example: s00 = 5e-4 <-> G_c = 10.06 J/m^2
+  EXPECT_REL(fracture_energy_from_stretch(5e-4, 1.6863e22, delta), 10.06, kRel);
+  // the inverse is exact
+  EXPECT_NEAR(fracture_energy_from_stretch(critical_stretch_from_energy(150, c_gel, delta), c_gel, delta), 150.0, 1e-9);
+}
+
+TEST(Constants, InterfaceSeriesMicromodulusAndStretch) {
+  // peridynamics.md section 5: harmonic c_eff = 3.31e21 (gelcoat/CSM), 4.41e21 (CSM/GFRP);
+  // CSM/GFRP G_int = 500 J/m^2 -> s_c = 6.90e-3.
+  auto sc = test::scenario(test::box_yaml(8, 8, 8, 0.5e-3, "gelcoat", "", "", "1.5 mm"));
+  PdBody b;
+  b.horizon = 1.5e-3;
+  b.spacing = 0.5e-3;
+  b.stencil = make_stencil(b.spacing, b.horizon, PartialVolume::None);
+  b.sums = lattice_sums(b.stencil, b.spacing, b.horizon);
+  build_pair_table(sc, b);
+  const int g = sc.material_index("gelcoat"), c = sc.material_index("csm"), e = sc.material_index("glass_epoxy");
+  EXPECT_REL(b.params(g, c).c, 3.31e21, 2e-3);
+  EXPECT_REL(b.params(c, e).c, 4.406e21, kRel);
+  EXPECT_REL(b.params(c, e).critical_stretch, 6.90e-3, 2e-3);
+  // gelcoat/CSM: 200 J/m^2 -> 5.0e-3 (quoted to 2 digits), scaled to the 150 J/m^2 used here
+  EXPECT_REL(b.params(g, c).critical_stretch, 5.0e-3 * std::sqrt(150.0 / 200.0), 1e-2);
+  EXPECT_EQ(b.params(g, c).c, b.params(c, g).c);
+}
+
+TEST(Constants, SphereVolumeMassReproducesTable3) {
+  // Table 3: PD particle masses 9.163e-8 / 7.199e-8 / 1.662e-7 kg for d = 0.5 mm.
+  auto yaml = fmt::format(R"({}
+target:
+  shape: {{type: box, min: [0, 0, 0], max: [2 mm, 2 mm, 6 mm]}}
+  spacing: 0.5 mm
+  layers: [{{material: gelcoat, thickness: 2 mm}}, {{material: csm, thickness: 2 mm}}, {{material: glass_epoxy, thickness: 2 mm}}]
+pd: {{mass: sphere}}
+time: {{end: 1 us}}
+)", test::kLaminateMaterials);
+  PdBody b = build_body(test::scenario(yaml));
+  const double expect[3] = {9.163e-8, 7.199e-8, 1.662e-7};
+  int seen[3] = {0, 0, 0};
+  for (size_t i = 0; i < b.n; ++i) {
+    const int l = b.layer[i];
+    EXPECT_REL(b.mass[i], expect[l], kRel);
+    ++seen[l];
+  }
+  EXPECT_GT(seen[0], 0);
+  EXPECT_GT(seen[1], 0);
+  EXPECT_GT(seen[2], 0);
+}
+
+TEST(Constants, StableStepSillingAskari) {
+  // validation.md section F: gelcoat 1.99e-7, CSM 2.50e-7, glass/epoxy 1.35e-7 s (paper c, dx 0.5 mm, delta 3 dx).
+  for (auto [mat, expect] : {std::pair{"gelcoat", 1.99e-7}, {"csm", 2.50e-7}, {"glass_epoxy", 1.35e-7}}) {
+    PdBody b = build_body(test::scenario(test::box_yaml(10, 10, 10, 0.5e-3, mat)));
+    EXPECT_REL(stable_time_step(b), expect, 5e-3);  // quoted to 3 digits
+  }
+}
+
+TEST(Constants, LatticeSumsMatchReference) {
+  // validation.md section D: sc lattice, delta = 3.0001 dx: isotropic 1.1207 / 0.9001, uniaxial 1.0563 / 0.8648.
+  const double dx = 1.0, delta = 3.0001;
+  auto none = lattice_sums(make_stencil(dx, delta, PartialVolume::None), dx, delta);
+  auto lin = lattice_sums(make_stencil(dx, delta, PartialVolume::Linear), dx, delta);
+  EXPECT_EQ(make_stencil(dx, delta, PartialVolume::None).size(), 122u);
+  EXPECT_NEAR(none.isotropic_ratio, 1.1207, 1e-3 * 1.1207);
+  EXPECT_NEAR(none.uniaxial_ratio, 1.0563, 1e-3 * 1.0563);
+  EXPECT_NEAR(lin.isotropic_ratio, 0.9001, 1e-3 * 0.9001);
+  EXPECT_NEAR(lin.uniaxial_ratio, 0.8648, 1e-3 * 0.8648);
+}

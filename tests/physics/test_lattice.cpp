@@ -1,0 +1,222 @@
+// The discrete sc lattice against its closed-form energy density (validation.md section D),
+// bond breaking, damage and the plane fracture energy.
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+#include "helpers.hpp"
+#include "pdlee/pd/constants.hpp"
+#include "pdlee/pd/kernels.hpp"
+
+using namespace pdlee;
+
+namespace {
+
+const double kDelta = 3.0001e-3;  // horizon of the 1 mm lattices below
+
+// A fully periodic block; homogeneous strain is imposed on the periodic cell itself by mapping
+// every reference bond vector xi -> (I + eps) xi while keeping |xi| as the reference length, so
+// that wrapped bonds see the same strain as the others.
+PdBody strained_block(const std::string& top, Vec3 strain) {
+  auto sc = test::scenario(test::box_yaml(8, 8, 8, 1e-3, "glass_epoxy", "  periodic: [x, y, z]", top));
+  PdBody b = build_body(sc);
+  for (auto& e : b.stencil)
+    for (int d = 0; d < 3; ++d) e.xi[d] *= 1.0 + strain[d];
+  return b;
+}
+
+double energy_ratio(const std::string& top, bool isotropic) {
+  const double eps = 1e-4;
+  const double c = micromodulus_paper(26e9, 0.25, kDelta);  // nominal c, before any calibration
+  PdBody b = strained_block(top, isotropic ? Vec3{eps, eps, eps} : Vec3{0, 0, eps});
+  const double W = bond_energy(b, Compression::Elastic) / (double(b.n) * b.volume[0]);
+  const double d4 = std::pow(kDelta, 4), pi = std::numbers::pi;
+  // Continuum PMB: isotropic 9K eps^2/2 with K = pi c delta^4/18; uniaxial strain (lambda + 2 mu) eps^2/2
+  // = 0.6 E_PD eps^2 with E_PD = pi c delta^4/12.
+  const double W0 = isotropic ? 4.5 * (pi * c * d4 / 18.0) * eps * eps : 0.6 * (pi * c * d4 / 12.0) * eps * eps;
+  return W / W0;
+}
+
+}  // namespace
+
+TEST(Lattice, PeriodicBlockEnergyDensityMatchesClosedForm) {
+  // validation.md section D, delta = 3.0001 dx: 1.1207 isotropic / 1.0563 uniaxial without partial
+  // volumes, 0.9001 / 0.8648 with LAMMPS's linear factor; +-0.1%.
+  EXPECT_NEAR(energy_ratio("", true), 1.1207, 1.1207e-3);
+  EXPECT_NEAR(energy_ratio("", false), 1.0563, 1.0563e-3);
+  EXPECT_NEAR(energy_ratio("pd: {partial_volume: linear}", true), 0.9001, 0.9001e-3);
+  EXPECT_NEAR(energy_ratio("pd: {partial_volume: linear}", false), 0.8648, 0.8648e-3);
+}
+
+TEST(Lattice, CalibrationMakesUniaxialStiffnessExact) {
+  EXPECT_NEAR(energy_ratio("pd: {calibration: lattice}", false), 1.000, 1e-3);
+  EXPECT_NEAR(energy_ratio("pd: {calibration: lattice, partial_volume: linear}", false), 1.000, 1e-3);
+  // the sc lattice is not isotropic: calibrated in uniaxial strain, isotropic reads 1.1207/1.0563 = 1.061
+  EXPECT_NEAR(energy_ratio("pd: {calibration: lattice}", true), 1.1207 / 1.0563, 1.5e-3);
+}
+
+TEST(Lattice, HomogeneousStrainGivesNoNetForce) {
+  PdBody b = strained_block("", {2e-4, -1e-4, 3e-4});
+  bond_forces(b, Compression::Elastic);
+  // scale: the force of one axial nearest-neighbour bond at this strain
+  const double f1 = b.pair[0].c * 3e-4 * b.volume[0] * b.volume[0];
+  double worst = 0;
+  for (size_t i = 0; i < b.n; ++i)
+    worst = std::max({worst, std::abs(b.f[0][i]), std::abs(b.f[1][i]), std::abs(b.f[2][i])});
+  EXPECT_LT(worst, 1e-9 * f1);
+}
+
+namespace {
+
+// Two particles, one bond along z, between two materials (1 cell each) or of one material.
+PdBody pair_body(const std::string& lower, const std::string& upper, const std::string& top = "") {
+  auto yaml = fmt::format(R"({}
+target:
+  shape: {{type: box, min: [0, 0, 0], max: [1 mm, 1 mm, 2 mm]}}
+  spacing: 1 mm
+  horizon: 1.5 mm
+  layers: [{{material: {}, thickness: 1 mm}}, {{material: {}, thickness: 1 mm}}]
+{}
+time: {{end: 1 us}}
+)", test::kLaminateMaterials, upper, lower, top);
+  PdBody b = build_body(test::scenario(yaml));
+  EXPECT_EQ(b.n, 2u);
+  EXPECT_EQ(b.bonds(), 2u);
+  return b;
+}
+
+bool stretch_and_check(PdBody& b, double s) {
+  // particle 0 is at the bottom (z = 0.5 mm); move particle 1 so that the bond has stretch s
+  b.u[2][0] = 0;
+  b.u[2][1] = s * b.spacing;
+  for (int d = 0; d < 3; ++d) std::fill(b.f[d].begin(), b.f[d].end(), 0.0);
+  bond_forces(b, Compression::Capped);
+  return !(b.bond_code[0] & kBondBroken);
+}
+
+}  // namespace
+
+TEST(Bonds, BreakAboveCriticalStretchAndNeverHeal) {
+  PdBody b = pair_body("gelcoat", "gelcoat");
+  const double sc = b.params(b.material[0], b.material[1]).critical_stretch;
+  EXPECT_NEAR(sc, critical_stretch_from_energy(150, micromodulus_paper(7e9, 0.33, 1.5e-3), 1.5e-3), 1e-15);
+  EXPECT_TRUE(stretch_and_check(b, sc * (1 - 1e-9)));
+  EXPECT_GT(std::abs(b.f[2][0]), 0.0);
+  EXPECT_FALSE(stretch_and_check(b, sc * (1 + 1e-9)));
+  EXPECT_TRUE(b.bond_code[1] & kBondBroken);  // the other copy breaks in the same call
+  EXPECT_EQ(b.f[2][0], 0.0);                   // a broken bond carries no force
+  EXPECT_FALSE(stretch_and_check(b, 0.0));     // back to rest: still broken
+  EXPECT_FALSE(stretch_and_check(b, -0.01));
+}
+
+TEST(Bonds, InterfaceBondsBreakAtTheInterfaceStretch) {
+  // CSM/glass-epoxy interface, G_int = 500 J/m^2, series micromodulus -> s_c from Eq. 5 with c_eff
+  PdBody b = pair_body("csm", "glass_epoxy");
+  ASSERT_NE(b.material[0], b.material[1]);
+  const auto& p = b.params(b.material[0], b.material[1]);
+  const double c1 = micromodulus_paper(3.5e9, 0.33, 1.5e-3), c2 = micromodulus_paper(26e9, 0.25, 1.5e-3);
+  const double ceff = 2 * c1 * c2 / (c1 + c2);
+  EXPECT_NEAR(p.c / ceff, 1.0, 1e-12);
+  const double sint = critical_stretch_from_energy(500, ceff, 1.5e-3);
+  EXPECT_NEAR(p.critical_stretch / sint, 1.0, 1e-12);
+  // the interface value lies between the two materials' own values here, so this is not either side's
+  EXPECT_TRUE(stretch_and_check(b, sint * (1 - 1e-9)));
+  EXPECT_FALSE(stretch_and_check(b, sint * (1 + 1e-9)));
+  // the 'weaker' strength rule takes the smaller of the two materials' critical stretches
+  PdBody w = pair_body("csm", "glass_epoxy", "pd: {interface_strength: weaker}");
+  EXPECT_NEAR(w.params(w.material[0], w.material[1]).critical_stretch,
+              critical_stretch_from_energy(1000, c2, 1.5e-3), 1e-15);
+}
+
+TEST(Bonds, CompressionBelowYieldCarriesExactlyTheCap) {
+  // Eq. 6: below s_yc the bond force is c * s_yc (times V_i V_j)
+  auto top = "pd: {compression: capped}";
+  PdBody b = pair_body("gelcoat", "gelcoat", top);
+  auto& p = b.pair[b.material[0] * b.nmat + b.material[0]];
+  p.yield_stretch = -0.02;
+  const double cap = p.c * p.yield_stretch * b.volume[0] * b.volume[1];
+  for (double s : {-0.03, -0.05, -0.2}) {
+    stretch_and_check(b, s);
+    EXPECT_DOUBLE_EQ(b.f[2][0], cap);  // particle 0 is pushed down (away from 1) by |c s_yc V V|
+    EXPECT_DOUBLE_EQ(b.f[2][1], -cap);
+  }
+  stretch_and_check(b, -0.01);  // above the yield stretch: elastic
+  EXPECT_NEAR(b.f[2][1], -p.c * -0.01 * b.volume[0] * b.volume[1], 1e-9 * std::abs(cap));
+}
+
+TEST(Bonds, PlasticCompressionKeepsAPermanentSet) {
+  PdBody b = pair_body("gelcoat", "gelcoat", "pd: {compression: plastic}");
+  auto& p = b.pair[b.material[0] * b.nmat + b.material[0]];
+  p.yield_stretch = -0.02;
+  b.bond_plastic.assign(b.bonds(), 0.0f);
+  const double VV = b.volume[0] * b.volume[1];
+  b.u[2][1] = -0.05 * b.spacing;
+  bond_forces(b, Compression::Plastic);  // yields: plastic stretch -0.03
+  for (int d = 0; d < 3; ++d) std::fill(b.f[d].begin(), b.f[d].end(), 0.0);
+  b.u[2][1] = -0.03 * b.spacing;  // unload to the permanent set: no force
+  bond_forces(b, Compression::Plastic);
+  EXPECT_NEAR(b.f[2][1], 0.0, 1e-6 * p.c * 0.02 * VV);
+  EXPECT_NEAR(b.bond_plastic[0], -0.03, 1e-6);
+  EXPECT_GT(b.plastic_work[0] + b.plastic_work[1], 0.0);
+}
+
+TEST(Damage, ZeroIntactOneIsolated) {
+  PdBody b = build_body(test::scenario(test::box_yaml(6, 6, 6, 1e-3, "gelcoat")));
+  std::vector<double> phi;
+  compute_damage(b, phi);
+  for (double v : phi) EXPECT_EQ(v, 0.0);
+  const size_t i = 3 * 36 + 3 * 6 + 3;
+  for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k) b.bond_code[k] |= kBondBroken;
+  compute_damage(b, phi);
+  EXPECT_EQ(phi[i], 1.0);
+  // a neighbour lost exactly one bond of its family
+  const size_t j = i + 1;
+  const double expect = 1.0 / double(b.bond_offset[j + 1] - b.bond_offset[j]);
+  EXPECT_NEAR(phi[j], 0.0, 1e-15);  // i's bonds were broken only on i's side so far
+  for (uint32_t k = b.bond_offset[j]; k < b.bond_offset[j + 1]; ++k)
+    if (b.bond_j[k] == i) b.bond_code[k] |= kBondBroken;
+  compute_damage(b, phi);
+  EXPECT_NEAR(phi[j], expect, 1e-14);
+}
+
+namespace {
+
+// Energy to cut every bond crossing the plane z = L/2 of a block periodic in x and y, per unit
+// area, by separating the two halves slowly (steps of s_c dx / 1500), as a ratio to G_c.
+double plane_energy_ratio(const std::string& top) {
+  const double dx = 1e-3;
+  auto sc = test::scenario(test::box_yaml(7, 7, 8, dx, "gelcoat", "  periodic: [x, y]", top));
+  PdBody b = build_body(sc);
+  const double s_c = b.pair[b.material[0] * b.nmat + b.material[0]].critical_stretch;
+  const double step = s_c * dx / 1500;
+  const double zmid = 4 * dx + b.origin.z - 0.5 * dx;
+  for (int k = 1; broken_bond_count(b) < b.bonds() && k < 200000; ++k) {
+    for (size_t i = 0; i < b.n; ++i)
+      if (b.X[2][i] > zmid) b.u[2][i] = k * step;
+    bond_forces(b, Compression::Elastic);
+    // bonds that never cross the plane stay intact: stop when the released energy stops changing
+    if (k % 2000 == 0) {
+      uint64_t crossing_intact = 0;
+      for (size_t i = 0; i < b.n; ++i)
+        for (uint32_t q = b.bond_offset[i]; q < b.bond_offset[i + 1]; ++q)
+          if (!(b.bond_code[q] & kBondBroken) && ((b.X[2][i] > zmid) != (b.X[2][b.bond_j[q]] > zmid))) ++crossing_intact;
+      if (crossing_intact == 0) break;
+    }
+  }
+  double released = 0;
+  for (double e : b.released_energy) released += e;
+  const double area = 7 * dx * 7 * dx;
+  const double ratio = released / area / 150.0;
+  std::printf("plane energy / G_c = %.5f (%s)\n", ratio, top.c_str());
+  return ratio;
+}
+
+}  // namespace
+
+TEST(Fracture, PlaneEnergyEqualsLatticeValue) {
+  // validation: 1.147 G_c at delta = 3 dx without partial volumes, 0.873 G_c with LAMMPS's factor (+-0.5%)
+  EXPECT_NEAR(plane_energy_ratio(""), 1.147, 1.147 * 5e-3);
+  EXPECT_NEAR(plane_energy_ratio("pd: {partial_volume: linear}"), 0.873, 0.873 * 5e-3);
+  // the lattice calibration makes it G_c
+  EXPECT_NEAR(plane_energy_ratio("pd: {calibration: lattice}"), 1.0, 5e-3);
+}
