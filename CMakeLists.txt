@@ -10,7 +10,7 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(PDLEE_WERROR "Treat warnings as errors" ON)
-option(PDLEE_NATIVE "Tune for the build machine (-march=native)" OFF)
+option(PDLEE_NATIVE "Tune for the build machine (-march=native); pdlee is built where it runs" ON)
 option(PDLEE_BUILD_TESTS "Build tests" ON)
 option(PDLEE_BUILD_BENCH "Build benchmarks" ON)
 
@@ -51,3 +51,6 @@ endif()
 if(PDLEE_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# GCC 12 reports a false -Wdangling-pointer inside yaml-cpp's inline node code.
+set_source_files_properties(src/pdlee/scenario/load.cpp PROPERTIES COMPILE_OPTIONS -Wno-dangling-pointer)

@@ -34,9 +34,9 @@ static void BM_BondForces(benchmark::State& state) {
   }
   state.counters["particles"] = static_cast<double>(b.n);
   state.counters["bonds"] = static_cast<double>(b.bonds());
-  state.counters["ns_per_bond_step"] = benchmark::Counter(static_cast<double>(b.bonds()) * static_cast<double>(state.iterations()),
+  // kIsRate divides by the elapsed seconds, kInvert flips it: seconds per (value) -> ns per bond-step.
+  state.counters["ns_per_bond_step"] = benchmark::Counter(static_cast<double>(b.bonds()) * static_cast<double>(state.iterations()) * 1e-9,
                                                           benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.counters["ns_per_bond_step"] = state.counters["ns_per_bond_step"] * 1e9;
 }
 BENCHMARK(BM_BondForces)->Args({46, 1})->Args({46, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 

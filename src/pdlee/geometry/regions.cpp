@@ -2,24 +2,28 @@
 
 namespace pdlee {
 
-bool in_region(const RegionSpec& r, const PdBody& b, size_t i, const Scenario& sc) {
+bool region_contains(const RegionSpec& r, Vec3 p, double depth, int layer, int material, const Scenario& sc) {
   using T = RegionSpec::Type;
-  const Vec3 p{b.X[0][i], b.X[1][i], b.X[2][i]};  // regions are defined on the reference configuration
   switch (r.type) {
     case T::All: return true;
     case T::Box: return p.x >= r.min.x && p.x <= r.max.x && p.y >= r.min.y && p.y <= r.max.y && p.z >= r.min.z && p.z <= r.max.z;
     case T::Sphere: return norm(p - r.center) <= r.radius;
     case T::HalfSpace: return dot(p - r.point, r.normal) >= 0;
-    case T::Material: return b.material_names[b.material[i]] == r.material;
+    case T::Material: return sc.materials[material].name == r.material;
     case T::Layer: {
       const auto& L = sc.target.layers;
       for (size_t l = 0; l < L.size(); ++l)
-        if (L[l].name == r.layer || std::to_string(l) == r.layer) return b.layer[i] == l;
+        if (L[l].name == r.layer || std::to_string(l) == r.layer) return layer == static_cast<int>(l);
       return false;
     }
-    case T::Surface: return b.depth[i] <= r.depth;
+    case T::Surface: return depth <= r.depth;
   }
   return false;
+}
+
+bool in_region(const RegionSpec& r, const PdBody& b, size_t i, const Scenario& sc) {
+  // regions are defined on the reference configuration
+  return region_contains(r, Vec3{b.X[0][i], b.X[1][i], b.X[2][i]}, b.depth[i], b.layer[i], b.material[i], sc);
 }
 
 std::vector<uint32_t> select_region(const RegionSpec& r, const PdBody& b, const Scenario& sc) {

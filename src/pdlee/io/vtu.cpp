@@ -76,8 +76,13 @@ void write_vtu(const std::string& path, const Simulation& sim, const Fields& f) 
   xml += fmt::format("    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", n, n);
   xml += "      <PointData Scalars=\"damage\" Vectors=\"displacement\">\n";
   for (auto& a : pdata) xml += "  " + decl(a);
-  xml += "      </PointData>\n      <Points>\n  " + decl(points) + "      </Points>\n      <Cells>\n";
-  xml += "  " + decl(conn) + "  " + decl(offs) + "  " + decl(types);
+  // One decl() per statement: decl() advances `offset`, and the operands of a chain of string
+  // `+` are not evaluated in a guaranteed order, so the offsets must be taken in the order the
+  // arrays are appended below (pdata, points, conn, offs, types).
+  xml += "      </PointData>\n      <Points>\n";
+  xml += "  " + decl(points);
+  xml += "      </Points>\n      <Cells>\n";
+  for (const Array* a : {&conn, &offs, &types}) xml += "  " + decl(*a);
   xml += "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n  <AppendedData encoding=\"raw\">\n   _";
   const std::string tmp = path + ".tmp";
   {

@@ -55,6 +55,7 @@ struct PdBody {
   std::vector<uint32_t> bond_j;
   std::vector<uint16_t> bond_code;    // stencil index | kBondBroken
   std::vector<float> bond_scale;      // partial volume x surface correction
+  bool per_bond_scale = false;        // false: bond_scale equals the stencil's volume factor
   std::vector<float> bond_plastic;    // plastic stretch (Compression::Plastic only)
 
   // material pairs

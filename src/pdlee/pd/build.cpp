@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "pdlee/geometry/regions.hpp"
 #include "pdlee/geometry/shapes.hpp"
 #include "pdlee/pd/body.hpp"
 #include "pdlee/pd/surface_correction.hpp"
@@ -21,6 +22,25 @@ double base_micromodulus(const MaterialSpec& m, const PdOptions& o, double delta
 double stretch_for_energy(double G, double c, const PdOptions& o, const PdBody& b) {
   if (o.calibration == Calibration::Lattice) return std::sqrt(G / (c * b.sums.plane_energy_per_c_sc2));
   return critical_stretch_from_energy(G, c, b.horizon);
+}
+
+// Does the reference segment from particle p along xi cross one of the precrack rectangles?
+bool crosses_precrack(const std::vector<PrecrackSpec>& cracks, const PdBody& b, size_t p, const StencilEntry& e) {
+  const Vec3 a{b.X[0][p], b.X[1][p], b.X[2][p]};
+  for (const auto& c : cracks) {
+    const int ax = c.axis;
+    const double s0 = a[ax] - c.at, s1 = a[ax] + e.xi[ax] - c.at;
+    if ((s0 < 0) == (s1 < 0)) continue;
+    const double t = s0 / (s0 - s1);
+    bool inside = true;
+    for (int d = 0; d < 3; ++d) {
+      if (d == ax) continue;
+      const double x = a[d] + t * e.xi[d];
+      inside = inside && x >= c.min[d] && x <= c.max[d];
+    }
+    if (inside) return true;
+  }
+  return false;
 }
 
 }  // namespace
@@ -105,6 +125,25 @@ PdBody build_body(const Scenario& sc) {
 
   SourceLocation where{sc.source_file};
   LatticeFill L = fill_lattice(t, where);
+  const int single = t.layers.empty() ? sc.material_index(t.material) : -1;
+  auto layer_of = [&](size_t p) { return t.layers.empty() ? 0 : layer_at_depth(t.layers, L.depth[p]); };
+  auto material_of = [&](int lay) { return t.layers.empty() ? single : sc.material_index(t.layers[lay].material); };
+  if (!t.remove.empty()) {  // notches and holes: drop those lattice points before any bond exists
+    size_t keep = 0;
+    for (size_t p = 0; p < L.cell.size(); ++p) {
+      const Vec3 x = L.origin + t.spacing * Vec3{double(L.cell[p][0]), double(L.cell[p][1]), double(L.cell[p][2])};
+      const int lay = layer_of(p);
+      bool drop = false;
+      for (const auto& r : t.remove) drop = drop || region_contains(r, x, L.depth[p], lay, material_of(lay), sc);
+      if (drop) continue;
+      L.cell[keep] = L.cell[p];
+      L.depth[keep] = L.depth[p];
+      ++keep;
+    }
+    L.cell.resize(keep);
+    L.depth.resize(keep);
+    if (keep == 0) throw InputError(where, "target.remove", "the removal regions remove every particle");
+  }
   b.origin = L.origin;
   b.dims = L.dims;
   const int reach = static_cast<int>(std::floor(t.horizon / t.spacing + 1e-9));
@@ -128,11 +167,10 @@ PdBody build_body(const Scenario& sc) {
   b.released_energy.assign(n, 0.0);
   b.plastic_work.assign(n, 0.0);
   const double V = t.spacing * t.spacing * t.spacing;
-  const int single = t.layers.empty() ? sc.material_index(t.material) : -1;
   for (size_t i = 0; i < n; ++i) {
     for (int d = 0; d < 3; ++d) b.X[d][i] = L.origin[d] + L.cell[i][d] * t.spacing;
-    int lay = t.layers.empty() ? 0 : layer_at_depth(t.layers, L.depth[i]);
-    int mat = t.layers.empty() ? single : sc.material_index(t.layers[lay].material);
+    const int lay = layer_of(i);
+    const int mat = material_of(lay);
     b.layer[i] = static_cast<uint8_t>(lay);
     b.material[i] = static_cast<uint8_t>(mat);
     b.volume[i] = V;
@@ -166,6 +204,7 @@ PdBody build_body(const Scenario& sc) {
       if (!ok) continue;
       int32_t q = grid[gidx(c[0], c[1], c[2])];
       if (q < 0) continue;
+      if (!t.precracks.empty() && crosses_precrack(t.precracks, b, p, b.stencil[s])) continue;
       b.bond_j.push_back(static_cast<uint32_t>(q));
       b.bond_code.push_back(static_cast<uint16_t>(s));
       b.bond_scale.push_back(static_cast<float>(b.stencil[s].volume_factor));

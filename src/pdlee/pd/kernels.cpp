@@ -9,9 +9,59 @@ namespace pdlee {
 
 namespace {
 
-// One loop for all three compression laws; the law is a template parameter (no branch per bond
-// beyond the compiled-in one).
-template <Compression Law>
+// Law constants with the lattice cell volume folded in: all particles of a lattice body have the
+// same volume V, so V_i V_j = V^2 (kept in the table, not loaded per bond).
+struct KernelParams {
+  double cvv, critical_stretch, yield_stretch, c;
+};
+
+// Forces of the intact bonds k0..k1 of one particle, branch-free so that it vectorises (gathers);
+// a separate function so that the compiler sees the restrict pointers (not OpenMP's shared block).
+// Returns 1 if some intact bond exceeds its critical stretch (handled by the caller).
+template <Compression Law, bool Multi, bool PerBond>
+inline int intact_bonds_force(size_t k0, size_t k1, double uxi, double uyi, double uzi, const double* __restrict ux,
+                              const double* __restrict uy, const double* __restrict uz, const uint32_t* __restrict bj,
+                              const uint16_t* __restrict code, const float* __restrict scale, const uint8_t* __restrict mat,
+                              const double* __restrict pcvv, const double* __restrict psc, const double* __restrict pys,
+                              const double* __restrict sx, const double* __restrict sy,
+                              const double* __restrict sz, const double* __restrict sr0, const double* __restrict sinv,
+                              const double* __restrict sfac, double& fx, double& fy, double& fz) {
+  double ax = 0, ay = 0, az = 0;
+  int breaking = 0;
+#pragma omp simd reduction(+ : ax, ay, az) reduction(| : breaking)
+  for (size_t k = k0; k < k1; ++k) {
+    const int cd = code[k];
+    const int q = cd & ~kBondBroken;
+    const uint32_t j = bj[k];
+    // Eq. 4 with the bond vector as reference vector + displacement difference (periodic-safe).
+    const double dx = sx[q] + (ux[j] - uxi);
+    const double dy = sy[q] + (uy[j] - uyi);
+    const double dz = sz[q] + (uz[j] - uzi);
+    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double s = (r - sr0[q]) * sinv[q];
+    const int m = Multi ? mat[j] : 0;  // material pair column (pcvv etc. point at particle i's row)
+    const double w = PerBond ? static_cast<double>(scale[k]) : sfac[q];
+    const bool intact = (cd & kBondBroken) == 0;
+    const bool breaks = s > psc[m];
+    breaking |= (intact & breaks);
+    double sf = s;
+    if constexpr (Law == Compression::Capped) sf = std::max(s, pys[m]);  // Eq. 6
+    // Eq. 2: f = c s n, times V_i V_j and the partial-volume/surface factor.
+    const double fm = (intact & !breaks) ? pcvv[m] * sf * w / r : 0.0;
+    ax += fm * dx;
+    ay += fm * dy;
+    az += fm * dz;
+  }
+  fx = ax;
+  fy = ay;
+  fz = az;
+  return breaking;
+}
+
+// One loop for all compression laws and body kinds; the variants are template parameters, so no
+// branch per bond beyond the compiled-in ones. Multi: more than one material (pair-table lookup
+// per bond). PerBond: per-bond factors (surface correction) instead of the stencil's.
+template <Compression Law, bool Multi, bool PerBond>
 uint64_t bond_forces_impl(PdBody& b) {
   const size_t n = b.n;
   const double* __restrict ux = b.u[0].data();
@@ -26,76 +76,122 @@ uint64_t bond_forces_impl(PdBody& b) {
   const float* __restrict scale = b.bond_scale.data();
   float* __restrict plastic = b.bond_plastic.data();
   const uint8_t* __restrict mat = b.material.data();
-  const double* __restrict vol = b.volume.data();
   const StencilEntry* __restrict st = b.stencil.data();
-  const BondParams* __restrict pairs = b.pair.data();
   const int nm = b.nmat;
+  const double V2 = b.volume[0] * b.volume[0];
+  std::vector<KernelParams> table(b.pair.size());
+  for (size_t q = 0; q < table.size(); ++q)
+    table[q] = {b.pair[q].c * V2, b.pair[q].critical_stretch, b.pair[q].yield_stretch, b.pair[q].c};
+  const KernelParams* __restrict pairs = table.data();
+  std::vector<double> ptab(3 * table.size());
+  for (size_t q = 0; q < table.size(); ++q) {
+    ptab[q] = table[q].cvv;
+    ptab[table.size() + q] = table[q].critical_stretch;
+    ptab[2 * table.size() + q] = table[q].yield_stretch;
+  }
+  const double* pcvv = ptab.data();
+  const double* psc = pcvv + table.size();
+  const double* pys = psc + table.size();
+  // The stencil as separate arrays, so that the vectorised loop gathers plain doubles.
+  const size_t ns = b.stencil.size();
+  std::vector<double> soa(6 * ns);
+  for (size_t q = 0; q < ns; ++q) {
+    const auto& e = b.stencil[q];
+    soa[q] = e.xi[0]; soa[ns + q] = e.xi[1]; soa[2 * ns + q] = e.xi[2];
+    soa[3 * ns + q] = e.r0; soa[4 * ns + q] = e.inv_r0; soa[5 * ns + q] = e.volume_factor;
+  }
+  const double* __restrict sx = soa.data();
+  const double* __restrict sy = sx + ns;
+  const double* __restrict sz = sy + ns;
+  const double* __restrict sr0 = sz + ns;
+  const double* __restrict sinv = sr0 + ns;
+  const double* __restrict sfac = sinv + ns;
   uint64_t broken = 0;
 #pragma omp parallel for schedule(static, 256) reduction(+ : broken)
   for (size_t i = 0; i < n; ++i) {
     const double uxi = ux[i], uyi = uy[i], uzi = uz[i];
-    const BondParams* __restrict row = pairs + mat[i] * nm;
-    const double vi = vol[i];
-    double ax = 0, ay = 0, az = 0, released = 0, dissipated = 0;
-    for (uint32_t k = off[i]; k < off[i + 1]; ++k) {
-      const uint16_t cd = code[k];
-      if (cd & kBondBroken) continue;
-      const uint32_t j = bj[k];
-      const StencilEntry& e = st[cd];
-      // Eq. 4 with the bond vector as reference vector + displacement difference (periodic-safe).
-      const double dx = e.xi[0] + (ux[j] - uxi);
-      const double dy = e.xi[1] + (uy[j] - uyi);
-      const double dz = e.xi[2] + (uz[j] - uzi);
-      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-      const double s = (r - e.r0) * e.inv_r0;
-      const BondParams& p = row[mat[j]];
-      const double w = static_cast<double>(scale[k]) * vi * vol[j];
-      if (s > p.critical_stretch) {
-        // Irreversible break; half the bond's energy is booked at each end.
-        code[k] = cd | kBondBroken;
-        double en;
-        if constexpr (Law == Compression::Plastic) {
-          const double el = s - plastic[k];
-          en = 0.5 * p.c * el * el;
-        } else {
-          en = PmbBond::capped_energy(s, p);
+    const KernelParams* __restrict row = pairs + (Multi ? mat[i] * nm : 0);
+    double ax = 0, ay = 0, az = 0;
+    const uint32_t k0 = off[i], k1 = off[i + 1];
+    if constexpr (Law != Compression::Plastic) {
+      // Branch-free pass (vectorises with gathers): broken or breaking bonds contribute nothing;
+      // bonds that break now are handled in the scalar pass below, which is rare.
+      const size_t ro = Multi ? size_t(mat[i]) * nm : 0;
+      const int breaking = intact_bonds_force<Law, Multi, PerBond>(k0, k1, uxi, uyi, uzi, ux, uy, uz, bj, code, scale, mat,
+                                                                   pcvv + ro, psc + ro, pys + ro, sx, sy, sz, sr0, sinv, sfac, ax, ay, az);
+      if (breaking) {
+        double released = 0;
+        for (uint32_t k = k0; k < k1; ++k) {
+          const uint16_t cd = code[k];
+          if (cd & kBondBroken) continue;
+          const uint32_t j = bj[k];
+          const StencilEntry& e = st[cd];
+          const double dx = e.xi[0] + (ux[j] - uxi), dy = e.xi[1] + (uy[j] - uyi), dz = e.xi[2] + (uz[j] - uzi);
+          const double s = (std::sqrt(dx * dx + dy * dy + dz * dz) - e.r0) * e.inv_r0;
+          const KernelParams& p = Multi ? row[mat[j]] : row[0];
+          if (!(s > p.critical_stretch)) continue;
+          // Irreversible break; half the bond's energy (its integral of f ds) is booked at each end.
+          code[k] = cd | kBondBroken;
+          const double w = PerBond ? static_cast<double>(scale[k]) : e.volume_factor;
+          const BondParams bp{p.c, p.critical_stretch, p.yield_stretch, 0};
+          const double en = Law == Compression::Capped ? PmbBond::capped_energy(s, bp) : 0.5 * p.c * s * s;
+          released += 0.5 * en * e.r0 * w * V2;
+          ++broken;
         }
-        released += 0.5 * en * e.r0 * w;
-        ++broken;
-        continue;
+        b.released_energy[i] += released;
       }
-      double sf;
-      if constexpr (Law == Compression::Plastic) {
+    } else {
+      double released = 0, dissipated = 0;
+      for (uint32_t k = k0; k < k1; ++k) {
+        const uint16_t cd = code[k];
+        if (cd & kBondBroken) continue;
+        const uint32_t j = bj[k];
+        const StencilEntry& e = st[cd];
+        const double dx = e.xi[0] + (ux[j] - uxi), dy = e.xi[1] + (uy[j] - uyi), dz = e.xi[2] + (uz[j] - uzi);
+        const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+        const double s = (r - e.r0) * e.inv_r0;
+        const KernelParams& p = Multi ? row[mat[j]] : row[0];
+        const double w = PerBond ? static_cast<double>(scale[k]) : e.volume_factor;
+        const BondParams bp{p.c, p.critical_stretch, p.yield_stretch, 0};
+        if (s > p.critical_stretch) {
+          code[k] = cd | kBondBroken;
+          const double el = s - plastic[k];
+          released += 0.5 * (0.5 * p.c * el * el) * e.r0 * w * V2;
+          ++broken;
+          continue;
+        }
         double diss = 0;
-        sf = PmbBond::plastic_stretch(s, plastic[k], p, diss);
-        dissipated += 0.5 * diss * e.r0 * w;
-      } else if constexpr (Law == Compression::Capped) {
-        sf = PmbBond::capped_stretch(s, p);
-      } else {
-        sf = s;
+        const double sf = PmbBond::plastic_stretch(s, plastic[k], bp, diss);  // elastic part, Eq. 6 with a set
+        dissipated += 0.5 * diss * e.r0 * w * V2;
+        const double fm = p.cvv * sf * w / r;
+        ax += fm * dx;
+        ay += fm * dy;
+        az += fm * dz;
       }
-      // Eq. 2: f = c s n, times V_i V_j and the partial-volume/surface factor.
-      const double fm = p.c * sf * w / r;
-      ax += fm * dx;
-      ay += fm * dy;
-      az += fm * dz;
+      b.released_energy[i] += released;
+      b.plastic_work[i] += dissipated;
     }
     fx[i] += ax;
     fy[i] += ay;
     fz[i] += az;
-    if (released != 0) b.released_energy[i] += released;
-    if constexpr (Law == Compression::Plastic) b.plastic_work[i] += dissipated;
   }
   return broken;
+}
+
+template <Compression Law>
+uint64_t dispatch(PdBody& b) {
+  const bool multi = b.nmat > 1;
+  if (b.per_bond_scale) return multi ? bond_forces_impl<Law, true, true>(b) : bond_forces_impl<Law, false, true>(b);
+  return multi ? bond_forces_impl<Law, true, false>(b) : bond_forces_impl<Law, false, false>(b);
 }
 
 }  // namespace
 
 uint64_t bond_forces(PdBody& b, Compression law) {
   switch (law) {
-    case Compression::Elastic: return bond_forces_impl<Compression::Elastic>(b);
-    case Compression::Capped: return bond_forces_impl<Compression::Capped>(b);
-    case Compression::Plastic: return bond_forces_impl<Compression::Plastic>(b);
+    case Compression::Elastic: return dispatch<Compression::Elastic>(b);
+    case Compression::Capped: return dispatch<Compression::Capped>(b);
+    case Compression::Plastic: return dispatch<Compression::Plastic>(b);
   }
   return 0;
 }

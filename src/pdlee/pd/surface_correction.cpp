@@ -6,6 +6,7 @@
 namespace pdlee {
 
 void apply_surface_correction(PdBody& b) {
+  b.per_bond_scale = true;
   std::vector<double> m(3 * b.n, 1.0);
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < b.n; ++i) {

@@ -3,12 +3,17 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
 
+#include "pdlee/geometry/regions.hpp"
+#include "pdlee/geometry/shapes.hpp"
 #include "pdlee/scenario/scenario.hpp"
 #include "pdlee/scenario/schema.hpp"
 
@@ -43,7 +48,7 @@ std::string did_you_mean(const std::string& word, const std::vector<std::string>
   }
   std::string list;
   for (size_t i = 0; i < options.size(); ++i) list += (i ? ", " : "") + options[i];
-  if (!best.empty() && best_d <= std::max<size_t>(2, word.size() / 3))
+  if (!best.empty() && best_d < word.size() && best_d <= std::max<size_t>(1, word.size() / 3))
     return fmt::format("; did you mean '{}'? (allowed: {})", best, list);
   return fmt::format(" (allowed: {})", list);
 }
@@ -55,11 +60,18 @@ class Loader;
 // Reads one YAML map against the schema, remembering which keys were used.
 class MapReader {
  public:
-  MapReader(Loader& l, YAML::Node node, std::string path, std::string pattern, YAML::Node out)
-      : l_(l), node_(std::move(node)), path_(std::move(path)), pattern_(std::move(pattern)), out_(std::move(out)) {}
+  // `anchor` is where the key naming this map is (errors about the map as a whole, such as a
+  // missing required key, point there); empty for the top level and for list elements.
+  MapReader(Loader& l, YAML::Node node, std::string path, std::string pattern, YAML::Node out,
+            SourceLocation anchor = {})
+      : l_(l), node_(std::move(node)), path_(std::move(path)), pattern_(std::move(pattern)), out_(std::move(out)),
+        anchor_(std::move(anchor)) {
+    check_keys();
+  }
 
   [[nodiscard]] bool has(const std::string& k) const { return node_[k] && !node_[k].IsNull(); }
   [[nodiscard]] SourceLocation where(const std::string& k = "") const;
+  [[nodiscard]] SourceLocation key_where(const std::string& k) const;  // the key itself, not its value
   [[noreturn]] void fail(const std::string& k, const std::string& msg) const;
 
   std::optional<double> opt_quantity(const std::string& k);
@@ -95,23 +107,29 @@ class MapReader {
   std::string key_path(const std::string& k) const { return path_.empty() ? k : path_ + "." + k; }
   std::string key_pattern(const std::string& k) const { return pattern_.empty() ? k : pattern_ + "." + k; }
   double check_range(const std::string& k, const KeySpec& s, double v, const YAML::Node& n);
+  // Keys must be plain words, given once, and (unless the map holds user names) known to the
+  // schema. Checked before any value is read, so that a misspelt required key is reported as
+  // unknown with a suggestion rather than as missing.
+  void check_keys() const;
+  [[nodiscard]] std::vector<std::string> allowed_keys() const;
 
   Loader& l_;
   YAML::Node node_;
   std::string path_, pattern_;
   YAML::Node out_;
+  SourceLocation anchor_;
   std::set<std::string> used_;
 };
 
 class Loader {
  public:
   std::string file;
-  std::set<std::string> overridden;
+  std::map<std::string, std::string> overridden;  // concrete key path -> the path as given to --set
   SourceLocation loc(const YAML::Node& n, const std::string& path) const {
     SourceLocation s;
     s.file = file;
-    if (overridden.count(path)) {
-      s.origin = "--set " + path;
+    if (auto it = overridden.find(path); it != overridden.end()) {
+      s.origin = "--set " + it->second;
       return s;
     }
     if (n && n.Mark().line >= 0) {
@@ -122,13 +140,68 @@ class Loader {
   }
 };
 
+SourceLocation MapReader::key_where(const std::string& k) const {
+  if (node_.IsMap())
+    for (auto it = node_.begin(); it != node_.end(); ++it)
+      if (it->first.IsScalar() && it->first.Scalar() == k) {
+        SourceLocation s = l_.loc(it->first, key_path(k));
+        if (s.line > 0 || !s.origin.empty()) return s;
+      }
+  if (node_[k]) {
+    SourceLocation s = l_.loc(node_[k], key_path(k));
+    if (s.line > 0 || !s.origin.empty()) return s;
+  }
+  return where();
+}
+
 SourceLocation MapReader::where(const std::string& k) const {
-  if (!k.empty() && node_[k]) return l_.loc(node_[k], key_path(k));
+  auto known = [](const SourceLocation& s) { return s.line > 0 || !s.origin.empty(); };
+  if (!k.empty() && node_[k]) {
+    // A key without a value ("time:") is located at the key: its null value has no useful position.
+    if (node_[k].IsNull()) return key_where(k);
+    SourceLocation s = l_.loc(node_[k], key_path(k));
+    if (known(s)) return s;
+  }
+  if (known(anchor_)) return anchor_;
   return l_.loc(node_, path_);
 }
 
 void MapReader::fail(const std::string& k, const std::string& msg) const {
   throw InputError(where(k), k.empty() ? path_ : key_path(k), msg);
+}
+
+std::vector<std::string> MapReader::allowed_keys() const {
+  std::vector<std::string> allowed;
+  for (const auto* c : children_of(pattern_)) {
+    auto name = c->path.substr(pattern_.empty() ? 0 : pattern_.size() + 1);
+    if (name != "*") allowed.push_back(name);
+  }
+  return allowed;
+}
+
+void MapReader::check_keys() const {
+  if (!node_.IsMap()) return;
+  const bool user_names = find_key(pattern_.empty() ? "*" : pattern_ + ".*") != nullptr;
+  const auto allowed = allowed_keys();
+  std::map<std::string, YAML::Mark> seen;
+  for (auto it = node_.begin(); it != node_.end(); ++it) {
+    const YAML::Node& key = it->first;
+    if (!key.IsScalar() || key.Scalar().empty()) {
+      SourceLocation s = l_.loc(key, path_);
+      if (s.line == 0) s = where();
+      throw InputError(s, path_.empty() ? std::string() : path_,
+                       user_names ? "names must be plain words (a YAML scalar), not empty, a list or a map"
+                                  : "keys must be plain words (a YAML scalar), not empty, a list or a map");
+    }
+    const std::string k = key.Scalar();
+    if (auto [prev, fresh] = seen.emplace(k, key.Mark()); !fresh)
+      throw InputError(l_.loc(key, key_path(k)), key_path(k),
+                       prev->second.line >= 0
+                           ? fmt::format("given twice (first at line {}); YAML would silently keep only one", prev->second.line + 1)
+                           : "given twice; YAML would silently keep only one");
+    if (!user_names && std::find(allowed.begin(), allowed.end(), k) == allowed.end())
+      throw InputError(l_.loc(key, key_path(k)), key_path(k), "unknown key" + did_you_mean(k, allowed));
+  }
 }
 
 const KeySpec& MapReader::spec(const std::string& k) const {
@@ -140,7 +213,8 @@ const KeySpec& MapReader::spec(const std::string& k) const {
 YAML::Node MapReader::value_node(const std::string& k, const KeySpec& s) {
   used_.insert(k);
   if (has(k)) return node_[k];
-  if (s.required) fail(k, fmt::format("required key is missing ({})", s.help));
+  if (s.required)
+    fail(k, fmt::format("{} ({})", node_[k] ? "required key has no value" : "required key is missing", s.help));
   if (s.default_value.empty()) return YAML::Node();
   return YAML::Load(s.default_value);
 }
@@ -251,10 +325,25 @@ std::vector<std::string> MapReader::string_list(const std::string& k) {
   auto n = value_node(k, s);
   std::vector<std::string> v;
   if (!n || n.IsNull()) return v;
-  if (n.IsScalar()) n = YAML::Load("[" + n.Scalar() + "]");
-  if (!n.IsSequence()) fail(k, "expected a list of strings");
+  // "x, y" or "x y" is taken as [x, y]. (A new node, not an assignment to n, which would
+  // overwrite the input node and lose its position.)
+  auto split_words = [](const std::string& text) {
+    YAML::Node split(YAML::NodeType::Sequence);
+    std::string word;
+    for (char c : text + ",") {
+      if (c == ',' || std::isspace(static_cast<unsigned char>(c))) {
+        if (!word.empty()) split.push_back(word);
+        word.clear();
+      } else {
+        word += c;
+      }
+    }
+    return split;
+  };
+  const YAML::Node seq = n.IsScalar() ? split_words(n.Scalar()) : n;
+  if (!seq.IsSequence()) fail(k, "expected a list of strings");
   YAML::Node o;
-  for (const auto& e : n) {
+  for (const auto& e : seq) {
     if (!e.IsScalar()) fail(k, "expected a list of strings");
     v.push_back(e.Scalar());
     o.push_back(e.Scalar());
@@ -275,10 +364,10 @@ MapReader MapReader::map(const std::string& k) {
   const auto& s = spec(k);
   auto n = value_node(k, s);
   if (n && !n.IsNull() && !n.IsMap()) fail(k, fmt::format("expected a map of keys ({})", s.help));
-  if (!n || n.IsNull()) n = YAML::Node(YAML::NodeType::Map);
+  const YAML::Node m = (!n || n.IsNull()) ? YAML::Node(YAML::NodeType::Map) : n;  // keep n's position
   YAML::Node o(YAML::NodeType::Map);
   out_[k] = o;
-  return MapReader(l_, n, key_path(k), key_pattern(k), out_[k]);
+  return MapReader(l_, m, key_path(k), key_pattern(k), out_[k], node_[k] ? key_where(k) : where());
 }
 
 std::vector<MapReader> MapReader::list(const std::string& k) {
@@ -307,17 +396,14 @@ std::vector<std::pair<std::string, MapReader>> MapReader::named_maps() {
     if (!it->second.IsMap())
       throw InputError(l_.loc(it->second, key_path(name)), key_path(name), "expected a map of properties");
     out_[name] = YAML::Node(YAML::NodeType::Map);
-    v.emplace_back(name, MapReader(l_, it->second, key_path(name), pattern_ + ".*", out_[name]));
+    v.emplace_back(name, MapReader(l_, it->second, key_path(name), pattern_ + ".*", out_[name],
+                                   l_.loc(it->first, key_path(name))));
   }
   return v;
 }
 
 void MapReader::finish() {
-  std::vector<std::string> allowed;
-  for (const auto* c : children_of(pattern_)) {
-    auto name = c->path.substr(pattern_.empty() ? 0 : pattern_.size() + 1);
-    if (name != "*") allowed.push_back(name);
-  }
+  const auto allowed = allowed_keys();
   for (auto it = node_.begin(); it != node_.end(); ++it) {
     std::string k = it->first.Scalar();
     if (used_.count(k)) continue;
@@ -354,9 +440,17 @@ RegionSpec read_region(MapReader r, const Scenario& sc) {
     g.type = T::Layer;
     g.layer = r.opt_string("layer").value_or("");
     if (g.layer.empty()) r.fail("layer", "required key is missing");
+    std::vector<std::string> names;
+    bool found = false;
+    for (size_t l = 0; l < sc.target.layers.size(); ++l) {
+      names.push_back(sc.target.layers[l].name);
+      if (sc.target.layers[l].name == g.layer || std::to_string(l) == g.layer) found = true;
+    }
+    if (!found) r.fail("layer", fmt::format("no layer named '{}'{}", g.layer, names.empty() ? std::string(" (the target has no layers)") : did_you_mean(g.layer, names)));
   } else if (t == "material") {
     g.type = T::Material;
     g.material = r.opt_string("material").value_or("");
+    if (g.material.empty()) r.fail("material", "required key is missing");
     if (sc.material_index(g.material) < 0) {
       std::vector<std::string> names;
       for (auto& m : sc.materials) names.push_back(m.name);
@@ -372,12 +466,84 @@ RegionSpec read_region(MapReader r, const Scenario& sc) {
 
 int axis_of(const std::string& a) { return a == "x" ? 0 : (a == "y" ? 1 : 2); }
 
+// Pre-checks of the lattice that build_body fills, so that these errors name a line of the file:
+// a spacing far too small, a shape thinner than half a spacing or without any lattice point,
+// removal regions that leave nothing, periodic directions shorter than two horizons. Mirrors
+// fill_lattice (geometry/shapes.cpp) and the removal and periodic checks of build_body
+// (pd/build.cpp), which stay as a backstop. Only scans until the first particle that is kept.
+void check_lattice(const MapReader& t, const MapReader& s, const Scenario& sc) {
+  using ST = ShapeSpec::Type;
+  const TargetSpec& tg = sc.target;
+  const ShapeSpec& sh = tg.shape;
+  const double dx = tg.spacing;
+  Vec3 lo, hi;
+  switch (sh.type) {
+    case ST::Box:
+    case ST::HalfSpaceBlock: lo = sh.min; hi = sh.max; break;
+    case ST::Sphere:
+      lo = sh.center - Vec3{sh.radius, sh.radius, sh.radius};
+      hi = sh.center + Vec3{sh.radius, sh.radius, sh.radius};
+      break;
+    case ST::Cylinder:
+      lo = sh.center - Vec3{sh.radius, sh.radius, sh.radius};
+      hi = sh.center + Vec3{sh.radius, sh.radius, sh.radius};
+      lo[sh.axis] = sh.center[sh.axis];
+      hi[sh.axis] = sh.center[sh.axis] + sh.height;
+      break;
+    case ST::LeadingEdge:
+      lo = {-sh.half_width, sh.y_min, 0};
+      hi = {sh.half_width, sh.apex_height, sh.length};
+      break;
+  }
+  std::array<long, 3> dims{1, 1, 1};
+  Vec3 origin;
+  for (int d = 0; d < 3; ++d) {
+    const double ext = hi[d] - lo[d];
+    if (ext < 0.5 * dx)
+      s.fail("", fmt::format("the shape is {:g} m across along {}, less than half the spacing ({:g} m), so no "
+                             "lattice of that spacing fits in it (check the units)", ext, "xyz"[d], dx));
+    const double n = std::floor(ext / dx + 0.5);
+    if (n > 1e5)
+      t.fail("spacing", fmt::format("{:g} lattice cells along {}: the spacing is too small for the shape", n, "xyz"[d]));
+    dims[d] = static_cast<long>(n);
+    origin[d] = 0.5 * (lo[d] + hi[d]) - 0.5 * (n - 1) * dx;
+  }
+  if (double(dims[0]) * double(dims[1]) * double(dims[2]) > 2e9)
+    t.fail("spacing", fmt::format("{} x {} x {} lattice cells in the bounding box, more than the supported 2e9: the "
+                                  "spacing is too small for the shape", dims[0], dims[1], dims[2]));
+  const long reach = static_cast<long>(std::floor(tg.horizon / dx + 1e-9));
+  for (int d = 0; d < 3; ++d)
+    if (tg.periodic[d] && dims[d] <= 2 * reach)
+      t.fail("periodic", fmt::format("periodic direction {} has {} lattice cells; more than twice the horizon ({} cells) "
+                                     "is needed, so make the body longer along {} or the horizon shorter",
+                                     "xyz"[d], dims[d], 2 * reach, "xyz"[d]));
+  const int single = tg.layers.empty() ? sc.material_index(tg.material) : -1;
+  long inside = 0;
+  for (long k = 0; k < dims[2]; ++k)
+    for (long j = 0; j < dims[1]; ++j)
+      for (long i = 0; i < dims[0]; ++i) {
+        const Vec3 x = origin + dx * Vec3{double(i), double(j), double(k)};
+        if (!inside_shape(sh, x)) continue;
+        ++inside;
+        if (tg.remove.empty()) return;
+        const double depth = surface_depth(sh, x);
+        const int lay = tg.layers.empty() ? 0 : layer_at_depth(tg.layers, depth);
+        const int mat = tg.layers.empty() ? single : sc.material_index(tg.layers[lay].material);
+        bool drop = false;
+        for (const auto& r : tg.remove) drop = drop || region_contains(r, x, depth, lay, mat, sc);
+        if (!drop) return;
+      }
+  if (inside == 0) s.fail("", "the shape contains no lattice points: it is empty or thinner than the spacing");
+  t.fail("remove", fmt::format("the removal regions remove every particle of the body (all {} lattice points)", inside));
+}
+
 void read_target(MapReader t, Scenario& sc) {
   auto& tg = sc.target;
   tg.spacing = t.quantity("spacing");
   {
     auto n = t.raw("horizon");
-    std::string text = n->IsScalar() ? n->Scalar() : "";
+    if (!n->IsScalar()) t.fail("horizon", fmt::format("expected a length ('1.5 mm') or a multiple of the spacing ('3.0001 dx'), got a {}", n->IsMap() ? "map" : "list"));
+    std::string text = n->Scalar();
     std::string why;
     auto pos = text.find("dx");
     if (pos != std::string::npos) {
@@ -493,6 +659,19 @@ void read_target(MapReader t, Scenario& sc) {
     if (sh.type != ST::Box) t.fail("periodic", "periodic directions need a box shape");
     tg.periodic[axis_of(p)] = true;
   }
+  for (auto& r : t.list("remove")) tg.remove.push_back(read_region(r, sc));
+  check_lattice(t, s, sc);
+  for (auto& c : t.list("precracks")) {
+    PrecrackSpec p;
+    p.axis = axis_of(c.enumeration("normal"));
+    p.at = c.quantity("at");
+    p.min = c.vec3("min");
+    p.max = c.vec3("max");
+    for (int d = 0; d < 3; ++d)
+      if (d != p.axis && !(p.max[d] > p.min[d])) c.fail("max", "the crack rectangle needs max > min in its two in-plane components");
+    c.finish();
+    tg.precracks.push_back(p);
+  }
   for (auto& b : t.list("boundary")) {
     BoundarySpec bs;
     auto bt = b.enumeration("type");
@@ -601,27 +780,39 @@ void apply_override(YAML::Node root, const Override& o, Loader& l) {
     const auto& p = parts[i];
     bool last = i + 1 == parts.size();
     bool is_index = !p.empty() && std::all_of(p.begin(), p.end(), ::isdigit);
+    if (p.empty()) {
+      SourceLocation s;
+      s.file = l.file;
+      s.origin = "--set " + o.path;
+      throw InputError(s, o.path, "the key path has an empty part (use --set a.b.c=value)");
+    }
+    if (!cur.IsMap() && !cur.IsSequence()) {  // e.g. --set time.end.x=1: descend into a map instead
+      SourceLocation s;
+      s.file = l.file;
+      s.origin = "--set " + o.path;
+      throw InputError(s, o.path, fmt::format("'{}' holds a single value, so it has no key '{}'", concrete, p));
+    }
     if (is_index && cur.IsSequence()) {
-      size_t idx = std::stoul(p);
-      concrete += fmt::format("[{}]", idx);
+      const size_t idx = p.size() > 9 ? std::numeric_limits<size_t>::max() : std::stoul(p);
       if (idx >= cur.size()) {
         SourceLocation s;
         s.file = l.file;
         s.origin = "--set " + o.path;
-        throw InputError(s, o.path, fmt::format("list has only {} elements", cur.size()));
+        throw InputError(s, o.path, fmt::format("index {} is past the end: '{}' has only {} elements", p, concrete, cur.size()));
       }
+      concrete += fmt::format("[{}]", idx);
       if (last) cur[idx] = value;
       else chain.push_back(cur[idx]);
     } else {
       concrete += (concrete.empty() ? "" : ".") + p;
       if (last) cur[p] = value;
       else {
-        if (!cur[p] || !cur[p].IsMap()) cur[p] = YAML::Node(YAML::NodeType::Map);
+        if (!cur[p] || !(cur[p].IsMap() || cur[p].IsSequence())) cur[p] = YAML::Node(YAML::NodeType::Map);
         chain.push_back(cur[p]);
       }
     }
   }
-  l.overridden.insert(concrete);
+  l.overridden[concrete] = o.path;
 }
 
 }  // namespace
@@ -633,10 +824,16 @@ Override parse_override(const std::string& arg) {
     s.origin = "--set";
     throw InputError(s, arg, "expected --set key.path=value");
   }
-  return {arg.substr(0, eq), arg.substr(eq + 1)};
+  auto trim = [](std::string v) {
+    const auto b = v.find_first_not_of(" \t"), e = v.find_last_not_of(" \t");
+    return b == std::string::npos ? std::string() : v.substr(b, e - b + 1);
+  };
+  return {trim(arg.substr(0, eq)), arg.substr(eq + 1)};
 }
 
-Scenario load_scenario_text(const std::string& text, const std::string& display_name, const std::vector<Override>& overrides) {
+// The loader proper; load_scenario_text turns any yaml-cpp exception that escapes it into an
+// InputError with the YAML position, so that no malformed input ends as an internal error.
+static Scenario load_text(const std::string& text, const std::string& display_name, const std::vector<Override>& overrides) {
   Loader l;
   l.file = display_name;
   YAML::Node root;
@@ -646,7 +843,7 @@ Scenario load_scenario_text(const std::string& text, const std::string& display_
     SourceLocation s{display_name, e.mark.line + 1, e.mark.column + 1, ""};
     throw InputError(s, "", fmt::format("YAML syntax: {}", e.msg));
   }
-  if (!root || root.IsNull()) throw InputError(SourceLocation{display_name, 1, 1, ""}, "", "the file is empty");
+  if (!root || root.IsNull()) throw InputError(SourceLocation{display_name}, "", "the file is empty (no keys; a scenario needs at least materials, target and time)");
   if (!root.IsMap()) throw InputError(l.loc(root, ""), "", "a scenario must be a map of keys (materials, target, time, ...)");
   for (const auto& o : overrides) apply_override(root, o, l);
 
@@ -659,6 +856,7 @@ Scenario load_scenario_text(const std::string& text, const std::string& display_
   sc.description = top.opt_string("description").value_or("");
   (void)top.raw("derived");  // resolved.yaml can be run again
 
+  if (!top.has("materials")) top.fail("materials", fmt::format("required key is missing ({})", find_key("materials")->help));
   auto mats = top.map("materials");
   for (auto& [name, m] : mats.named_maps()) {
     MaterialSpec ms;
@@ -685,8 +883,16 @@ Scenario load_scenario_text(const std::string& text, const std::string& display_
     auto names = i.string_list("between");
     if (names.size() != 2) i.fail("between", "expected exactly two material names");
     for (auto& n : names)
-      if (sc.material_index(n) < 0) i.fail("between", fmt::format("unknown material '{}'", n));
-    if (names[0] == names[1]) i.fail("between", "an interface joins two different materials");
+      if (sc.material_index(n) < 0) {
+        std::vector<std::string> known;
+        for (auto& m : sc.materials) known.push_back(m.name);
+        i.fail("between", fmt::format("unknown material '{}'{}", n, did_you_mean(n, known)));
+      }
+    if (names[0] == names[1]) i.fail("between", fmt::format("'{}' is given twice: an interface joins two different materials", names[0]));
+    for (const auto& prev : sc.interfaces)
+      if ((prev.a == names[0] && prev.b == names[1]) || (prev.a == names[1] && prev.b == names[0]))
+        i.fail("between", fmt::format("the interface {}/{} is already given{}", names[0], names[1],
+                                      prev.where.line > 0 ? fmt::format(" at line {}", prev.where.line) : std::string()));
     is.a = names[0];
     is.b = names[1];
     is.fracture_energy = i.opt_quantity("fracture_energy");
@@ -722,11 +928,27 @@ Scenario load_scenario_text(const std::string& text, const std::string& display_
   return sc;
 }
 
+Scenario load_scenario_text(const std::string& text, const std::string& display_name, const std::vector<Override>& overrides) {
+  try {
+    return load_text(text, display_name, overrides);
+  } catch (const YAML::Exception& e) {
+    SourceLocation s{display_name};
+    if (e.mark.line >= 0) {
+      s.line = e.mark.line + 1;
+      s.column = e.mark.column + 1;
+    }
+    throw InputError(s, "", fmt::format("YAML: {}", e.msg));
+  }
+}
+
 Scenario load_scenario(const std::string& path, const std::vector<Override>& overrides) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(SourceLocation{path}, "", "this is a folder, not a scenario file");
   std::ifstream in(path);
   if (!in) throw InputError(SourceLocation{path, 0, 0, ""}, "", "cannot open the scenario file");
   std::stringstream ss;
   ss << in.rdbuf();
+  if (in.bad()) throw InputError(SourceLocation{path}, "", "cannot read the scenario file");
   return load_scenario_text(ss.str(), path, overrides);
 }
 

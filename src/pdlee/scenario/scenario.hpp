@@ -58,6 +58,14 @@ struct InitialVelocitySpec {
   double width = 0, amplitude = 0;
 };
 
+// A planar crack present from the start: no bond is created whose reference segment crosses the
+// plane x_axis = at inside the rectangle [min, max] (the other two coordinates).
+struct PrecrackSpec {
+  int axis = 0;
+  double at = 0;
+  Vec3 min, max;
+};
+
 struct TargetSpec {
   ShapeSpec shape;
   double spacing = 0;
@@ -67,6 +75,8 @@ struct TargetSpec {
   std::array<bool, 3> periodic{false, false, false};
   std::vector<BoundarySpec> boundary;
   std::vector<InitialVelocitySpec> initial_velocity;
+  std::vector<RegionSpec> remove;  // particles inside these regions are not created (notches, holes)
+  std::vector<PrecrackSpec> precracks;
 };
 
 enum class MicromodulusForm { Paper, Bulk };

@@ -100,6 +100,13 @@ std::vector<KeySpec> build() {
   s.push_back(req(positive(q("target.layers[].thickness", dim::length, "", "Layer thickness"))));
   s.push_back(key("target.layers[].name", KT::String, "Layer name (default: material name)"));
   s.push_back(key("target.periodic", KT::StringList, "Periodic directions among x, y, z (box shapes only)"));
+  s.push_back(key("target.remove", KT::List, "Regions whose particles are not created (notches, holes)"));
+  add_region(s, "target.remove[]");
+  s.push_back(key("target.precracks", KT::List, "Initial cracks: bonds crossing these rectangles are never created"));
+  s.push_back(req(e("target.precracks[].normal", {"x", "y", "z"}, "", "Axis normal to the crack plane")));
+  s.push_back(req(q("target.precracks[].at", dim::length, "", "Position of the crack plane along its normal")));
+  s.push_back(req(v3("target.precracks[].min", dim::length, "Lower corner of the crack rectangle (the normal component is ignored)")));
+  s.push_back(req(v3("target.precracks[].max", dim::length, "Upper corner of the crack rectangle (the normal component is ignored)")));
   s.push_back(key("target.boundary", KT::List, "Boundary conditions"));
   s.push_back(req(e("target.boundary[].type", {"clamped", "velocity"}, "", "clamped: u = v = 0; velocity: prescribed velocity")));
   add_region(s, "target.boundary[].region");

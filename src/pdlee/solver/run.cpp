@@ -196,8 +196,13 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   Fields fields;
   PvdCollection pvd(dir + "/run.pvd");
   int snap_count = 0;
+  long snap_step = -1;  // step of the last snapshot written
   auto snapshot = [&]() {
     if (!sc.output.snapshots) return;
+    // Once per step: a run interrupted on a snapshot step would otherwise write the final
+    // snapshot again and list it twice in the .pvd.
+    if (sim.system().step == snap_step) return;
+    snap_step = sim.system().step;
     const std::string name = fmt::format("snapshots/step_{:08d}.vtu", sim.system().step);
     write_vtu(dir + "/" + name, sim, fields);
     pvd.add(sim.system().time, name);
