@@ -8,8 +8,10 @@ add_executable(pdlee_physics_tests ${PHYSICS_TESTS})
 target_link_libraries(pdlee_physics_tests PRIVATE pdlee_core GTest::gtest_main)
 target_compile_definitions(pdlee_physics_tests PRIVATE PDLEE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 include(GoogleTest)
-gtest_discover_tests(pdlee_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
-gtest_discover_tests(pdlee_physics_tests PROPERTIES LABELS physics DISCOVERY_TIMEOUT 60)
+# ctest -j runs tests side by side: one OpenMP thread each, passive waits (no spinning on a busy core).
+set(PDLEE_TEST_ENV "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive")
+gtest_discover_tests(pdlee_unit_tests PROPERTIES LABELS unit ENVIRONMENT "${PDLEE_TEST_ENV}" DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(pdlee_physics_tests PROPERTIES LABELS physics ENVIRONMENT "${PDLEE_TEST_ENV}" DISCOVERY_TIMEOUT 60)
 
 find_program(PYTHON3_DEBIAN NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 add_test(NAME cli.bad_inputs COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_bad_inputs.py $<TARGET_FILE:pdlee> ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/bad)

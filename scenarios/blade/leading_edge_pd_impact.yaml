@@ -50,6 +50,7 @@ output:
     - {field: damage, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], name: damage_section}
     - {field: displacement, view: iso}
     - {field: stress, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], name: stress_section}
+    - {field: layer, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], name: layers_section}
 
 metrics:
   damage_threshold: 0.8

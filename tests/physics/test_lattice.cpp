@@ -220,3 +220,29 @@ TEST(Fracture, PlaneEnergyEqualsLatticeValue) {
   // the lattice calibration makes it G_c
   EXPECT_NEAR(plane_energy_ratio("pd: {calibration: lattice}"), 1.0, 5e-3);
 }
+
+namespace {
+
+// Whole free block (no periodic faces) under homogeneous uniaxial strain along z: total bond
+// energy over the continuum value 0.6 E_PD eps^2 V_total. Points within delta of a face lose bonds.
+double free_block_ratio(const std::string& top) {
+  const double eps = 1e-4;
+  auto sc = test::scenario(test::box_yaml(12, 12, 12, 1e-3, "glass_epoxy", "", top));
+  PdBody b = build_body(sc);
+  for (size_t i = 0; i < b.n; ++i) b.u[2][i] = eps * b.X[2][i];
+  const double c = micromodulus_paper(26e9, 0.25, kDelta);
+  const double W0 = 0.6 * pmb_youngs_modulus(c, kDelta) * eps * eps * double(b.n) * b.volume[0];
+  return bond_energy(b, Compression::Elastic) / W0;
+}
+
+}  // namespace
+
+TEST(Lattice, SurfaceCorrectionRemovesSkinSoftening) {
+  // Without correction the skin is soft (and the bulk 5.6% stiff); the energy correction makes
+  // every point's uniaxial energy the continuum value, so the whole block reads 1 within 2%.
+  const double raw = free_block_ratio("");
+  const double corrected = free_block_ratio("pd: {surface_correction: energy}");
+  std::printf("free 12^3 block, uniaxial strain: W/W_continuum = %.4f raw, %.4f corrected\n", raw, corrected);
+  EXPECT_LT(raw, 0.9);
+  EXPECT_NEAR(corrected, 1.0, 0.02);
+}

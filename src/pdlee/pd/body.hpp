@@ -46,6 +46,7 @@ struct PdBody {
   std::vector<double> mass, volume;
   std::vector<double> family_volume;  // sum_j V_j of the initial family (Eq. 7 denominator)
   std::vector<uint8_t> material, layer;
+  std::vector<int32_t> material32;      // the same as 32-bit ints: vector gathers need them
   std::vector<double> depth;            // inward distance from the impact surface (layers, surface regions)
   std::vector<double> released_energy;  // energy of the bonds broken at i (half per directed bond)
   std::vector<double> plastic_work;     // dissipated by the plastic compression law at i

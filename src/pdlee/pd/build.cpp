@@ -164,6 +164,7 @@ PdBody build_body(const Scenario& sc) {
   b.material.resize(n);
   b.layer.resize(n);
   b.depth = L.depth;
+  b.material32.resize(n);
   b.released_energy.assign(n, 0.0);
   b.plastic_work.assign(n, 0.0);
   const double V = t.spacing * t.spacing * t.spacing;
@@ -173,6 +174,7 @@ PdBody build_body(const Scenario& sc) {
     const int mat = material_of(lay);
     b.layer[i] = static_cast<uint8_t>(lay);
     b.material[i] = static_cast<uint8_t>(mat);
+    b.material32[i] = mat;
     b.volume[i] = V;
     // Table 3's masses are rho * pi/6 * d^3 (sphere); the default is the cell, rho * dx^3.
     const double shape = sc.pd.mass == MassMode::Sphere ? std::numbers::pi / 6.0 : 1.0;

@@ -21,13 +21,16 @@ struct KernelParams {
 template <Compression Law, bool Multi, bool PerBond>
 inline int intact_bonds_force(size_t k0, size_t k1, double uxi, double uyi, double uzi, const double* __restrict ux,
                               const double* __restrict uy, const double* __restrict uz, const uint32_t* __restrict bj,
-                              const uint16_t* __restrict code, const float* __restrict scale, const uint8_t* __restrict mat,
+                              const uint16_t* __restrict code, const float* __restrict scale, const int32_t* __restrict mat,
                               const double* __restrict pcvv, const double* __restrict psc, const double* __restrict pys,
                               const double* __restrict sx, const double* __restrict sy,
                               const double* __restrict sz, const double* __restrict sr0, const double* __restrict sinv,
                               const double* __restrict sfac, double& fx, double& fy, double& fz) {
   double ax = 0, ay = 0, az = 0;
   int breaking = 0;
+  // Single material: the law constants are loop invariants (loading them through the pointers
+  // inside the loop stops GCC 12 from vectorising it).
+  const double cvv0 = pcvv[0], sc0 = psc[0], ys0 = pys[0];
 #pragma omp simd reduction(+ : ax, ay, az) reduction(| : breaking)
   for (size_t k = k0; k < k1; ++k) {
     const int cd = code[k];
@@ -39,15 +42,17 @@ inline int intact_bonds_force(size_t k0, size_t k1, double uxi, double uyi, doub
     const double dz = sz[q] + (uz[j] - uzi);
     const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
     const double s = (r - sr0[q]) * sinv[q];
-    const int m = Multi ? mat[j] : 0;  // material pair column (pcvv etc. point at particle i's row)
+    // material pair column (pcvv etc. point at particle i's row of the pair table)
+    const double cvv = Multi ? pcvv[mat[j]] : cvv0;
+    const double scrit = Multi ? psc[mat[j]] : sc0;
     const double w = PerBond ? static_cast<double>(scale[k]) : sfac[q];
     const bool intact = (cd & kBondBroken) == 0;
-    const bool breaks = s > psc[m];
+    const bool breaks = s > scrit;
     breaking |= (intact & breaks);
     double sf = s;
-    if constexpr (Law == Compression::Capped) sf = std::max(s, pys[m]);  // Eq. 6
+    if constexpr (Law == Compression::Capped) sf = std::max(s, Multi ? pys[mat[j]] : ys0);  // Eq. 6
     // Eq. 2: f = c s n, times V_i V_j and the partial-volume/surface factor.
-    const double fm = (intact & !breaks) ? pcvv[m] * sf * w / r : 0.0;
+    const double fm = (intact & !breaks) ? cvv * sf * w / r : 0.0;
     ax += fm * dx;
     ay += fm * dy;
     az += fm * dz;
@@ -76,6 +81,7 @@ uint64_t bond_forces_impl(PdBody& b) {
   const float* __restrict scale = b.bond_scale.data();
   float* __restrict plastic = b.bond_plastic.data();
   const uint8_t* __restrict mat = b.material.data();
+  const int32_t* __restrict mat32 = b.material32.data();
   const StencilEntry* __restrict st = b.stencil.data();
   const int nm = b.nmat;
   const double V2 = b.volume[0] * b.volume[0];
@@ -117,7 +123,7 @@ uint64_t bond_forces_impl(PdBody& b) {
       // Branch-free pass (vectorises with gathers): broken or breaking bonds contribute nothing;
       // bonds that break now are handled in the scalar pass below, which is rare.
       const size_t ro = Multi ? size_t(mat[i]) * nm : 0;
-      const int breaking = intact_bonds_force<Law, Multi, PerBond>(k0, k1, uxi, uyi, uzi, ux, uy, uz, bj, code, scale, mat,
+      const int breaking = intact_bonds_force<Law, Multi, PerBond>(k0, k1, uxi, uyi, uzi, ux, uy, uz, bj, code, scale, mat32,
                                                                    pcvv + ro, psc + ro, pys + ro, sx, sy, sz, sr0, sinv, sfac, ax, ay, az);
       if (breaking) {
         double released = 0;
@@ -130,11 +136,12 @@ uint64_t bond_forces_impl(PdBody& b) {
           const double s = (std::sqrt(dx * dx + dy * dy + dz * dz) - e.r0) * e.inv_r0;
           const KernelParams& p = Multi ? row[mat[j]] : row[0];
           if (!(s > p.critical_stretch)) continue;
-          // Irreversible break; half the bond's energy (its integral of f ds) is booked at each end.
+          // Irreversible break. The bond releases the energy it held at the critical stretch,
+          // 1/2 c s_c^2 (what Eq. 5 calibrates against G_c), half booked at each end. A step can carry
+          // s past s_c; the bond never exerted the force of that overshoot, so it is not booked.
           code[k] = cd | kBondBroken;
           const double w = PerBond ? static_cast<double>(scale[k]) : e.volume_factor;
-          const BondParams bp{p.c, p.critical_stretch, p.yield_stretch, 0};
-          const double en = Law == Compression::Capped ? PmbBond::capped_energy(s, bp) : 0.5 * p.c * s * s;
+          const double en = 0.5 * p.c * p.critical_stretch * p.critical_stretch;
           released += 0.5 * en * e.r0 * w * V2;
           ++broken;
         }
@@ -155,7 +162,7 @@ uint64_t bond_forces_impl(PdBody& b) {
         const BondParams bp{p.c, p.critical_stretch, p.yield_stretch, 0};
         if (s > p.critical_stretch) {
           code[k] = cd | kBondBroken;
-          const double el = s - plastic[k];
+          const double el = p.critical_stretch - plastic[k];  // elastic stretch at the critical point
           released += 0.5 * (0.5 * p.c * el * el) * e.r0 * w * V2;
           ++broken;
           continue;

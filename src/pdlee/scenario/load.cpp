@@ -27,13 +27,17 @@ int Scenario::material_index(const std::string& n) const {
 
 namespace {
 
+// Edit distance counting a swap of two neighbouring letters as one edit ("cms" -> "csm").
 size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
+  std::vector<size_t> prev2(b.size() + 1), prev(b.size() + 1), cur(b.size() + 1);
   for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
   for (size_t i = 1; i <= a.size(); ++i) {
     cur[0] = i;
-    for (size_t j = 1; j <= b.size(); ++j)
+    for (size_t j = 1; j <= b.size(); ++j) {
       cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) cur[j] = std::min(cur[j], prev2[j - 2] + 1);
+    }
+    std::swap(prev2, prev);
     std::swap(prev, cur);
   }
   return prev[b.size()];
@@ -53,7 +57,21 @@ std::string did_you_mean(const std::string& word, const std::vector<std::string>
   return fmt::format(" (allowed: {})", list);
 }
 
-std::string fmt_si(double v) { return fmt::format("{:.12g}", v); }
+// Shortest text that reads back as the same double, so that resolved.yaml reproduces a run bit for bit.
+std::string fmt_si(double v) { return fmt::format("{}", v); }
+
+// An example value for messages about a key of this dimension.
+std::string example_of(const Dimension& d) {
+  if (d == dim::length) return "'2 mm'";
+  if (d == dim::time) return "'20 us'";
+  if (d == dim::velocity) return "'70 m/s'";
+  if (d == dim::density) return "'1400 kg/m^3'";
+  if (d == dim::pressure) return "'7 GPa'";
+  if (d == dim::fracture_energy) return "'150 J/m^2'";
+  if (d == dim::micromodulus) return "'1.6e22 N/m^6'";
+  if (d == dim::none) return "0.25";
+  return fmt::format("a number with unit {}", d.str());
+}
 
 class Loader;
 
@@ -157,8 +175,9 @@ SourceLocation MapReader::key_where(const std::string& k) const {
 SourceLocation MapReader::where(const std::string& k) const {
   auto known = [](const SourceLocation& s) { return s.line > 0 || !s.origin.empty(); };
   if (!k.empty() && node_[k]) {
-    // A key without a value ("time:") is located at the key: its null value has no useful position.
-    if (node_[k].IsNull()) return key_where(k);
+    // A key without a value ("time:") is located at the key, and so is a list or map value, which
+    // may begin lines below its key.
+    if (!node_[k].IsScalar()) return key_where(k);
     SourceLocation s = l_.loc(node_[k], key_path(k));
     if (known(s)) return s;
   }
@@ -219,9 +238,19 @@ YAML::Node MapReader::value_node(const std::string& k, const KeySpec& s) {
   return YAML::Load(s.default_value);
 }
 
-double MapReader::check_range(const std::string& k, const KeySpec& s, double v, const YAML::Node&) {
+double MapReader::check_range(const std::string& k, const KeySpec& s, double v, const YAML::Node& n) {
   auto bad = [&](const char* rel, double b) {
-    fail(k, fmt::format("value {:g} is not allowed: it must be {} {:g} ({})", v, rel, b, s.help));
+    // Show the value as written; add the SI value when a unit prefix changed the number.
+    std::string shown = fmt::format("{:g}", v);
+    if (n && n.IsScalar()) {
+      const std::string text = n.Scalar();
+      const std::string number = text.substr(0, text.find_first_of(" \t"));
+      shown = text;
+      if (number != text && number != fmt::format("{:g}", v)) shown += fmt::format(" (= {:g} {} in SI)", v, s.dimension.str());
+    }
+    const bool with_unit = b != 0 && !(s.dimension == dim::none);
+    fail(k, fmt::format("value {} is not allowed: it must be {} {:g}{} ({})", shown, rel, b,
+                        with_unit ? " " + s.dimension.str() : std::string(), s.help));
   };
   if (s.min && (s.min_exclusive ? !(v > *s.min) : !(v >= *s.min))) bad(s.min_exclusive ? ">" : ">=", *s.min);
   if (s.max && (s.max_exclusive ? !(v < *s.max) : !(v <= *s.max))) bad(s.max_exclusive ? "<" : "<=", *s.max);
@@ -232,7 +261,7 @@ std::optional<double> MapReader::opt_quantity(const std::string& k) {
   const auto& s = spec(k);
   auto n = value_node(k, s);
   if (!n || n.IsNull()) return std::nullopt;
-  if (!n.IsScalar()) fail(k, fmt::format("expected a quantity with unit {} (e.g. '2 mm'), got a {}", s.dimension.str(), n.IsMap() ? "map" : "list"));
+  if (!n.IsScalar()) fail(k, fmt::format("expected a quantity with unit {} (e.g. {}), got a {}", s.dimension.str(), example_of(s.dimension), n.IsMap() ? "map" : "list"));
   std::string why;
   auto qv = parse_quantity(n.Scalar(), &why);
   if (!qv) fail(k, why);
@@ -240,7 +269,7 @@ std::optional<double> MapReader::opt_quantity(const std::string& k) {
   std::string text = n.Scalar();
   bool has_unit = qv->dimension != dim::none;
   if (has_unit && qv->dimension != s.dimension)
-    fail(k, fmt::format("'{}' has unit {} but {} needs {}", text, qv->dimension.str(), k, s.dimension.str()));
+    fail(k, fmt::format("'{}' has unit {} but {} needs {} (e.g. {})", text, qv->dimension.str(), k, s.dimension.str(), example_of(s.dimension)));
   double v = check_range(k, s, qv->value, n);
   out_[k] = fmt_si(v);
   return v;

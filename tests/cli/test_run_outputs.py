@@ -1,0 +1,457 @@
+#!/usr/bin/python3
+"""End-to-end check of what `pdlee run` writes (ctest: cli.run_outputs).
+
+usage: test_run_outputs.py PDLEE_BINARY PROJECT_SOURCE_DIR
+
+Runs tests/fixtures/good/fracture_plate.yaml (a small fracturing 3-layer plate) into a
+temporary folder and checks summary.json, timeseries.csv, resolved.yaml (accepted by
+`pdlee check`, re-running it reproduces the metrics), run.pvd + every snapshot .vtu (read
+with VTK), and the PNG pictures. Then interrupts a longer run with SIGINT and checks that it
+exits 130 and leaves every file complete and readable.
+
+Needs Debian's python3 with python3-vtk9, numpy and matplotlib (/usr/bin/python3).
+Prints each check; exits non-zero on the first failure.
+"""
+import csv
+import glob
+import json
+import math
+import os
+import signal
+import struct
+import subprocess
+import sys
+import tempfile
+import time
+import xml.etree.ElementTree as ET
+
+import numpy as np
+
+try:
+    import vtk
+    from vtk.util.numpy_support import vtk_to_numpy
+except ImportError as e:  # pragma: no cover
+    sys.exit(f"FAIL: cannot import vtk ({e}); run with /usr/bin/python3 (python3-vtk9)")
+
+PDLEE = os.path.abspath(sys.argv[1])
+SRC = os.path.abspath(sys.argv[2])
+FIXTURE = os.path.join(SRC, "tests", "fixtures", "good", "fracture_plate.yaml")
+
+# What the fixture asks for (keep in sync with fracture_plate.yaml).
+BOX_MIN, BOX_MAX = np.zeros(3), np.array([20e-3, 10e-3, 20e-3])
+IMAGES = {"damage_iso": (400, 300), "damage_section": (480, 360)}
+MATERIALS = ["gelcoat", "csm", "glass_epoxy"]
+LAYERS = 3
+
+# Passive OpenMP waiting: on a loaded machine (ctest -j, 2 cores) spinning threads slow a
+# multi-threaded run ten-fold. Results do not depend on it.
+os.environ.setdefault("OMP_WAIT_POLICY", "passive")
+
+# Point fields of every snapshot: name -> number of components.
+FIELDS = {"displacement": 3, "velocity": 3, "force": 3, "damage": 1, "material": 1, "layer": 1,
+          "stress": 9, "von_mises": 1, "mass": 1}
+TS_COLUMNS = ["time", "step", "dt", "kinetic_energy", "bond_energy", "contact_energy", "released_energy",
+              "plastic_energy", "external_work", "total_energy", "broken_bonds", "damaged_particles",
+              "mass_removed", "mean_displacement", "max_force_per_particle", "max_von_mises_per_particle"]
+
+n_checks = 0
+
+
+def check(cond, what, detail=""):
+    global n_checks
+    n_checks += 1
+    if not cond:
+        print(f"FAIL: {what}" + (f" ({detail})" if detail else ""), flush=True)
+        sys.exit(1)
+    print(f"ok: {what}", flush=True)
+
+
+def run(args, timeout=60, **kw):
+    t0 = time.monotonic()
+    p = subprocess.run([PDLEE] + args, capture_output=True, text=True, timeout=timeout, **kw)
+    return p, time.monotonic() - t0
+
+
+def get(d, path):
+    for k in path.split("."):
+        if not isinstance(d, dict) or k not in d:
+            return None
+        d = d[k]
+    return d
+
+
+def is_num(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+# ---------------------------------------------------------------------------------------------
+def check_summary(s, label):
+    for key in ["particles", "bonds", "particles_per_material", "status", "derived.dt_stable", "derived.dt",
+                "derived.steps", "derived.materials", "derived.interfaces", "metrics.mass_loss",
+                "metrics.mean_displacement", "metrics.max_force_per_particle", "metrics.max_stress_per_particle",
+                "metrics.damaged_particles", "metrics.broken_bonds", "timing.wall_s", "timing.ns_per_bond_step"]:
+        check(get(s, key) is not None, f"{label}: summary.json has {key}")
+    n = s["particles"]
+    check(isinstance(n, int) and n > 0, f"{label}: particles > 0", n)
+    check(isinstance(s["bonds"], int) and s["bonds"] > 0, f"{label}: bonds > 0", s["bonds"])
+    ppm = s["particles_per_material"]
+    check(sorted(ppm) == sorted(MATERIALS), f"{label}: particles_per_material names", list(ppm))
+    check(all(isinstance(v, int) and v > 0 for v in ppm.values()), f"{label}: every material has particles", ppm)
+    check(sum(ppm.values()) == n, f"{label}: particles == sum of particles_per_material", f"{sum(ppm.values())} vs {n}")
+    d = s["derived"]
+    check(is_num(d["dt_stable"]) and d["dt_stable"] > 0, f"{label}: derived.dt_stable > 0", d["dt_stable"])
+    check(is_num(d["dt"]) and 0 < d["dt"] <= d["dt_stable"], f"{label}: 0 < derived.dt <= dt_stable",
+          f"{d['dt']} vs {d['dt_stable']}")
+    check(isinstance(d["steps"], int) and d["steps"] > 0, f"{label}: derived.steps > 0", d["steps"])
+    check(sorted(d["materials"]) == sorted(MATERIALS), f"{label}: derived.materials names", list(d["materials"]))
+    for name, q in list(d["materials"].items()) + list(d["interfaces"].items()):
+        for k in ["micromodulus", "critical_stretch", "effective_youngs_modulus", "effective_fracture_energy"]:
+            if name in d["materials"] or k in q:
+                check(is_num(q.get(k)) and q[k] > 0, f"{label}: derived {name}.{k} > 0", q.get(k))
+    check(isinstance(d["interfaces"], dict) and len(d["interfaces"]) >= 2, f"{label}: derived.interfaces listed",
+          d["interfaces"])
+    for pair in ["gelcoat/csm", "csm/glass_epoxy"]:
+        check(pair in d["interfaces"], f"{label}: derived.interfaces has {pair}", list(d["interfaces"]))
+    m = s["metrics"]
+    check(is_num(m["mass_loss"]) and m["mass_loss"] >= 0, f"{label}: metrics.mass_loss >= 0", m["mass_loss"])
+    check(is_num(m["mean_displacement"]) and m["mean_displacement"] > 0, f"{label}: metrics.mean_displacement > 0",
+          m["mean_displacement"])
+    check(is_num(m["max_force_per_particle"]) and m["max_force_per_particle"] > 0,
+          f"{label}: metrics.max_force_per_particle > 0", m["max_force_per_particle"])
+    check(is_num(m["max_stress_per_particle"]) and m["max_stress_per_particle"] > 0,
+          f"{label}: metrics.max_stress_per_particle > 0", m["max_stress_per_particle"])
+    check(isinstance(m["damaged_particles"], int) and 0 <= m["damaged_particles"] <= n,
+          f"{label}: 0 <= metrics.damaged_particles <= particles", m["damaged_particles"])
+    check(isinstance(m["broken_bonds"], int) and 0 <= m["broken_bonds"] <= s["bonds"],
+          f"{label}: 0 <= metrics.broken_bonds <= bonds", m["broken_bonds"])
+    t = s["timing"]
+    check(is_num(t["wall_s"]) and t["wall_s"] > 0, f"{label}: timing.wall_s > 0", t["wall_s"])
+    check(is_num(t["ns_per_bond_step"]) and t["ns_per_bond_step"] > 0, f"{label}: timing.ns_per_bond_step > 0",
+          t["ns_per_bond_step"])
+
+
+def read_timeseries(path, label):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    check(len(rows) >= 3, f"{label}: timeseries.csv has a header and rows", len(rows))
+    header = rows[0]
+    for c in TS_COLUMNS:
+        check(c in header, f"{label}: timeseries.csv has column {c}", header)
+    width = len(header)
+    check(all(len(r) == width for r in rows[1:]), f"{label}: every timeseries row has {width} fields")
+    data = {c: [] for c in header}
+    for r in rows[1:]:
+        for c, v in zip(header, r):
+            data[c].append(float(v))
+    check(all(math.isfinite(v) for col in data.values() for v in col), f"{label}: timeseries values are finite")
+    t = data["time"]
+    check(all(b > a for a, b in zip(t, t[1:])), f"{label}: timeseries time strictly increasing")
+    st = data["step"]
+    check(all(b > a for a, b in zip(st, st[1:])), f"{label}: timeseries step strictly increasing")
+    bb = data["broken_bonds"]
+    check(all(b >= a for a, b in zip(bb, bb[1:])), f"{label}: timeseries broken_bonds never decreases")
+    return data
+
+
+def read_pvd(path, label):
+    root = ET.parse(path).getroot()
+    ds = root.findall("./Collection/DataSet")
+    check(len(ds) >= 1, f"{label}: run.pvd lists datasets", len(ds))
+    entries = [(float(e.get("timestep")), e.get("file")) for e in ds]
+    files = [f for _, f in entries]
+    check(len(set(files)) == len(files), f"{label}: run.pvd lists each file once", files)
+    times = [t for t, _ in entries]
+    check(all(b > a for a, b in zip(times, times[1:])), f"{label}: run.pvd timesteps strictly increasing", times)
+    return entries
+
+
+def read_vtu(path):
+    """Reads a .vtu with VTK; any error VTK reports (it only logs them) fails the check."""
+    errors = []
+    r = vtk.vtkXMLUnstructuredGridReader()
+    r.AddObserver("ErrorEvent", lambda obj, ev: errors.append(ev))
+    r.SetFileName(path)
+    r.Update()
+    check(not errors and r.GetErrorCode() == 0, f"VTK reads {os.path.basename(path)} without errors",
+          f"{len(errors)} error(s), error code {r.GetErrorCode()}")
+    return r, r.GetOutput()
+
+
+def check_vtus(out, entries, s, label, ts=None):
+    n = s["particles"]
+    on_disk = sorted(os.path.relpath(p, out) for p in glob.glob(os.path.join(out, "snapshots", "*.vtu")))
+    check(sorted(f for _, f in entries) == on_disk, f"{label}: run.pvd lists every snapshot .vtu and no other",
+          f"pvd {sorted(f for _, f in entries)} vs disk {on_disk}")
+    check(s["outputs"]["snapshots"] == len(on_disk), f"{label}: summary outputs.snapshots == number of .vtu",
+          f"{s['outputs']['snapshots']} vs {len(on_disk)}")
+    ref0 = None
+    last = None
+    steps_seen = []
+    for t, f in entries:
+        p = os.path.join(out, f)
+        r, g = read_vtu(p)
+        what = f"{label}: {f}"
+        check(r.GetErrorCode() == 0 and g is not None and g.GetNumberOfPoints() == n,
+              f"{what} loads with {n} points", g.GetNumberOfPoints() if g else None)
+        check(g.GetNumberOfCells() == n, f"{what} has {n} vertex cells", g.GetNumberOfCells())
+        pd = g.GetPointData()
+        a = {}
+        for name, comps in FIELDS.items():
+            arr = pd.GetArray(name)
+            check(arr is not None, f"{what} has field {name}")
+            check(arr.GetNumberOfTuples() == n and arr.GetNumberOfComponents() == comps,
+                  f"{what} field {name}: {n} x {comps}", f"{arr.GetNumberOfTuples()} x {arr.GetNumberOfComponents()}")
+            a[name] = vtk_to_numpy(arr).reshape(n, comps) if comps > 1 else vtk_to_numpy(arr).reshape(n)
+            check(np.all(np.isfinite(a[name])), f"{what} field {name} finite")
+        tv = g.GetFieldData().GetArray("TimeValue")
+        check(tv is not None and abs(tv.GetValue(0) - t) <= 1e-9 * max(abs(t), 1e-12),
+              f"{what} TimeValue matches run.pvd timestep", f"{tv.GetValue(0) if tv else None} vs {t}")
+        dmg = a["damage"]
+        check(dmg.min() >= 0.0 and dmg.max() <= 1.0, f"{what} damage within [0, 1]", f"[{dmg.min()}, {dmg.max()}]")
+        check(set(np.unique(a["material"])) <= set(range(len(MATERIALS))), f"{what} material ids valid")
+        check(set(np.unique(a["layer"])) <= set(range(LAYERS)), f"{what} layer ids valid")
+        check(np.all(a["mass"] > 0), f"{what} mass > 0")
+        st = a["stress"].reshape(n, 3, 3)
+        check(np.array_equal(st, st.transpose(0, 2, 1)), f"{what} stress tensor symmetric")
+        check(np.all(a["von_mises"] >= 0), f"{what} von_mises >= 0")
+        pts = vtk_to_numpy(g.GetPoints().GetData()).reshape(n, 3)
+        ref = pts - a["displacement"]
+        tol = 1e-12
+        check(np.all(ref >= BOX_MIN - tol) and np.all(ref <= BOX_MAX + tol),
+              f"{what} reference positions (points - displacement) inside the box")
+        if ref0 is None:
+            ref0 = ref
+            check(np.max(np.abs(a["displacement"])) == 0.0, f"{what} (first) has zero displacement")
+            mats0, layer0, mass0 = a["material"].copy(), a["layer"].copy(), a["mass"].copy()
+        else:
+            err = np.max(np.abs(ref - ref0))
+            check(err <= tol, f"{what} points == reference + displacement (same reference as the first)", err)
+            check(np.array_equal(a["material"], mats0) and np.array_equal(a["layer"], layer0)
+                  and np.array_equal(a["mass"], mass0), f"{what} material/layer/mass unchanged")
+        steps_seen.append(int(os.path.basename(f)[5:13]))
+        last = (t, a)
+    # Material ids agree with particles_per_material.
+    counts = np.bincount(mats0, minlength=len(MATERIALS))
+    check([int(c) for c in counts] == [s["particles_per_material"][m] for m in MATERIALS],
+          f"{label}: snapshot material counts == particles_per_material", list(counts))
+    # The last snapshot is the final state: its fields reproduce the summary metrics.
+    t, a = last
+    m = s["metrics"]
+    check(abs(t - m["time"]) <= 1e-9 * m["time"], f"{label}: last snapshot is at metrics.time", f"{t} vs {m['time']}")
+    check(steps_seen[-1] == s["derived"]["steps_run"], f"{label}: last snapshot is step steps_run",
+          f"{steps_seen[-1]} vs {s['derived']['steps_run']}")
+    nd = int(np.count_nonzero(a["damage"] > 0))
+    check(nd == m["damaged_particles"], f"{label}: last snapshot damage>0 count == metrics.damaged_particles",
+          f"{nd} vs {m['damaged_particles']}")
+    thr = m["damage_threshold"]
+    ml = float(a["mass"][a["damage"] > thr].sum())
+    check(math.isclose(ml, m["mass_loss"], rel_tol=1e-9, abs_tol=1e-15),
+          f"{label}: last snapshot mass with damage > threshold == metrics.mass_loss", f"{ml} vs {m['mass_loss']}")
+    md = float(np.linalg.norm(a["displacement"], axis=1).mean())
+    check(math.isclose(md, m["mean_displacement"], rel_tol=1e-9),
+          f"{label}: last snapshot mean |u| == metrics.mean_displacement", f"{md} vs {m['mean_displacement']}")
+    check(float(a["von_mises"].max()) <= m["max_stress_per_particle"] * (1 + 1e-12),
+          f"{label}: last snapshot von_mises <= metrics.max_stress_per_particle")
+    if ts is not None:
+        check(math.isclose(float(a["von_mises"].max()), ts["max_von_mises_per_particle"][-1], rel_tol=1e-9),
+              f"{label}: last snapshot max von_mises == last timeseries row")
+    return len(entries)
+
+
+def png_size(path):
+    with open(path, "rb") as f:
+        head = f.read(33)
+    if len(head) < 33 or head[:8] != b"\x89PNG\r\n\x1a\n" or head[12:16] != b"IHDR":
+        return None
+    return struct.unpack(">II", head[16:24])
+
+
+def check_images(out, s, label):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.image as mpimg
+    listed = s["outputs"].get("images", [])
+    check(sorted(listed) == sorted(f"{k}.png" for k in IMAGES), f"{label}: summary outputs.images", listed)
+    for name, (w, h) in IMAGES.items():
+        p = os.path.join(out, "images", name + ".png")
+        check(os.path.isfile(p), f"{label}: images/{name}.png exists")
+        check(png_size(p) == (w, h), f"{label}: images/{name}.png is a PNG of {w} x {h} (IHDR)", png_size(p))
+        img = mpimg.imread(p)
+        check(img.shape[0] == h and img.shape[1] == w, f"{label}: images/{name}.png decodes ({img.shape})")
+        check(float(img[..., :3].std()) > 0, f"{label}: images/{name}.png is not blank")
+
+
+def metrics_of(s):
+    return {k: v for k, v in s["metrics"].items()}
+
+
+# ---------------------------------------------------------------------------------------------
+def test_full_run(tmp):
+    out = os.path.join(tmp, "run")
+    p, dt = run(["run", FIXTURE, "-o", out, "--threads", "1", "--progress", "none"])
+    print(p.stdout + p.stderr)
+    check(p.returncode == 0, f"pdlee run fixture exits 0 ({dt:.2f} s)", p.returncode)
+    for f in ["summary.json", "timeseries.csv", "resolved.yaml", "run.pvd"]:
+        check(os.path.isfile(os.path.join(out, f)), f"{f} written")
+    leftovers = glob.glob(os.path.join(out, "**", "*.tmp"), recursive=True)
+    check(not leftovers, "no temporary files left", leftovers)
+    with open(os.path.join(out, "summary.json")) as f:
+        s = json.load(f)
+    check(s["status"] == "completed", "summary status completed", s["status"])
+    check_summary(s, "run")
+    check(s["metrics"]["broken_bonds"] > 0, "the fixture breaks bonds", s["metrics"]["broken_bonds"])
+    check(s["metrics"]["damaged_particles"] > 0, "the fixture damages particles", s["metrics"]["damaged_particles"])
+    check(s["derived"]["steps_run"] == s["derived"]["steps"], "steps_run == steps")
+    ts = read_timeseries(os.path.join(out, "timeseries.csv"), "run")
+    check(ts["time"][0] == 0.0 and ts["step"][0] == 0, "timeseries starts at t = 0, step 0")
+    check(int(ts["step"][-1]) == s["derived"]["steps"], "last timeseries row is the last step")
+    check(math.isclose(ts["time"][-1], s["metrics"]["time"], rel_tol=1e-9), "last timeseries time == metrics.time")
+    check(int(ts["broken_bonds"][-1]) == s["metrics"]["broken_bonds"], "metrics.broken_bonds == last timeseries row",
+          f"{s['metrics']['broken_bonds']} vs {ts['broken_bonds'][-1]}")
+    check(int(ts["damaged_particles"][-1]) == s["metrics"]["damaged_particles"],
+          "metrics.damaged_particles == last timeseries row")
+    check(math.isclose(ts["mass_removed"][-1], s["metrics"]["mass_loss"], rel_tol=1e-9, abs_tol=1e-15),
+          "metrics.mass_loss == last timeseries mass_removed")
+    check(math.isclose(ts["mean_displacement"][-1], s["metrics"]["mean_displacement"], rel_tol=1e-9),
+          "metrics.mean_displacement == last timeseries row")
+    check(math.isclose(max(ts["max_force_per_particle"]), s["metrics"]["max_force_per_particle"], rel_tol=1e-9),
+          "metrics.max_force_per_particle == max over the timeseries")
+    check(math.isclose(max(ts["max_von_mises_per_particle"]), s["metrics"]["max_stress_per_particle"], rel_tol=1e-9),
+          "metrics.max_stress_per_particle == max over the timeseries")
+    check(all(math.isclose(v, s["derived"]["dt"], rel_tol=1e-5) for v in ts["dt"]), "timeseries dt == derived.dt")
+    entries = read_pvd(os.path.join(out, "run.pvd"), "run")
+    nsnap = check_vtus(out, entries, s, "run", ts)
+    check(nsnap >= 3, "at least 3 snapshots written", nsnap)
+    check_images(out, s, "run")
+
+    # resolved.yaml: accepted by `pdlee check`, and running it reproduces the run.
+    resolved = os.path.join(out, "resolved.yaml")
+    p, _ = run(["check", resolved])
+    check(p.returncode == 0, "pdlee check resolved.yaml exits 0", p.stdout + p.stderr)
+    check(f"particles: {s['particles']}" in p.stdout, "pdlee check resolved.yaml reports the same particle count")
+    out2 = os.path.join(tmp, "rerun")
+    p, dt = run(["run", resolved, "-o", out2, "--threads", "2", "--progress", "none", "--quiet", "--no-images"])
+    check(p.returncode == 0, f"pdlee run resolved.yaml exits 0 ({dt:.2f} s)", p.stdout + p.stderr)
+    with open(os.path.join(out2, "summary.json")) as f:
+        s2 = json.load(f)
+    # Counts must match exactly; floats to 1e-9 relative. resolved.yaml prints SI values with 12
+    # significant digits (fmt_si in src/pdlee/scenario/load.cpp), so '3.0001 dx' = 0.0030001000000000003 m
+    # comes back as 0.0030001 m and the re-run differs in the last bits; a note says so.
+    for k in ["particles", "bonds", "particles_per_material"]:
+        check(s2[k] == s[k], f"re-running resolved.yaml gives the same {k}", f"{s2[k]} vs {s[k]}")
+    m1, m2 = metrics_of(s), metrics_of(s2)
+    check(sorted(m1) == sorted(m2), "re-running resolved.yaml gives the same metric names")
+    for k in ["broken_bonds", "damaged_particles", "removed_particles"]:
+        check(m2[k] == m1[k], f"re-run of resolved.yaml: metrics.{k} identical", f"{m2[k]} vs {m1[k]}")
+    for k in m1:
+        check(math.isclose(m2[k], m1[k], rel_tol=1e-9, abs_tol=1e-300),
+              f"re-run of resolved.yaml: metrics.{k} equal (1e-9 relative)", f"{m2[k]} vs {m1[k]}")
+    for k in ["dt_stable", "dt", "steps", "horizon", "spacing"]:
+        check(math.isclose(s2["derived"][k], s["derived"][k], rel_tol=1e-9),
+              f"re-run of resolved.yaml: derived.{k} equal (1e-9 relative)")
+    for k in s["energy"]:
+        check(math.isclose(s2["energy"][k], s["energy"][k], rel_tol=1e-9, abs_tol=1e-12),
+              f"re-run of resolved.yaml: energy.{k} equal (1e-9 relative)")
+    if m1 != m2 or s["energy"] != s2["energy"]:
+        diff = {k: (m1[k], m2[k]) for k in m1 if m1[k] != m2[k]}
+        print(f"note: re-running resolved.yaml is not bit-identical (values are written with 12 significant "
+              f"digits, src/pdlee/scenario/load.cpp fmt_si): {diff}")
+    check(not os.listdir(os.path.join(out2, "images")), "--no-images writes no pictures")
+
+
+def start_and_interrupt(args, out, after_s, label):
+    """Starts pdlee, waits until it has begun the run (run.pvd written: the SIGINT handler is in
+    place by then), sends SIGINT after_s seconds after the start and waits for it to end."""
+    t0 = time.monotonic()
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    pvd = os.path.join(out, "run.pvd")
+    while not os.path.exists(pvd) and proc.poll() is None and time.monotonic() - t0 < 30:
+        time.sleep(0.01)
+    time.sleep(max(0.0, after_s - (time.monotonic() - t0)))
+    check(proc.poll() is None, f"{label}: still running when SIGINT is sent ({time.monotonic() - t0:.2f} s)",
+          proc.poll())
+    proc.send_signal(signal.SIGINT)
+    try:
+        so, se = proc.communicate(timeout=30)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.communicate()
+        check(False, f"{label}: ends within 30 s of SIGINT")
+    return proc.returncode, so, se, time.monotonic() - t0
+
+
+def test_interrupt(tmp):
+    out = os.path.join(tmp, "interrupted")
+    args = [PDLEE, "run", FIXTURE, "-o", out, "--threads", "1", "--progress", "none",
+            "--set", "time.end=2 ms", "--set", "output.interval=100"]
+    rc, so, se, dt = start_and_interrupt(args, out, 1.5, "long run")
+    print(so + se)
+    check(rc == 130, f"SIGINT: exit code 130 ({dt:.2f} s)", rc)
+    check("interrupted" in se, "SIGINT: says it was interrupted on stderr")
+    leftovers = glob.glob(os.path.join(out, "**", "*.tmp"), recursive=True)
+    check(not leftovers, "interrupt: no temporary files left", leftovers)
+    with open(os.path.join(out, "summary.json")) as f:
+        s = json.load(f)
+    check(s["status"] == "interrupted", "interrupt: summary.json status interrupted", s["status"])
+    check(0 < s["derived"]["steps_run"] < s["derived"]["steps"], "interrupt: 0 < steps_run < steps",
+          f"{s['derived']['steps_run']} of {s['derived']['steps']}")
+    check_summary(s, "interrupt")
+    ts = read_timeseries(os.path.join(out, "timeseries.csv"), "interrupt")
+    check(int(ts["step"][-1]) == s["derived"]["steps_run"], "interrupt: last timeseries row is the last step run")
+    check(int(ts["broken_bonds"][-1]) == s["metrics"]["broken_bonds"],
+          "interrupt: metrics.broken_bonds == last timeseries row")
+    p, _ = run(["check", os.path.join(out, "resolved.yaml")])
+    check(p.returncode == 0, "interrupt: resolved.yaml accepted by pdlee check", p.stdout + p.stderr)
+    entries = read_pvd(os.path.join(out, "run.pvd"), "interrupt")
+    check_vtus(out, entries, s, "interrupt", ts)
+    check_images(out, s, "interrupt")
+    # Every file left in the folder is one of the known outputs.
+    known = {"summary.json", "timeseries.csv", "resolved.yaml", "run.pvd"}
+    for root, _, files in os.walk(out):
+        for f in files:
+            rel = os.path.relpath(os.path.join(root, f), out)
+            check(rel in known or rel.startswith("snapshots/step_") and rel.endswith(".vtu")
+                  or rel.startswith("images/") and rel.endswith(".png"), f"interrupt: {rel} is a known output")
+
+
+def test_interrupt_on_snapshot_step(tmp):
+    """With output.interval = 1 every step is a snapshot step, so the interrupt always lands on
+    one: the final snapshot must not be written (and listed in run.pvd) a second time."""
+    out = os.path.join(tmp, "interrupted_every_step")
+    args = [PDLEE, "run", FIXTURE, "-o", out, "--threads", "1", "--progress", "none", "--quiet", "--no-images",
+            "--set", "time.end=2 ms", "--set", "output.interval=1", "--set", "target.shape.max=[4 mm, 10 mm, 4 mm]"]
+    rc, _, se, _ = start_and_interrupt(args, out, 0.25, "every-step run")
+    check(rc == 130, "every-step run: SIGINT gives exit code 130", f"{rc}: {se}")
+    with open(os.path.join(out, "summary.json")) as f:
+        s = json.load(f)
+    check(s["status"] == "interrupted", "every-step run: status interrupted", s["status"])
+    entries = read_pvd(os.path.join(out, "run.pvd"), "every-step run")
+    on_disk = sorted(os.path.relpath(p, out) for p in glob.glob(os.path.join(out, "snapshots", "*.vtu")))
+    check(sorted(f for _, f in entries) == on_disk, "every-step run: run.pvd lists every .vtu once",
+          f"{len(entries)} entries, {len(on_disk)} files")
+    check(s["outputs"]["snapshots"] == len(on_disk) == s["derived"]["steps_run"] + 1,
+          "every-step run: outputs.snapshots == files == steps_run + 1",
+          f"{s['outputs']['snapshots']}, {len(on_disk)}, {s['derived']['steps_run'] + 1}")
+    for _, f in (entries[0], entries[-1]):
+        r, g = read_vtu(os.path.join(out, f))
+        check(r.GetErrorCode() == 0 and g.GetNumberOfPoints() == s["particles"], f"every-step run: {f} loads")
+
+
+def main():
+    if len(sys.argv) != 3:
+        sys.exit(__doc__)
+    check(os.path.isfile(FIXTURE), f"fixture {FIXTURE} exists")
+    with tempfile.TemporaryDirectory(prefix="pdlee_cli_") as tmp:
+        t0 = time.monotonic()
+        test_full_run(tmp)
+        t1 = time.monotonic()
+        test_interrupt(tmp)
+        t2 = time.monotonic()
+        test_interrupt_on_snapshot_step(tmp)
+        t3 = time.monotonic()
+    print(f"PASS: {n_checks} checks (full run {t1 - t0:.1f} s, interrupt {t2 - t1:.1f} s, "
+          f"interrupt on a snapshot step {t3 - t2:.1f} s)")
+
+
+if __name__ == "__main__":
+    main()
