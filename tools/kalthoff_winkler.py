@@ -115,8 +115,19 @@ def fit_branch(X, dmg, tip, side, thr, rmin, rmax, band):
     pts = p[cand]
     if len(pts) < 5:
         return {"ok": False, "n_points": int(len(pts)), "why": "fewer than 5 damaged points in the window"}
-    keep = np.ones(len(pts), bool)
-    for _ in range(3):
+    # Start from the ray out of the tip that passes within half a band of the most points (a
+    # coarse Hough transform, 0.5 deg steps): a plain principal direction of everything in the
+    # window can lock onto the damage blob at the tip or a side branch instead of the crack.
+    th = np.radians(np.arange(0.0, 180.01, 0.5))
+    rays = np.stack([side * np.sin(th), np.cos(th)], axis=1)           # angle th from +y, outward
+    along = pts @ rays.T
+    across = np.abs(pts[:, :1] * rays[:, 1] - pts[:, 1:] * rays[:, 0])
+    count = ((across <= 0.5 * band) & (along > 0)).sum(axis=0)
+    ray = rays[int(np.argmax(count))]
+    keep = np.abs(pts @ np.array([-ray[1], ray[0]])) <= band
+    if keep.sum() < 5:
+        keep = np.ones(len(pts), bool)
+    for _ in range(5):
         q = pts[keep]
         c = q.mean(axis=0)
         _, s, vt = np.linalg.svd(q - c, full_matrices=False)

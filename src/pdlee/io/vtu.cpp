@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
@@ -46,6 +47,8 @@ void write_vtu(const std::string& path, const Simulation& sim, const Fields& f) 
   const PdBody& b = sim.body();
   const size_t n = b.n;
   std::vector<Array> pdata;
+  const auto& want = sim.scenario().output.fields;
+  auto wanted = [&](const char* name) { return std::find(want.begin(), want.end(), name) != want.end(); };
   pdata.push_back(make<double>("displacement", "Float64", 3, n, [&](size_t i, int c) { return b.u[c][i]; }));
   pdata.push_back(make<double>("velocity", "Float64", 3, n, [&](size_t i, int c) { return b.v[c][i]; }));
   pdata.push_back(make<double>("force", "Float64", 3, n, [&](size_t i, int c) { return b.f[c][i]; }));
@@ -57,6 +60,7 @@ void write_vtu(const std::string& path, const Simulation& sim, const Fields& f) 
   pdata.push_back(make<double>("stress", "Float64", 9, n, [&](size_t i, int c) { return f.stress6[6 * i + map9[c]]; }));
   pdata.push_back(make<double>("von_mises", "Float64", 1, n, [&](size_t i, int) { return f.von_mises[i]; }));
   pdata.push_back(make<double>("mass", "Float64", 1, n, [&](size_t i, int) { return b.mass[i]; }));
+  std::erase_if(pdata, [&](const Array& a) { return !wanted(a.name.c_str()); });
   Array points = make<double>("Points", "Float64", 3, n, [&](size_t i, int c) { return b.X[c][i] + b.u[c][i]; });
   Array conn = make<int64_t>("connectivity", "Int64", 1, n, [&](size_t i, int) { return static_cast<int64_t>(i); });
   Array offs = make<int64_t>("offsets", "Int64", 1, n, [&](size_t i, int) { return static_cast<int64_t>(i + 1); });
@@ -74,7 +78,8 @@ void write_vtu(const std::string& path, const Simulation& sim, const Fields& f) 
   xml += "  <UnstructuredGrid>\n";
   xml += fmt::format("    <FieldData>\n      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">{:.17g}</DataArray>\n    </FieldData>\n", sim.system().time);
   xml += fmt::format("    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", n, n);
-  xml += "      <PointData Scalars=\"damage\" Vectors=\"displacement\">\n";
+  xml += fmt::format("      <PointData{}{}>\n", wanted("damage") ? " Scalars=\"damage\"" : "",
+                     wanted("displacement") ? " Vectors=\"displacement\"" : "");
   for (auto& a : pdata) xml += "  " + decl(a);
   // One decl() per statement: decl() advances `offset`, and the operands of a chain of string
   // `+` are not evaluated in a guaranteed order, so the offsets must be taken in the order the

@@ -758,6 +758,10 @@ void read_output(MapReader o, OutputSpec& out) {
   out.interval = o.integer("interval");
   out.timeseries_interval = o.integer("timeseries_interval");
   out.snapshots = o.boolean("snapshots");
+  out.fields = o.string_list("fields");
+  for (const auto& f : out.fields)
+    if (std::find(kSnapshotFields.begin(), kSnapshotFields.end(), f) == kSnapshotFields.end())
+      o.fail("fields", fmt::format("'{}' is not a snapshot field{}", f, did_you_mean(f, {kSnapshotFields.begin(), kSnapshotFields.end()})));
   for (auto& im : o.list("images")) {
     ImageSpec is;
     is.field = im.enumeration("field");

@@ -117,7 +117,11 @@ struct ImageSpec {
   bool deformed = true;
 };
 
+inline const std::vector<std::string> kSnapshotFields = {"displacement", "velocity", "force", "damage", "material",
+                                                        "layer", "stress", "von_mises", "mass"};
+
 struct OutputSpec {
+  std::vector<std::string> fields = kSnapshotFields;
   long interval = 0;
   long timeseries_interval = 0;
   bool snapshots = true;

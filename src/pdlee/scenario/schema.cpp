@@ -151,6 +151,9 @@ std::vector<KeySpec> build() {
   s.push_back(range(key("output.timeseries_interval", KT::Integer, "Steps between timeseries.csv rows (0 = about 100 rows)"), 0, 1e12));
   s.back().default_value = "0";
   s.push_back(def(key("output.snapshots", KT::Bool, "Write VTU snapshots and the .pvd collection"), "true"));
+  s.push_back(def(key("output.fields", KT::StringList,
+                      "Point fields in the VTU snapshots, any of: displacement, velocity, force, damage, material, layer, stress, von_mises, mass"),
+                  "[displacement, velocity, force, damage, material, layer, stress, von_mises, mass]"));
   s.push_back(key("output.images", KT::List, "PNG pictures of the final state"));
   s.push_back(req(e("output.images[].field", {"damage", "displacement", "stress", "velocity", "material", "layer", "force"}, "", "Field to colour by")));
   s.push_back(e("output.images[].view", {"iso", "top", "bottom", "front", "back", "left", "right"}, "iso", "Viewing direction"));

@@ -1,0 +1,55 @@
+# Kalthoff-Winkler dynamic fracture benchmark (validation.md section C; docs/validation-kalthoff.md).
+#
+# A 200 x 100 x 9 mm maraging-steel plate with two parallel edge notches is struck on the edge
+# between the notches. At 32 m/s the cracks run brittle from each notch tip at about 70 deg to
+# the notch line (Kalthoff & Winkler); bond-based PD reproductions report 65-70 deg. Set-up as in
+# the Peridynamics.jl tutorial tutorial_kalthoff-winkler_dynfrac.jl: bond-based PMB, E = 191 GPa,
+# rho = 8000 kg/m^3, nu = 1/4, G_c = 22170 J/m^2, delta = 4.015 dx, velocity Verlet, safety 0.8.
+#
+# Coordinates (mm): plate x in [-100, 100], y in [0, 100], z in [0, 9]. The impacted edge is
+# y = 0. The notches are the planes x = -25 and x = +25 for 0 <= y <= 50 (through the thickness;
+# no bond crossing them is created), so the tips are at (+-25, 50). The impact is a velocity
+# boundary condition v = (0, +32 m/s, 0) on the particles of the edge segment between the
+# notches: |x| <= 25 mm, y <= 1.2 mm (one particle row at dx >= 1 mm).
+#
+# This file is the coarse case that runs in CI: dx = 1.5 mm (133 x 67 x 6 = 53,466 particles,
+# 9.9e6 directed bonds, ~180 steps, ~10 s of solver time on 2 threads). The end time, 55 us, lets
+# the cracks grow ~50 mm from the tips (they start at ~20 us and run at ~1.5 km/s, about half
+# the Rayleigh speed) while staying ~20 mm short of the plate edges (they reach them at ~80 us).
+# Measure the crack angles with
+#   /usr/bin/python3 tools/kalthoff_winkler.py --pdlee build/pdlee --threads 2 [--check]
+# The finer documented case (180,000 particles, ~1 min on 2 threads):
+#   /usr/bin/python3 tools/kalthoff_winkler.py --pdlee build/pdlee --threads 2 \
+#       --set target.spacing=1mm --set output.interval=30 --out results/kalthoff_winkler_1mm
+# or directly: pdlee run scenarios/validation/kalthoff_winkler.yaml --set target.spacing=1mm ...
+# (the notch and impact regions are in lengths, not spacings: they need no change).
+name: kalthoff_winkler
+description: Kalthoff-Winkler plate, two edge notches, edge between them driven at 32 m/s (validation.md C)
+
+materials:
+  maraging_steel: {density: 8000 kg/m^3, youngs_modulus: 191 GPa, poisson_ratio: 0.25, fracture_energy: 22170 J/m^2}
+
+target:
+  shape: {type: box, min: [-100 mm, 0, 0], max: [100 mm, 100 mm, 9 mm]}
+  spacing: 1.5 mm
+  horizon: 4.015 dx
+  material: maraging_steel
+  precracks:                    # the two notches, 50 mm long from the impacted edge y = 0
+    - {normal: x, at: -25 mm, min: [0, -1 mm, -1 mm], max: [0, 50 mm, 10 mm]}
+    - {normal: x, at: 25 mm,  min: [0, -1 mm, -1 mm], max: [0, 50 mm, 10 mm]}
+  boundary:                     # the impact: edge segment between the notches at +32 m/s
+    - type: velocity
+      region: {type: box, min: [-25 mm, -1 mm, -1 mm], max: [25 mm, 1.2 mm, 10 mm]}
+      velocity: [0, 32 m/s, 0]
+
+pd:
+  micromodulus: paper           # = bulk at nu = 1/4
+
+time:
+  end: 55 us
+  safety: 0.8
+
+output:
+  interval: 20                  # ~10 snapshots: the crack length history gives the crack speed
+  images:
+    - {field: damage, view: front, name: damage_plate}   # front looks along -z: the plate plane
