@@ -13,23 +13,29 @@ Method (all in the reference configuration, X = current position - displacement,
 the plate plane x-y; the notch runs along +y from the impacted edge y = 0 to its tip):
   * particles with damage > --threshold (default 0.35; 0.5 is reported alongside),
   * on the outer side of the notch (|x| > |x_tip|), 5 mm <= distance from the tip <= 35 mm,
-  * total-least-squares line (principal direction of the points), refitted twice keeping only
-    points within one horizon of the line (drops stray damage such as faint side branches),
+  * start: the ray from the tip that passes within half a horizon of the most of these points
+    (0.5 deg steps); then a total-least-squares line (principal direction) through the points
+    within one horizon of the current line, repeated until the set stops changing (this drops
+    the damage fan at the tip and side branches, which a plain principal direction can lock on),
   * angle = angle between the fitted direction (pointing away from the tip) and +y.
-Why 0.35: with delta = 4.015 dx a particle next to a single clean crack plane (half a spacing
-away) has lost ~41% of its bonds (spherical-cap fraction (1-a/delta)^2 (2+a/delta)/4), the next
-row (1.5 dx) ~23%. 0.35 keeps the two rows that bound a crack and drops the diffuse damage of
-the wave field; 0.5 keeps only the core of the crack band (where several surfaces broke).
+Why 0.35: with delta = 4.015 dx (256 lattice bonds) a particle next to a single clean crack
+plane, half a spacing away, has lost 41% of its bonds; the next row (1.5 dx) 23%, the third 9%
+(lattice counts; the same in every layer of the 6- or 9-layer plate). 0.35 keeps the two rows
+that bound a crack and drops the rows beside it and the diffuse damage of the stress waves; 0.5
+keeps only the core of the crack band, where more than one surface broke.
 
 Also reported: the length of each branch at every snapshot (farthest damaged particle within 30
 deg of the fitted direction), the crack speed from consecutive snapshots compared with the
 Rayleigh speed, whether a branch reached the plate edge, and the energy balance of the run.
 
-Outputs: prints the angles; writes a JSON result (--json, default <out>/kalthoff_winkler.json)
+Outputs: prints the angles; writes a JSON result (--json, default <out>/kalthoff_winkler.json,
+./kalthoff_winkler.json when the run folder is temporary)
 and a top-view damage map with the fitted lines and the notches (--plot, default
 <source>/docs/images/kalthoff_winkler.png; --plot none to skip).
---check: exit 1 unless both angles are within 70 +- 5 deg (and the run completed, the crack
-speed is sub-Rayleigh, the branches stopped short of the plate edge).
+Extra fit windows (--windows, default 5-20, 5-25, 10-35 mm) are reported, not checked.
+--check: exit 1 unless both angles (main threshold and window) are within 70 +- 5 deg, the run
+completed, the crack speed is sub-Rayleigh and both branches are longer than the window but
+stopped short of the plate edge. Without --check the same findings are printed as a note.
 
 Needs Debian's python3 with python3-vtk9, numpy and matplotlib (/usr/bin/python3).
 """
@@ -127,20 +133,19 @@ def fit_branch(X, dmg, tip, side, thr, rmin, rmax, band):
     keep = np.abs(pts @ np.array([-ray[1], ray[0]])) <= band
     if keep.sum() < 5:
         keep = np.ones(len(pts), bool)
-    for _ in range(5):
-        q = pts[keep]
+    def tls(q):
         c = q.mean(axis=0)
-        _, s, vt = np.linalg.svd(q - c, full_matrices=False)
-        e = vt[0]
-        if np.dot(e, c) < 0:
-            e = -e
-        dist = np.abs((pts - c) @ np.array([-e[1], e[0]]))
-        new_keep = dist <= band
+        e = np.linalg.svd(q - c, full_matrices=False)[2][0]
+        return c, (e if np.dot(e, c) >= 0 else -e)
+
+    for _ in range(5):
+        c, e = tls(pts[keep])
+        new_keep = np.abs((pts - c) @ np.array([-e[1], e[0]])) <= band
         if new_keep.sum() < 5 or np.array_equal(new_keep, keep):
             break
         keep = new_keep
     q = pts[keep]
-    c = q.mean(axis=0)
+    c, e = tls(q)
     res = (q - c) @ np.array([-e[1], e[0]])
     angle = math.degrees(math.acos(max(-1.0, min(1.0, e[1]))))   # to +y, the notch direction
     return {"ok": True, "angle_deg": angle, "direction": [float(e[0]), float(e[1])],
@@ -209,7 +214,7 @@ def plot(path, X, dmg, dx, box, tips, fits, thr, title):
         ax.plot([xt * mm, xt * mm], [ym * mm, yt * mm], color="white", lw=3, solid_capstyle="butt")
         ax.plot([xt * mm, xt * mm], [ym * mm, yt * mm], color="red", lw=1.2)
         # 70 +- 5 deg reference directions
-        for a, ls in [(TARGET_ANGLE, ":"), (TARGET_ANGLE - TOLERANCE, (0, (1, 4))), (TARGET_ANGLE + TOLERANCE, (0, (1, 4)))]:
+        for a, ls in [(TARGET_ANGLE, "--"), (TARGET_ANGLE - TOLERANCE, ":"), (TARGET_ANGLE + TOLERANCE, ":")]:
             e = np.array([side * math.sin(math.radians(a)), math.cos(math.radians(a))])
             ax.plot([xt * mm, (xt + 0.05 * e[0]) * mm], [yt * mm, (yt + 0.05 * e[1]) * mm], color="white", lw=1, ls=ls)
         if not f.get("ok"):
@@ -229,7 +234,7 @@ def plot(path, X, dmg, dx, box, tips, fits, thr, title):
     ax.set_title(title, fontsize=10)
     ax.set_aspect("equal")
     ax.text(0.0, -0.16, f"red: notches (precracks) and fitted crack lines (solid: fit window, points with damage > {thr:g} "
-            f"in orange); white dotted: {TARGET_ANGLE:g}° ± {TOLERANCE:g}°; reference configuration",
+            f"in orange); white: {TARGET_ANGLE:g}° (dashed) ± {TOLERANCE:g}° (dotted) from the tips; reference configuration",
             transform=ax.transAxes, fontsize=8)
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
     fig.savefig(path, dpi=110, bbox_inches="tight")
@@ -251,7 +256,10 @@ def main():
     ap.add_argument("--alt-threshold", type=float, default=0.5, help="second threshold, reported (default 0.5)")
     ap.add_argument("--rmin", type=float, default=5e-3, help="fit window start from the tip [m] (default 5e-3)")
     ap.add_argument("--rmax", type=float, default=35e-3, help="fit window end from the tip [m] (default 35e-3)")
-    ap.add_argument("--json", help="JSON result (default: <out>/kalthoff_winkler.json)")
+    ap.add_argument("--windows", default="5:20,5:25,10:35",
+                    help="extra fit windows reported (not checked), in mm: 'r0:r1,...' (default 5:20,5:25,10:35)")
+    ap.add_argument("--json", help="JSON result (default: <out>/kalthoff_winkler.json; ./kalthoff_winkler.json "
+                                   "when the run folder is temporary)")
     ap.add_argument("--plot", help="damage map PNG, or 'none' (default: <source>/docs/images/kalthoff_winkler.png)")
     ap.add_argument("--check", action="store_true", help=f"exit 1 unless both angles are {TARGET_ANGLE:g} +- {TOLERANCE:g} deg")
     args = ap.parse_args()
@@ -287,13 +295,13 @@ def main():
         print(f"run wall time {run_wall:.1f} s ({args.threads} threads)")
 
     try:
-        return analyse(args, src, out, run_wall)
+        return analyse(args, src, out, run_wall, keep_dir=tmp is None)
     finally:
         if tmp:
             shutil.rmtree(tmp, ignore_errors=True)
 
 
-def analyse(args, src, out, run_wall):
+def analyse(args, src, out, run_wall, keep_dir=True):
     with open(os.path.join(out, "resolved.yaml")) as f:
         resolved = yaml.safe_load(f)
     with open(os.path.join(out, "summary.json")) as f:
@@ -324,6 +332,15 @@ def analyse(args, src, out, run_wall):
                                            for (s, *_), f in zip(tips, fits)}
         if fits_main is None:
             fits_main = fits
+    # Sensitivity to the fit window (the cracks curve towards +y beyond ~20-30 mm at fine spacings).
+    result["windows"] = {}
+    for w in args.windows.split(",") if args.windows else []:
+        r0, r1 = (float(v) * 1e-3 for v in w.split(":"))
+        per = {}
+        for side, xt, yt, _ in tips:
+            f = fit_branch(X, dmg, (xt, yt), side, args.threshold, r0, r1, band)
+            per["left" if side < 0 else "right"] = {k: v for k, v in f.items() if k != "points_m"}
+        result["windows"][w] = per
 
     # Branch length over time, crack speed, edge.
     mat = resolved["materials"][t["material"]] if "material" in t else next(iter(resolved["materials"].values()))
@@ -379,6 +396,9 @@ def analyse(args, src, out, run_wall):
             parts.append(f"{name} {f['angle_deg']:.1f} deg ({f['n_points']} pts, rms {f['rms_residual_m'] * 1e3:.2f} mm)"
                          if f["ok"] else f"{name} n/a ({f['why']})")
         print(f"  damage > {key}: " + ", ".join(parts))
+    for w, per in result["windows"].items():
+        a = [f"{per[n]['angle_deg']:.1f}" if per[n]["ok"] else "n/a" for n in ["left", "right"]]
+        print(f"  (damage > {args.threshold:g}, window {w.replace(':', '-')} mm: left {a[0]}, right {a[1]} deg)")
     for name in ["left", "right"]:
         s, e = speeds[name], edge[name]
         dist = e["distance_to_plate_edge_m"]
@@ -405,7 +425,8 @@ def analyse(args, src, out, run_wall):
             failures.append(f"{name} branch only {edge[name]['length_m'] * 1e3:.1f} mm long, shorter than the fit window")
     result["check"] = {"failures": failures, "pass": not failures}
 
-    json_path = args.json or os.path.join(out, "kalthoff_winkler.json")
+    # Default: next to the run, or in the working folder when the run folder is temporary.
+    json_path = args.json or (os.path.join(out, "kalthoff_winkler.json") if keep_dir else "kalthoff_winkler.json")
     os.makedirs(os.path.dirname(os.path.abspath(json_path)), exist_ok=True)
     with open(json_path, "w") as f:
         json.dump(result, f, indent=2)

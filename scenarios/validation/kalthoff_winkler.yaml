@@ -12,13 +12,15 @@
 # boundary condition v = (0, +32 m/s, 0) on the particles of the edge segment between the
 # notches: |x| <= 25 mm, y <= 1.2 mm (one particle row at dx >= 1 mm).
 #
-# This file is the coarse case that runs in CI: dx = 1.5 mm (133 x 67 x 6 = 53,466 particles,
-# 9.9e6 directed bonds, ~180 steps, ~10 s of solver time on 2 threads). The end time, 55 us, lets
-# the cracks grow ~50 mm from the tips (they start at ~20 us and run at ~1.5 km/s, about half
-# the Rayleigh speed) while staying ~20 mm short of the plate edges (they reach them at ~80 us).
+# This file is the coarse, CI-sized case: dx = 1.5 mm (133 x 67 x 6 = 53,466 particles, 9.9e6
+# directed bonds, 181 steps; ~5 s solver loop, ~10 s wall on 2 threads). The end time, 55 us,
+# lets the cracks grow ~50 mm from the tips (they start at ~20 us and run at 1.5-1.9 km/s,
+# 0.55-0.7 of the Rayleigh speed) while staying ~20 mm short of the plate edges, which they
+# reach at ~80-90 us. Measured (docs/validation-kalthoff.md): 63 deg at 1.5 mm, 64 deg at 1 mm,
+# i.e. below 70 +- 5, so no ctest runs it yet.
 # Measure the crack angles with
 #   /usr/bin/python3 tools/kalthoff_winkler.py --pdlee build/pdlee --threads 2 [--check]
-# The finer documented case (180,000 particles, ~1 min on 2 threads):
+# The finer documented case (180,000 particles, ~50 s on 2 threads):
 #   /usr/bin/python3 tools/kalthoff_winkler.py --pdlee build/pdlee --threads 2 \
 #       --set target.spacing=1mm --set output.interval=30 --out results/kalthoff_winkler_1mm
 # or directly: pdlee run scenarios/validation/kalthoff_winkler.yaml --set target.spacing=1mm ...
@@ -39,11 +41,13 @@ target:
     - {normal: x, at: 25 mm,  min: [0, -1 mm, -1 mm], max: [0, 50 mm, 10 mm]}
   boundary:                     # the impact: edge segment between the notches at +32 m/s
     - type: velocity
-      region: {type: box, min: [-25 mm, -1 mm, -1 mm], max: [25 mm, 1.2 mm, 10 mm]}
+      region: {type: box, min: [-25 mm, -1 mm, -1 mm], max: [25 mm, 2.8 mm, 10 mm]}   # two rows at 1.5 mm
       velocity: [0, 32 m/s, 0]
+      components: [y]           # as the reference: only v_y is prescribed, x and z move freely
 
 pd:
   micromodulus: paper           # = bulk at nu = 1/4
+  surface_correction: energy    # as the Peridynamics.jl reference
 
 time:
   end: 55 us

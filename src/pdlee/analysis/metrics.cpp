@@ -6,10 +6,9 @@
 
 namespace pdlee {
 
-void compute_fields(const Simulation& sim, Fields& f) {
+double compute_fields(const Simulation& sim, Fields& f) {
   const PdBody& b = sim.body();
-  compute_damage(b, f.damage);
-  compute_stress(b, sim.scenario().pd.compression, f.stress6, f.von_mises);
+  const double bond = observe_bonds(b, sim.scenario().pd.compression, f.damage, f.stress6, f.von_mises);
   f.displacement_magnitude.resize(b.n);
   f.force_magnitude.resize(b.n);
 #pragma omp parallel for schedule(static)
@@ -17,16 +16,17 @@ void compute_fields(const Simulation& sim, Fields& f) {
     f.displacement_magnitude[i] = std::sqrt(b.u[0][i] * b.u[0][i] + b.u[1][i] * b.u[1][i] + b.u[2][i] * b.u[2][i]);
     f.force_magnitude[i] = std::sqrt(b.f[0][i] * b.f[0][i] + b.f[1][i] * b.f[1][i] + b.f[2][i] * b.f[2][i]);
   }
+  return bond;
 }
 
 Sample take_sample(const Simulation& sim, double threshold, Fields& f) {
   const PdBody& b = sim.body();
-  compute_fields(sim, f);
+  const double bond = compute_fields(sim, f);
   Sample s;
   s.time = sim.system().time;
   s.step = sim.system().step;
   s.dt = sim.time_step().dt;
-  s.energy = sim.energies();
+  s.energy = sim.energies(bond);
   s.external_work = sim.external_work();
   s.broken_bonds = broken_bond_count(b);
   for (size_t i = 0; i < b.n; ++i) {

@@ -23,7 +23,8 @@ struct Sample {
   double max_von_mises = 0;    // max over particles of the virial von Mises stress (Pa)
 };
 
-void compute_fields(const Simulation& sim, Fields& f);
+// Fills the fields; returns the bond energy found on the way.
+double compute_fields(const Simulation& sim, Fields& f);
 Sample take_sample(const Simulation& sim, double damage_threshold, Fields& f);
 
 }  // namespace pdlee

@@ -225,37 +225,42 @@ inline void for_intact_bonds(const PdBody& b, size_t i, F&& fn) {
   }
 }
 
-double bond_energy(const PdBody& b, Compression law) {
-  return deterministic_sum(b.n, [&](size_t i) {
-    double en = 0;
-    const BondParams* row = &b.pair[b.material[i] * b.nmat];
-    for_intact_bonds(b, i, [&](uint32_t k, uint32_t j, const StencilEntry& e, double s, double, double, double, double) {
-      const BondParams& p = row[b.material[j]];
-      double w;
-      if (law == Compression::Plastic) {
-        const double el = s - b.bond_plastic[k];
-        w = 0.5 * p.c * el * el;
-      } else if (law == Compression::Capped) {
-        w = PmbBond::capped_energy(s, p);
-      } else {
-        w = 0.5 * p.c * s * s;
-      }
-      en += 0.5 * w * e.r0 * b.bond_scale[k] * b.volume[i] * b.volume[j];
-    });
-    return en;
+// Energy of i's half of each of its intact bonds under the law (int f ds).
+double particle_bond_energy(const PdBody& b, size_t i, Compression law) {
+  double en = 0;
+  const BondParams* row = &b.pair[b.material[i] * b.nmat];
+  for_intact_bonds(b, i, [&](uint32_t k, uint32_t j, const StencilEntry& e, double s, double, double, double, double) {
+    const BondParams& p = row[b.material[j]];
+    double w;
+    if (law == Compression::Plastic) {
+      const double el = s - b.bond_plastic[k];
+      w = 0.5 * p.c * el * el;
+    } else if (law == Compression::Capped) {
+      w = PmbBond::capped_energy(s, p);
+    } else {
+      w = 0.5 * p.c * s * s;
+    }
+    en += 0.5 * w * e.r0 * b.bond_scale[k] * b.volume[i] * b.volume[j];
   });
+  return en;
+}
+
+double particle_damage(const PdBody& b, size_t i) {
+  if (b.family_volume[i] == 0) return 1.0;
+  double intact = 0;
+  for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k)
+    if (!(b.bond_code[k] & kBondBroken)) intact += b.volume[b.bond_j[k]];
+  return 1.0 - intact / b.family_volume[i];
+}
+
+double bond_energy(const PdBody& b, Compression law) {
+  return deterministic_sum(b.n, [&](size_t i) { return particle_bond_energy(b, i, law); });
 }
 
 void compute_damage(const PdBody& b, std::vector<double>& damage) {
   damage.assign(b.n, 0.0);
 #pragma omp parallel for schedule(static)
-  for (size_t i = 0; i < b.n; ++i) {
-    if (b.family_volume[i] == 0) { damage[i] = 1.0; continue; }
-    double intact = 0;
-    for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k)
-      if (!(b.bond_code[k] & kBondBroken)) intact += b.volume[b.bond_j[k]];
-    damage[i] = 1.0 - intact / b.family_volume[i];
-  }
+  for (size_t i = 0; i < b.n; ++i) damage[i] = particle_damage(b, i);
 }
 
 uint64_t broken_bond_count(const PdBody& b) {
@@ -265,11 +270,13 @@ uint64_t broken_bond_count(const PdBody& b) {
   return c;
 }
 
-void compute_stress(const PdBody& b, Compression law, std::vector<double>& s6, std::vector<double>& vm) {
+template <class Also>
+void compute_stress(const PdBody& b, Compression law, std::vector<double>& s6, std::vector<double>& vm, Also&& also) {
   s6.assign(6 * b.n, 0.0);
   vm.assign(b.n, 0.0);
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < b.n; ++i) {
+    also(i);
     double t[6] = {0, 0, 0, 0, 0, 0};
     const BondParams* row = &b.pair[b.material[i] * b.nmat];
     for_intact_bonds(b, i, [&](uint32_t k, uint32_t j, const StencilEntry&, double s, double r, double dx, double dy, double dz) {
@@ -289,6 +296,22 @@ void compute_stress(const PdBody& b, Compression law, std::vector<double>& s6, s
                       3.0 * (q[3] * q[3] + q[4] * q[4] + q[5] * q[5]));
   }
 }
+
+double observe_bonds(const PdBody& b, Compression law, std::vector<double>& damage, std::vector<double>& s6,
+                     std::vector<double>& vm) {
+  damage.resize(b.n);
+  std::vector<double> energy(b.n);
+  compute_stress(b, law, s6, vm, [&](size_t i) {
+    damage[i] = particle_damage(b, i);  // the bonds of i are in cache now
+    energy[i] = particle_bond_energy(b, i, law);
+  });
+  return deterministic_sum(b.n, [&](size_t i) { return energy[i]; });
+}
+
+void compute_stress(const PdBody& b, Compression law, std::vector<double>& s6, std::vector<double>& vm) {
+  compute_stress(b, law, s6, vm, [](size_t) {});
+}
+
 
 
 double stable_time_step(const PdBody& b) {

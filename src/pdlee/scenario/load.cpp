@@ -707,6 +707,15 @@ void read_target(MapReader t, Scenario& sc) {
     bs.type = bt == "clamped" ? BoundarySpec::Type::Clamped : BoundarySpec::Type::Velocity;
     bs.region = read_region(b.map("region"), sc);
     if (bs.type == BoundarySpec::Type::Velocity) bs.velocity = b.vec3("velocity");
+    {
+      auto comps = b.string_list("components");
+      if (comps.empty()) b.fail("components", "name at least one of x, y, z");
+      bs.components = {false, false, false};
+      for (const auto& c : comps) {
+        if (c != "x" && c != "y" && c != "z") b.fail("components", fmt::format("'{}' is not one of x, y, z", c));
+        bs.components[axis_of(c)] = true;
+      }
+    }
     b.finish();
     tg.boundary.push_back(bs);
   }

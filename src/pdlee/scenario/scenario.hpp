@@ -49,6 +49,7 @@ struct BoundarySpec {
   enum class Type { Clamped, Velocity } type = Type::Clamped;
   RegionSpec region;
   Vec3 velocity;
+  std::array<bool, 3> components{true, true, true};  // which components are prescribed
 };
 
 struct InitialVelocitySpec {

@@ -111,6 +111,8 @@ std::vector<KeySpec> build() {
   s.push_back(req(e("target.boundary[].type", {"clamped", "velocity"}, "", "clamped: u = v = 0; velocity: prescribed velocity")));
   add_region(s, "target.boundary[].region");
   s.push_back(v3("target.boundary[].velocity", dim::velocity, "velocity: the prescribed velocity"));
+  s.push_back(def(key("target.boundary[].components", KT::StringList,
+                      "Components the condition prescribes (the others move freely), e.g. [y]"), "[x, y, z]"));
   s.push_back(key("target.initial_velocity", KT::List, "Initial velocity fields, applied in order"));
   s.push_back(def(e("target.initial_velocity[].type", {"uniform", "pulse"}, "uniform",
                     "uniform: v in the region; pulse: v = amplitude*exp(-((x-center).direction/width)^2) along direction"), "uniform"));

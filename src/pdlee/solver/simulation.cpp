@@ -72,7 +72,9 @@ void Simulation::setup() {
     } else {
       driven_.push_back(static_cast<uint32_t>(i));
       driven_v_.push_back(bc.velocity);
-      for (int d = 0; d < 3; ++d) b.v[d][i] = bc.velocity[d];
+      driven_mask_.push_back(bc.components);
+      for (int d = 0; d < 3; ++d)
+        if (bc.components[d]) b.v[d][i] = bc.velocity[d];
     }
   }
   compute_forces();
@@ -106,6 +108,7 @@ void Simulation::step() {
   for (size_t k = 0; k < driven_.size(); ++k) {
     const uint32_t i = driven_[k];
     for (int d = 0; d < 3; ++d) {
+      if (!driven_mask_[k][d]) continue;  // free component: integrated like any particle
       work -= b.f[d][i] * driven_v_[k][d] * h;  // first half of the step, with the old force
       b.u[d][i] = driven_v_[k][d] * t1;
       b.v[d][i] = driven_v_[k][d];
@@ -122,6 +125,7 @@ void Simulation::step() {
   for (size_t k = 0; k < driven_.size(); ++k) {
     const uint32_t i = driven_[k];
     for (int d = 0; d < 3; ++d) {
+      if (!driven_mask_[k][d]) continue;
       work -= b.f[d][i] * driven_v_[k][d] * h;
       b.v[d][i] = driven_v_[k][d];
     }
@@ -133,11 +137,13 @@ void Simulation::step() {
   ++sys_.step;
 }
 
-Energies Simulation::energies() const {
+Energies Simulation::energies() const { return energies(bond_energy(sys_.body, sc_.pd.compression)); }
+
+Energies Simulation::energies(double known_bond_energy) const {
   Energies e;
   const PdBody& b = sys_.body;
   e.kinetic = kinetic_energy(b);
-  e.bond = bond_energy(b, sc_.pd.compression);
+  e.bond = known_bond_energy;
   e.contact = contact_.energy(b);
   double rel = 0, pl = 0;
   for (size_t i = 0; i < b.n; ++i) { rel += b.released_energy[i]; pl += b.plastic_work[i]; }

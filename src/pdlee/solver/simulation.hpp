@@ -38,6 +38,7 @@ class Simulation {
   // Recomputes forces from the current state (after a caller edited u or v directly).
   void refresh_forces() { compute_forces(); }
   Energies energies() const;
+  Energies energies(double known_bond_energy) const;  // when an observer already summed the bonds
   [[nodiscard]] double external_work() const { return external_work_; }
 
   System& system() { return sys_; }
@@ -60,6 +61,7 @@ class Simulation {
   std::vector<uint32_t> clamped_;
   std::vector<uint32_t> driven_;
   std::vector<Vec3> driven_v_;
+  std::vector<std::array<bool, 3>> driven_mask_;
   double external_work_ = 0;
   uint64_t broken_total_ = 0;
 };
