@@ -18,7 +18,9 @@ struct KernelParams {
 // Forces of the intact bonds k0..k1 of one particle, branch-free so that it vectorises (gathers);
 // a separate function so that the compiler sees the restrict pointers (not OpenMP's shared block).
 // Returns 1 if some intact bond exceeds its critical stretch (handled by the caller).
-template <Compression Law, bool Multi, bool PerBond>
+// Full: the row holds the whole stencil in order (interior particles), so the stencil tables are
+// read contiguously instead of gathered.
+template <Compression Law, bool Multi, bool PerBond, bool Full>
 inline int intact_bonds_force(size_t k0, size_t k1, double uxi, double uyi, double uzi, const double* __restrict ux,
                               const double* __restrict uy, const double* __restrict uz, const uint32_t* __restrict bj,
                               const uint16_t* __restrict code, const float* __restrict scale, const int32_t* __restrict mat,
@@ -34,7 +36,7 @@ inline int intact_bonds_force(size_t k0, size_t k1, double uxi, double uyi, doub
 #pragma omp simd reduction(+ : ax, ay, az) reduction(| : breaking)
   for (size_t k = k0; k < k1; ++k) {
     const int cd = code[k];
-    const int q = cd & ~kBondBroken;
+    const size_t q = Full ? k - k0 : static_cast<size_t>(cd & ~kBondBroken);
     const uint32_t j = bj[k];
     // Eq. 4 with the bond vector as reference vector + displacement difference (periodic-safe).
     const double dx = sx[q] + (ux[j] - uxi);
@@ -123,8 +125,11 @@ uint64_t bond_forces_impl(PdBody& b) {
       // Branch-free pass (vectorises with gathers): broken or breaking bonds contribute nothing;
       // bonds that break now are handled in the scalar pass below, which is rare.
       const size_t ro = Multi ? size_t(mat[i]) * nm : 0;
-      const int breaking = intact_bonds_force<Law, Multi, PerBond>(k0, k1, uxi, uyi, uzi, ux, uy, uz, bj, code, scale, mat32,
-                                                                   pcvv + ro, psc + ro, pys + ro, sx, sy, sz, sr0, sinv, sfac, ax, ay, az);
+      const int breaking =
+          k1 - k0 == ns ? intact_bonds_force<Law, Multi, PerBond, true>(k0, k1, uxi, uyi, uzi, ux, uy, uz, bj, code, scale, mat32, pcvv + ro,
+                                                                        psc + ro, pys + ro, sx, sy, sz, sr0, sinv, sfac, ax, ay, az)
+                        : intact_bonds_force<Law, Multi, PerBond, false>(k0, k1, uxi, uyi, uzi, ux, uy, uz, bj, code, scale, mat32, pcvv + ro,
+                                                                         psc + ro, pys + ro, sx, sy, sz, sr0, sinv, sfac, ax, ay, az);
       if (breaking) {
         double released = 0;
         for (uint32_t k = k0; k < k1; ++k) {
