@@ -80,7 +80,7 @@ bool inside_shape(const ShapeSpec& s, Vec3 p) {
   return false;
 }
 
-static void bounding_box(const ShapeSpec& s, Vec3& lo, Vec3& hi) {
+void shape_bounding_box(const ShapeSpec& s, Vec3& lo, Vec3& hi) {
   switch (s.type) {
     case ST::Box:
     case ST::HalfSpaceBlock: lo = s.min; hi = s.max; return;
@@ -98,19 +98,25 @@ static void bounding_box(const ShapeSpec& s, Vec3& lo, Vec3& hi) {
   }
 }
 
+LatticeBox lattice_box(const ShapeSpec& s, double dx) {
+  LatticeBox B;
+  shape_bounding_box(s, B.lo, B.hi);
+  for (int d = 0; d < 3; ++d) {
+    B.cells[d] = std::max(1.0, std::floor((B.hi[d] - B.lo[d]) / dx + 0.5));
+    B.origin[d] = 0.5 * (B.lo[d] + B.hi[d]) - 0.5 * (B.cells[d] - 1) * dx;
+  }
+  return B;
+}
+
 LatticeFill fill_lattice(const TargetSpec& t, const SourceLocation& where) {
   LatticeFill L;
-  Vec3 lo, hi;
-  bounding_box(t.shape, lo, hi);
   const double dx = t.spacing;
+  const LatticeBox B = lattice_box(t.shape, dx);
   for (int d = 0; d < 3; ++d) {
-    // Cells of size dx tile [lo, hi]; a remainder below half a cell is dropped.
-    double n = std::floor((hi[d] - lo[d]) / dx + 0.5);
-    if (n < 1) n = 1;
-    if (n > 1e5) throw InputError(where, "target.spacing", fmt::format("{:g} lattice cells along one axis: the spacing is too small for the shape", n));
-    L.dims[d] = static_cast<int>(n);
-    L.origin[d] = 0.5 * (lo[d] + hi[d]) - 0.5 * (n - 1) * dx;
+    if (B.cells[d] > 1e5) throw InputError(where, "target.spacing", fmt::format("{:g} lattice cells along one axis: the spacing is too small for the shape", B.cells[d]));
+    L.dims[d] = static_cast<int>(B.cells[d]);
   }
+  L.origin = B.origin;
   double cells = double(L.dims[0]) * L.dims[1] * L.dims[2];
   if (cells > 2e9) throw InputError(where, "target.spacing", "more than 2e9 lattice cells in the bounding box");
   for (int k = 0; k < L.dims[2]; ++k)

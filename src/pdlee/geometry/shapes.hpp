@@ -23,6 +23,15 @@ double surface_depth(const ShapeSpec& s, Vec3 p);
 // Closest point on the leading edge's outer parabola y = h - x^2/(2R), and inward distance.
 double leading_edge_depth(const ShapeSpec& s, double x, double y, double* nx = nullptr, double* ny = nullptr);
 
+// Axis-aligned bounding box of a shape, and the lattice that tiles it: cells of size dx centred
+// in the box, a remainder below half a cell dropped (at least one cell per axis).
+void shape_bounding_box(const ShapeSpec& s, Vec3& lo, Vec3& hi);
+struct LatticeBox {
+  Vec3 lo, hi, origin;
+  std::array<double, 3> cells{1, 1, 1};  // as doubles: the caller checks the size before converting
+};
+LatticeBox lattice_box(const ShapeSpec& s, double dx);
+
 // Fills the bounding box of the shape on the lattice. Throws InputError if nothing is inside.
 LatticeFill fill_lattice(const TargetSpec& t, const SourceLocation& where);
 

@@ -501,41 +501,21 @@ int axis_of(const std::string& a) { return a == "x" ? 0 : (a == "y" ? 1 : 2); }
 // fill_lattice (geometry/shapes.cpp) and the removal and periodic checks of build_body
 // (pd/build.cpp), which stay as a backstop. Only scans until the first particle that is kept.
 void check_lattice(const MapReader& t, const MapReader& s, const Scenario& sc) {
-  using ST = ShapeSpec::Type;
   const TargetSpec& tg = sc.target;
   const ShapeSpec& sh = tg.shape;
   const double dx = tg.spacing;
-  Vec3 lo, hi;
-  switch (sh.type) {
-    case ST::Box:
-    case ST::HalfSpaceBlock: lo = sh.min; hi = sh.max; break;
-    case ST::Sphere:
-      lo = sh.center - Vec3{sh.radius, sh.radius, sh.radius};
-      hi = sh.center + Vec3{sh.radius, sh.radius, sh.radius};
-      break;
-    case ST::Cylinder:
-      lo = sh.center - Vec3{sh.radius, sh.radius, sh.radius};
-      hi = sh.center + Vec3{sh.radius, sh.radius, sh.radius};
-      lo[sh.axis] = sh.center[sh.axis];
-      hi[sh.axis] = sh.center[sh.axis] + sh.height;
-      break;
-    case ST::LeadingEdge:
-      lo = {-sh.half_width, sh.y_min, 0};
-      hi = {sh.half_width, sh.apex_height, sh.length};
-      break;
-  }
+  const LatticeBox box = lattice_box(sh, dx);
+  const Vec3 lo = box.lo, hi = box.hi, origin = box.origin;
   std::array<long, 3> dims{1, 1, 1};
-  Vec3 origin;
   for (int d = 0; d < 3; ++d) {
     const double ext = hi[d] - lo[d];
     if (ext < 0.5 * dx)
       s.fail("", fmt::format("the shape is {:g} m across along {}, less than half the spacing ({:g} m), so no "
                              "lattice of that spacing fits in it (check the units)", ext, "xyz"[d], dx));
-    const double n = std::floor(ext / dx + 0.5);
+    const double n = box.cells[d];
     if (n > 1e5)
       t.fail("spacing", fmt::format("{:g} lattice cells along {}: the spacing is too small for the shape", n, "xyz"[d]));
     dims[d] = static_cast<long>(n);
-    origin[d] = 0.5 * (lo[d] + hi[d]) - 0.5 * (n - 1) * dx;
   }
   if (double(dims[0]) * double(dims[1]) * double(dims[2]) > 2e9)
     t.fail("spacing", fmt::format("{} x {} x {} lattice cells in the bounding box, more than the supported 2e9: the "
