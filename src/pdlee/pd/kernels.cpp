@@ -230,22 +230,24 @@ inline void for_intact_bonds(const PdBody& b, size_t i, F&& fn) {
   }
 }
 
-// Energy of i's half of each of its intact bonds under the law (int f ds).
+// The law's force stretch and energy (int f ds per unit |xi| V_i V_j nu) of bond k at stretch s.
+inline double law_force_stretch(Compression law, const BondParams& p, double s, const PdBody& b, uint32_t k) {
+  if (law == Compression::Capped) return PmbBond::capped_stretch(s, p);
+  if (law == Compression::Plastic) return s - b.bond_plastic[k];
+  return s;
+}
+inline double law_energy(Compression law, const BondParams& p, double s, const PdBody& b, uint32_t k) {
+  if (law == Compression::Capped) return PmbBond::capped_energy(s, p);
+  const double el = law == Compression::Plastic ? s - b.bond_plastic[k] : s;
+  return 0.5 * p.c * el * el;
+}
+
+// Energy of i's half of each of its intact bonds under the law.
 double particle_bond_energy(const PdBody& b, size_t i, Compression law) {
   double en = 0;
   const BondParams* row = &b.pair[b.material[i] * b.nmat];
   for_intact_bonds(b, i, [&](uint32_t k, uint32_t j, const StencilEntry& e, double s, double, double, double, double) {
-    const BondParams& p = row[b.material[j]];
-    double w;
-    if (law == Compression::Plastic) {
-      const double el = s - b.bond_plastic[k];
-      w = 0.5 * p.c * el * el;
-    } else if (law == Compression::Capped) {
-      w = PmbBond::capped_energy(s, p);
-    } else {
-      w = 0.5 * p.c * s * s;
-    }
-    en += 0.5 * w * e.r0 * b.bond_scale[k] * b.volume[i] * b.volume[j];
+    en += 0.5 * law_energy(law, row[b.material[j]], s, b, k) * e.r0 * b.bond_scale[k] * b.volume[i] * b.volume[j];
   });
   return en;
 }
@@ -275,46 +277,36 @@ uint64_t broken_bond_count(const PdBody& b) {
   return c;
 }
 
-template <class Also>
-void compute_stress(const PdBody& b, Compression law, std::vector<double>& s6, std::vector<double>& vm, Also&& also) {
+double observe_bonds(const PdBody& b, Compression law, std::vector<double>& damage, std::vector<double>& s6,
+                     std::vector<double>& vm) {
+  damage.resize(b.n);
   s6.assign(6 * b.n, 0.0);
   vm.assign(b.n, 0.0);
+  std::vector<double> energy(b.n);
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < b.n; ++i) {
-    also(i);
-    double t[6] = {0, 0, 0, 0, 0, 0};
+    double t[6] = {0, 0, 0, 0, 0, 0}, en = 0, intact = 0;
     const BondParams* row = &b.pair[b.material[i] * b.nmat];
-    for_intact_bonds(b, i, [&](uint32_t k, uint32_t j, const StencilEntry&, double s, double r, double dx, double dy, double dz) {
+    for_intact_bonds(b, i, [&](uint32_t k, uint32_t j, const StencilEntry& e, double s, double r, double dx, double dy, double dz) {
       const BondParams& p = row[b.material[j]];
-      double sf = s;
-      if (law == Compression::Capped) sf = PmbBond::capped_stretch(s, p);
-      if (law == Compression::Plastic) sf = s - b.bond_plastic[k];
-      const double fm = p.c * sf * b.bond_scale[k] * b.volume[i] * b.volume[j] / r;
+      const double vv = b.bond_scale[k] * b.volume[i] * b.volume[j];
+      intact += b.volume[j];
+      en += 0.5 * law_energy(law, p, s, b, k) * e.r0 * vv;
+      const double fm = p.c * law_force_stretch(law, p, s, b, k) * vv / r;
       const double f[3] = {fm * dx, fm * dy, fm * dz};
       t[0] += dx * f[0]; t[1] += dy * f[1]; t[2] += dz * f[2];
       t[3] += dx * f[1]; t[4] += dy * f[2]; t[5] += dx * f[2];
     });
+    damage[i] = b.family_volume[i] == 0 ? 1.0 : 1.0 - intact / b.family_volume[i];  // Eq. 7
+    energy[i] = en;
+    // virial stress sigma_i = 1/(2 V_i) sum_j (x_j - x_i) (x) f_ij
     const double inv = 0.5 / b.volume[i];
-    for (int c = 0; c < 6; ++c) s6[6 * i + c] = t[c] * inv;
-    const double* q = &s6[6 * i];
+    double* q = &s6[6 * i];
+    for (int c = 0; c < 6; ++c) q[c] = t[c] * inv;
     vm[i] = std::sqrt(0.5 * ((q[0] - q[1]) * (q[0] - q[1]) + (q[1] - q[2]) * (q[1] - q[2]) + (q[2] - q[0]) * (q[2] - q[0])) +
                       3.0 * (q[3] * q[3] + q[4] * q[4] + q[5] * q[5]));
   }
-}
-
-double observe_bonds(const PdBody& b, Compression law, std::vector<double>& damage, std::vector<double>& s6,
-                     std::vector<double>& vm) {
-  damage.resize(b.n);
-  std::vector<double> energy(b.n);
-  compute_stress(b, law, s6, vm, [&](size_t i) {
-    damage[i] = particle_damage(b, i);  // the bonds of i are in cache now
-    energy[i] = particle_bond_energy(b, i, law);
-  });
   return deterministic_sum(b.n, [&](size_t i) { return energy[i]; });
-}
-
-void compute_stress(const PdBody& b, Compression law, std::vector<double>& s6, std::vector<double>& vm) {
-  compute_stress(b, law, s6, vm, [](size_t) {});
 }
 
 

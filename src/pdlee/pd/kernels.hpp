@@ -22,10 +22,9 @@ double bond_energy(const PdBody& b, Compression law);
 void compute_damage(const PdBody& b, std::vector<double>& damage);
 uint64_t broken_bond_count(const PdBody& b);
 
-// Per-particle virial stress sigma_i = 1/(2 V_i) sum_j (x_j - x_i) (x) f_ij, 6 components (xx yy zz xy yz xz).
-void compute_stress(const PdBody& b, Compression law, std::vector<double>& stress6, std::vector<double>& von_mises);
-
-// One pass over the bonds for the observers: damage, virial stress and von Mises; returns the bond energy.
+// One pass over the bonds for the observers: damage (Eq. 7), virial stress
+// sigma_i = 1/(2 V_i) sum_j (x_j - x_i) (x) f_ij (6 components: xx yy zz xy yz xz) and von Mises;
+// returns the bond energy.
 double observe_bonds(const PdBody& b, Compression law, std::vector<double>& damage, std::vector<double>& stress6,
                      std::vector<double>& von_mises);
 

@@ -150,7 +150,7 @@ std::vector<KeySpec> build() {
   s.push_back(key("output", KT::Map, "What is written to results/<name>/"));
   s.push_back(range(key("output.interval", KT::Integer, "Steps between snapshots (0 = first and last only)"), 0, 1e12));
   s.back().default_value = "0";
-  s.push_back(range(key("output.timeseries_interval", KT::Integer, "Steps between timeseries.csv rows (0 = about 100 rows)"), 0, 1e12));
+  s.push_back(range(key("output.timeseries_interval", KT::Integer, "Steps between timeseries.csv rows (0 = about 100 rows, at most one per 5 steps)"), 0, 1e12));
   s.back().default_value = "0";
   s.push_back(def(key("output.snapshots", KT::Bool, "Write VTU snapshots and the .pvd collection"), "true"));
   s.push_back(def(key("output.fields", KT::StringList,

@@ -191,7 +191,8 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
                ts.dt, ts.rule, ts.stable, ts.steps);
 
   const long steps = ts.steps;
-  const long ts_every = sc.output.timeseries_interval > 0 ? sc.output.timeseries_interval : std::max(1L, (steps + 99) / 100);
+  // Default: about 100 rows, but a sample (one pass over all bonds) at most every 5 steps.
+  const long ts_every = sc.output.timeseries_interval > 0 ? sc.output.timeseries_interval : std::max(5L, (steps + 99) / 100);
   const long snap_every = sc.output.interval;
   Fields fields;
   PvdCollection pvd(dir + "/run.pvd");
@@ -308,7 +309,8 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   en["plastic"] = last.energy.plastic;
   en["external_work"] = last.external_work;
   auto& t = j["timing"];
-  t["wall_s"] = loop_s + build_s;
+  t["wall_s"] = std::chrono::duration<double>(Clock::now() - t_build).count();  // everything but this file
+  t["observers_s"] = t["wall_s"].get<double>() - loop_s - build_s;
   t["build_s"] = build_s;
   t["loop_s"] = loop_s;
   t["threads"] = omp_get_max_threads();
