@@ -30,10 +30,16 @@ target:
     - {name: glass_epoxy_1, material: glass_epoxy, thickness: 2 mm}
     - {name: glass_epoxy_2, material: glass_epoxy, thickness: 2 mm}
   boundary:
-    # The section is cut out of a blade: its two legs continue into the rest of the shell, so
-    # the cut faces at the bottom (y < -18.5 mm, one horizon deep) are clamped.
+    # The section is cut out of a blade. Where the laminate continues into the pressure and
+    # suction sides it is clamped, one horizon deep: the bottom cut (y < -18.5 mm) and the side
+    # cuts (|x| > 18.5 mm; the outer surface leaves the section through x = +-20 mm at
+    # y = 3 mm). The span-wise faces z = 0 and 40 mm stay free, as on a coupon cut from a blade.
     - type: clamped
       region: {type: box, min: [-25 mm, -25 mm, -1 mm], max: [25 mm, -18.5 mm, 41 mm]}
+    - type: clamped
+      region: {type: box, min: [-25 mm, -25 mm, -1 mm], max: [-18.5 mm, 25 mm, 41 mm]}
+    - type: clamped
+      region: {type: box, min: [18.5 mm, -25 mm, -1 mm], max: [25 mm, 25 mm, 41 mm]}
   initial_velocity:
     - type: uniform
       region: {type: sphere, center: [0, 20 mm, 20 mm], radius: 1 mm}
