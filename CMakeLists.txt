@@ -51,6 +51,3 @@ endif()
 if(PDLEE_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
-
-# GCC 12 reports a false -Wdangling-pointer inside yaml-cpp's inline node code.
-set_source_files_properties(src/pdlee/scenario/load.cpp PROPERTIES COMPILE_OPTIONS -Wno-dangling-pointer)

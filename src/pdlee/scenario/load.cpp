@@ -204,7 +204,7 @@ void MapReader::check_keys() const {
   const auto allowed = allowed_keys();
   std::map<std::string, YAML::Mark> seen;
   for (auto it = node_.begin(); it != node_.end(); ++it) {
-    const YAML::Node& key = it->first;
+    const YAML::Node key = it->first;
     if (!key.IsScalar() || key.Scalar().empty()) {
       SourceLocation s = l_.loc(key, path_);
       if (s.line == 0) s = where();
