@@ -27,7 +27,7 @@ TEST(Constants, MicromodulusEq3AndBulkForm) {
 TEST(Constants, CriticalStretchEq5) {
   const double delta = 1.5e-3;
   const double c_gel = micromodulus_paper(7e9, 0.33, delta);
-  EXPECT_REL(critical_stretch_from_energy(150, c_gel, delta), 3.56e-3, 2e-3);  // quoted to 3 digits
+  EXPECT_REL(critical_stretch_from_energy(150, c_gel, delta), 3.56e-3, kRel);  // the check, to 5e-4
   EXPECT_REL(critical_stretch_from_energy(300, c_gel, delta), 5.03e-3, 2e-3);
   EXPECT_REL(critical_stretch_from_energy(600, c_gel, delta), 7.12e-3, 2e-3);
   const double c_ge = micromodulus_paper(26e9, 0.25, delta);

@@ -96,3 +96,22 @@ time: {{end: 1 ms}}
   EXPECT_LT(rmin, 0.9 * b.spacing);     // the repulsion did act
   EXPECT_GT(b.v[0][1] - b.v[0][0], 0);  // separating again
 }
+
+TEST(Contact, TheStableStepAccountsForTheRepulsion) {
+  // Without bonds only the repulsion limits the step (stability: a pair spring resolved by about
+  // 5 steps at safety 0.8); the particles must not tunnel through each other and must come back.
+  const double v = 20.0;
+  Scenario sc = two_particles(v);
+  Simulation sim(sc);
+  PdBody& b = sim.body();
+  const double k = 15.0 * b.params(b.material[0], b.material[1]).c * b.volume[0] * b.volume[1] / b.horizon;
+  EXPECT_NEAR(sim.time_step().stable / std::sqrt(2 * b.mass[0] / (6 * k)), 1.0, 1e-12);
+  double rmin = 1e9;
+  while (sim.system().time < 300e-6) {  // the gap closes after about 130 us
+    sim.step();
+    rmin = std::min(rmin, b.position(1).x - b.position(0).x);
+  }
+  EXPECT_GT(rmin, 0.5 * b.spacing);
+  // bounced back; a 5-step contact is resolved to first order only (issue 4 adds contact-time limits)
+  EXPECT_NEAR(b.v[0][0] / -v, 1.0, 0.1);
+}

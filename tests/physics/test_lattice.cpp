@@ -48,6 +48,18 @@ TEST(Lattice, PeriodicBlockEnergyDensityMatchesClosedForm) {
   EXPECT_NEAR(energy_ratio("pd: {partial_volume: linear}", false), 0.8648, 0.8648e-3);
 }
 
+TEST(Lattice, CalibrationGivesTheInputYoungsModulusForAnyPoissonRatio) {
+  // gelcoat, nu = 0.33: bond-based PD has nu = 1/4, so the calibration matches E (not the shear
+  // modulus of Eq. 3). Measured: uniaxial-strain energy = 0.6 E eps^2 with E = 7 GPa.
+  const double eps = 1e-4;
+  auto sc = test::scenario(test::box_yaml(8, 8, 8, 1e-3, "gelcoat", "  periodic: [x, y, z]", "pd: {calibration: lattice}"));
+  PdBody b = build_body(sc);
+  for (auto& e : b.stencil) e.xi[2] *= 1.0 + eps;
+  const double W = bond_energy(b, Compression::Elastic) / (double(b.n) * b.volume[0]);
+  EXPECT_NEAR(W / (0.6 * 7e9 * eps * eps), 1.0, 1e-3);
+  EXPECT_NEAR(b.derived[0].effective_youngs_modulus / 7e9, 1.0, 1e-9);  // what summary.json reports
+}
+
 TEST(Lattice, CalibrationMakesUniaxialStiffnessExact) {
   EXPECT_NEAR(energy_ratio("pd: {calibration: lattice}", false), 1.000, 1e-3);
   EXPECT_NEAR(energy_ratio("pd: {calibration: lattice, partial_volume: linear}", false), 1.000, 1e-3);
@@ -55,15 +67,36 @@ TEST(Lattice, CalibrationMakesUniaxialStiffnessExact) {
   EXPECT_NEAR(energy_ratio("pd: {calibration: lattice}", true), 1.1207 / 1.0563, 1.5e-3);
 }
 
-TEST(Lattice, HomogeneousStrainGivesNoNetForce) {
-  PdBody b = strained_block("", {2e-4, -1e-4, 3e-4});
+TEST(Lattice, HomogeneousStrainGivesNoNetForceAndTheLatticeStress) {
+  const double eps = 3e-4;
+  PdBody b = strained_block("", {0, 0, eps});
   bond_forces(b, Compression::Elastic);
   // scale: the force of one axial nearest-neighbour bond at this strain
-  const double f1 = b.pair[0].c * 3e-4 * b.volume[0] * b.volume[0];
+  const double f1 = b.pair[b.material[0] * b.nmat + b.material[0]].c * eps * b.volume[0] * b.volume[0];
   double worst = 0;
   for (size_t i = 0; i < b.n; ++i)
     worst = std::max({worst, std::abs(b.f[0][i]), std::abs(b.f[1][i]), std::abs(b.f[2][i])});
   EXPECT_LT(worst, 1e-9 * f1);
+  // Virial stress of every particle: sigma_zz = dW/deps = 1.0563 x (lambda + 2 mu) eps with
+  // lambda + 2 mu = 1.2 E_PD; sigma_xx / sigma_zz = sum n_x^2 n_z^2 / sum n_z^4 over the stencil
+  // (1/3 in the continuum, nu = 1/4).
+  std::vector<double> phi, s6, vm;
+  observe_bonds(b, Compression::Elastic, phi, s6, vm);
+  const double c = micromodulus_paper(26e9, 0.25, kDelta);
+  const double szz = 1.0563 * 1.2 * pmb_youngs_modulus(c, kDelta) * eps;
+  double a = 0, z = 0;
+  for (const auto& e : b.stencil) {
+    const double nx = e.n[0] / std::sqrt(double(e.n[0] * e.n[0] + e.n[1] * e.n[1] + e.n[2] * e.n[2]));
+    const double nz = e.n[2] / std::sqrt(double(e.n[0] * e.n[0] + e.n[1] * e.n[1] + e.n[2] * e.n[2]));
+    a += nx * nx * nz * nz * e.r0;
+    z += nz * nz * nz * nz * e.r0;
+  }
+  for (size_t i = 0; i < b.n; i += 37) {
+    EXPECT_NEAR(s6[6 * i + 2] / szz, 1.0, 1e-3);
+    EXPECT_NEAR(s6[6 * i + 0] / s6[6 * i + 2], a / z, 1e-3);
+    EXPECT_NEAR(s6[6 * i + 3], 0.0, 1e-9 * szz);  // no shear
+    EXPECT_EQ(phi[i], 0.0);
+  }
 }
 
 namespace {
@@ -160,6 +193,23 @@ TEST(Bonds, PlasticCompressionKeepsAPermanentSet) {
   EXPECT_GT(b.plastic_work[0] + b.plastic_work[1], 0.0);
 }
 
+TEST(Bonds, PlasticBondBreaksOnItsElasticStretch) {
+  PdBody b = pair_body("gelcoat", "gelcoat", "pd: {compression: plastic}");
+  auto& p = b.pair[b.material[0] * b.nmat + b.material[0]];
+  p.yield_stretch = -0.02;
+  const double sc = p.critical_stretch;
+  b.bond_plastic.assign(b.bonds(), 0.0f);
+  b.u[2][1] = -0.05 * b.spacing;
+  bond_forces(b, Compression::Plastic);  // plastic set s_p = -0.03
+  const double sp = b.bond_plastic[0];
+  b.u[2][1] = (sp + sc * (1 - 1e-6)) * b.spacing;
+  bond_forces(b, Compression::Plastic);
+  EXPECT_FALSE(b.bond_code[0] & kBondBroken);
+  b.u[2][1] = (sp + sc * (1 + 1e-6)) * b.spacing;  // elastic stretch just above s_c, total stretch still < 0
+  bond_forces(b, Compression::Plastic);
+  EXPECT_TRUE(b.bond_code[0] & kBondBroken);
+}
+
 TEST(Damage, ZeroIntactOneIsolated) {
   PdBody b = build_body(test::scenario(test::box_yaml(6, 6, 6, 1e-3, "gelcoat")));
   std::vector<double> phi;
@@ -182,7 +232,9 @@ TEST(Damage, ZeroIntactOneIsolated) {
 namespace {
 
 // Energy to cut every bond crossing the plane z = L/2 of a block periodic in x and y, per unit
-// area, by separating the two halves slowly (steps of s_c dx / 1500), as a ratio to G_c.
+// area, by separating the two halves slowly (steps of s_c dx / 1500), as a ratio to G_c. It is
+// measured as the work done on the moving half (sum of -F_z dD with the bond force F_z it feels),
+// and checked against the energy the broken bonds booked.
 double plane_energy_ratio(const std::string& top) {
   const double dx = 1e-3;
   auto sc = test::scenario(test::box_yaml(7, 7, 8, dx, "gelcoat", "  periodic: [x, y]", top));
@@ -190,12 +242,19 @@ double plane_energy_ratio(const std::string& top) {
   const double s_c = b.pair[b.material[0] * b.nmat + b.material[0]].critical_stretch;
   const double step = s_c * dx / 1500;
   const double zmid = 4 * dx + b.origin.z - 0.5 * dx;
-  for (int k = 1; broken_bond_count(b) < b.bonds() && k < 200000; ++k) {
+  double work = 0, force_before = 0;
+  for (int k = 1; k < 200000; ++k) {
     for (size_t i = 0; i < b.n; ++i)
       if (b.X[2][i] > zmid) b.u[2][i] = k * step;
+    // the work of the force held during the increment (midpoint of the force before and after)
+    for (int d = 0; d < 3; ++d) std::fill(b.f[d].begin(), b.f[d].end(), 0.0);
     bond_forces(b, Compression::Elastic);
-    // bonds that never cross the plane stay intact: stop when the released energy stops changing
-    if (k % 2000 == 0) {
+    double f = 0;
+    for (size_t i = 0; i < b.n; ++i)
+      if (b.X[2][i] > zmid) f += b.f[2][i];
+    work += -0.5 * (force_before + f) * step;
+    force_before = f;
+    if (k % 500 == 0) {
       uint64_t crossing_intact = 0;
       for (size_t i = 0; i < b.n; ++i)
         for (uint32_t q = b.bond_offset[i]; q < b.bond_offset[i + 1]; ++q)
@@ -206,8 +265,9 @@ double plane_energy_ratio(const std::string& top) {
   double released = 0;
   for (double e : b.released_energy) released += e;
   const double area = 7 * dx * 7 * dx;
-  const double ratio = released / area / 150.0;
-  std::printf("plane energy / G_c = %.5f (%s)\n", ratio, top.c_str());
+  const double ratio = work / area / 150.0;
+  std::printf("plane energy / G_c = %.5f as work, %.5f as booked (%s)\n", ratio, released / area / 150.0, top.c_str());
+  EXPECT_NEAR(released / work, 1.0, 2e-3);  // the bookkeeping matches the work
   return ratio;
 }
 
@@ -236,6 +296,30 @@ double free_block_ratio(const std::string& top) {
 }
 
 }  // namespace
+
+TEST(Lattice, SurfaceCorrectionIgnoresMaterialInterfaces) {
+  // A fully periodic CSM / glass-epoxy stack has no free surface: every bond factor must be the
+  // bulk value 1/1.0563, also next to the interface (the interface rule alone sets those bonds).
+  auto yaml = fmt::format(R"({}
+target:
+  shape: {{type: box, min: [0, 0, 0], max: [8 mm, 8 mm, 16 mm]}}
+  spacing: 1 mm
+  layers: [{{material: csm, thickness: 8 mm}}, {{material: glass_epoxy, thickness: 8 mm}}]
+  periodic: [x, y, z]
+pd: {{surface_correction: energy}}
+time: {{end: 1 us}}
+)", test::kLaminateMaterials);
+  PdBody b = build_body(test::scenario(yaml));
+  double lo = 1e9, hi = -1e9;
+  for (float g : b.bond_scale) { lo = std::min(lo, double(g)); hi = std::max(hi, double(g)); }
+  EXPECT_NEAR(lo * 1.0563, 1.0, 2e-4);
+  EXPECT_NEAR(hi * 1.0563, 1.0, 2e-4);
+  // and the reported E is the continuum one
+  for (const auto& d : b.derived)
+    if (d.a == d.b) {
+      EXPECT_NEAR(d.effective_youngs_modulus / pmb_youngs_modulus(d.micromodulus, kDelta), 1.0, 1e-6);
+    }
+}
 
 TEST(Lattice, SurfaceCorrectionRemovesSkinSoftening) {
   // Without correction the skin is soft (and the bulk 5.6% stiff); the energy correction makes

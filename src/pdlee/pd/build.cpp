@@ -51,12 +51,19 @@ void build_pair_table(const Scenario& sc, PdBody& b) {
   b.nmat = nm;
   b.pair.assign(nm * nm, BondParams{});
   b.derived.clear();
-  const double cal = o.calibration == Calibration::Lattice ? 1.0 / b.sums.uniaxial_ratio : 1.0;
+  const bool calibrate = o.calibration == Calibration::Lattice;
+  // Interior bonds are scaled by 1/uniaxial_ratio by the lattice calibration (in c) or by the
+  // energy surface correction (in the per-bond factor); either way the bulk has the continuum E.
+  const double bulk_scale = (calibrate || o.surface_correction == SurfaceCorrection::Energy) ? 1.0 / b.sums.uniaxial_ratio : 1.0;
   std::vector<BondParams> own(nm);
   for (int a = 0; a < nm; ++a) {
     const auto& m = sc.materials[a];
     BondParams p;
-    p.c = base_micromodulus(m, o, b.horizon) * cal;
+    // The lattice calibration targets the input E itself: c = 12 E / (pi delta^4) is the PMB
+    // micromodulus with that Young's modulus (bond-based PD has nu = 1/4 whatever the input nu).
+    const double c0 = calibrate && !m.micromodulus ? micromodulus_paper(m.youngs_modulus, 0.25, b.horizon)
+                                                   : base_micromodulus(m, o, b.horizon);
+    p.c = c0 * (calibrate ? bulk_scale : 1.0);
     if (m.fracture_energy) p.critical_stretch = stretch_for_energy(*m.fracture_energy, p.c, o, b);
     if (m.critical_stretch) p.critical_stretch = *m.critical_stretch;
     if (m.compressive_yield_stretch && o.compression != Compression::Elastic) p.yield_stretch = *m.compressive_yield_stretch;
@@ -66,9 +73,10 @@ void build_pair_table(const Scenario& sc, PdBody& b) {
     d.micromodulus = p.c;
     d.critical_stretch = p.critical_stretch;
     d.yield_stretch = p.yield_stretch;
-    d.effective_youngs_modulus = b.sums.uniaxial_ratio * pmb_youngs_modulus(p.c, b.horizon);
+    const double g = o.surface_correction == SurfaceCorrection::Energy ? bulk_scale : 1.0;  // interior bond factor
+    d.effective_youngs_modulus = b.sums.uniaxial_ratio * g * pmb_youngs_modulus(p.c, b.horizon);
     d.effective_fracture_energy = std::isfinite(p.critical_stretch)
-                                      ? p.c * p.critical_stretch * p.critical_stretch * b.sums.plane_energy_per_c_sc2
+                                      ? g * p.c * p.critical_stretch * p.critical_stretch * b.sums.plane_energy_per_c_sc2
                                       : std::numeric_limits<double>::infinity();
   };
   for (int a = 0; a < nm; ++a)

@@ -165,10 +165,10 @@ uint64_t bond_forces_impl(PdBody& b) {
         const KernelParams& p = Multi ? row[mat[j]] : row[0];
         const double w = PerBond ? static_cast<double>(scale[k]) : e.volume_factor;
         const BondParams bp{p.c, p.critical_stretch, p.yield_stretch, 0};
-        if (s > p.critical_stretch) {
+        if (s - plastic[k] > p.critical_stretch) {
+          // The bond fails on its elastic stretch: a plastic set does not make it stronger.
           code[k] = cd | kBondBroken;
-          const double el = p.critical_stretch - plastic[k];  // elastic stretch at the critical point
-          released += 0.5 * (0.5 * p.c * el * el) * e.r0 * w * V2;
+          released += 0.5 * (0.5 * p.c * p.critical_stretch * p.critical_stretch) * e.r0 * w * V2;
           ++broken;
           continue;
         }
@@ -253,7 +253,7 @@ double particle_bond_energy(const PdBody& b, size_t i, Compression law) {
 }
 
 double particle_damage(const PdBody& b, size_t i) {
-  if (b.family_volume[i] == 0) return 1.0;
+  if (b.family_volume[i] == 0) return 0.0;  // never had bonds: nothing to lose (Eq. 7 is 0/0)
   double intact = 0;
   for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k)
     if (!(b.bond_code[k] & kBondBroken)) intact += b.volume[b.bond_j[k]];
@@ -297,7 +297,7 @@ double observe_bonds(const PdBody& b, Compression law, std::vector<double>& dama
       t[0] += dx * f[0]; t[1] += dy * f[1]; t[2] += dz * f[2];
       t[3] += dx * f[1]; t[4] += dy * f[2]; t[5] += dx * f[2];
     });
-    damage[i] = b.family_volume[i] == 0 ? 1.0 : 1.0 - intact / b.family_volume[i];  // Eq. 7
+    damage[i] = b.family_volume[i] == 0 ? 0.0 : 1.0 - intact / b.family_volume[i];  // Eq. 7; never bonded: 0
     energy[i] = en;
     // virial stress sigma_i = 1/(2 V_i) sum_j (x_j - x_i) (x) f_ij
     const double inv = 0.5 / b.volume[i];
@@ -322,6 +322,11 @@ double stable_time_step(const PdBody& b) {
       const StencilEntry& e = b.stencil[b.bond_code[q] & ~kBondBroken];
       k += row[b.material[j]].c * b.bond_scale[q] * b.volume[i] * b.volume[j] * e.inv_r0;
     }
+    // The short-range repulsion is a spring too: a particle pressed by its 6 nearest neighbours
+    // has stiffness 6 k_c. On a bonded lattice the bonds are stiffer (the bond sum rules); for
+    // particles without bonds this is the only limit.
+    const double kc = 6.0 * row[b.material[i]].contact_k * b.volume[i] * b.volume[i];
+    k = std::max(k, kc);
     if (k > 0) dt = std::min(dt, std::sqrt(2.0 * b.mass[i] / k));
   }
   return dt;

@@ -10,14 +10,15 @@ void apply_surface_correction(PdBody& b) {
   std::vector<double> m(3 * b.n, 1.0);
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < b.n; ++i) {
-    const double ci = b.params(b.material[i], b.material[i]).c;
-    const double w_cont = 0.05 * std::numbers::pi * ci * std::pow(b.horizon, 4);  // 0.6 E_PD per unit strain^2
+    // Per unit c: the factor measures missing bonds only, not a change of material across an
+    // interface (which the interface rule already handles).
+    const double w_cont = 0.05 * std::numbers::pi * std::pow(b.horizon, 4);  // 0.6 E_PD / c per unit strain^2
     for (int d = 0; d < 3; ++d) {
       double w = 0;
       for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k) {
         const auto& e = b.stencil[b.bond_code[k] & ~kBondBroken];
         const double nd = e.xi[d] * e.inv_r0;
-        w += 0.25 * b.params(b.material[i], b.material[b.bond_j[k]]).c * nd * nd * nd * nd * e.r0 *
+        w += 0.25 * nd * nd * nd * nd * e.r0 *
              b.volume[b.bond_j[k]] * b.bond_scale[k];
       }
       m[3 * i + d] = w > 0 ? w_cont / w : 1.0;

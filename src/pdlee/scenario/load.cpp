@@ -513,6 +513,9 @@ void check_lattice(const MapReader& t, const MapReader& s, const Scenario& sc) {
       s.fail("", fmt::format("the shape is {:g} m across along {}, less than half the spacing ({:g} m), so no "
                              "lattice of that spacing fits in it (check the units)", ext, "xyz"[d], dx));
     const double n = box.cells[d];
+    if (tg.periodic[d] && std::abs(ext / dx - n) > 1e-6)
+      t.fail("periodic", fmt::format("the body is {:g} m long along {}, not a whole number of spacings ({:g}): the "
+                                     "period would silently become {:g} m", ext, "xyz"[d], ext / dx, n * dx));
     if (n > 1e5)
       t.fail("spacing", fmt::format("{:g} lattice cells along {}: the spacing is too small for the shape", n, "xyz"[d]));
     dims[d] = static_cast<long>(n);
@@ -932,6 +935,7 @@ static Scenario load_text(const std::string& text, const std::string& display_na
     sc.time.max_step = t.opt_quantity("max_step");
     sc.time.safety = t.number("safety");
     sc.time.step_where = t.where("step");
+    sc.time.safety_where = t.where("safety");
     sc.time.step = t.opt_quantity("step");
     sc.time.allow_unstable_step = t.boolean("allow_unstable_step");
     if (sc.time.step && sc.time.step > sc.time.end) t.fail("step", "the step is longer than the whole run");

@@ -107,7 +107,7 @@ struct TimeSpec {
   std::optional<double> max_step, step;
   double safety = 0.8;
   bool allow_unstable_step = false;
-  SourceLocation step_where;
+  SourceLocation step_where, safety_where;
 };
 
 struct ImageSpec {

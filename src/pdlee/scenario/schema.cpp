@@ -134,7 +134,7 @@ std::vector<KeySpec> build() {
   s.push_back(e("pd.interface_stiffness", {"series", "arithmetic", "weaker"}, "series", "Micromodulus of bonds joining two materials"));
   s.push_back(e("pd.interface_strength", {"fracture_energy", "weaker"}, "fracture_energy",
                 "Interface critical stretch from the interface fracture energy, or the weaker side's"));
-  s.push_back(range(key("pd.contact_distance", KT::Number, "Short-range repulsion acts below this distance, in spacings"), 0.0, 10.0, true, false));
+  s.push_back(range(key("pd.contact_distance", KT::Number, "Short-range repulsion acts below this distance, in spacings (below 1: neighbours at rest must not repel)"), 0.0, 1.0, true, true));
   s.back().default_value = "0.9";
   s.push_back(range(key("pd.contact_stiffness", KT::Number, "Repulsion stiffness k = factor * c * V_i V_j / delta"), 0.0, 1e6, false, false));
   s.back().default_value = "15";

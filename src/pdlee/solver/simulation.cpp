@@ -12,9 +12,15 @@ TimeStepInfo choose_time_step(const Scenario& sc, double stable) {
   TimeStepInfo t;
   t.stable = stable;
   double dt;
+  if (!std::isfinite(stable))
+    throw InputError(sc.time.step_where, "time.step",
+                     "the body has no stiffness (no bonds and no repulsion), so there is no stable step to choose");
   if (sc.time.step) {
     dt = *sc.time.step;
     t.rule = "fixed (time.step)";
+    if (sc.time.max_step && dt > *sc.time.max_step)
+      throw InputError(sc.time.step_where, "time.step",
+                       fmt::format("the fixed step {:.4g} s exceeds time.max_step {:.4g} s", dt, *sc.time.max_step));
     if (dt > stable && !sc.time.allow_unstable_step)
       throw InputError(sc.time.step_where, "time.step",
                        fmt::format("step {:.4g} s is above the stable step {:.4g} s (Silling-Askari, from the stiffest "
@@ -22,6 +28,10 @@ TimeStepInfo choose_time_step(const Scenario& sc, double stable) {
                                    "time.allow_unstable_step: true to run it anyway",
                                    dt, stable, stable));
   } else {
+    if (sc.time.safety > 1 && !sc.time.allow_unstable_step)
+      throw InputError(sc.time.safety_where, "time.safety",
+                       fmt::format("safety {:g} puts the step above the stable one; use at most 1, or set "
+                                   "time.allow_unstable_step: true to run it anyway", sc.time.safety));
     dt = sc.time.safety * stable;
     t.rule = "safety x stable";
     if (sc.time.max_step && *sc.time.max_step < dt) {
