@@ -54,6 +54,7 @@ output:
   images:
     - {field: damage, view: iso}
     - {field: damage, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], name: damage_section}
+    - {field: damage, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], hide_removed: true, name: damage_section_removed}
     - {field: displacement, view: iso}
     - {field: stress, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], name: stress_section}
     - {field: layer, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], name: layers_section}

@@ -101,31 +101,47 @@ void render_png(const RenderRequest& q, const std::string& path) {
       cairo_fill(cr);
     }
   }
-  // Colour bar with ticks.
-  const double bx = W - 120, bw = 22, by0 = y0 + 10, by1 = y1 - 10;
-  for (int s = 0; s < 256; ++s) {
-    double r, g, b;
-    colormap(s / 255.0, r, g, b);
-    cairo_set_source_rgb(cr, r, g, b);
-    const double ya = by1 - (by1 - by0) * (s + 1) / 256.0, yb = by1 - (by1 - by0) * s / 256.0;
-    cairo_rectangle(cr, bx, ya, bw, yb - ya + 0.5);
-    cairo_fill(cr);
-  }
-  cairo_set_source_rgb(cr, 0, 0, 0);
-  cairo_set_line_width(cr, 1);
-  cairo_rectangle(cr, bx, by0, bw, by1 - by0);
-  cairo_stroke(cr);
   cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
   cairo_set_font_size(cr, 12);
-  for (int t = 0; t <= 5; ++t) {
-    const double val = vmin + (vmax - vmin) * t / 5.0;
-    const double y = by1 - (by1 - by0) * t / 5.0;
-    cairo_move_to(cr, bx + bw, y);
-    cairo_line_to(cr, bx + bw + 5, y);
+  const double bx = W - 120, bw = 22, by0 = y0 + 10, by1 = y1 - 10;
+  if (!q.categories.empty()) {
+    // Categorical legend: one swatch per name.
+    for (size_t c = 0; c < q.categories.size(); ++c) {
+      double r, g, b;
+      colormap((double(c) - vmin) / (vmax - vmin), r, g, b);
+      const double y = by0 + 26.0 * double(c);
+      cairo_set_source_rgb(cr, r, g, b);
+      cairo_rectangle(cr, bx, y, bw, 18);
+      cairo_fill(cr);
+      cairo_set_source_rgb(cr, 0, 0, 0);
+      cairo_move_to(cr, bx + bw + 6, y + 14);
+      cairo_show_text(cr, q.categories[c].c_str());
+    }
+  } else {
+    // Colour bar with ticks.
+    for (int st = 0; st < 256; ++st) {
+      double r, g, b;
+      colormap(st / 255.0, r, g, b);
+      cairo_set_source_rgb(cr, r, g, b);
+      const double ya = by1 - (by1 - by0) * (st + 1) / 256.0, yb = by1 - (by1 - by0) * st / 256.0;
+      cairo_rectangle(cr, bx, ya, bw, yb - ya + 0.5);
+      cairo_fill(cr);
+    }
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_set_line_width(cr, 1);
+    cairo_rectangle(cr, bx, by0, bw, by1 - by0);
     cairo_stroke(cr);
-    cairo_move_to(cr, bx + bw + 8, y + 4);
-    cairo_show_text(cr, fmt::format("{:.3g}", val).c_str());
+    for (int t = 0; t <= 5; ++t) {
+      const double val = vmin + (vmax - vmin) * t / 5.0;
+      const double y = by1 - (by1 - by0) * t / 5.0;
+      cairo_move_to(cr, bx + bw, y);
+      cairo_line_to(cr, bx + bw + 5, y);
+      cairo_stroke(cr);
+      cairo_move_to(cr, bx + bw + 8, y + 4);
+      cairo_show_text(cr, fmt::format("{:.3g}", val).c_str());
+    }
   }
+  cairo_set_source_rgb(cr, 0, 0, 0);
   cairo_move_to(cr, bx - 10, by0 - 12);
   cairo_show_text(cr, q.label.c_str());
   cairo_set_font_size(cr, 17);

@@ -770,6 +770,7 @@ void read_output(MapReader o, OutputSpec& out) {
     is.max = im.opt_number("max");
     if (is.min && is.max && !(*is.max > *is.min)) im.fail("max", "max must exceed min");
     is.deformed = im.boolean("deformed");
+    is.hide_removed = im.boolean("hide_removed");
     is.name = im.opt_string("name").value_or(is.field + "_" + is.view + (is.section_point ? "_section" : ""));
     for (char c : is.name)
       if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) im.fail("name", "use letters, digits, '_' and '-' only");

@@ -116,6 +116,7 @@ struct ImageSpec {
   int width = 900, height = 700;
   std::optional<double> min, max;
   bool deformed = true;
+  bool hide_removed = false;
 };
 
 inline const std::vector<std::string> kSnapshotFields = {"displacement", "velocity", "force", "damage", "material",

@@ -170,6 +170,8 @@ std::vector<KeySpec> build() {
   s.push_back(key("output.images[].max", KT::Number, "Colour scale maximum (SI; default: data range)"));
   s.push_back(key("output.images[].name", KT::String, "File name without extension (default: field, view)"));
   s.push_back(def(key("output.images[].deformed", KT::Bool, "Draw particles at their current positions"), "true"));
+  s.push_back(def(key("output.images[].hide_removed", KT::Bool,
+                      "Leave out particles with damage above metrics.damage_threshold (the removed material, Fig. 12)"), "false"));
 
   s.push_back(key("metrics", KT::Map, "Reported metrics"));
   s.push_back(range(key("metrics.damage_threshold", KT::Number, "Particles with damage above this count as removed (mass loss)"), 0.0, 1.0, false, true));

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include "pdlee/analysis/metrics.hpp"
 #include "pdlee/core/version.hpp"
@@ -74,7 +75,8 @@ void write_images(const Simulation& sim, const Fields& f, const std::string& dir
       else if (im.field == "force") val = f.force_magnitude[i];
       else if (im.field == "material") val = b.material[i];
       else val = b.layer[i];
-      r.values[i] = val;
+      // removed material (damage above the threshold) is drawn as a gap: NaN values are skipped
+      r.values[i] = im.hide_removed && f.damage[i] > sc.damage_threshold ? std::numeric_limits<double>::quiet_NaN() : val;
     }
     r.particle_diameter = b.spacing;
     r.view = im.view;
@@ -85,6 +87,12 @@ void write_images(const Simulation& sim, const Fields& f, const std::string& dir
     if (im.field == "damage") {
       if (!r.vmin) r.vmin = 0.0;
       if (!r.vmax) r.vmax = 1.0;
+    }
+    if (im.field == "material" || im.field == "layer") {
+      r.categories = im.field == "material" ? b.material_names : b.layer_names;
+      if (r.categories.empty()) r.categories = {sc.target.material};
+      if (!r.vmin) r.vmin = 0.0;
+      if (!r.vmax) r.vmax = std::max(1.0, double(r.categories.size() - 1));
     }
     r.width = im.width;
     r.height = im.height;
