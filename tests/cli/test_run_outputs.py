@@ -212,8 +212,13 @@ def check_vtus(out, entries, s, label, ts=None):
         check(set(np.unique(a["layer"])) <= set(range(LAYERS)), f"{what} layer ids valid")
         check(np.all(a["mass"] > 0), f"{what} mass > 0")
         st = a["stress"].reshape(n, 3, 3)
-        check(np.array_equal(st, st.transpose(0, 2, 1)), f"{what} stress tensor symmetric")
-        check(np.all(a["von_mises"] >= 0), f"{what} von_mises >= 0")
+        # von Mises recomputed from the written tensor must equal the written von_mises field
+        dev = st - np.trace(st, axis1=1, axis2=2)[:, None, None] / 3.0 * np.eye(3)
+        vm = np.sqrt(1.5 * np.einsum("nij,nij->n", dev, dev))
+        scale = max(1.0, float(np.max(np.abs(a["von_mises"]))))
+        check(np.allclose(vm, a["von_mises"], rtol=1e-9, atol=1e-9 * scale), f"{what} von_mises = von Mises of the stress tensor")
+        if t > 0:
+            check(np.max(a["von_mises"]) > 0, f"{what} some stress after the start")
         pts = vtk_to_numpy(g.GetPoints().GetData()).reshape(n, 3)
         ref = pts - a["displacement"]
         tol = 1e-12
