@@ -47,6 +47,7 @@ struct PdBody {
   std::vector<double> family_volume;  // sum_j V_j of the initial family (Eq. 7 denominator)
   std::vector<uint8_t> material, layer;
   std::vector<int32_t> material32;      // the same as 32-bit ints: vector gathers need them
+  std::vector<uint8_t> mixed_family;    // 1 if some bond partner is of another material
   std::vector<double> depth;            // inward distance from the impact surface (layers, surface regions)
   std::vector<double> released_energy;  // energy of the bonds broken at i (half per directed bond)
   std::vector<double> plastic_work;     // dissipated by the plastic compression law at i

@@ -224,6 +224,10 @@ PdBody build_body(const Scenario& sc) {
     if (total > 0xFFFFFFF0u) throw InputError(where, "target.spacing", "more than 4e9 bonds");
     b.bond_offset[p + 1] = static_cast<uint32_t>(total);
   }
+  b.mixed_family.assign(n, 0);
+  for (size_t p = 0; p < n; ++p)
+    for (uint32_t k = b.bond_offset[p]; k < b.bond_offset[p + 1]; ++k)
+      if (b.material[b.bond_j[k]] != b.material[p]) b.mixed_family[p] = 1;
   if (sc.pd.compression == Compression::Plastic) b.bond_plastic.assign(total, 0.0f);
   if (sc.pd.surface_correction == SurfaceCorrection::Energy) apply_surface_correction(b);
   return b;

@@ -1,6 +1,7 @@
 #include "pdlee/pd/kernels.hpp"
 
 #include <cmath>
+#include <type_traits>
 
 #include "pdlee/core/parallel.hpp"
 #include "pdlee/pd/pmb_bond.hpp"
@@ -84,6 +85,7 @@ uint64_t bond_forces_impl(PdBody& b) {
   float* __restrict plastic = b.bond_plastic.data();
   const uint8_t* __restrict mat = b.material.data();
   const int32_t* __restrict mat32 = b.material32.data();
+  const uint8_t* __restrict mixed_family = b.mixed_family.data();
   const StencilEntry* __restrict st = b.stencil.data();
   const int nm = b.nmat;
   const double V2 = b.volume[0] * b.volume[0];
@@ -125,11 +127,20 @@ uint64_t bond_forces_impl(PdBody& b) {
       // Branch-free pass (vectorises with gathers): broken or breaking bonds contribute nothing;
       // bonds that break now are handled in the scalar pass below, which is rare.
       const size_t ro = Multi ? size_t(mat[i]) * nm : 0;
-      const int breaking =
-          k1 - k0 == ns ? intact_bonds_force<Law, Multi, PerBond, true>(k0, k1, uxi, uyi, uzi, ux, uy, uz, bj, code, scale, mat32, pcvv + ro,
-                                                                        psc + ro, pys + ro, sx, sy, sz, sr0, sinv, sfac, ax, ay, az)
-                        : intact_bonds_force<Law, Multi, PerBond, false>(k0, k1, uxi, uyi, uzi, ux, uy, uz, bj, code, scale, mat32, pcvv + ro,
-                                                                         psc + ro, pys + ro, sx, sy, sz, sr0, sinv, sfac, ax, ay, az);
+      // A particle whose whole family is of its own material (away from interfaces) uses the
+      // single-material loop with hoisted constants: no per-bond pair-table gathers.
+      const bool mixed = Multi && mixed_family[i];
+      const size_t own = Multi ? ro + mat[i] : 0;
+      auto run = [&](auto multi, auto full) {
+        constexpr bool M = decltype(multi)::value, F = decltype(full)::value;
+        const size_t o = M ? ro : own;
+        return intact_bonds_force<Law, M, PerBond, F>(k0, k1, uxi, uyi, uzi, ux, uy, uz, bj, code, scale, mat32, pcvv + o,
+                                                      psc + o, pys + o, sx, sy, sz, sr0, sinv, sfac, ax, ay, az);
+      };
+      using T = std::true_type;
+      using Fa = std::false_type;
+      const bool full = k1 - k0 == ns;
+      const int breaking = mixed ? (full ? run(T{}, T{}) : run(T{}, Fa{})) : (full ? run(Fa{}, T{}) : run(Fa{}, Fa{}));
       if (breaking) {
         double released = 0;
         for (uint32_t k = k0; k < k1; ++k) {
