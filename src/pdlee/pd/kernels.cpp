@@ -123,6 +123,21 @@ uint64_t bond_forces_impl(PdBody& b) {
     const KernelParams* __restrict row = pairs + (Multi ? mat[i] * nm : 0);
     double ax = 0, ay = 0, az = 0;
     const uint32_t k0 = off[i], k1 = off[i + 1];
+    // Scalar passes: Eq. 4 for one bond, and the energy a breaking bond releases.
+    auto stretch_of = [&](const StencilEntry& e, uint32_t j, double& dx, double& dy, double& dz, double& r) {
+      dx = e.xi[0] + (ux[j] - uxi);
+      dy = e.xi[1] + (uy[j] - uyi);
+      dz = e.xi[2] + (uz[j] - uzi);
+      r = std::sqrt(dx * dx + dy * dy + dz * dz);
+      return (r - e.r0) * e.inv_r0;
+    };
+    // Irreversible break: the bond releases the energy it held at the critical stretch, 1/2 c s_c^2
+    // (what Eq. 5 calibrates against G_c), half booked at each end. A step can carry s past s_c;
+    // the bond never exerted the force of that overshoot, so it is not booked.
+    auto released_at_break = [&](const KernelParams& p, const StencilEntry& e, uint32_t k) {
+      const double w = PerBond ? static_cast<double>(scale[k]) : e.volume_factor;
+      return 0.25 * p.c * p.critical_stretch * p.critical_stretch * e.r0 * w * V2;
+    };
     if constexpr (Law != Compression::Plastic) {
       // Branch-free pass (vectorises with gathers): broken or breaking bonds contribute nothing;
       // bonds that break now are handled in the scalar pass below, which is rare.
@@ -148,17 +163,12 @@ uint64_t bond_forces_impl(PdBody& b) {
           if (cd & kBondBroken) continue;
           const uint32_t j = bj[k];
           const StencilEntry& e = st[cd];
-          const double dx = e.xi[0] + (ux[j] - uxi), dy = e.xi[1] + (uy[j] - uyi), dz = e.xi[2] + (uz[j] - uzi);
-          const double s = (std::sqrt(dx * dx + dy * dy + dz * dz) - e.r0) * e.inv_r0;
+          double dx, dy, dz, r;
+          const double s = stretch_of(e, j, dx, dy, dz, r);
           const KernelParams& p = Multi ? row[mat[j]] : row[0];
           if (!(s > p.critical_stretch)) continue;
-          // Irreversible break. The bond releases the energy it held at the critical stretch,
-          // 1/2 c s_c^2 (what Eq. 5 calibrates against G_c), half booked at each end. A step can carry
-          // s past s_c; the bond never exerted the force of that overshoot, so it is not booked.
           code[k] = cd | kBondBroken;
-          const double w = PerBond ? static_cast<double>(scale[k]) : e.volume_factor;
-          const double en = 0.5 * p.c * p.critical_stretch * p.critical_stretch;
-          released += 0.5 * en * e.r0 * w * V2;
+          released += released_at_break(p, e, k);
           ++broken;
         }
         b.released_energy[i] += released;
@@ -170,16 +180,15 @@ uint64_t bond_forces_impl(PdBody& b) {
         if (cd & kBondBroken) continue;
         const uint32_t j = bj[k];
         const StencilEntry& e = st[cd];
-        const double dx = e.xi[0] + (ux[j] - uxi), dy = e.xi[1] + (uy[j] - uyi), dz = e.xi[2] + (uz[j] - uzi);
-        const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-        const double s = (r - e.r0) * e.inv_r0;
+        double dx, dy, dz, r;
+        const double s = stretch_of(e, j, dx, dy, dz, r);
         const KernelParams& p = Multi ? row[mat[j]] : row[0];
         const double w = PerBond ? static_cast<double>(scale[k]) : e.volume_factor;
         const BondParams bp{p.c, p.critical_stretch, p.yield_stretch, 0};
         if (s - plastic[k] > p.critical_stretch) {
           // The bond fails on its elastic stretch: a plastic set does not make it stronger.
           code[k] = cd | kBondBroken;
-          released += 0.5 * (0.5 * p.c * p.critical_stretch * p.critical_stretch) * e.r0 * w * V2;
+          released += released_at_break(p, e, k);
           ++broken;
           continue;
         }
