@@ -133,3 +133,15 @@ TEST(Geometry, PrecrackCutsExactlyTheCrossingBonds) {
   EXPECT_GT(crossing, 0u);
   EXPECT_EQ(without.bonds() - with.bonds(), crossing);
 }
+
+TEST(Geometry, LatticeOriginReproducesLammpsExampleCounts) {
+  // LAMMPS examples/peri/in.peri.pmb: `lattice sc 0.0005`, cylinder along y of radius 5 mm from
+  // y = -5 mm to 0, horizon 0.0015001 m: 3,487 atoms and 335,966 directed bonds ("total # of bonds").
+  PdBody b = body("  shape: {type: cylinder, center: [0, -5 mm, 0], radius: 5 mm, height: 5 mm, axis: y}\n"
+                  "  spacing: 0.5 mm\n  lattice_origin: [0, 0, 0]\n  horizon: 1.5001 mm\n  material: m");
+  EXPECT_EQ(b.n, 3487u);
+  EXPECT_EQ(b.bonds(), 335966u);
+  // points sit on whole multiples of the spacing, the boundary included
+  for (size_t i = 0; i < b.n; ++i)
+    for (int d = 0; d < 3; ++d) ASSERT_NEAR(b.X[d][i] / 0.5e-3, std::round(b.X[d][i] / 0.5e-3), 1e-9);
+}

@@ -59,22 +59,23 @@ double surface_depth(const ShapeSpec& s, Vec3 p) {
   return 0;
 }
 
-bool inside_shape(const ShapeSpec& s, Vec3 p) {
+bool inside_shape(const ShapeSpec& s, Vec3 p, double tol) {
   switch (s.type) {
     case ST::Box:
     case ST::HalfSpaceBlock:
-      return p.x >= s.min.x && p.x <= s.max.x && p.y >= s.min.y && p.y <= s.max.y && p.z >= s.min.z && p.z <= s.max.z;
-    case ST::Sphere: return norm(p - s.center) <= s.radius;
+      return p.x >= s.min.x - tol && p.x <= s.max.x + tol && p.y >= s.min.y - tol && p.y <= s.max.y + tol &&
+             p.z >= s.min.z - tol && p.z <= s.max.z + tol;
+    case ST::Sphere: return norm(p - s.center) <= s.radius + tol;
     case ST::Cylinder: {
       Vec3 r = p - s.center;
       double a = r[s.axis];
       r[s.axis] = 0;
-      return norm(r) <= s.radius && a >= 0 && a <= s.height;
+      return norm(r) <= s.radius + tol && a >= -tol && a <= s.height + tol;
     }
     case ST::LeadingEdge: {
-      if (std::abs(p.x) > s.half_width || p.y < s.y_min || p.z < 0 || p.z > s.length) return false;
+      if (std::abs(p.x) > s.half_width + tol || p.y < s.y_min - tol || p.z < -tol || p.z > s.length + tol) return false;
       double d = leading_edge_depth(s, p.x, p.y);
-      return d >= 0 && d <= s.thickness;
+      return d >= -tol && d <= s.thickness + tol;
     }
   }
   return false;
@@ -98,12 +99,20 @@ void shape_bounding_box(const ShapeSpec& s, Vec3& lo, Vec3& hi) {
   }
 }
 
-LatticeBox lattice_box(const ShapeSpec& s, double dx) {
+LatticeBox lattice_box(const ShapeSpec& s, double dx, const std::optional<Vec3>& lattice_origin) {
   LatticeBox B;
   shape_bounding_box(s, B.lo, B.hi);
   for (int d = 0; d < 3; ++d) {
-    B.cells[d] = std::max(1.0, std::floor((B.hi[d] - B.lo[d]) / dx + 0.5));
-    B.origin[d] = 0.5 * (B.lo[d] + B.hi[d]) - 0.5 * (B.cells[d] - 1) * dx;
+    if (lattice_origin) {
+      // Points at origin + i dx for every i whose point lies in the box, boundary included.
+      const double o = (*lattice_origin)[d], tol = kBoundaryTolerance * dx;
+      const double i0 = std::ceil((B.lo[d] - tol - o) / dx), i1 = std::floor((B.hi[d] + tol - o) / dx);
+      B.cells[d] = std::max(1.0, i1 - i0 + 1);
+      B.origin[d] = o + i0 * dx;
+    } else {
+      B.cells[d] = std::max(1.0, std::floor((B.hi[d] - B.lo[d]) / dx + 0.5));
+      B.origin[d] = 0.5 * (B.lo[d] + B.hi[d]) - 0.5 * (B.cells[d] - 1) * dx;
+    }
   }
   return B;
 }
@@ -111,7 +120,7 @@ LatticeBox lattice_box(const ShapeSpec& s, double dx) {
 LatticeFill fill_lattice(const TargetSpec& t, const SourceLocation& where) {
   LatticeFill L;
   const double dx = t.spacing;
-  const LatticeBox B = lattice_box(t.shape, dx);
+  const LatticeBox B = lattice_box(t.shape, dx, t.lattice_origin);
   for (int d = 0; d < 3; ++d) {
     if (B.cells[d] > 1e5) throw InputError(where, "target.spacing", fmt::format("{:g} lattice cells along one axis: the spacing is too small for the shape", B.cells[d]));
     L.dims[d] = static_cast<int>(B.cells[d]);
@@ -123,7 +132,7 @@ LatticeFill fill_lattice(const TargetSpec& t, const SourceLocation& where) {
     for (int j = 0; j < L.dims[1]; ++j)
       for (int i = 0; i < L.dims[0]; ++i) {
         Vec3 p = L.origin + dx * Vec3{double(i), double(j), double(k)};
-        if (!inside_shape(t.shape, p)) continue;
+        if (!inside_shape(t.shape, p, t.lattice_origin ? kBoundaryTolerance * dx : 0.0)) continue;
         L.cell.push_back({i, j, k});
         L.depth.push_back(surface_depth(t.shape, p));
       }

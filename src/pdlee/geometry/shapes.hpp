@@ -2,6 +2,7 @@
 // Shapes filled with a simple cubic lattice (section 4.2: lattice constant = PD particle diameter),
 // layer depth measured inward from the impact surface, and regions that select particles.
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "pdlee/core/vec3.hpp"
@@ -18,7 +19,10 @@ struct LatticeFill {
 };
 
 // Inside test and inward depth for every shape.
-bool inside_shape(const ShapeSpec& s, Vec3 p);
+// tol > 0 counts points within tol of the boundary as inside (lattices with a given origin put
+// points exactly on it; LAMMPS's regions include them).
+bool inside_shape(const ShapeSpec& s, Vec3 p, double tol = 0.0);
+inline constexpr double kBoundaryTolerance = 1e-9;  // in spacings
 double surface_depth(const ShapeSpec& s, Vec3 p);
 // Closest point on the leading edge's outer parabola y = h - x^2/(2R), and inward distance.
 double leading_edge_depth(const ShapeSpec& s, double x, double y, double* nx = nullptr, double* ny = nullptr);
@@ -30,7 +34,7 @@ struct LatticeBox {
   Vec3 lo, hi, origin;
   std::array<double, 3> cells{1, 1, 1};  // as doubles: the caller checks the size before converting
 };
-LatticeBox lattice_box(const ShapeSpec& s, double dx);
+LatticeBox lattice_box(const ShapeSpec& s, double dx, const std::optional<Vec3>& lattice_origin = std::nullopt);
 
 // Fills the bounding box of the shape on the lattice. Throws InputError if nothing is inside.
 LatticeFill fill_lattice(const TargetSpec& t, const SourceLocation& where);

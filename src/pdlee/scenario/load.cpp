@@ -504,7 +504,7 @@ void check_lattice(const MapReader& t, const MapReader& s, const Scenario& sc) {
   const TargetSpec& tg = sc.target;
   const ShapeSpec& sh = tg.shape;
   const double dx = tg.spacing;
-  const LatticeBox box = lattice_box(sh, dx);
+  const LatticeBox box = lattice_box(sh, dx, tg.lattice_origin);
   const Vec3 lo = box.lo, hi = box.hi, origin = box.origin;
   std::array<long, 3> dims{1, 1, 1};
   for (int d = 0; d < 3; ++d) {
@@ -513,6 +513,8 @@ void check_lattice(const MapReader& t, const MapReader& s, const Scenario& sc) {
       s.fail("", fmt::format("the shape is {:g} m across along {}, less than half the spacing ({:g} m), so no "
                              "lattice of that spacing fits in it (check the units)", ext, "xyz"[d], dx));
     const double n = box.cells[d];
+    if (tg.periodic[d] && tg.lattice_origin)
+      t.fail("lattice_origin", "periodic directions need the default lattice (cells centred in the box): leave out lattice_origin");
     if (tg.periodic[d] && std::abs(ext / dx - n) > 1e-6)
       t.fail("periodic", fmt::format("the body is {:g} m long along {}, not a whole number of spacings ({:g}): the "
                                      "period would silently become {:g} m", ext, "xyz"[d], ext / dx, n * dx));
@@ -535,7 +537,7 @@ void check_lattice(const MapReader& t, const MapReader& s, const Scenario& sc) {
     for (long j = 0; j < dims[1]; ++j)
       for (long i = 0; i < dims[0]; ++i) {
         const Vec3 x = origin + dx * Vec3{double(i), double(j), double(k)};
-        if (!inside_shape(sh, x)) continue;
+        if (!inside_shape(sh, x, tg.lattice_origin ? kBoundaryTolerance * dx : 0.0)) continue;
         ++inside;
         if (tg.remove.empty()) return;
         const double depth = surface_depth(sh, x);
@@ -552,6 +554,7 @@ void check_lattice(const MapReader& t, const MapReader& s, const Scenario& sc) {
 void read_target(MapReader t, Scenario& sc) {
   auto& tg = sc.target;
   tg.spacing = t.quantity("spacing");
+  tg.lattice_origin = t.opt_vec3("lattice_origin");
   {
     auto n = t.raw("horizon");
     if (!n->IsScalar()) t.fail("horizon", fmt::format("expected a length ('1.5 mm') or a multiple of the spacing ('3.0001 dx'), got a {}", n->IsMap() ? "map" : "list"));

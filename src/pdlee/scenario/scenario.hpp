@@ -70,6 +70,7 @@ struct PrecrackSpec {
 struct TargetSpec {
   ShapeSpec shape;
   double spacing = 0;
+  std::optional<Vec3> lattice_origin;  // points at origin + i dx (LAMMPS); default: cells centred in the box
   double horizon = 0;  // absolute, resolved
   std::string material;
   std::vector<LayerSpec> layers;

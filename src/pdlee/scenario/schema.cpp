@@ -93,6 +93,9 @@ std::vector<KeySpec> build() {
   s.push_back(positive(q("target.shape.length", dim::length, "40 mm", "leading_edge: extent along the blade (z in [0, length])")));
   s.push_back(positive(q("target.shape.thickness", dim::length, "", "leading_edge: shell thickness (default: sum of the layers)")));
   s.push_back(req(positive(q("target.spacing", dim::length, "", "Lattice constant = PD particle diameter (section 4.2)"))));
+  s.push_back(v3("target.lattice_origin", dim::length,
+                 "Put lattice points at this point plus whole multiples of the spacing, boundary points included "
+                 "(LAMMPS's `lattice sc`); default: cells centred in the shape's bounding box"));
   s.push_back(def(key("target.horizon", KT::Horizon, "Horizon delta: a length ('1.5 mm') or a multiple of the spacing ('3.0001 dx')"), "3.0001 dx"));
   s.push_back(key("target.material", KT::String, "Material of a single-material body (instead of layers)"));
   s.push_back(key("target.layers", KT::List, "Layer stack, outermost first, measured inward from the impact surface"));
