@@ -27,6 +27,7 @@ inline constexpr Dimension energy{{2, 1, -2, 0}};
 inline constexpr Dimension fracture_energy{{0, 1, -2, 0}};  // J/m^2 = kg s^-2
 inline constexpr Dimension micromodulus{{-5, 1, -2, 0}};    // N/m^6 = kg m^-5 s^-2
 inline constexpr Dimension angle{{0, 0, 0, 1}};
+inline constexpr Dimension indenter_stiffness{{-4, 1, -2, 0}};  // force density per length^2: N/m^5
 inline constexpr Dimension angular_velocity{{0, 0, -1, 1}};
 }  // namespace dim
 

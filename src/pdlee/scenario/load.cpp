@@ -945,6 +945,15 @@ static Scenario load_text(const std::string& text, const std::string& display_na
     if (sc.time.step && sc.time.step > sc.time.end) t.fail("step", "the step is longer than the whole run");
     t.finish();
   }
+  for (auto& r : top.list("indenters")) {
+    IndenterSpec in;
+    in.center = r.vec3("center");
+    in.velocity = r.opt_vec3("velocity").value();
+    in.radius = r.quantity("radius");
+    in.stiffness = r.quantity("stiffness");
+    r.finish();
+    sc.indenters.push_back(in);
+  }
   read_output(top.map("output"), sc.output);
   {
     auto m = top.map("metrics");

@@ -131,11 +131,20 @@ struct OutputSpec {
   std::vector<ImageSpec> images;
 };
 
+// A rigid spherical indenter of LAMMPS's `fix indent` form: a particle at distance r < R from the
+// centre feels the force density K (R - r)^2 outwards (force K (R - r)^2 V_i); the centre moves at
+// a prescribed velocity, c(t) = center + velocity * t.
+struct IndenterSpec {
+  Vec3 center, velocity;
+  double radius = 0, stiffness = 0;
+};
+
 struct Scenario {
   std::string name, description, source_file;
   std::vector<MaterialSpec> materials;
   std::vector<InterfaceSpec> interfaces;
   TargetSpec target;
+  std::vector<IndenterSpec> indenters;
   PdOptions pd;
   TimeSpec time;
   OutputSpec output;

@@ -176,6 +176,11 @@ std::vector<KeySpec> build() {
   s.push_back(def(key("output.images[].hide_removed", KT::Bool,
                       "Leave out particles with damage above metrics.damage_threshold (the removed material, Fig. 12)"), "false"));
 
+  s.push_back(key("indenters", KT::List, "Rigid spherical indenters of LAMMPS's `fix indent` form (force density K (R - r)^2)"));
+  s.push_back(req(v3("indenters[].center", dim::length, "Centre at t = 0")));
+  s.push_back(def(v3("indenters[].velocity", dim::velocity, "Prescribed velocity of the centre"), "[0, 0, 0]"));
+  s.push_back(req(positive(q("indenters[].radius", dim::length, "", "Radius R"))));
+  s.push_back(req(positive(q("indenters[].stiffness", dim::indenter_stiffness, "", "K of the force density K (R - r)^2 (N/m^5; LAMMPS's value, e.g. 1e17)"))));
   s.push_back(key("metrics", KT::Map, "Reported metrics"));
   s.push_back(range(key("metrics.damage_threshold", KT::Number, "Particles with damage above this count as removed (mass loss)"), 0.0, 1.0, false, true));
   s.back().default_value = "0.8";

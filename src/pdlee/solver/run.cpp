@@ -222,8 +222,8 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   if (!csv) throw IoError("cannot write " + dir + "/timeseries.csv");
   csv << "time,step,dt,kinetic_energy,bond_energy,contact_energy,released_energy,plastic_energy,external_work,"
          "total_energy,broken_bonds,damaged_particles,removed_particles,mass_removed,mean_displacement,"
-         "max_force_per_particle,max_von_mises_per_particle\n";
-  double peak_force = 0, peak_stress = 0;
+         "max_force_per_particle,max_von_mises_per_particle,indenter_fx,indenter_fy,indenter_fz\n";
+  double peak_force = 0, peak_stress = 0, peak_indenter = 0;
   Sample last;
   bool numerical_failure = false;
   auto record = [&](bool with_fields_only = false) {
@@ -232,10 +232,13 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     const auto& e = last.energy;
     peak_force = std::max(peak_force, last.max_force);
     peak_stress = std::max(peak_stress, last.max_von_mises);
-    csv << fmt::format("{:.10g},{},{:.6g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{},{},{},{:.10g},{:.10g},{:.10g},{:.10g}\n",
+    Vec3 fi;  // force of the body on all indenters
+    for (const auto& f : sim.indenter_forces()) fi += f;
+    for (int d = 0; d < 3; ++d) peak_indenter = std::max(peak_indenter, std::abs(fi[d]));
+    csv << fmt::format("{:.10g},{},{:.6g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{},{},{},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g}\n",
                        last.time, last.step, last.dt, e.kinetic, e.bond, e.contact, e.released, e.plastic, last.external_work,
                        e.total() - last.external_work, last.broken_bonds, last.damaged_particles, last.removed_particles,
-                       last.mass_removed, last.mean_displacement, last.max_force, last.max_von_mises);
+                       last.mass_removed, last.mean_displacement, last.max_force, last.max_von_mises, fi.x, fi.y, fi.z);
     csv.flush();
     if (!std::isfinite(e.total())) numerical_failure = true;
   };
@@ -309,6 +312,10 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   m["max_stress_per_particle"] = peak_stress;
   m["damaged_particles"] = last.damaged_particles;
   m["broken_bonds"] = last.broken_bonds;
+  if (!sc.indenters.empty()) {
+    m["peak_indenter_force_component"] = peak_indenter;  // largest |component| of the body's force on the indenters, sampled rows
+    for (const auto& f : sim.indenter_forces()) j["indenters"].push_back({{"final_force", {f.x, f.y, f.z}}});
+  }
   auto& en = j["energy"];
   en["kinetic"] = last.energy.kinetic;
   en["bond"] = last.energy.bond;

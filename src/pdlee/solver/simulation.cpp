@@ -87,14 +87,43 @@ void Simulation::setup() {
         if (bc.components[d]) b.v[d][i] = bc.velocity[d];
     }
   }
-  compute_forces();
+  compute_forces(0.0);
 }
 
-void Simulation::compute_forces() {
+void Simulation::compute_forces(double t) {
   PdBody& b = sys_.body;
   for (int d = 0; d < 3; ++d) std::fill(b.f[d].begin(), b.f[d].end(), 0.0);
   broken_total_ += bond_forces(b, sc_.pd.compression);
   contact_.compute(b);
+  if (!sc_.indenters.empty()) indenter_forces_at(t);
+}
+
+void Simulation::indenter_forces_at(double t) {
+  // fix indent's sphere: force density K (R - r)^2 along the outward radius for r < R, i.e. the
+  // force K (R - r)^2 V_i; potential K (R - r)^3 / 3 V_i. Serial: few particles are touched.
+  PdBody& b = sys_.body;
+  indenter_force_.assign(sc_.indenters.size(), Vec3{});
+  indenter_energy_ = 0;
+  indenter_power_ = 0;
+  for (size_t k = 0; k < sc_.indenters.size(); ++k) {
+    const auto& in = sc_.indenters[k];
+    const Vec3 c = in.center + t * in.velocity;
+    Vec3 on_body;
+    for (size_t i = 0; i < b.n; ++i) {
+      const Vec3 d = b.position(i) - c;
+      const double r2 = dot(d, d);
+      if (r2 >= in.radius * in.radius) continue;
+      const double r = std::sqrt(r2);
+      if (r == 0) continue;
+      const double gap = in.radius - r;
+      const double fm = in.stiffness * gap * gap * b.volume[i] / r;
+      for (int a = 0; a < 3; ++a) b.f[a][i] += fm * d[a];
+      on_body += fm * d;
+      indenter_energy_ += in.stiffness * gap * gap * gap / 3.0 * b.volume[i];
+    }
+    indenter_force_[k] = -1.0 * on_body;
+    indenter_power_ += dot(on_body, in.velocity);
+  }
 }
 
 void Simulation::step() {
@@ -124,7 +153,9 @@ void Simulation::step() {
       b.v[d][i] = driven_v_[k][d];
     }
   }
-  compute_forces();
+  const double power_before = indenter_power_;
+  compute_forces(t1);
+  work += 0.5 * dt * (power_before + indenter_power_);  // the moving indenters push on the body
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < b.n; ++i) {
     const double im = h / b.mass[i];
@@ -159,6 +190,7 @@ Energies Simulation::energies(double known_bond_energy) const {
   for (size_t i = 0; i < b.n; ++i) { rel += b.released_energy[i]; pl += b.plastic_work[i]; }
   e.released = rel;
   e.plastic = pl;
+  e.contact += indenter_energy_;  // the indenters' springs count as contact energy
   return e;
 }
 

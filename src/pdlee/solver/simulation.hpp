@@ -36,7 +36,10 @@ class Simulation {
 
   void step();  // one velocity-Verlet step
   // Recomputes forces from the current state (after a caller edited u or v directly).
-  void refresh_forces() { compute_forces(); }
+  void refresh_forces() { compute_forces(sys_.time); }
+  // Force the body exerts on indenter k (N), and the indenters' potential energy (J), at the last force call.
+  [[nodiscard]] const std::vector<Vec3>& indenter_forces() const { return indenter_force_; }
+  [[nodiscard]] double indenter_energy() const { return indenter_energy_; }
   Energies energies() const;
   Energies energies(double known_bond_energy) const;  // when an observer already summed the bonds
   [[nodiscard]] double external_work() const { return external_work_; }
@@ -53,7 +56,8 @@ class Simulation {
 
  private:
   void setup();
-  void compute_forces();
+  void compute_forces(double t);
+  void indenter_forces_at(double t);
   const Scenario& sc_;
   System sys_;
   ShortRangeContact contact_;
@@ -63,6 +67,8 @@ class Simulation {
   std::vector<Vec3> driven_v_;
   std::vector<std::array<bool, 3>> driven_mask_;
   double external_work_ = 0;
+  std::vector<Vec3> indenter_force_;
+  double indenter_energy_ = 0, indenter_power_ = 0;
   uint64_t broken_total_ = 0;
 };
 
