@@ -60,6 +60,10 @@ struct PdBody {
   bool per_bond_scale = false;        // false: bond_scale equals the stencil's volume factor
   std::vector<float> bond_plastic;    // plastic stretch (Compression::Plastic only)
 
+  // LAMMPS peri/pmb failure rule (pd.failure: lammps): per-particle critical stretch s0, and the
+  // alpha of each material; s0 starts at +inf (no bond can fail on the first step)
+  std::vector<double> s0, s0_next, alpha;
+
   // material pairs
   int nmat = 0;
   std::vector<BondParams> pair;  // nmat x nmat

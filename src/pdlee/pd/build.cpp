@@ -230,6 +230,11 @@ PdBody build_body(const Scenario& sc) {
       if (b.material[b.bond_j[k]] != b.material[p]) b.mixed_family[p] = 1;
   if (sc.pd.compression == Compression::Plastic) b.bond_plastic.assign(total, 0.0f);
   if (sc.pd.surface_correction == SurfaceCorrection::Energy) apply_surface_correction(b);
+  if (sc.pd.failure == Failure::Lammps) {
+    b.s0.assign(n, std::numeric_limits<double>::infinity());
+    b.s0_next.assign(n, std::numeric_limits<double>::infinity());
+    for (const auto& m : sc.materials) b.alpha.push_back(m.alpha);
+  }
   return b;
 }
 

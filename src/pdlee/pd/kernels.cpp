@@ -219,6 +219,47 @@ uint64_t dispatch(PdBody& b) {
 
 }  // namespace
 
+uint64_t bond_forces_lammps(PdBody& b, bool update_s0) {
+  const double V2 = b.volume[0] * b.volume[0];
+  uint64_t broken = 0;
+#pragma omp parallel for schedule(static, 256) reduction(+ : broken)
+  for (size_t i = 0; i < b.n; ++i) {
+    const BondParams* row = &b.pair[b.material[i] * b.nmat];
+    double ax = 0, ay = 0, az = 0, released = 0, smin = std::numeric_limits<double>::infinity();
+    bool any = false;
+    for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k) {
+      const uint16_t cd = b.bond_code[k];
+      if (cd & kBondBroken) continue;
+      const uint32_t j = b.bond_j[k];
+      const StencilEntry& e = b.stencil[cd];
+      const double dx = e.xi[0] + (b.u[0][j] - b.u[0][i]), dy = e.xi[1] + (b.u[1][j] - b.u[1][i]),
+                   dz = e.xi[2] + (b.u[2][j] - b.u[2][i]);
+      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+      const double s = (r - e.r0) * e.inv_r0;
+      const double w = static_cast<double>(b.bond_scale[k]);
+      const double fm = row[b.material[j]].c * V2 * s * w / r;  // Eq. 2, acting before the check
+      ax += fm * dx;
+      ay += fm * dy;
+      az += fm * dz;
+      any = true;
+      smin = std::min(smin, s);
+      if (s > std::min(b.s0[i], b.s0[j])) {
+        b.bond_code[k] = cd | kBondBroken;
+        released += 0.25 * row[b.material[j]].c * s * s * e.r0 * w * V2;  // half of 1/2 c s^2 |xi| V V
+        ++broken;
+      }
+    }
+    b.f[0][i] += ax;
+    b.f[1][i] += ay;
+    b.f[2][i] += az;
+    b.released_energy[i] += released;
+    const double s00 = row[b.material[i]].critical_stretch;
+    b.s0_next[i] = any ? s00 - b.alpha[b.material[i]] * smin : std::numeric_limits<double>::infinity();
+  }
+  if (update_s0) std::swap(b.s0, b.s0_next);
+  return broken;
+}
+
 uint64_t bond_forces(PdBody& b, Compression law) {
   switch (law) {
     case Compression::Elastic: return dispatch<Compression::Elastic>(b);

@@ -11,6 +11,12 @@ namespace pdlee {
 // (irreversibly) before contributing. Returns the number of directed bonds broken in this call.
 uint64_t bond_forces(PdBody& b, Compression law);
 
+// LAMMPS peri/pmb (pd.failure: lammps, elastic bonds): every intact bond acts first, then breaks if
+// s > min(s0_i, s0_j) of the previous step; afterwards s0_i = s00 - alpha * (smallest stretch of the
+// bonds intact at the start of the step), +inf without bonds. update_s0 = false on the set-up call,
+// where LAMMPS has no bonds yet (so no bond can fail on the first step).
+uint64_t bond_forces_lammps(PdBody& b, bool update_s0);
+
 struct Energies {
   double kinetic = 0, bond = 0, contact = 0, released = 0, plastic = 0;
   [[nodiscard]] double total() const { return kinetic + bond + contact + released + plastic; }

@@ -742,6 +742,9 @@ void read_pd(MapReader p, PdOptions& o) {
   o.compression = pick<Compression>(p.enumeration("compression"), {{"elastic", Compression::Elastic}, {"capped", Compression::Capped}, {"plastic", Compression::Plastic}});
   o.interface_stiffness = pick<InterfaceStiffness>(p.enumeration("interface_stiffness"), {{"series", InterfaceStiffness::Series}, {"arithmetic", InterfaceStiffness::Arithmetic}, {"weaker", InterfaceStiffness::Weaker}});
   o.interface_strength = pick<InterfaceStrength>(p.enumeration("interface_strength"), {{"fracture_energy", InterfaceStrength::FractureEnergy}, {"weaker", InterfaceStrength::Weaker}});
+  o.failure = pick<Failure>(p.enumeration("failure"), {{"critical_stretch", Failure::CriticalStretch}, {"lammps", Failure::Lammps}});
+  if (o.failure == Failure::Lammps && o.compression != Compression::Elastic)
+    p.fail("failure", "the LAMMPS rule comes with LAMMPS's elastic bonds: set pd.compression: elastic");
   o.contact_distance = p.number("contact_distance");
   o.contact_stiffness = p.number("contact_stiffness");
   if (o.calibration == Calibration::Lattice && o.surface_correction == SurfaceCorrection::Energy)
@@ -899,6 +902,7 @@ static Scenario load_text(const std::string& text, const std::string& display_na
     if (ms.fracture_energy && ms.critical_stretch) m.fail("critical_stretch", "give fracture_energy or critical_stretch, not both");
     ms.micromodulus = m.opt_quantity("micromodulus");
     ms.compressive_yield_stretch = m.opt_number("compressive_yield_stretch");
+    ms.alpha = m.number("alpha");
     m.finish();
     sc.materials.push_back(ms);
   }

@@ -14,6 +14,7 @@ struct MaterialSpec {
   std::string name;
   double density = 0, youngs_modulus = 0, poisson_ratio = 0;
   std::optional<double> fracture_energy, critical_stretch, micromodulus, compressive_yield_stretch;
+  double alpha = 0.25;  // LAMMPS PMB: s0 = s00 - alpha * (most compressive stretch), pd.failure: lammps
   SourceLocation where;
 };
 
@@ -89,6 +90,9 @@ enum class MassMode { Cell, Sphere };
 enum class Compression { Elastic, Capped, Plastic };
 enum class InterfaceStiffness { Series, Arithmetic, Weaker };
 enum class InterfaceStrength { FractureEnergy, Weaker };
+// critical_stretch: a bond breaks when s > s_c (before it acts). lammps: LAMMPS peri/pmb's rule,
+// s > min(s0_i, s0_j) of the previous step with s0_i = s00 - alpha min_j s_ij (after it acts).
+enum class Failure { CriticalStretch, Lammps };
 
 struct PdOptions {
   MicromodulusForm micromodulus = MicromodulusForm::Paper;
@@ -99,6 +103,7 @@ struct PdOptions {
   Compression compression = Compression::Capped;
   InterfaceStiffness interface_stiffness = InterfaceStiffness::Series;
   InterfaceStrength interface_strength = InterfaceStrength::FractureEnergy;
+  Failure failure = Failure::CriticalStretch;
   double contact_distance = 0.9;   // in spacings
   double contact_stiffness = 15.0;  // k = factor * c V_i V_j / delta
 };

@@ -69,6 +69,8 @@ std::vector<KeySpec> build() {
   s.push_back(positive(q("materials.*.fracture_energy", dim::fracture_energy, "", "Fracture energy G_c; gives the critical stretch by Eq. 5")));
   s.push_back(positive(key("materials.*.critical_stretch", KT::Number, "Critical stretch s_c given directly (instead of fracture_energy)")));
   s.push_back(positive(q("materials.*.micromodulus", dim::micromodulus, "", "Micromodulus c given directly (overrides pd.micromodulus)")));
+  s.push_back(range(key("materials.*.alpha", KT::Number, "pd.failure: lammps: s0 = s00 - alpha * min stretch, s00 = the critical stretch (LAMMPS peri/pmb)"), 0.0, 10.0));
+  s.back().default_value = "0.25";
   s.push_back(range(key("materials.*.compressive_yield_stretch", KT::Number, "s_yc of Eq. 6 (negative); absent = no compressive plateau"), -1.0, 0.0, true, true));
 
   s.push_back(key("interfaces", KT::List, "Interface (delamination) properties between two materials"));
@@ -137,6 +139,8 @@ std::vector<KeySpec> build() {
   s.push_back(e("pd.interface_stiffness", {"series", "arithmetic", "weaker"}, "series", "Micromodulus of bonds joining two materials"));
   s.push_back(e("pd.interface_strength", {"fracture_energy", "weaker"}, "fracture_energy",
                 "Interface critical stretch from the interface fracture energy, or the weaker side's"));
+  s.push_back(e("pd.failure", {"critical_stretch", "lammps"}, "critical_stretch",
+                "critical_stretch: break when s > s_c, before acting; lammps: LAMMPS peri/pmb's s0 rule (issue 3), after acting"));
   s.push_back(range(key("pd.contact_distance", KT::Number, "Short-range repulsion acts below this distance, in spacings (below 1: neighbours at rest must not repel)"), 0.0, 1.0, true, true));
   s.back().default_value = "0.9";
   s.push_back(range(key("pd.contact_stiffness", KT::Number, "Repulsion stiffness k = factor * c * V_i V_j / delta"), 0.0, 1e6, false, false));

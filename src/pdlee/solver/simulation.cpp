@@ -93,7 +93,10 @@ void Simulation::setup() {
 void Simulation::compute_forces(double t) {
   PdBody& b = sys_.body;
   for (int d = 0; d < 3; ++d) std::fill(b.f[d].begin(), b.f[d].end(), 0.0);
-  broken_total_ += bond_forces(b, sc_.pd.compression);
+  if (sc_.pd.failure == Failure::Lammps)
+    broken_total_ += bond_forces_lammps(b, /*update_s0=*/sys_.step > 0 || t > 0);
+  else
+    broken_total_ += bond_forces(b, sc_.pd.compression);
   contact_.compute(b);
   if (!sc_.indenters.empty()) indenter_forces_at(t);
 }
