@@ -101,9 +101,15 @@ void ShortRangeContact::build(const PdBody& b) {
   for (int d = 0; d < 3; ++d) u_at_build_[d] = b.u[d];
 }
 
+double ShortRangeContact::pair_distance(const PdBody& b, size_t i, size_t j) const {
+  if (!lammps_) return distance_;
+  double dx = b.X[0][j] - b.X[0][i], dy = b.X[1][j] - b.X[1][i], dz = b.X[2][j] - b.X[2][i];
+  minimum_image(b, dx, dy, dz);
+  return std::min(0.9 * std::sqrt(dx * dx + dy * dy + dz * dz), distance_);
+}
+
 void ShortRangeContact::compute(PdBody& b) {
   if (needs_rebuild(b)) build(b);
-  const double d0 = distance_;
 #pragma omp parallel for schedule(static, 256)
   for (size_t i = 0; i < b.n; ++i) {
     double ax = 0, ay = 0, az = 0;
@@ -115,6 +121,7 @@ void ShortRangeContact::compute(PdBody& b) {
       double dz = (b.X[2][j] + b.u[2][j]) - (b.X[2][i] + b.u[2][i]);
       minimum_image(b, dx, dy, dz);
       const double r2 = dx * dx + dy * dy + dz * dz;
+      const double d0 = pair_distance(b, i, j);
       if (r2 >= d0 * d0 || r2 == 0) continue;
       const double r = std::sqrt(r2);
       // Linear repulsion k (d - r) along the line of centres, k = factor * c V_i V_j / delta.
@@ -132,7 +139,6 @@ void ShortRangeContact::compute(PdBody& b) {
 
 double ShortRangeContact::energy(const PdBody& b) const {
   if (offset_.size() != b.n + 1) return 0;
-  const double d0 = distance_;
   return deterministic_sum(b.n, [&](size_t i) {
     double e = 0;
     for (uint32_t p = offset_[i]; p < offset_[i + 1]; ++p) {
@@ -140,6 +146,7 @@ double ShortRangeContact::energy(const PdBody& b) const {
       double dx = b.position(j).x - b.position(i).x, dy = b.position(j).y - b.position(i).y, dz = b.position(j).z - b.position(i).z;
       minimum_image(b, dx, dy, dz);
       const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+      const double d0 = pair_distance(b, i, j);
       if (r >= d0) continue;
       const double k = b.params(b.material[i], b.material[j]).contact_k * b.volume[i] * b.volume[j];
       e += 0.25 * k * (d0 - r) * (d0 - r);  // half of the pair's 1/2 k (d-r)^2 at each end

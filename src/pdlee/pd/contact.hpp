@@ -14,6 +14,13 @@ class ShortRangeContact {
  public:
   ShortRangeContact() = default;
   ShortRangeContact(double contact_distance, double skin) : distance_(contact_distance), skin_(skin) {}
+  // LAMMPS's peri styles: the contact distance of a pair is min(0.9 |X_i - X_j|, 1.35 l), from the
+  // reference positions, l = the lattice constant.
+  static ShortRangeContact lammps(double lattice_constant, double skin) {
+    ShortRangeContact c(1.35 * lattice_constant, skin);
+    c.lammps_ = true;
+    return c;
+  }
 
   // Adds the repulsion to b.f; returns nothing. Rebuilds the list when needed.
   void compute(PdBody& b);
@@ -25,7 +32,9 @@ class ShortRangeContact {
 
  private:
   bool needs_rebuild(const PdBody& b) const;
-  double distance_ = 0, skin_ = 0;
+  double distance_ = 0, skin_ = 0;  // distance_: the largest contact distance of any pair
+  bool lammps_ = false;
+  double pair_distance(const PdBody& b, size_t i, size_t j) const;
   std::vector<uint32_t> offset_, nbr_;
   std::array<std::vector<double>, 3> u_at_build_;
   size_t rebuilds_ = 0;

@@ -745,6 +745,7 @@ void read_pd(MapReader p, PdOptions& o) {
   o.failure = pick<Failure>(p.enumeration("failure"), {{"critical_stretch", Failure::CriticalStretch}, {"lammps", Failure::Lammps}});
   if (o.failure == Failure::Lammps && o.compression != Compression::Elastic)
     p.fail("failure", "the LAMMPS rule comes with LAMMPS's elastic bonds: set pd.compression: elastic");
+  o.contact_rule = pick<ContactRule>(p.enumeration("contact_rule"), {{"uniform", ContactRule::Uniform}, {"lammps", ContactRule::Lammps}});
   o.contact_distance = p.number("contact_distance");
   o.contact_stiffness = p.number("contact_stiffness");
   if (o.calibration == Calibration::Lattice && o.surface_correction == SurfaceCorrection::Energy)

@@ -93,6 +93,8 @@ enum class InterfaceStrength { FractureEnergy, Weaker };
 // critical_stretch: a bond breaks when s > s_c (before it acts). lammps: LAMMPS peri/pmb's rule,
 // s > min(s0_i, s0_j) of the previous step with s0_i = s00 - alpha min_j s_ij (after it acts).
 enum class Failure { CriticalStretch, Lammps };
+// uniform: contact distance pd.contact_distance for every pair; lammps: min(0.9 |X_i - X_j|, 1.35 dx).
+enum class ContactRule { Uniform, Lammps };
 
 struct PdOptions {
   MicromodulusForm micromodulus = MicromodulusForm::Paper;
@@ -104,6 +106,7 @@ struct PdOptions {
   InterfaceStiffness interface_stiffness = InterfaceStiffness::Series;
   InterfaceStrength interface_strength = InterfaceStrength::FractureEnergy;
   Failure failure = Failure::CriticalStretch;
+  ContactRule contact_rule = ContactRule::Uniform;
   double contact_distance = 0.9;   // in spacings
   double contact_stiffness = 15.0;  // k = factor * c V_i V_j / delta
 };

@@ -141,6 +141,8 @@ std::vector<KeySpec> build() {
                 "Interface critical stretch from the interface fracture energy, or the weaker side's"));
   s.push_back(e("pd.failure", {"critical_stretch", "lammps"}, "critical_stretch",
                 "critical_stretch: break when s > s_c, before acting; lammps: LAMMPS peri/pmb's s0 rule (issue 3), after acting"));
+  s.push_back(e("pd.contact_rule", {"uniform", "lammps"}, "uniform",
+                "uniform: every pair repels below pd.contact_distance; lammps: below min(0.9 |X_i - X_j|, 1.35 dx) (LAMMPS's peri styles)"));
   s.push_back(range(key("pd.contact_distance", KT::Number, "Short-range repulsion acts below this distance, in spacings (below 1: neighbours at rest must not repel)"), 0.0, 1.0, true, true));
   s.back().default_value = "0.9";
   s.push_back(range(key("pd.contact_stiffness", KT::Number, "Repulsion stiffness k = factor * c * V_i V_j / delta"), 0.0, 1e6, false, false));

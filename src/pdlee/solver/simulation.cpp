@@ -56,7 +56,8 @@ Simulation::Simulation(const Scenario& sc, PdBody body) : sc_(sc) {
 void Simulation::setup() {
   PdBody& b = sys_.body;
   const double dc = sc_.pd.contact_distance * b.spacing;
-  contact_ = ShortRangeContact(dc, 0.3 * b.spacing);
+  contact_ = sc_.pd.contact_rule == ContactRule::Lammps ? ShortRangeContact::lammps(b.spacing, 0.3 * b.spacing)
+                                                        : ShortRangeContact(dc, 0.3 * b.spacing);
   ts_ = choose_time_step(sc_, stable_time_step(b));
   // Initial velocity fields, in order.
   for (const auto& iv : sc_.target.initial_velocity) {
@@ -193,7 +194,7 @@ Energies Simulation::energies(double known_bond_energy) const {
   for (size_t i = 0; i < b.n; ++i) { rel += b.released_energy[i]; pl += b.plastic_work[i]; }
   e.released = rel;
   e.plastic = pl;
-  e.contact += indenter_energy_;  // the indenters' springs count as contact energy
+  e.indenter = indenter_energy_;
   return e;
 }
 
