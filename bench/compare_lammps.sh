@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Side-by-side throughput of pdlee and LAMMPS peri/pmb on cylinders of the same size, on this
-# machine, in one run. Prints ns per directed bond-step for each and the ratio.
+# Side-by-side throughput of pdlee and LAMMPS peri/pmb on the same problem (LAMMPS's in.peri.pmb
+# scaled by R and H; pdlee's LAMMPS-compatible scenario, which reproduces it), on this machine, in
+# one run. Prints ns per directed bond-step for each and the ratio.
 #   bench/compare_lammps.sh [R_m H_m STEPS]   default: 0.01 0.01 200 (about 26k particles)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,8 +16,9 @@ for threads in 1 2; do
   lmp_pair=$(awk '/^Pair  /{print $3}' "$tmp/lmp_$threads.log")
   lmp_loop=$(awk '/^Loop time/{print $4}' "$tmp/lmp_$threads.log")
   bonds=$(awk '/total # of bonds/{print $NF}' "$tmp/lmp_$threads.log" | tail -1)
-  # pdlee on the same cylinder for the same number of steps
-  OMP_NUM_THREADS=$threads build/pdlee run bench/cylinder.yaml -o "$tmp/pd_$threads" -q --no-images --threads $threads \
+  # pdlee on the same problem for the same number of steps
+  OMP_NUM_THREADS=$threads build/pdlee run scenarios/compat/lammps_peri_pmb.yaml -o "$tmp/pd_$threads" -q --no-images --threads $threads \
+      --set output.snapshots=false --set output.timeseries_interval=100000 \
       --set "target.shape.radius=$R" --set "target.shape.height=$H" --set "target.shape.center=[0, -$H, 0]" \
       --set "time.end=$(/usr/bin/python3 -c "print($N*1e-7)")"
   read -r pd_loop pd_bonds pd_steps < <(/usr/bin/python3 -c "

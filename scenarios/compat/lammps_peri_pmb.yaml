@@ -1,4 +1,4 @@
-# LAMMPS's examples/peri/in.peri.pmb in pdlee's SI units (issue 3, work in progress): a glass
+# LAMMPS's examples/peri/in.peri.pmb in pdlee's SI units (issue 3): a glass
 # cylinder (radius 5 mm, y from -5 mm to 0) on LAMMPS's `lattice sc 0.0005`, struck by a rigid
 # spherical indenter (fix indent 1e17 sphere, R = 1.5 mm) moving down at 100 m/s; peri/pmb with
 # c = 1.6863e22, delta = 0.0015001 m, s00 = 5e-4, alpha = 0.25, density 2200, dt = 1e-7 s.
