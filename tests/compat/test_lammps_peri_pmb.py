@@ -9,7 +9,8 @@ densities summed over atoms; pdlee reports J and N: multiply LAMMPS's by V = 1.2
     short-range contact) and the indenter force agree to 1e-6 relative;
   - damage counts (> 0, > 0.5, > 0.8) at steps 500, 700, 1000 within max(2 %, 3 particles);
   - with alpha = 0 (a constant critical stretch) the counts at step 1000 differ from LAMMPS's
-    alpha = 0.25 ones by more than that tolerance: the comparison separates the models.
+    alpha = 0.25 ones by more than that tolerance (the comparison separates the models), and
+    match LAMMPS's own alpha = 0 counts (2,143 / 1,763 with damage > 0.5 / > 0.8).
 usage: test_lammps_peri_pmb.py PDLEE SOURCE_DIR
 """
 import csv
@@ -80,6 +81,9 @@ def main():
         ref = tuple(int(lmp[1000][k]) for k in ("damaged", "damage_gt_05", "damage_gt_08"))
         far = any(abs(a - b) > max(0.02 * b, 3) for a, b in zip(mine0, ref))
         check(far, f"alpha = 0 gives clearly different counts at step 1000: {mine0} vs {ref}")
+        # LAMMPS with alpha = 0 (issue 3): 2,143 particles with damage > 0.5 and 1,763 with > 0.8
+        ok0 = all(abs(a - b) <= max(0.02 * b, 3) for a, b in zip(mine0[1:], (2143, 1763)))
+        check(ok0, f"alpha = 0 matches LAMMPS's alpha = 0 counts (> 0.5, > 0.8): {mine0[1:]} vs (2143, 1763)")
     print(f"lammps compat: {len(failures)} failed")
     return 1 if failures else 0
 
