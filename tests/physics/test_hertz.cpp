@@ -1,0 +1,92 @@
+// Hertz normal contact of a sphere on a wall against closed-form impact theory
+// (validation.md section A), and the restitution of the damped law (section G).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "pdlee/dem/hertz_normal.hpp"
+
+using namespace pdlee;
+
+namespace {
+
+struct Impact {
+  double peak_force = 0, max_overlap = 0, duration = 0, rebound = 0;
+};
+
+// Sphere of mass m hits a wall at speed v; velocity Verlet with `steps_per_contact` steps over
+// the Hertz contact time; the end of contact is interpolated between the last two steps.
+Impact integrate(const HertzNormal& law, double m, double v, int steps_per_contact) {
+  const double dt = law.contact_time(v) / steps_per_contact;
+  double x = 0, vel = v, f = 0, t = 0;  // x = overlap, vel = d(overlap)/dt
+  Impact r;
+  bool touched = false;
+  for (int s = 0; s < 100 * steps_per_contact; ++s) {
+    vel += 0.5 * dt * (-f / m);
+    const double x_old = x;
+    x += dt * vel;
+    t += dt;
+    // the damping force needs the velocity at the new time: use the half-step value (second order here)
+    f = law.force(x, vel);
+    vel += 0.5 * dt * (-f / m);
+    if (x > 0) touched = true;
+    r.peak_force = std::max(r.peak_force, f);
+    r.max_overlap = std::max(r.max_overlap, x);
+    if (touched && x <= 0) {
+      r.duration = t - dt * (x / (x - x_old));  // linear interpolation of the zero crossing
+      r.rebound = -vel;
+      return r;
+    }
+  }
+  return r;
+}
+
+}  // namespace
+
+TEST(Hertz, SphereOnWallMatchesImpactTheory) {
+  struct Case {
+    const char* what;
+    double R, rho, Es, nus, Ew, nuw, v, overlap, force, time;  // expected from validation.md section A
+  };
+  const Case cases[] = {
+      {"section 3.1 sphere on elastic half-space", 0.05, 1100, 1e8, 0.25, 1e8, 0.25, 0.01, 29.00e-6, 2.483, 8.535e-3},
+      {"2 mm sand on gelcoat, 70 m/s", 1e-3, 2650, 90e9, 0.2, 7e9, 0.33, 70, 137.7e-6, 494, 5.79e-6},
+      {"2 mm sand on gelcoat, 30 m/s", 1e-3, 2650, 90e9, 0.2, 7e9, 0.33, 30, 69.9e-6, 179, 6.86e-6},
+      {"2 mm sand on glass/epoxy, 70 m/s", 1e-3, 2650, 90e9, 0.2, 26e9, 0.25, 70, 89.3e-6, 761, 3.75e-6},
+  };
+  for (const auto& c : cases) {
+    HertzNormal law;
+    law.Estar = HertzNormal::effective_modulus(c.Es, c.nus, c.Ew, c.nuw);
+    law.Rstar = c.R;
+    const double m = c.rho * 4.0 / 3.0 * std::numbers::pi * c.R * c.R * c.R;
+    law.mstar = m;
+    const Impact r = integrate(law, m, c.v, 400);
+    // validation.md quotes 3-4 significant digits: 1% is the tolerance
+    EXPECT_NEAR(r.max_overlap / c.overlap, 1.0, 0.01) << c.what;
+    EXPECT_NEAR(r.peak_force / c.force, 1.0, 0.01) << c.what;
+    EXPECT_NEAR(r.duration / c.time, 1.0, 0.01) << c.what;
+    EXPECT_NEAR(r.rebound / c.v, 1.0, 1e-3) << c.what;  // e = 1: elastic
+  }
+}
+
+TEST(Hertz, RestitutionEqualsTheInputAtAnySpeed) {
+  // without clipping the measured e equals the input (+-1%), at 1 and 70 m/s; with the F >= 0 clip
+  // it reads 0.397 / 0.550 / 0.718 / 0.902 for 0.3 / 0.5 / 0.7 / 0.9 (validation.md section G)
+  const double clipped[] = {0.397, 0.550, 0.718, 0.902};
+  const double inputs[] = {0.3, 0.5, 0.7, 0.9};
+  for (int k = 0; k < 4; ++k)
+    for (double v : {1.0, 70.0})
+      for (bool clip : {false, true}) {
+        HertzNormal law;
+        law.Estar = HertzNormal::effective_modulus(90e9, 0.2, 7e9, 0.33);
+        law.Rstar = 1e-3;
+        const double m = 2650 * 4.0 / 3.0 * std::numbers::pi * 1e-9;
+        law.mstar = m;
+        law.beta = HertzNormal::beta_of(inputs[k]);
+        law.clip_attraction = clip;
+        const Impact r = integrate(law, m, v, 2000);
+        const double expect = clip ? clipped[k] : inputs[k];
+        EXPECT_NEAR(r.rebound / v / expect, 1.0, 0.01) << "e = " << inputs[k] << " v = " << v << " clip " << clip;
+      }
+}
