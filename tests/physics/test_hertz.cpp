@@ -90,3 +90,55 @@ TEST(Hertz, RestitutionEqualsTheInputAtAnySpeed) {
         EXPECT_NEAR(r.rebound / v / expect, 1.0, 0.01) << "e = " << inputs[k] << " v = " << v << " clip " << clip;
       }
 }
+
+#include "pdlee/core/vec3.hpp"
+#include "pdlee/dem/mindlin_tangential.hpp"
+
+TEST(Hertz, ObliqueImpactInGrossSlidingOnAWall) {
+  // 2 mm sand on a gelcoat wall z = 0, e = 1, mu = 0.3, v_t / v_n = 3 (> 7/2 mu (1 + e) = 2.1: slides
+  // throughout). Theory (validation.md section G): delta v_t = mu (1 + e) v_n, spin 5 delta v_t / (2R).
+  const double R = 1e-3, rho = 2650, vn = 1, vt = 3, mu = 0.3;  // delta_max = 4.6 um: delta / R < 1%
+  const double m = rho * 4.0 / 3.0 * std::numbers::pi * R * R * R, I = 0.4 * m * R * R;
+  HertzNormal nl;
+  nl.Estar = HertzNormal::effective_modulus(90e9, 0.2, 7e9, 0.33);
+  nl.Rstar = R;
+  nl.mstar = m;
+  MindlinTangential tl;
+  tl.Gstar = MindlinTangential::effective_shear_modulus(90e9, 0.2, 7e9, 0.33);
+  tl.Rstar = R;
+  tl.mstar = m;
+  tl.mu = mu;
+  const double dt = nl.contact_time(vn) / 2000;
+  Vec3 x{0, 0, R}, v{vt, 0, -vn}, w{0, 0, 0}, xi{0, 0, 0};
+  const Vec3 n{0, 0, -1};  // from the sphere to the wall
+  double lever_impulse = 0;  // integral of (R - delta/2) |F_t| dt
+  bool all_capped = true, touched = false;
+  for (int s = 0; s < 100000; ++s) {
+    const double delta = R - x.z;
+    if (delta <= 0 && touched) break;
+    Vec3 f{0, 0, 0}, torque{0, 0, 0};
+    if (delta > 0) {
+      touched = true;
+      const double fn = nl.force(delta, -v.z);
+      const double lever = R - 0.5 * delta;
+      const Vec3 vc = v + cross(w, lever * n);           // contact point of the sphere
+      const Vec3 vslip = vc - dot(vc, n) * n;              // wall at rest
+      bool sliding = false;
+      const Vec3 ft = tl.force(xi, n, vslip, delta, fn, dt, &sliding);
+      all_capped = all_capped && norm(ft) <= mu * fn * (1 + 1e-12);
+      f = ft + (-fn) * n;
+      torque = cross(lever * n, ft);
+      lever_impulse += lever * norm(ft) * dt;
+    }
+    // symplectic Euler is enough here: the quantities are impulses, integrated with the same forces
+    v += (dt / m) * f;
+    w += (dt / I) * torque;
+    x += dt * v;
+  }
+  ASSERT_TRUE(touched);
+  EXPECT_TRUE(all_capped);
+  const double dvt = vt - v.x, e_meas = v.z / vn;
+  EXPECT_NEAR(dvt / (mu * (1 + e_meas) * vn), 1.0, 0.01);
+  EXPECT_NEAR(std::abs(w.y) / (lever_impulse / I), 1.0, 1e-9);      // spin = integral of the lever x |F_t| / I
+  EXPECT_NEAR(std::abs(w.y) / (5 * dvt / (2 * R)), 1.0, 0.01);       // delta/R < 1%: rigid-sphere value
+}

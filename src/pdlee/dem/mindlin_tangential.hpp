@@ -1,0 +1,46 @@
+#pragma once
+// Mindlin no-slip tangential contact with a history spring, damping and the Coulomb cap (Eq. 11,
+// Eq. 12; shared/reference/physics/method.md section 2). A value type: the spring (history) is
+// owned by the caller, one per contact.
+#include <cmath>
+
+#include "pdlee/core/vec3.hpp"
+
+namespace pdlee {
+
+struct MindlinTangential {
+  double Gstar = 0;  // 1/G* = 2(2 - nu1)(1 + nu1)/E1 + 2(2 - nu2)(1 + nu2)/E2
+  double Rstar = 0, mstar = 0;
+  double beta = 0;   // as HertzNormal::beta_of(e)
+  double mu = 0;     // Coulomb friction coefficient (lambda of Eq. 12)
+
+  static double effective_shear_modulus(double E1, double nu1, double E2, double nu2) {
+    return 1.0 / (2 * (2 - nu1) * (1 + nu1) / E1 + 2 * (2 - nu2) * (1 + nu2) / E2);
+  }
+
+  // One step of the tangential force on body 1 for overlap delta, unit normal n (from body 1 to
+  // body 2), tangential slip velocity v_t of body 1's contact point relative to body 2's, normal
+  // force magnitude fn >= 0. The spring xi is kept in the current tangent plane (its magnitude
+  // preserved), stretched by v_t dt, and reset on sliding so that |F_t| = mu fn.
+  Vec3 force(Vec3& xi, Vec3 n, Vec3 v_t, double delta, double fn, double dt, bool* sliding = nullptr) const {
+    const double mag = norm(xi);
+    xi -= dot(xi, n) * n;  // rotate into the tangent plane
+    const double m2 = norm(xi);
+    if (m2 > 0) xi = (mag / m2) * xi;
+    xi += dt * v_t;
+    const double kt = 8.0 * Gstar * std::sqrt(Rstar * std::max(delta, 0.0));  // K_t = 8 G* a
+    const double ct = -2.0 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(kt * mstar);
+    const Vec3 fd = -ct * v_t;
+    Vec3 f = -kt * xi + fd;
+    const double fmax = mu * fn, fm = norm(f);
+    if (sliding) *sliding = false;
+    if (fm > fmax && fm > 0) {
+      f = (fmax / fm) * f;
+      if (kt > 0) xi = (-1.0 / kt) * (f - fd);  // spring consistent with the capped force
+      if (sliding) *sliding = true;
+    }
+    return f;
+  }
+};
+
+}  // namespace pdlee
