@@ -959,6 +959,29 @@ static Scenario load_text(const std::string& text, const std::string& display_na
     r.finish();
     sc.indenters.push_back(in);
   }
+  for (auto& r : top.list("impactors")) {
+    ImpactorSpec im;
+    im.material = *r.opt_string("material");
+    if (sc.material_index(im.material) < 0) {
+      std::vector<std::string> names;
+      for (auto& mm : sc.materials) names.push_back(mm.name);
+      r.fail("material", fmt::format("unknown material '{}'{}", im.material, did_you_mean(im.material, names)));
+    }
+    im.diameter = r.quantity("diameter");
+    im.position = r.vec3("position");
+    im.velocity = r.opt_vec3("velocity").value();
+    im.spin = r.opt_vec3("spin").value();
+    r.finish();
+    sc.impactors.push_back(im);
+  }
+  {
+    auto c = top.map("contact");
+    sc.contact.restitution = c.number("restitution");
+    sc.contact.friction = c.number("friction");
+    sc.contact.pair_radius = c.enumeration("effective_radius") == "pair";
+    sc.contact.clip_attraction = c.boolean("clip_attraction");
+    c.finish();
+  }
   read_output(top.map("output"), sc.output);
   {
     auto m = top.map("metrics");

@@ -147,12 +147,28 @@ struct IndenterSpec {
   double radius = 0, stiffness = 0;
 };
 
+// A rigid DEM sphere (sand grain, Eq. 8-9), given by position and velocity (aiming: issue 4).
+struct ImpactorSpec {
+  std::string material;
+  double diameter = 0;
+  Vec3 position, velocity, spin;
+};
+
+// Sphere-PD contact: Hertz normal + Mindlin tangential with damping and Coulomb friction (Eq. 10-12).
+struct ContactSpec {
+  double restitution = 1.0, friction = 0.3;
+  bool pair_radius = true;  // R* = R_s r_p / (R_s + r_p); false: R* = R_s (flat target)
+  bool clip_attraction = false;
+};
+
 struct Scenario {
   std::string name, description, source_file;
   std::vector<MaterialSpec> materials;
   std::vector<InterfaceSpec> interfaces;
   TargetSpec target;
   std::vector<IndenterSpec> indenters;
+  std::vector<ImpactorSpec> impactors;
+  ContactSpec contact;
   PdOptions pd;
   TimeSpec time;
   OutputSpec output;

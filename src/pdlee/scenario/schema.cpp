@@ -187,6 +187,20 @@ std::vector<KeySpec> build() {
   s.push_back(def(v3("indenters[].velocity", dim::velocity, "Prescribed velocity of the centre"), "[0, 0, 0]"));
   s.push_back(req(positive(q("indenters[].radius", dim::length, "", "Radius R"))));
   s.push_back(req(positive(q("indenters[].stiffness", dim::indenter_stiffness, "", "K of the force density K (R - r)^2 (N/m^5; LAMMPS's value, e.g. 1e17)"))));
+  s.push_back(key("impactors", KT::List, "Rigid DEM spheres (sand grains, Eq. 8-9)"));
+  s.push_back(req(key("impactors[].material", KT::String, "Material (density, youngs_modulus, poisson_ratio are used)")));
+  s.push_back(req(positive(q("impactors[].diameter", dim::length, "", "Diameter"))));
+  s.push_back(req(v3("impactors[].position", dim::length, "Centre at t = 0")));
+  s.push_back(def(v3("impactors[].velocity", dim::velocity, "Velocity at t = 0"), "[0, 0, 0]"));
+  s.push_back(def(v3("impactors[].spin", dim::angular_velocity, "Angular velocity at t = 0 (rad/s)"), "[0, 0, 0]"));
+  s.push_back(key("contact", KT::Map, "Sphere-PD contact: Hertz + Mindlin with damping and Coulomb friction (Eq. 10-12)"));
+  s.push_back(range(key("contact.restitution", KT::Number, "Coefficient of restitution of the damping (1 = elastic)"), 0.0, 1.0, true, false));
+  s.back().default_value = "1";
+  s.push_back(range(key("contact.friction", KT::Number, "Coulomb friction coefficient lambda (Eq. 12)"), 0.0, 10.0));
+  s.back().default_value = "0.3";
+  s.push_back(e("contact.effective_radius", {"pair", "sphere"}, "pair",
+                "R* of a sphere-PD-particle pair: R_s r_p/(R_s + r_p) (pair) or R_s (sphere, flat target)"));
+  s.push_back(def(key("contact.clip_attraction", KT::Bool, "Never let the damped normal force pull (raises the effective restitution)"), "false"));
   s.push_back(key("metrics", KT::Map, "Reported metrics"));
   s.push_back(range(key("metrics.damage_threshold", KT::Number, "Particles with damage above this count as removed (mass loss)"), 0.0, 1.0, false, true));
   s.back().default_value = "0.8";

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "pdlee/geometry/regions.hpp"
 
@@ -88,6 +89,21 @@ void Simulation::setup() {
         if (bc.components[d]) b.v[d][i] = bc.velocity[d];
     }
   }
+  // DEM spheres (Eq. 8-9): solid spheres, I = 2/5 m R^2
+  std::vector<int> sphere_material;
+  for (const auto& im : sc_.impactors) {
+    Sphere sp;
+    const int m = sc_.material_index(im.material);
+    sp.radius = 0.5 * im.diameter;
+    sp.mass = sc_.materials[m].density * 4.0 / 3.0 * std::numbers::pi * std::pow(sp.radius, 3);
+    sp.inertia = 0.4 * sp.mass * sp.radius * sp.radius;
+    sp.x = im.position;
+    sp.v = im.velocity;
+    sp.omega = im.spin;
+    sys_.spheres.push_back(sp);
+    sphere_material.push_back(m);
+  }
+  if (!sys_.spheres.empty()) sphere_contact_ = SpherePdContact(sc_, b, sphere_material);
   compute_forces(0.0);
 }
 
@@ -100,6 +116,10 @@ void Simulation::compute_forces(double t) {
     broken_total_ += bond_forces(b, sc_.pd.compression);
   contact_.compute(b);
   if (!sc_.indenters.empty()) indenter_forces_at(t);
+  if (!sys_.spheres.empty()) {
+    for (auto& sp : sys_.spheres) sp.force = sp.torque = Vec3{};
+    sphere_contact_.compute(b, sys_.spheres, ts_.dt);
+  }
 }
 
 void Simulation::indenter_forces_at(double t) {
@@ -133,7 +153,12 @@ void Simulation::indenter_forces_at(double t) {
 void Simulation::step() {
   PdBody& b = sys_.body;
   const double dt = ts_.dt, h = 0.5 * dt;
-  // Velocity Verlet: half kick + drift, forces, half kick.
+  // Velocity Verlet: half kick + drift, forces, half kick (spheres too, Eq. 8-9).
+  for (auto& sp : sys_.spheres) {
+    sp.v += (h / sp.mass) * sp.force;
+    sp.omega += (h / sp.inertia) * sp.torque;
+    sp.x += dt * sp.v;
+  }
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < b.n; ++i) {
     const double im = h / b.mass[i];
@@ -165,6 +190,10 @@ void Simulation::step() {
     const double im = h / b.mass[i];
     for (int d = 0; d < 3; ++d) b.v[d][i] += im * b.f[d][i];
   }
+  for (auto& sp : sys_.spheres) {
+    sp.v += (h / sp.mass) * sp.force;
+    sp.omega += (h / sp.inertia) * sp.torque;
+  }
   for (uint32_t i : clamped_)
     for (int d = 0; d < 3; ++d) b.v[d][i] = 0;
   for (size_t k = 0; k < driven_.size(); ++k) {
@@ -195,6 +224,8 @@ Energies Simulation::energies(double known_bond_energy) const {
   e.released = rel;
   e.plastic = pl;
   e.indenter = indenter_energy_;
+  for (const auto& sp : sys_.spheres) e.kinetic += 0.5 * sp.mass * dot(sp.v, sp.v) + 0.5 * sp.inertia * dot(sp.omega, sp.omega);
+  e.contact += sphere_contact_.elastic_energy();
   return e;
 }
 

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "pdlee/dem/pd_contact.hpp"
 #include "pdlee/dem/sphere.hpp"
 #include "pdlee/pd/body.hpp"
 #include "pdlee/pd/contact.hpp"
@@ -61,6 +62,7 @@ class Simulation {
   const Scenario& sc_;
   System sys_;
   ShortRangeContact contact_;
+  SpherePdContact sphere_contact_;
   TimeStepInfo ts_;
   std::vector<uint32_t> clamped_;
   std::vector<uint32_t> driven_;

@@ -1,0 +1,70 @@
+#include "pdlee/dem/pd_contact.hpp"
+
+#include <cmath>
+
+#include "pdlee/dem/hertz_normal.hpp"
+#include "pdlee/dem/mindlin_tangential.hpp"
+
+namespace pdlee {
+
+SpherePdContact::SpherePdContact(const Scenario& sc, const PdBody& b, const std::vector<int>& sphere_material)
+    : sphere_material_(sphere_material), nmat_(static_cast<int>(sc.materials.size())) {
+  restitution_ = sc.contact.restitution;
+  friction_ = sc.contact.friction;
+  pair_radius_ = sc.contact.pair_radius;
+  clip_ = sc.contact.clip_attraction;
+  particle_radius_ = 0.5 * b.spacing;  // lattice constant = PD particle diameter (section 4.2)
+  pair_.resize(size_t(nmat_) * nmat_);
+  for (int a = 0; a < nmat_; ++a)
+    for (int c = 0; c < nmat_; ++c) {
+      const auto &ma = sc.materials[a], &mc = sc.materials[c];
+      pair_[a * nmat_ + c] = {HertzNormal::effective_modulus(ma.youngs_modulus, ma.poisson_ratio, mc.youngs_modulus, mc.poisson_ratio),
+                              MindlinTangential::effective_shear_modulus(ma.youngs_modulus, ma.poisson_ratio, mc.youngs_modulus,
+                                                                         mc.poisson_ratio)};
+    }
+}
+
+void SpherePdContact::compute(PdBody& b, std::vector<Sphere>& spheres, double dt) {
+  std::unordered_map<uint64_t, Vec3> next;
+  elastic_energy_ = 0;
+  const double rp = particle_radius_;
+  const double beta = HertzNormal::beta_of(restitution_);
+  for (size_t s = 0; s < spheres.size(); ++s) {
+    Sphere& sp = spheres[s];
+    const double reach = sp.radius + rp;
+    for (size_t i = 0; i < b.n; ++i) {  // in particle order: the sums do not depend on threads
+      const Vec3 xp = b.position(i);
+      const Vec3 d = xp - sp.x;
+      const double r2 = dot(d, d);
+      if (r2 >= reach * reach || r2 == 0) continue;
+      const double r = std::sqrt(r2), delta = reach - r;
+      const Vec3 n = d / r;  // from the sphere to the particle
+      const auto& mp = pair_[sphere_material_[s] * nmat_ + b.material[i]];
+      const double Rstar = pair_radius_ ? sp.radius * rp / (sp.radius + rp) : sp.radius;
+      const double mstar = sp.mass * b.mass[i] / (sp.mass + b.mass[i]);
+      const double lever = sp.radius - 0.5 * delta;
+      const Vec3 vp{b.v[0][i], b.v[1][i], b.v[2][i]};
+      const Vec3 vc = sp.v + cross(sp.omega, lever * n);  // the sphere's contact point
+      const Vec3 vrel = vc - vp;                           // sphere relative to the particle
+      const double delta_dot = dot(vrel, n);
+      HertzNormal nl{mp.Estar, Rstar, mstar, beta, clip_};
+      const double fn = nl.force(delta, delta_dot);
+      const Vec3 slip = vrel - dot(vrel, n) * n;
+      MindlinTangential tl{mp.Gstar, Rstar, mstar, beta, friction_};
+      const uint64_t key = (uint64_t(s) << 40) | uint64_t(i);
+      auto it = history_.find(key);
+      Vec3 xi = it == history_.end() ? Vec3{} : it->second;
+      const Vec3 ft = tl.force(xi, n, slip, delta, std::max(fn, 0.0), dt);  // on the sphere
+      next.emplace(key, xi);
+      // Eq. 13/14: the particle gets the pair force, the sphere exactly the opposite and its moment
+      const Vec3 on_sphere = ft + (-fn) * n;
+      sp.force += on_sphere;
+      sp.torque += cross(lever * n, ft);
+      for (int a = 0; a < 3; ++a) b.f[a][i] -= on_sphere[a];
+      elastic_energy_ += 8.0 / 15.0 * mp.Estar * std::sqrt(Rstar) * std::pow(delta, 2.5);
+    }
+  }
+  history_ = std::move(next);
+}
+
+}  // namespace pdlee

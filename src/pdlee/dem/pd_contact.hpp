@@ -1,0 +1,37 @@
+#pragma once
+// Contact between rigid DEM spheres and the PD particles (Eq. 10-14, reading (A) of method.md:
+// every PD particle is a contact sphere of its lattice diameter; the pair force acts on the PD
+// particle as its body force (Eq. 13) and exactly the opposite force and its moment act on the
+// sphere). Issue 4 work in progress: brute-force search, no averaging switch, no aiming.
+#include <cstdint>
+#include <unordered_map>
+#include <vector>
+
+#include "pdlee/dem/sphere.hpp"
+#include "pdlee/pd/body.hpp"
+
+namespace pdlee {
+
+class SpherePdContact {
+ public:
+  SpherePdContact() = default;
+  SpherePdContact(const Scenario& sc, const PdBody& b, const std::vector<int>& sphere_material);
+  // Adds the pair forces to b.f and to the spheres' force and torque (which the caller zeroes).
+  void compute(PdBody& b, std::vector<Sphere>& spheres, double dt);
+  [[nodiscard]] double elastic_energy() const { return elastic_energy_; }  // Hertz (8/15) E* sqrt(R*) delta^(5/2)
+  [[nodiscard]] size_t active() const { return history_.size(); }
+
+ private:
+  struct MaterialPair {
+    double Estar, Gstar;
+  };
+  std::vector<MaterialPair> pair_;  // sphere material x PD material
+  std::vector<int> sphere_material_;
+  int nmat_ = 0;
+  double restitution_ = 1, friction_ = 0, particle_radius_ = 0;
+  bool pair_radius_ = true, clip_ = false;
+  std::unordered_map<uint64_t, Vec3> history_;  // tangential springs, one per (sphere, particle) contact
+  double elastic_energy_ = 0;
+};
+
+}  // namespace pdlee

@@ -1,0 +1,89 @@
+// A DEM sphere on a PD body (section 3.1 of the seed paper; validation.md section A1).
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+#include "helpers.hpp"
+#include "pdlee/solver/simulation.hpp"
+
+using namespace pdlee;
+
+namespace {
+
+std::string section31(const std::string& radius_rule, bool clamp) {
+  // R = 0.05 m sphere at 0.01 m/s onto the centre of a 0.45 x 0.45 x 0.24 m PD block of PD particle
+  // radius 0.015 m (Table 1: E = 1e8 Pa, nu = 0.25, rho = 1100 for both); no fracture.
+  return fmt::format(R"(materials:
+  soft: {{density: 1100, youngs_modulus: 1e8, poisson_ratio: 0.25}}
+target:
+  shape: {{type: box, min: [0, 0, 0], max: [0.45, 0.45, 0.24]}}  # 15 x 15 x 8 particles (0.225 m is 7.5 diameters)
+  spacing: 0.03
+  material: soft
+{}
+impactors:
+  - {{material: soft, diameter: 0.1, position: [0.225, 0.225, 0.29001], velocity: [0, 0, -0.01]}}
+contact: {{restitution: 1, friction: 0.3, effective_radius: {}}}
+pd: {{compression: elastic}}
+time: {{end: 30 ms}}
+)", clamp ? "  boundary: [{type: clamped, region: {type: box, min: [-1, -1, -1], max: [1, 1, 0.03]}}]" : "", radius_rule);
+}
+
+struct Result {
+  double impulse = 0, peak = 0, duration = 0, rebound = 0;
+};
+
+Result run(Simulation& sim) {
+  const Sphere& s = sim.system().spheres[0];
+  const double m = s.mass, v0 = s.v.z;
+  double t_in = -1, t_out = -1, peak = 0;
+  while (sim.system().time < sim.scenario().time.end) {
+    sim.step();
+    const double f = s.force.z;
+    peak = std::max(peak, f);
+    if (f > 0 && t_in < 0) t_in = sim.system().time;
+    if (t_in > 0 && f == 0 && t_out < 0) t_out = sim.system().time;
+  }
+  Result r;
+  r.impulse = m * (s.v.z - v0);
+  r.peak = peak;
+  r.duration = t_out - t_in;
+  r.rebound = s.v.z;
+  return r;
+}
+
+}  // namespace
+
+TEST(Hybrid, Section31SphereOnPdHalfSpace) {
+  for (const auto& rule : {"pair", "sphere"}) {
+    Scenario sc = test::scenario(section31(rule, true));
+    Simulation sim(sc);
+    const double m = sim.system().spheres[0].mass;
+    EXPECT_NEAR(m, 0.57596, 1e-4);
+    const Result r = run(sim);
+    // impulse (1 + e) m v, e = 1
+    EXPECT_NEAR(r.impulse / (2 * m * 0.01), 1.0, 0.01) << rule;
+    // pair R*: 1.85 N / 11.4 ms; R* = R_s: 2.48 N / 8.54 ms (validation.md A1), within 10%
+    const double F = std::string(rule) == "pair" ? 1.852 : 2.483, T = std::string(rule) == "pair" ? 11.44e-3 : 8.535e-3;
+    std::printf("%s: impulse/(2mv) = %.4f, peak %.3f N (%.3f), contact %.2f ms (%.2f)\n", rule, r.impulse / (2 * m * 0.01), r.peak, F,
+                r.duration * 1e3, T * 1e3);
+    EXPECT_NEAR(r.peak / F, 1.0, 0.10) << rule;
+    EXPECT_NEAR(r.duration / T, 1.0, 0.10) << rule;
+  }
+}
+
+TEST(Hybrid, MomentumIsConservedExactly) {
+  // free block (no clamp): the sphere's momentum change is minus the PD body's, to round-off
+  Scenario sc = test::scenario(section31("pair", false));
+  Simulation sim(sc);
+  const PdBody& b = sim.body();
+  const Sphere& s = sim.system().spheres[0];
+  const double p0 = s.mass * s.v.z;
+  double worst = 0;
+  for (int k = 0; k < 400; ++k) {
+    sim.step();
+    Vec3 p = s.mass * s.v;
+    for (size_t i = 0; i < b.n; ++i) p += b.mass[i] * Vec3{b.v[0][i], b.v[1][i], b.v[2][i]};
+    worst = std::max({worst, std::abs(p.z - p0), std::abs(p.x), std::abs(p.y)});
+  }
+  EXPECT_LT(worst / std::abs(p0), 1e-10);
+}
