@@ -248,10 +248,21 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   Progress prog(opt.progress, opt.quiet, steps);
   double loop_s = 0;
   res.status = "completed";
+  // Per impactor, every step: peak contact force, first and last contact, deepest overlap proxy.
+  const size_t nsp = sim.system().spheres.size();
+  std::vector<double> peak_contact(nsp, 0.0), t_first(nsp, -1.0), t_last(nsp, -1.0);
   for (long s = 1; s <= steps; ++s) {
     auto t0 = Clock::now();
     sim.step();
     loop_s += std::chrono::duration<double>(Clock::now() - t0).count();
+    for (size_t k = 0; k < nsp; ++k) {
+      const double f = norm(sim.system().spheres[k].force);
+      if (f > 0) {
+        if (t_first[k] < 0) t_first[k] = sim.system().time;
+        t_last[k] = sim.system().time;
+      }
+      peak_contact[k] = std::max(peak_contact[k], f);
+    }
     const bool last_step = s == steps;
     const bool stop = g_stop_requested.load();
     if (s % ts_every == 0 || last_step || stop) record();
@@ -315,6 +326,18 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   if (!sc.indenters.empty()) {
     m["peak_indenter_force_component"] = peak_indenter;  // largest |component| of the body's force on the indenters, sampled rows
     for (const auto& f : sim.indenter_forces()) j["indenters"].push_back({{"final_force", {f.x, f.y, f.z}}});
+  }
+  for (size_t k = 0; k < nsp; ++k) {
+    const auto& sp = sim.system().spheres[k];
+    const auto& im = sc.impactors[k];
+    nlohmann::ordered_json q;
+    q["peak_contact_force"] = peak_contact[k];
+    q["contact_duration"] = t_first[k] < 0 ? 0.0 : t_last[k] - t_first[k] + sim.time_step().dt;
+    q["final_velocity"] = {sp.v.x, sp.v.y, sp.v.z};
+    q["final_spin"] = {sp.omega.x, sp.omega.y, sp.omega.z};
+    const double v0 = norm(im.velocity);
+    q["restitution"] = v0 > 0 ? -dot(sp.v, im.velocity) / (v0 * v0) : 0.0;  // rebound along the incoming line
+    j["impactors"].push_back(q);
   }
   auto& en = j["energy"];
   en["kinetic"] = last.energy.kinetic;

@@ -1,0 +1,65 @@
+# Section 5.1 of the seed paper: the layered leading-edge section struck normally at its apex by
+# a 2 mm sand grain (Table 4) at 70 m/s, a rigid DEM sphere in Hertz-Mindlin contact with every
+# PD particle (issue 4, in progress: no aiming keys yet, the grain starts 10 um above the apex).
+name: leading_edge_sand_impact
+description: Layered leading edge (Table 3), 2 mm sand grain at 70 m/s normal to the apex (DEM, issue 4 in progress)
+
+materials:
+  sand:        {density: 2650 kg/m^3, youngs_modulus: 90 GPa,  poisson_ratio: 0.2}
+  gelcoat:     {density: 1400 kg/m^3, youngs_modulus: 7 GPa,   poisson_ratio: 0.33, fracture_energy: 150 J/m^2,  compressive_yield_stretch: -0.02}
+  csm:         {density: 1100 kg/m^3, youngs_modulus: 3.5 GPa, poisson_ratio: 0.33, fracture_energy: 1000 J/m^2, compressive_yield_stretch: -0.03}
+  glass_epoxy: {density: 2540 kg/m^3, youngs_modulus: 26 GPa,  poisson_ratio: 0.25, fracture_energy: 1000 J/m^2, compressive_yield_stretch: -0.015}
+
+interfaces:                     # delamination toughness (materials.md section 3)
+  - {between: [gelcoat, csm],     fracture_energy: 150 J/m^2}
+  - {between: [csm, glass_epoxy], fracture_energy: 500 J/m^2}
+
+target:
+  shape:
+    type: leading_edge          # outer surface y = apex_height - x^2 / (2 apex_radius)
+    apex_radius: 11.8 mm        # 157,120 particles at 0.5 mm (paper: 157,160; -0.03%)
+    apex_height: 20 mm
+    half_width: 20 mm
+    y_min: -20 mm
+    length: 40 mm
+  spacing: 0.5 mm               # PD particle diameter (paper: radius 0.25 mm)
+  horizon: 3.0001 dx
+  layers:                       # outermost first, measured inward along the surface normal
+    - {name: gelcoat,       material: gelcoat,     thickness: 2 mm}
+    - {name: csm,           material: csm,         thickness: 2 mm}
+    - {name: glass_epoxy_1, material: glass_epoxy, thickness: 2 mm}
+    - {name: glass_epoxy_2, material: glass_epoxy, thickness: 2 mm}
+  boundary:
+    # The section is cut out of a blade. Where the laminate continues into the pressure and
+    # suction sides it is clamped, one horizon deep: the bottom cut (y < -18.5 mm) and the side
+    # cuts (|x| > 18.5 mm; the outer surface leaves the section through x = +-20 mm at
+    # y = 3 mm). The span-wise faces z = 0 and 40 mm stay free, as on a coupon cut from a blade.
+    - type: clamped
+      region: {type: box, min: [-25 mm, -25 mm, -1 mm], max: [25 mm, -18.5 mm, 41 mm]}
+    - type: clamped
+      region: {type: box, min: [-25 mm, -25 mm, -1 mm], max: [-18.5 mm, 25 mm, 41 mm]}
+    - type: clamped
+      region: {type: box, min: [18.5 mm, -25 mm, -1 mm], max: [25 mm, 25 mm, 41 mm]}
+
+impactors:
+  # the top particle row is at y = 19.75 mm, its surface at 20 mm; a 10 um gap
+  - {material: sand, diameter: 2 mm, position: [0, 21.01 mm, 20 mm], velocity: [0, -70 m/s, 0]}
+contact: {restitution: 0.5, friction: 0.3, effective_radius: pair}
+
+time:
+  end: 20 us
+  max_step: 2e-8 s             # about 290 steps per Hertz contact (5.8 us)
+  safety: 0.8
+
+output:
+  interval: 50
+  images:
+    - {field: damage, view: iso}
+    - {field: damage, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], name: damage_section}
+    - {field: damage, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], hide_removed: true, name: damage_section_removed}
+    - {field: displacement, view: iso}
+    - {field: stress, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], name: stress_section}
+    - {field: layer, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], name: layers_section}
+
+metrics:
+  damage_threshold: 0.8
