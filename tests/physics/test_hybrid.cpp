@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "helpers.hpp"
+#include "pdlee/dem/hertz_normal.hpp"
 #include "pdlee/solver/simulation.hpp"
 
 using namespace pdlee;
@@ -86,4 +87,46 @@ TEST(Hybrid, MomentumIsConservedExactly) {
     worst = std::max({worst, std::abs(p.z - p0), std::abs(p.x), std::abs(p.y)});
   }
   EXPECT_LT(worst / std::abs(p0), 1e-10);
+}
+
+TEST(Hybrid, TwoGrainsCollideHeadOnAsHertzPredicts) {
+  // Two 2 mm sand grains at +-5 m/s (the PD target is one particle far away): closed-form Hertz
+  // with R* = R/2, m* = m/2, approach speed 10 m/s; 400+ steps per contact.
+  auto yaml = R"(materials:
+  sand: {density: 2650, youngs_modulus: 90 GPa, poisson_ratio: 0.2}
+target:
+  shape: {type: box, min: [1, 1, 1], max: [1.001, 1.001, 1.001]}
+  spacing: 1 mm
+  material: sand
+impactors:
+  - {material: sand, diameter: 2 mm, position: [-1.001 mm, 0, 0], velocity: [5 m/s, 0, 0]}
+  - {material: sand, diameter: 2 mm, position: [1.001 mm, 0, 0], velocity: [-5 m/s, 0, 0]}
+contact: {restitution: 1, friction: 0.3}
+time: {end: 6 us, step: 1e-9 s}
+)";
+  Scenario sc = test::scenario(yaml);
+  Simulation sim(sc);
+  const auto& sp = sim.system().spheres;
+  HertzNormal law;
+  law.Estar = HertzNormal::effective_modulus(90e9, 0.2, 90e9, 0.2);
+  law.Rstar = 0.5e-3;
+  law.mstar = 0.5 * sp[0].mass;
+  const double vrel = 10;
+  const double dmax = law.max_overlap(vrel), fmax = law.force(dmax, 0), tc = law.contact_time(vrel);
+  ASSERT_LT(sim.time_step().dt, tc / 400);
+  double peak = 0, overlap = 0, t_in = -1, t_out = -1;
+  while (sim.system().time < 6e-6) {  // contact lasts about 3.5 us
+    sim.step();
+    const double f = norm(sp[0].force);
+    peak = std::max(peak, f);
+    overlap = std::max(overlap, 2e-3 - norm(sp[1].x - sp[0].x));
+    if (f > 0 && t_in < 0) t_in = sim.system().time;
+    if (t_in > 0 && f == 0 && t_out < 0) t_out = sim.system().time;
+  }
+  EXPECT_NEAR(peak / fmax, 1.0, 0.01);
+  EXPECT_NEAR(overlap / dmax, 1.0, 0.01);
+  EXPECT_NEAR((t_out - t_in) / tc, 1.0, 0.01);
+  EXPECT_NEAR(sp[0].v.x / -5.0, 1.0, 1e-3);  // elastic: velocities swap sign
+  EXPECT_NEAR(sp[1].v.x / 5.0, 1.0, 1e-3);
+  EXPECT_NEAR(sp[0].mass * sp[0].v.x + sp[1].mass * sp[1].v.x, 0.0, 1e-12 * sp[0].mass * 5);
 }

@@ -64,6 +64,34 @@ void SpherePdContact::compute(PdBody& b, std::vector<Sphere>& spheres, double dt
       elastic_energy_ += 8.0 / 15.0 * mp.Estar * std::sqrt(Rstar) * std::pow(delta, 2.5);
     }
   }
+  // Sphere-sphere contact (grain against grain), the same law with both radii finite.
+  for (size_t s = 0; s < spheres.size(); ++s)
+    for (size_t t = s + 1; t < spheres.size(); ++t) {
+      Sphere &a = spheres[s], &c = spheres[t];
+      const Vec3 d = c.x - a.x;
+      const double r = norm(d), reach = a.radius + c.radius;
+      if (r >= reach || r == 0) continue;
+      const double delta = reach - r;
+      const Vec3 n = d / r;  // from a to c
+      const auto& mp = pair_[sphere_material_[s] * nmat_ + sphere_material_[t]];
+      const double Rstar = a.radius * c.radius / reach, mstar = a.mass * c.mass / (a.mass + c.mass);
+      const double la = a.radius - 0.5 * delta, lc = c.radius - 0.5 * delta;
+      const Vec3 vrel = (a.v + cross(a.omega, la * n)) - (c.v + cross(c.omega, (-lc) * n));  // a's contact point relative to c's
+      HertzNormal nl{mp.Estar, Rstar, mstar, beta, clip_};
+      const double fn = nl.force(delta, dot(vrel, n));
+      MindlinTangential tl{mp.Gstar, Rstar, mstar, beta, friction_};
+      const uint64_t key = (uint64_t(1) << 63) | (uint64_t(s) << 20) | uint64_t(t);
+      auto it = history_.find(key);
+      Vec3 xi = it == history_.end() ? Vec3{} : it->second;
+      const Vec3 ft = tl.force(xi, n, vrel - dot(vrel, n) * n, delta, std::max(fn, 0.0), dt);  // on a
+      next.emplace(key, xi);
+      const Vec3 on_a = ft + (-fn) * n;
+      a.force += on_a;
+      c.force -= on_a;
+      a.torque += cross(la * n, ft);
+      c.torque += cross((-lc) * n, -1.0 * ft);
+      elastic_energy_ += 8.0 / 15.0 * mp.Estar * std::sqrt(Rstar) * std::pow(delta, 2.5);
+    }
   history_ = std::move(next);
 }
 

@@ -1,5 +1,5 @@
 #pragma once
-// Contact between rigid DEM spheres and the PD particles (Eq. 10-14, reading (A) of method.md:
+// Contact of rigid DEM spheres with the PD particles and with each other (Eq. 10-14, reading (A) of method.md:
 // every PD particle is a contact sphere of its lattice diameter; the pair force acts on the PD
 // particle as its body force (Eq. 13) and exactly the opposite force and its moment act on the
 // sphere). Issue 4 work in progress: brute-force search, no averaging switch, no aiming.
