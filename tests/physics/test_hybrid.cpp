@@ -130,3 +130,37 @@ time: {end: 6 us, step: 1e-9 s}
   EXPECT_NEAR(sp[1].v.x / 5.0, 1.0, 1e-3);
   EXPECT_NEAR(sp[0].mass * sp[0].v.x + sp[1].mass * sp[1].v.x, 0.0, 1e-12 * sp[0].mass * 5);
 }
+
+TEST(Hybrid, GrainOnAGelcoatWallInTheSolver) {
+  // validation.md A2: 2 mm sand on a gelcoat wall at 70 m/s, e = 1: 494 N, 137.7 um, 5.79 us (1%),
+  // here through the solver's sphere integration (>= 200 steps per contact).
+  auto yaml = R"(materials:
+  sand: {density: 2650, youngs_modulus: 90 GPa, poisson_ratio: 0.2}
+  gelcoat: {density: 1400, youngs_modulus: 7 GPa, poisson_ratio: 0.33}
+target:
+  shape: {type: box, min: [1, 1, 1], max: [1.001, 1.001, 1.001]}
+  spacing: 1 mm
+  material: gelcoat
+impactors:
+  - {material: sand, diameter: 2 mm, position: [0, 0, 1.001 mm], velocity: [0, 0, -70 m/s]}
+walls:
+  - {point: [0, 0, 0], normal: [0, 0, 1], material: gelcoat}
+contact: {restitution: 1, friction: 0.3}
+time: {end: 8 us, step: 5e-9 s}
+)";
+  Scenario sc = test::scenario(yaml);
+  Simulation sim(sc);
+  const Sphere& s = sim.system().spheres[0];
+  double peak = 0, overlap = 0, t_in = -1, t_out = -1;
+  while (sim.system().time < 8e-6) {
+    sim.step();
+    peak = std::max(peak, s.force.z);
+    overlap = std::max(overlap, 1e-3 - s.x.z);
+    if (s.force.z > 0 && t_in < 0) t_in = sim.system().time;
+    if (t_in > 0 && s.force.z == 0 && t_out < 0) t_out = sim.system().time;
+  }
+  EXPECT_NEAR(peak / 494, 1.0, 0.01);
+  EXPECT_NEAR(overlap / 137.7e-6, 1.0, 0.01);
+  EXPECT_NEAR((t_out - t_in) / 5.79e-6, 1.0, 0.01);
+  EXPECT_NEAR(s.v.z / 70, 1.0, 1e-3);
+}

@@ -14,6 +14,8 @@ SpherePdContact::SpherePdContact(const Scenario& sc, const PdBody& b, const std:
   pair_radius_ = sc.contact.pair_radius;
   clip_ = sc.contact.clip_attraction;
   particle_radius_ = 0.5 * b.spacing;  // lattice constant = PD particle diameter (section 4.2)
+  walls_ = sc.walls;
+  for (const auto& w : walls_) wall_material_.push_back(sc.material_index(w.material));
   pair_.resize(size_t(nmat_) * nmat_);
   for (int a = 0; a < nmat_; ++a)
     for (int c = 0; c < nmat_; ++c) {
@@ -91,6 +93,28 @@ void SpherePdContact::compute(PdBody& b, std::vector<Sphere>& spheres, double dt
       a.torque += cross(la * n, ft);
       c.torque += cross((-lc) * n, -1.0 * ft);
       elastic_energy_ += 8.0 / 15.0 * mp.Estar * std::sqrt(Rstar) * std::pow(delta, 2.5);
+    }
+  // Sphere-wall contact: R* = R_s, m* = m_s, the wall does not move.
+  for (size_t s = 0; s < spheres.size(); ++s)
+    for (size_t w = 0; w < walls_.size(); ++w) {
+      Sphere& a = spheres[s];
+      const double h = dot(a.x - walls_[w].point, walls_[w].normal), delta = a.radius - h;
+      if (delta <= 0) continue;
+      const Vec3 n = -1.0 * walls_[w].normal;  // from the sphere to the wall
+      const auto& mp = pair_[sphere_material_[s] * nmat_ + wall_material_[w]];
+      const double lever = a.radius - 0.5 * delta;
+      const Vec3 vc = a.v + cross(a.omega, lever * n);
+      HertzNormal nl{mp.Estar, a.radius, a.mass, beta, clip_};
+      const double fn = nl.force(delta, dot(vc, n));
+      MindlinTangential tl{mp.Gstar, a.radius, a.mass, beta, friction_};
+      const uint64_t key = (uint64_t(1) << 62) | (uint64_t(s) << 20) | uint64_t(w);
+      auto it = history_.find(key);
+      Vec3 xi = it == history_.end() ? Vec3{} : it->second;
+      const Vec3 ft = tl.force(xi, n, vc - dot(vc, n) * n, delta, std::max(fn, 0.0), dt);
+      next.emplace(key, xi);
+      a.force += ft + (-fn) * n;
+      a.torque += cross(lever * n, ft);
+      elastic_energy_ += 8.0 / 15.0 * mp.Estar * std::sqrt(a.radius) * std::pow(delta, 2.5);
     }
   history_ = std::move(next);
 }

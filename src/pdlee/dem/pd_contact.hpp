@@ -27,6 +27,8 @@ class SpherePdContact {
   };
   std::vector<MaterialPair> pair_;  // sphere material x PD material
   std::vector<int> sphere_material_;
+  std::vector<WallSpec> walls_;
+  std::vector<int> wall_material_;
   int nmat_ = 0;
   double restitution_ = 1, friction_ = 0, particle_radius_ = 0;
   bool pair_radius_ = true, clip_ = false;

@@ -974,6 +974,17 @@ static Scenario load_text(const std::string& text, const std::string& display_na
     r.finish();
     sc.impactors.push_back(im);
   }
+  for (auto& r : top.list("walls")) {
+    WallSpec w;
+    w.point = r.vec3("point");
+    w.normal = r.vec3("normal");
+    if (norm(w.normal) == 0) r.fail("normal", "normal must not be zero");
+    w.normal = normalized(w.normal);
+    w.material = *r.opt_string("material");
+    if (sc.material_index(w.material) < 0) r.fail("material", fmt::format("unknown material '{}'", w.material));
+    r.finish();
+    sc.walls.push_back(w);
+  }
   {
     auto c = top.map("contact");
     sc.contact.restitution = c.number("restitution");

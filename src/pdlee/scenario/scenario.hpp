@@ -154,6 +154,13 @@ struct ImpactorSpec {
   Vec3 position, velocity, spin;
 };
 
+// An immovable plane with its own elastic constants (for validation): spheres on the side the
+// normal points to touch it.
+struct WallSpec {
+  Vec3 point, normal{0, 0, 1};
+  std::string material;
+};
+
 // Sphere-PD contact: Hertz normal + Mindlin tangential with damping and Coulomb friction (Eq. 10-12).
 struct ContactSpec {
   double restitution = 1.0, friction = 0.3;
@@ -168,6 +175,7 @@ struct Scenario {
   TargetSpec target;
   std::vector<IndenterSpec> indenters;
   std::vector<ImpactorSpec> impactors;
+  std::vector<WallSpec> walls;
   ContactSpec contact;
   PdOptions pd;
   TimeSpec time;

@@ -193,6 +193,10 @@ std::vector<KeySpec> build() {
   s.push_back(req(v3("impactors[].position", dim::length, "Centre at t = 0")));
   s.push_back(def(v3("impactors[].velocity", dim::velocity, "Velocity at t = 0"), "[0, 0, 0]"));
   s.push_back(def(v3("impactors[].spin", dim::angular_velocity, "Angular velocity at t = 0 (rad/s)"), "[0, 0, 0]"));
+  s.push_back(key("walls", KT::List, "Immovable planes that spheres hit with the same contact law (for validation)"));
+  s.push_back(req(v3("walls[].point", dim::length, "A point on the plane")));
+  s.push_back(req(v3("walls[].normal", dim::none, "Normal pointing to the side where spheres are")));
+  s.push_back(req(key("walls[].material", KT::String, "Material (youngs_modulus, poisson_ratio)")));
   s.push_back(key("contact", KT::Map, "Sphere-PD contact: Hertz + Mindlin with damping and Coulomb friction (Eq. 10-12)"));
   s.push_back(range(key("contact.restitution", KT::Number, "Coefficient of restitution of the damping (1 = elastic)"), 0.0, 1.0, true, false));
   s.back().default_value = "1";
