@@ -164,3 +164,23 @@ time: {end: 8 us, step: 5e-9 s}
   EXPECT_NEAR((t_out - t_in) / 5.79e-6, 1.0, 0.01);
   EXPECT_NEAR(s.v.z / 70, 1.0, 1e-3);
 }
+
+TEST(Hybrid, EnergyBalanceWithDampingAndFriction) {
+  // section 3.1 set-up, oblique (v_t = v_n), e = 0.5, friction 0.3: the sphere's lost kinetic energy
+  // = target kinetic + bond + contact springs + damping and friction losses (within 2%)
+  std::string yaml = section31("pair", true);
+  yaml.replace(yaml.find("velocity: [0, 0, -0.01]"), 23, "velocity: [0.01, 0, -0.01]");
+  yaml.replace(yaml.find("restitution: 1"), 14, "restitution: 0.5");
+  Scenario sc = test::scenario(yaml);
+  Simulation sim(sc);
+  const double E0 = sim.energies().total();
+  double worst = 0;
+  while (sim.system().time < sc.time.end) {
+    sim.step();
+    worst = std::max(worst, std::abs(sim.energies().total() - E0));
+  }
+  const Energies e = sim.energies();
+  EXPECT_GT(e.dissipated, 0.05 * E0);  // the losses are substantial, so the check means something
+  std::printf("energy balance: worst |E - E0| / E0 = %.3g, dissipated %.3g of %.3g J\n", worst / E0, e.dissipated, E0);
+  EXPECT_LT(worst / E0, 0.02);
+}

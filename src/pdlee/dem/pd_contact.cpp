@@ -29,6 +29,12 @@ SpherePdContact::SpherePdContact(const Scenario& sc, const PdBody& b, const std:
 void SpherePdContact::compute(PdBody& b, std::vector<Sphere>& spheres, double dt) {
   std::unordered_map<uint64_t, Vec3> next;
   elastic_energy_ = 0;
+  spring_energy_ = 0;
+  double power = 0;  // sum over pairs of (force on the first body) . (its contact point's velocity relative to the second)
+  // tangential spring energy 1/2 K_t |xi|^2 of a contact
+  auto spring = [](const MindlinTangential& tl, double delta, const Vec3& xi) {
+    return 0.5 * 8.0 * tl.Gstar * std::sqrt(tl.Rstar * delta) * dot(xi, xi);
+  };
   const double rp = particle_radius_;
   const double beta = HertzNormal::beta_of(restitution_);
   for (size_t s = 0; s < spheres.size(); ++s) {
@@ -58,8 +64,10 @@ void SpherePdContact::compute(PdBody& b, std::vector<Sphere>& spheres, double dt
       Vec3 xi = it == history_.end() ? Vec3{} : it->second;
       const Vec3 ft = tl.force(xi, n, slip, delta, std::max(fn, 0.0), dt);  // on the sphere
       next.emplace(key, xi);
+      spring_energy_ += spring(tl, delta, xi);
       // Eq. 13/14: the particle gets the pair force, the sphere exactly the opposite and its moment
       const Vec3 on_sphere = ft + (-fn) * n;
+      power += dot(on_sphere, vrel);
       sp.force += on_sphere;
       sp.torque += cross(lever * n, ft);
       for (int a = 0; a < 3; ++a) b.f[a][i] -= on_sphere[a];
@@ -87,7 +95,9 @@ void SpherePdContact::compute(PdBody& b, std::vector<Sphere>& spheres, double dt
       Vec3 xi = it == history_.end() ? Vec3{} : it->second;
       const Vec3 ft = tl.force(xi, n, vrel - dot(vrel, n) * n, delta, std::max(fn, 0.0), dt);  // on a
       next.emplace(key, xi);
+      spring_energy_ += spring(tl, delta, xi);
       const Vec3 on_a = ft + (-fn) * n;
+      power += dot(on_a, vrel);
       a.force += on_a;
       c.force -= on_a;
       a.torque += cross(la * n, ft);
@@ -112,11 +122,16 @@ void SpherePdContact::compute(PdBody& b, std::vector<Sphere>& spheres, double dt
       Vec3 xi = it == history_.end() ? Vec3{} : it->second;
       const Vec3 ft = tl.force(xi, n, vc - dot(vc, n) * n, delta, std::max(fn, 0.0), dt);
       next.emplace(key, xi);
+      spring_energy_ += spring(tl, delta, xi);
+      power += dot(ft + (-fn) * n, vc);
       a.force += ft + (-fn) * n;
       a.torque += cross(lever * n, ft);
       elastic_energy_ += 8.0 / 15.0 * mp.Estar * std::sqrt(a.radius) * std::pow(delta, 2.5);
     }
   history_ = std::move(next);
+  // trapezoid in time, like the boundary work: the forces of this call act until the next one
+  pair_work_ += 0.5 * dt * (pair_power_ + power);
+  pair_power_ = power;
 }
 
 }  // namespace pdlee

@@ -20,6 +20,10 @@ class SpherePdContact {
   void compute(PdBody& b, std::vector<Sphere>& spheres, double dt);
   [[nodiscard]] double elastic_energy() const { return elastic_energy_; }  // Hertz (8/15) E* sqrt(R*) delta^(5/2)
   [[nodiscard]] size_t active() const { return history_.size(); }
+  // Energy lost in damping and friction so far: minus the work of all pair forces on the relative
+  // motion, minus the elastic energy (Hertz + tangential springs) still stored.
+  [[nodiscard]] double dissipated() const { return -pair_work_ - elastic_energy_ - spring_energy_; }
+  [[nodiscard]] double stored() const { return elastic_energy_ + spring_energy_; }
 
  private:
   struct MaterialPair {
@@ -33,7 +37,7 @@ class SpherePdContact {
   double restitution_ = 1, friction_ = 0, particle_radius_ = 0;
   bool pair_radius_ = true, clip_ = false;
   std::unordered_map<uint64_t, Vec3> history_;  // tangential springs, one per (sphere, particle) contact
-  double elastic_energy_ = 0;
+  double elastic_energy_ = 0, spring_energy_ = 0, pair_work_ = 0, pair_power_ = 0;
 };
 
 }  // namespace pdlee

@@ -19,7 +19,8 @@ uint64_t bond_forces_lammps(PdBody& b, bool update_s0);
 
 struct Energies {
   double kinetic = 0, bond = 0, contact = 0, released = 0, plastic = 0, indenter = 0;
-  [[nodiscard]] double total() const { return kinetic + bond + contact + released + plastic + indenter; }
+  double dissipated = 0;  // damping and friction of DEM contacts
+  [[nodiscard]] double total() const { return kinetic + bond + contact + released + plastic + indenter + dissipated; }
 };
 double kinetic_energy(const PdBody& b);
 double bond_energy(const PdBody& b, Compression law);

@@ -222,7 +222,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   if (!csv) throw IoError("cannot write " + dir + "/timeseries.csv");
   csv << "time,step,dt,kinetic_energy,bond_energy,contact_energy,released_energy,plastic_energy,external_work,"
          "total_energy,broken_bonds,damaged_particles,removed_particles,mass_removed,mean_displacement,"
-         "max_force_per_particle,max_von_mises_per_particle,indenter_energy,indenter_fx,indenter_fy,indenter_fz\n";
+         "max_force_per_particle,max_von_mises_per_particle,indenter_energy,indenter_fx,indenter_fy,indenter_fz,dissipated_energy\n";
   double peak_force = 0, peak_stress = 0, peak_indenter = 0;
   Sample last;
   bool numerical_failure = false;
@@ -235,10 +235,10 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     Vec3 fi;  // force of the body on all indenters
     for (const auto& f : sim.indenter_forces()) fi += f;
     for (int d = 0; d < 3; ++d) peak_indenter = std::max(peak_indenter, std::abs(fi[d]));
-    csv << fmt::format("{:.10g},{},{:.6g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{},{},{},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g}\n",
+    csv << fmt::format("{:.10g},{},{:.6g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{},{},{},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g}\n",
                        last.time, last.step, last.dt, e.kinetic, e.bond, e.contact, e.released, e.plastic, last.external_work,
                        e.total() - last.external_work, last.broken_bonds, last.damaged_particles, last.removed_particles,
-                       last.mass_removed, last.mean_displacement, last.max_force, last.max_von_mises, e.indenter, fi.x, fi.y, fi.z);
+                       last.mass_removed, last.mean_displacement, last.max_force, last.max_von_mises, e.indenter, fi.x, fi.y, fi.z, e.dissipated);
     csv.flush();
     if (!std::isfinite(e.total())) numerical_failure = true;
   };
@@ -346,6 +346,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   en["released_by_broken_bonds"] = last.energy.released;
   en["plastic"] = last.energy.plastic;
   en["indenter"] = last.energy.indenter;
+  en["dissipated_in_contacts"] = last.energy.dissipated;
   en["external_work"] = last.external_work;
   auto& t = j["timing"];
   t["wall_s"] = std::chrono::duration<double>(Clock::now() - t_build).count();  // everything but this file

@@ -225,7 +225,8 @@ Energies Simulation::energies(double known_bond_energy) const {
   e.plastic = pl;
   e.indenter = indenter_energy_;
   for (const auto& sp : sys_.spheres) e.kinetic += 0.5 * sp.mass * dot(sp.v, sp.v) + 0.5 * sp.inertia * dot(sp.omega, sp.omega);
-  e.contact += sphere_contact_.elastic_energy();
+  e.contact += sphere_contact_.stored();
+  e.dissipated = sphere_contact_.dissipated();
   return e;
 }
 
