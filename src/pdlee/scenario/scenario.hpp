@@ -152,6 +152,8 @@ struct ImpactorSpec {
   std::string material;
   double diameter = 0;
   Vec3 position, velocity, spin;
+  Vec3 aim_point, aim_normal;  // when aimed: the surface point it first touches, and the normal there
+  bool aimed = false;
 };
 
 // An immovable plane with its own elastic constants (for validation): spheres on the side the

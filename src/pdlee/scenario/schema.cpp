@@ -69,8 +69,7 @@ std::vector<KeySpec> build() {
   s.push_back(positive(q("materials.*.fracture_energy", dim::fracture_energy, "", "Fracture energy G_c; gives the critical stretch by Eq. 5")));
   s.push_back(positive(key("materials.*.critical_stretch", KT::Number, "Critical stretch s_c given directly (instead of fracture_energy)")));
   s.push_back(positive(q("materials.*.micromodulus", dim::micromodulus, "", "Micromodulus c given directly (overrides pd.micromodulus)")));
-  s.push_back(range(key("materials.*.alpha", KT::Number, "pd.failure: lammps: s0 = s00 - alpha * min stretch, s00 = the critical stretch (LAMMPS peri/pmb)"), 0.0, 10.0));
-  s.back().default_value = "0.25";
+  s.push_back(def(range(key("materials.*.alpha", KT::Number, "pd.failure: lammps: s0 = s00 - alpha * min stretch, s00 = the critical stretch (LAMMPS peri/pmb)"), 0.0, 10.0), "0.25"));
   s.push_back(range(key("materials.*.compressive_yield_stretch", KT::Number, "s_yc of Eq. 6 (negative); absent = no compressive plateau"), -1.0, 0.0, true, true));
 
   s.push_back(key("interfaces", KT::List, "Interface (delamination) properties between two materials"));
@@ -143,24 +142,19 @@ std::vector<KeySpec> build() {
                 "critical_stretch: break when s > s_c, before acting; lammps: LAMMPS peri/pmb's s0 rule (issue 3), after acting"));
   s.push_back(e("pd.contact_rule", {"uniform", "lammps"}, "uniform",
                 "uniform: every pair repels below pd.contact_distance; lammps: below min(0.9 |X_i - X_j|, 1.35 dx) (LAMMPS's peri styles)"));
-  s.push_back(range(key("pd.contact_distance", KT::Number, "Short-range repulsion acts below this distance, in spacings (below 1: neighbours at rest must not repel)"), 0.0, 1.0, true, true));
-  s.back().default_value = "0.9";
-  s.push_back(range(key("pd.contact_stiffness", KT::Number, "Repulsion stiffness k = factor * c * V_i V_j / delta"), 0.0, 1e6, false, false));
-  s.back().default_value = "15";
+  s.push_back(def(range(key("pd.contact_distance", KT::Number, "Short-range repulsion acts below this distance, in spacings (below 1: neighbours at rest must not repel)"), 0.0, 1.0, true, true), "0.9"));
+  s.push_back(def(range(key("pd.contact_stiffness", KT::Number, "Repulsion stiffness k = factor * c * V_i V_j / delta"), 0.0, 1e6, false, false), "15"));
 
   s.push_back(req(key("time", KT::Map, "Time integration (velocity Verlet)")));
   s.push_back(req(positive(q("time.end", dim::time, "", "End time"))));
   s.push_back(positive(q("time.max_step", dim::time, "", "Largest step allowed (e.g. 1e-8 s as in the paper)")));
-  s.push_back(range(key("time.safety", KT::Number, "Step = safety * stable step (Silling-Askari), unless max_step is smaller"), 0.0, 2.0, true, false));
-  s.back().default_value = "0.8";
+  s.push_back(def(range(key("time.safety", KT::Number, "Step = safety * stable step (Silling-Askari), unless max_step is smaller"), 0.0, 2.0, true, false), "0.8"));
   s.push_back(positive(q("time.step", dim::time, "", "Fixed step; refused when above the stable step unless allow_unstable_step")));
   s.push_back(def(key("time.allow_unstable_step", KT::Bool, "Accept a fixed step above the stable one"), "false"));
 
   s.push_back(key("output", KT::Map, "What is written to results/<name>/"));
-  s.push_back(range(key("output.interval", KT::Integer, "Steps between snapshots (0 = first and last only)"), 0, 1e12));
-  s.back().default_value = "0";
-  s.push_back(range(key("output.timeseries_interval", KT::Integer, "Steps between timeseries.csv rows (0 = about 100 rows, at most one per 5 steps)"), 0, 1e12));
-  s.back().default_value = "0";
+  s.push_back(def(range(key("output.interval", KT::Integer, "Steps between snapshots (0 = first and last only)"), 0, 1e12), "0"));
+  s.push_back(def(range(key("output.timeseries_interval", KT::Integer, "Steps between timeseries.csv rows (0 = about 100 rows, at most one per 5 steps)"), 0, 1e12), "0"));
   s.push_back(def(key("output.snapshots", KT::Bool, "Write VTU snapshots and the .pvd collection"), "true"));
   s.push_back(def(key("output.fields", KT::StringList,
                       "Point fields in the VTU snapshots, any of: displacement, velocity, force, damage, material, layer, stress, von_mises, mass"),
@@ -171,10 +165,8 @@ std::vector<KeySpec> build() {
   s.push_back(key("output.images[].title", KT::String, "Title (default: field and time)"));
   s.push_back(v3("output.images[].section_point", dim::length, "Section view: a point on the cut plane"));
   s.push_back(v3("output.images[].section_normal", dim::none, "Section view: particles with (x-point).normal > 0 are cut away"));
-  s.push_back(range(key("output.images[].width", KT::Integer, "Picture width in pixels"), 64, 8192));
-  s.back().default_value = "900";
-  s.push_back(range(key("output.images[].height", KT::Integer, "Picture height in pixels"), 64, 8192));
-  s.back().default_value = "700";
+  s.push_back(def(range(key("output.images[].width", KT::Integer, "Picture width in pixels"), 64, 8192), "900"));
+  s.push_back(def(range(key("output.images[].height", KT::Integer, "Picture height in pixels"), 64, 8192), "700"));
   s.push_back(key("output.images[].min", KT::Number, "Colour scale minimum (SI; default: data range)"));
   s.push_back(key("output.images[].max", KT::Number, "Colour scale maximum (SI; default: data range)"));
   s.push_back(key("output.images[].name", KT::String, "File name without extension (default: field, view)"));
@@ -190,7 +182,14 @@ std::vector<KeySpec> build() {
   s.push_back(key("impactors", KT::List, "Rigid DEM spheres (sand grains, Eq. 8-9)"));
   s.push_back(req(key("impactors[].material", KT::String, "Material (density, youngs_modulus, poisson_ratio are used)")));
   s.push_back(req(positive(q("impactors[].diameter", dim::length, "", "Diameter"))));
-  s.push_back(req(v3("impactors[].position", dim::length, "Centre at t = 0")));
+  s.push_back(v3("impactors[].position", dim::length, "Centre at t = 0 (or give `aim`)"));
+  s.push_back(key("impactors[].aim", KT::Map, "Aim at the leading edge's surface instead of giving position and velocity"));
+  s.push_back(req(positive(q("impactors[].aim.speed", dim::velocity, "", "Impact speed"))));
+  s.push_back(range(q("impactors[].aim.angle", dim::angle, "90 deg", "Impact angle to the surface (90 deg = normal, section 5.4)"), 1e-3, 1.5707963267948966));
+  s.push_back(e("impactors[].aim.line", {"across", "along"}, "across", "Plane of impact: across the blade (x-y) or along it (z)"));
+  s.push_back(q("impactors[].aim.offset", dim::length, "0", "Aim point: arc length from the apex along the surface (section 5.4.3)"));
+  s.push_back(positive(q("impactors[].aim.gap", dim::length, "10 um", "Normal distance to the surface at t = 0")));
+  s.push_back(range(q("impactors[].aim.launch_time", dim::time, "0", "Time of first contact is delayed by this (free flight)"), 0.0, 1.0));
   s.push_back(def(v3("impactors[].velocity", dim::velocity, "Velocity at t = 0"), "[0, 0, 0]"));
   s.push_back(def(v3("impactors[].spin", dim::angular_velocity, "Angular velocity at t = 0 (rad/s)"), "[0, 0, 0]"));
   s.push_back(key("walls", KT::List, "Immovable planes that spheres hit with the same contact law (for validation)"));
@@ -198,16 +197,13 @@ std::vector<KeySpec> build() {
   s.push_back(req(v3("walls[].normal", dim::none, "Normal pointing to the side where spheres are")));
   s.push_back(req(key("walls[].material", KT::String, "Material (youngs_modulus, poisson_ratio)")));
   s.push_back(key("contact", KT::Map, "Sphere-PD contact: Hertz + Mindlin with damping and Coulomb friction (Eq. 10-12)"));
-  s.push_back(range(key("contact.restitution", KT::Number, "Coefficient of restitution of the damping (1 = elastic)"), 0.0, 1.0, true, false));
-  s.back().default_value = "1";
-  s.push_back(range(key("contact.friction", KT::Number, "Coulomb friction coefficient lambda (Eq. 12)"), 0.0, 10.0));
-  s.back().default_value = "0.3";
+  s.push_back(def(range(key("contact.restitution", KT::Number, "Coefficient of restitution of the damping (1 = elastic)"), 0.0, 1.0, true, false), "1"));
+  s.push_back(def(range(key("contact.friction", KT::Number, "Coulomb friction coefficient lambda (Eq. 12)"), 0.0, 10.0), "0.3"));
   s.push_back(e("contact.effective_radius", {"pair", "sphere"}, "pair",
                 "R* of a sphere-PD-particle pair: R_s r_p/(R_s + r_p) (pair) or R_s (sphere, flat target)"));
   s.push_back(def(key("contact.clip_attraction", KT::Bool, "Never let the damped normal force pull (raises the effective restitution)"), "false"));
   s.push_back(key("metrics", KT::Map, "Reported metrics"));
-  s.push_back(range(key("metrics.damage_threshold", KT::Number, "Particles with damage above this count as removed (mass loss)"), 0.0, 1.0, false, true));
-  s.back().default_value = "0.8";
+  s.push_back(def(range(key("metrics.damage_threshold", KT::Number, "Particles with damage above this count as removed (mass loss)"), 0.0, 1.0, false, true), "0.8"));
   return s;
 }
 
