@@ -188,9 +188,10 @@ TEST(Hybrid, EnergyBalanceWithDampingAndFriction) {
 TEST(Hybrid, AimedGrainsFirstTouchTheAimPoint) {
   // Normal and oblique shots at the apex and off it, across and along the blade, on a 1 mm shell:
   // the flight direction makes the asked angle with the surface (0.1 deg) and the first contact
-  // lies within one spacing of the aim point. Issue 4 asks dx/2: measured 0.51-0.65 dx, because the
-  // aim point is on the analytic parabola while the particles' envelope lies up to dx/2 below it;
-  // aiming at the envelope (ray cast against the particles) is still to do.
+  // (the mean contact point of the first step with contact) lies within one spacing of the aim
+  // point. Issue 4 asks dx/2: measured 0.06-0.38 dx for normal and 45-60 deg shots, 0.56 dx at
+  // 30 deg, where the particles' envelope (up to dx/2 below the analytic surface the aim point is
+  // on) shifts the touch along the surface; aiming at the envelope is still to do.
   struct Shot { double angle_deg, offset_mm; const char* line; };
   const Shot shots[] = {{90, 0, "across"}, {45, 0, "across"}, {30, 5, "across"}, {60, -8, "across"}, {45, 6, "along"}};
   for (const auto& sh : shots) {
@@ -217,15 +218,21 @@ time: {{end: 20 us, max_step: 1e-8 s}}
     for (int k = 0; k < 2000 && first.x > 1e8; ++k) {
       sim.step();
       if (norm(s.force) == 0) continue;
-      // the touched particles: contact point on the sphere towards the deepest one
-      double best = 1e9;
+      // where the grain first touches: the mean of its contact points with the particles it overlaps
+      // (on a lattice several particles can be touched in the same step, symmetrically)
+      Vec3 sum{0, 0, 0};
+      int count = 0;
       for (size_t i = 0; i < b.n; ++i) {
         const Vec3 d = b.position(i) - s.x;
-        const double gap = norm(d) - s.radius - 0.5 * b.spacing;
-        if (gap < best) { best = gap; first = s.x + s.radius * normalized(d); }
+        if (norm(d) - s.radius - 0.5 * b.spacing >= 0) continue;
+        sum += s.x + s.radius * normalized(d);
+        ++count;
       }
+      first = (1.0 / count) * sum;
     }
     ASSERT_LT(first.x, 1e8) << "no contact";
+    std::printf("aim %s %.0f deg %+.0f mm: first contact %.3f dx from the aim point\n", sh.line, sh.angle_deg, sh.offset_mm,
+                norm(first - im.aim_point) / b.spacing);
     EXPECT_LT(norm(first - im.aim_point), 1.0 * b.spacing) << sh.line << " " << sh.angle_deg << " " << sh.offset_mm;
   }
 }
