@@ -29,6 +29,17 @@ time: {{end: 30 ms}}
 )", clamp ? "  boundary: [{type: clamped, region: {type: box, min: [-1, -1, -1], max: [1, 1, 0.03]}}]" : "", radius_rule);
 }
 
+// Peak force and contact time from a force history sampled once per step.
+struct ContactTrace {
+  double peak = 0, t_in = -1, t_out = -1;
+  void add(double force, double t) {
+    peak = std::max(peak, force);
+    if (force > 0 && t_in < 0) t_in = t;
+    if (t_in > 0 && force == 0 && t_out < 0) t_out = t;
+  }
+  [[nodiscard]] double duration() const { return t_out - t_in; }
+};
+
 struct Result {
   double impulse = 0, peak = 0, duration = 0, rebound = 0;
 };
@@ -36,18 +47,15 @@ struct Result {
 Result run(Simulation& sim) {
   const Sphere& s = sim.system().spheres[0];
   const double m = s.mass, v0 = s.v.z;
-  double t_in = -1, t_out = -1, peak = 0;
+  ContactTrace trace;
   while (sim.system().time < sim.scenario().time.end) {
     sim.step();
-    const double f = s.force.z;
-    peak = std::max(peak, f);
-    if (f > 0 && t_in < 0) t_in = sim.system().time;
-    if (t_in > 0 && f == 0 && t_out < 0) t_out = sim.system().time;
+    trace.add(s.force.z, sim.system().time);
   }
   Result r;
   r.impulse = m * (s.v.z - v0);
-  r.peak = peak;
-  r.duration = t_out - t_in;
+  r.peak = trace.peak;
+  r.duration = trace.duration();
   r.rebound = s.v.z;
   return r;
 }
@@ -114,18 +122,16 @@ time: {end: 6 us, step: 1e-9 s}
   const double vrel = 10;
   const double dmax = law.max_overlap(vrel), fmax = law.force(dmax, 0), tc = law.contact_time(vrel);
   ASSERT_LT(sim.time_step().dt, tc / 400);
-  double peak = 0, overlap = 0, t_in = -1, t_out = -1;
+  ContactTrace trace;
+  double overlap = 0;
   while (sim.system().time < 6e-6) {  // contact lasts about 3.5 us
     sim.step();
-    const double f = norm(sp[0].force);
-    peak = std::max(peak, f);
+    trace.add(norm(sp[0].force), sim.system().time);
     overlap = std::max(overlap, 2e-3 - norm(sp[1].x - sp[0].x));
-    if (f > 0 && t_in < 0) t_in = sim.system().time;
-    if (t_in > 0 && f == 0 && t_out < 0) t_out = sim.system().time;
   }
-  EXPECT_NEAR(peak / fmax, 1.0, 0.01);
+  EXPECT_NEAR(trace.peak / fmax, 1.0, 0.01);
   EXPECT_NEAR(overlap / dmax, 1.0, 0.01);
-  EXPECT_NEAR((t_out - t_in) / tc, 1.0, 0.01);
+  EXPECT_NEAR(trace.duration() / tc, 1.0, 0.01);
   EXPECT_NEAR(sp[0].v.x / -5.0, 1.0, 1e-3);  // elastic: velocities swap sign
   EXPECT_NEAR(sp[1].v.x / 5.0, 1.0, 1e-3);
   EXPECT_NEAR(sp[0].mass * sp[0].v.x + sp[1].mass * sp[1].v.x, 0.0, 1e-12 * sp[0].mass * 5);
@@ -151,17 +157,16 @@ time: {end: 8 us, step: 5e-9 s}
   Scenario sc = test::scenario(yaml);
   Simulation sim(sc);
   const Sphere& s = sim.system().spheres[0];
-  double peak = 0, overlap = 0, t_in = -1, t_out = -1;
+  ContactTrace trace;
+  double overlap = 0;
   while (sim.system().time < 8e-6) {
     sim.step();
-    peak = std::max(peak, s.force.z);
+    trace.add(s.force.z, sim.system().time);
     overlap = std::max(overlap, 1e-3 - s.x.z);
-    if (s.force.z > 0 && t_in < 0) t_in = sim.system().time;
-    if (t_in > 0 && s.force.z == 0 && t_out < 0) t_out = sim.system().time;
   }
-  EXPECT_NEAR(peak / 494, 1.0, 0.01);
+  EXPECT_NEAR(trace.peak / 494, 1.0, 0.01);
   EXPECT_NEAR(overlap / 137.7e-6, 1.0, 0.01);
-  EXPECT_NEAR((t_out - t_in) / 5.79e-6, 1.0, 0.01);
+  EXPECT_NEAR(trace.duration() / 5.79e-6, 1.0, 0.01);
   EXPECT_NEAR(s.v.z / 70, 1.0, 1e-3);
 }
 

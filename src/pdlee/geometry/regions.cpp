@@ -1,5 +1,7 @@
 #include "pdlee/geometry/regions.hpp"
 
+#include "pdlee/geometry/shapes.hpp"
+
 namespace pdlee {
 
 bool region_contains(const RegionSpec& r, Vec3 p, double depth, int layer, int material, const Scenario& sc) {
@@ -18,6 +20,15 @@ bool region_contains(const RegionSpec& r, Vec3 p, double depth, int layer, int m
     }
     case T::Surface: return depth <= r.depth;
   }
+  return false;
+}
+
+bool removed_by_target(const Scenario& sc, Vec3 x, double depth) {
+  const TargetSpec& t = sc.target;
+  const int lay = t.layers.empty() ? 0 : layer_at_depth(t.layers, depth);
+  const int mat = sc.material_index(t.layers.empty() ? t.material : t.layers[lay].material);
+  for (const auto& r : t.remove)
+    if (region_contains(r, x, depth, lay, mat, sc)) return true;
   return false;
 }
 

@@ -140,10 +140,7 @@ PdBody build_body(const Scenario& sc) {
     size_t keep = 0;
     for (size_t p = 0; p < L.cell.size(); ++p) {
       const Vec3 x = L.origin + t.spacing * Vec3{double(L.cell[p][0]), double(L.cell[p][1]), double(L.cell[p][2])};
-      const int lay = layer_of(p);
-      bool drop = false;
-      for (const auto& r : t.remove) drop = drop || region_contains(r, x, L.depth[p], lay, material_of(lay), sc);
-      if (drop) continue;
+      if (removed_by_target(sc, x, L.depth[p])) continue;
       L.cell[keep] = L.cell[p];
       L.depth[keep] = L.depth[p];
       ++keep;

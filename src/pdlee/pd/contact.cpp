@@ -143,7 +143,8 @@ double ShortRangeContact::energy(const PdBody& b) const {
     double e = 0;
     for (uint32_t p = offset_[i]; p < offset_[i + 1]; ++p) {
       const uint32_t j = nbr_[p];
-      double dx = b.position(j).x - b.position(i).x, dy = b.position(j).y - b.position(i).y, dz = b.position(j).z - b.position(i).z;
+      const Vec3 d = b.position(j) - b.position(i);
+      double dx = d.x, dy = d.y, dz = d.z;
       minimum_image(b, dx, dy, dz);
       const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
       const double d0 = pair_distance(b, i, j);

@@ -10,6 +10,24 @@ namespace pdlee {
 
 namespace {
 
+// Calls fn(k, j, e, s, r, dx, dy, dz) for every intact bond of i (Eq. 4; bond vector = stencil
+// vector + displacement difference). The scalar passes and the observers share it.
+template <class F>
+inline void for_intact_bonds(const PdBody& b, size_t i, F&& fn) {
+  for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k) {
+    const uint16_t cd = b.bond_code[k];
+    if (cd & kBondBroken) continue;
+    const uint32_t j = b.bond_j[k];
+    const StencilEntry& e = b.stencil[cd];
+    const double dx = e.xi[0] + (b.u[0][j] - b.u[0][i]);
+    const double dy = e.xi[1] + (b.u[1][j] - b.u[1][i]);
+    const double dz = e.xi[2] + (b.u[2][j] - b.u[2][i]);
+    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+    fn(k, j, e, (r - e.r0) * e.inv_r0, r, dx, dy, dz);
+  }
+}
+
+
 // Law constants with the lattice cell volume folded in: all particles of a lattice body have the
 // same volume V, so V_i V_j = V^2 (kept in the table, not loaded per bond).
 struct KernelParams {
@@ -86,7 +104,6 @@ uint64_t bond_forces_impl(PdBody& b) {
   const uint8_t* __restrict mat = b.material.data();
   const int32_t* __restrict mat32 = b.material32.data();
   const uint8_t* __restrict mixed_family = b.mixed_family.data();
-  const StencilEntry* __restrict st = b.stencil.data();
   const int nm = b.nmat;
   const double V2 = b.volume[0] * b.volume[0];
   std::vector<KernelParams> table(b.pair.size());
@@ -123,14 +140,6 @@ uint64_t bond_forces_impl(PdBody& b) {
     const KernelParams* __restrict row = pairs + (Multi ? mat[i] * nm : 0);
     double ax = 0, ay = 0, az = 0;
     const uint32_t k0 = off[i], k1 = off[i + 1];
-    // Scalar passes: Eq. 4 for one bond, and the energy a breaking bond releases.
-    auto stretch_of = [&](const StencilEntry& e, uint32_t j, double& dx, double& dy, double& dz, double& r) {
-      dx = e.xi[0] + (ux[j] - uxi);
-      dy = e.xi[1] + (uy[j] - uyi);
-      dz = e.xi[2] + (uz[j] - uzi);
-      r = std::sqrt(dx * dx + dy * dy + dz * dz);
-      return (r - e.r0) * e.inv_r0;
-    };
     // Irreversible break: the bond releases the energy it held at the critical stretch, 1/2 c s_c^2
     // (what Eq. 5 calibrates against G_c), half booked at each end. A step can carry s past s_c;
     // the bond never exerted the force of that overshoot, so it is not booked.
@@ -158,48 +167,36 @@ uint64_t bond_forces_impl(PdBody& b) {
       const int breaking = mixed ? (full ? run(T{}, T{}) : run(T{}, Fa{})) : (full ? run(Fa{}, T{}) : run(Fa{}, Fa{}));
       if (breaking) {
         double released = 0;
-        for (uint32_t k = k0; k < k1; ++k) {
-          const uint16_t cd = code[k];
-          if (cd & kBondBroken) continue;
-          const uint32_t j = bj[k];
-          const StencilEntry& e = st[cd];
-          double dx, dy, dz, r;
-          const double s = stretch_of(e, j, dx, dy, dz, r);
+        for_intact_bonds(b, i, [&](uint32_t k, uint32_t j, const StencilEntry& e, double s, double, double, double, double) {
           const KernelParams& p = Multi ? row[mat[j]] : row[0];
-          if (!(s > p.critical_stretch)) continue;
-          code[k] = cd | kBondBroken;
+          if (!(s > p.critical_stretch)) return;
+          code[k] |= kBondBroken;
           released += released_at_break(p, e, k);
           ++broken;
-        }
+        });
         b.released_energy[i] += released;
       }
     } else {
       double released = 0, dissipated = 0;
-      for (uint32_t k = k0; k < k1; ++k) {
-        const uint16_t cd = code[k];
-        if (cd & kBondBroken) continue;
-        const uint32_t j = bj[k];
-        const StencilEntry& e = st[cd];
-        double dx, dy, dz, r;
-        const double s = stretch_of(e, j, dx, dy, dz, r);
+      for_intact_bonds(b, i, [&](uint32_t k, uint32_t j, const StencilEntry& e, double s, double r, double dx, double dy, double dz) {
         const KernelParams& p = Multi ? row[mat[j]] : row[0];
         const double w = PerBond ? static_cast<double>(scale[k]) : e.volume_factor;
-        const BondParams bp{p.c, p.critical_stretch, p.yield_stretch, 0};
         if (s - plastic[k] > p.critical_stretch) {
           // The bond fails on its elastic stretch: a plastic set does not make it stronger.
-          code[k] = cd | kBondBroken;
+          code[k] |= kBondBroken;
           released += released_at_break(p, e, k);
           ++broken;
-          continue;
+          return;
         }
         double diss = 0;
+        const BondParams bp{p.c, p.critical_stretch, p.yield_stretch, 0};
         const double sf = PmbBond::plastic_stretch(s, plastic[k], bp, diss);  // elastic part, Eq. 6 with a set
         dissipated += 0.5 * diss * e.r0 * w * V2;
         const double fm = p.cvv * sf * w / r;
         ax += fm * dx;
         ay += fm * dy;
         az += fm * dz;
-      }
+      });
       b.released_energy[i] += released;
       b.plastic_work[i] += dissipated;
     }
@@ -227,15 +224,7 @@ uint64_t bond_forces_lammps(PdBody& b, bool update_s0) {
     const BondParams* row = &b.pair[b.material[i] * b.nmat];
     double ax = 0, ay = 0, az = 0, released = 0, smin = std::numeric_limits<double>::infinity();
     bool any = false;
-    for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k) {
-      const uint16_t cd = b.bond_code[k];
-      if (cd & kBondBroken) continue;
-      const uint32_t j = b.bond_j[k];
-      const StencilEntry& e = b.stencil[cd];
-      const double dx = e.xi[0] + (b.u[0][j] - b.u[0][i]), dy = e.xi[1] + (b.u[1][j] - b.u[1][i]),
-                   dz = e.xi[2] + (b.u[2][j] - b.u[2][i]);
-      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-      const double s = (r - e.r0) * e.inv_r0;
+    for_intact_bonds(b, i, [&](uint32_t k, uint32_t j, const StencilEntry& e, double s, double r, double dx, double dy, double dz) {
       const double w = static_cast<double>(b.bond_scale[k]);
       const double fm = row[b.material[j]].c * V2 * s * w / r;  // Eq. 2, acting before the check
       ax += fm * dx;
@@ -244,11 +233,11 @@ uint64_t bond_forces_lammps(PdBody& b, bool update_s0) {
       any = true;
       smin = std::min(smin, s);
       if (s > std::min(b.s0[i], b.s0[j])) {
-        b.bond_code[k] = cd | kBondBroken;
+        b.bond_code[k] |= kBondBroken;
         released += 0.25 * row[b.material[j]].c * s * s * e.r0 * w * V2;  // half of 1/2 c s^2 |xi| V V
         ++broken;
       }
-    }
+    });
     b.f[0][i] += ax;
     b.f[1][i] += ay;
     b.f[2][i] += az;
@@ -275,21 +264,6 @@ double kinetic_energy(const PdBody& b) {
   });
 }
 
-// Calls fn(i, k, j, s, r, dx, dy, dz) for every intact bond of i.
-template <class F>
-inline void for_intact_bonds(const PdBody& b, size_t i, F&& fn) {
-  for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k) {
-    const uint16_t cd = b.bond_code[k];
-    if (cd & kBondBroken) continue;
-    const uint32_t j = b.bond_j[k];
-    const StencilEntry& e = b.stencil[cd];
-    const double dx = e.xi[0] + (b.u[0][j] - b.u[0][i]);
-    const double dy = e.xi[1] + (b.u[1][j] - b.u[1][i]);
-    const double dz = e.xi[2] + (b.u[2][j] - b.u[2][i]);
-    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-    fn(k, j, e, (r - e.r0) * e.inv_r0, r, dx, dy, dz);
-  }
-}
 
 // The law's force stretch and energy (int f ds per unit |xi| V_i V_j nu) of bond k at stretch s.
 inline double law_force_stretch(Compression law, const BondParams& p, double s, const PdBody& b, uint32_t k) {

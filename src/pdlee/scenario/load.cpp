@@ -531,7 +531,6 @@ void check_lattice(const MapReader& t, const MapReader& s, const Scenario& sc) {
       t.fail("periodic", fmt::format("periodic direction {} has {} lattice cells; more than twice the horizon ({} cells) "
                                      "is needed, so make the body longer along {} or the horizon shorter",
                                      "xyz"[d], dims[d], 2 * reach, "xyz"[d]));
-  const int single = tg.layers.empty() ? sc.material_index(tg.material) : -1;
   long inside = 0;
   for (long k = 0; k < dims[2]; ++k)
     for (long j = 0; j < dims[1]; ++j)
@@ -540,12 +539,7 @@ void check_lattice(const MapReader& t, const MapReader& s, const Scenario& sc) {
         if (!inside_shape(sh, x, tg.lattice_origin ? kBoundaryTolerance * dx : 0.0)) continue;
         ++inside;
         if (tg.remove.empty()) return;
-        const double depth = surface_depth(sh, x);
-        const int lay = tg.layers.empty() ? 0 : layer_at_depth(tg.layers, depth);
-        const int mat = tg.layers.empty() ? single : sc.material_index(tg.layers[lay].material);
-        bool drop = false;
-        for (const auto& r : tg.remove) drop = drop || region_contains(r, x, depth, lay, mat, sc);
-        if (!drop) return;
+        if (!removed_by_target(sc, x, surface_depth(sh, x))) return;
       }
   if (inside == 0) s.fail("", "the shape contains no lattice points: it is empty or thinner than the spacing");
   t.fail("remove", fmt::format("the removal regions remove every particle of the body (all {} lattice points)", inside));

@@ -110,9 +110,11 @@ void Simulation::setup() {
 void Simulation::compute_forces(double t) {
   PdBody& b = sys_.body;
   for (int d = 0; d < 3; ++d) std::fill(b.f[d].begin(), b.f[d].end(), 0.0);
-  if (sc_.pd.failure == Failure::Lammps)
-    broken_total_ += bond_forces_lammps(b, /*update_s0=*/sys_.step > 0 || t > 0);
-  else
+  if (sc_.pd.failure == Failure::Lammps) {
+    // LAMMPS builds the bonds after its set-up force call: that call leaves s0 at +inf.
+    broken_total_ += bond_forces_lammps(b, /*update_s0=*/bonds_exist_);
+    bonds_exist_ = true;
+  } else
     broken_total_ += bond_forces(b, sc_.pd.compression);
   contact_.compute(b);
   if (!sc_.indenters.empty()) indenter_forces_at(t);

@@ -72,6 +72,7 @@ class Simulation {
   std::vector<Vec3> indenter_force_;
   double indenter_energy_ = 0, indenter_power_ = 0;
   uint64_t broken_total_ = 0;
+  bool bonds_exist_ = false;  // pd.failure: lammps: false during the set-up force call
 };
 
 }  // namespace pdlee
