@@ -17,22 +17,29 @@ struct MindlinTangential {
   static double effective_shear_modulus(double E1, double nu1, double E2, double nu2) {
     return 1.0 / (2 * (2 - nu1) * (1 + nu1) / E1 + 2 * (2 - nu2) * (1 + nu2) / E2);
   }
+  [[nodiscard]] double stiffness(double delta) const { return 8.0 * Gstar * std::sqrt(Rstar * std::max(delta, 0.0)); }  // K_t = 8 G* a
 
   // One step of the tangential force on body 1 for overlap delta, unit normal n (from body 1 to
   // body 2), tangential slip velocity v_t of body 1's contact point relative to body 2's, normal
-  // force magnitude fn >= 0. The spring xi is kept in the current tangent plane (its magnitude
-  // preserved), stretched by v_t dt, and reset on sliding so that |F_t| = mu fn.
+  // force magnitude fn >= 0. Damping C_t = -2 sqrt(5/6) beta sqrt(K_t m*).
   Vec3 force(Vec3& xi, Vec3 n, Vec3 v_t, double delta, double fn, double dt, bool* sliding = nullptr) const {
+    const double kt = stiffness(delta);
+    const double ct = -2.0 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(kt * mstar);
+    return step(xi, n, v_t, kt, ct, mu * fn, dt, sliding);
+  }
+
+  // The law itself for given stiffness kt, damping coefficient ct and sliding limit fmax: the spring
+  // xi is kept in the current tangent plane (its magnitude preserved), stretched by v_t dt, and reset
+  // on sliding so that |F_t| = fmax (xi = -(F_t - F_damp) / K_t, Luding's rescaling).
+  static Vec3 step(Vec3& xi, Vec3 n, Vec3 v_t, double kt, double ct, double fmax, double dt, bool* sliding = nullptr) {
     const double mag = norm(xi);
     xi -= dot(xi, n) * n;  // rotate into the tangent plane
     const double m2 = norm(xi);
     if (m2 > 0) xi = (mag / m2) * xi;
     xi += dt * v_t;
-    const double kt = 8.0 * Gstar * std::sqrt(Rstar * std::max(delta, 0.0));  // K_t = 8 G* a
-    const double ct = -2.0 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(kt * mstar);
     const Vec3 fd = -ct * v_t;
     Vec3 f = -kt * xi + fd;
-    const double fmax = mu * fn, fm = norm(f);
+    const double fm = norm(f);
     if (sliding) *sliding = false;
     if (fm > fmax && fm > 0) {
       f = (fmax / fm) * f;

@@ -1,5 +1,6 @@
 #include "pdlee/dem/pd_contact.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "pdlee/dem/hertz_normal.hpp"
@@ -8,12 +9,11 @@
 namespace pdlee {
 
 SpherePdContact::SpherePdContact(const Scenario& sc, const PdBody& b, const std::vector<int>& sphere_material)
-    : sphere_material_(sphere_material), nmat_(static_cast<int>(sc.materials.size())) {
-  restitution_ = sc.contact.restitution;
-  friction_ = sc.contact.friction;
+    : sphere_material_(sphere_material), nmat_(static_cast<int>(sc.materials.size())), law_(sc.contact) {
   pair_radius_ = sc.contact.pair_radius;
-  clip_ = sc.contact.clip_attraction;
+  per_sphere_average_ = sc.contact.averaging == ContactSpec::Averaging::ParticlesPerSphere;
   particle_radius_ = 0.5 * b.spacing;  // lattice constant = PD particle diameter (section 4.2)
+  skin_ = sc.contact.skin * b.spacing;
   walls_ = sc.walls;
   for (const auto& w : walls_) wall_material_.push_back(sc.material_index(w.material));
   pair_.resize(size_t(nmat_) * nmat_);
@@ -26,112 +26,231 @@ SpherePdContact::SpherePdContact(const Scenario& sc, const PdBody& b, const std:
     }
 }
 
-void SpherePdContact::compute(PdBody& b, std::vector<Sphere>& spheres, double dt) {
-  std::unordered_map<uint64_t, Vec3> next;
-  elastic_energy_ = 0;
-  spring_energy_ = 0;
-  double power = 0;  // sum over pairs of (force on the first body) . (its contact point's velocity relative to the second)
-  // tangential spring energy 1/2 K_t |xi|^2 of a contact
-  auto spring = [](const MindlinTangential& tl, double delta, const Vec3& xi) {
-    return 0.5 * 8.0 * tl.Gstar * std::sqrt(tl.Rstar * delta) * dot(xi, xi);
-  };
-  const double rp = particle_radius_;
-  const double beta = HertzNormal::beta_of(restitution_);
+PairProps SpherePdContact::pd_pair(const Sphere& s, int k, int pd_material, double pd_mass) const {
+  const auto& mp = pair_[sphere_material_[k] * nmat_ + pd_material];
+  const double Rstar = pair_radius_ ? s.radius * particle_radius_ / (s.radius + particle_radius_) : s.radius;
+  return {mp.Estar, mp.Gstar, Rstar, s.mass * pd_mass / (s.mass + pd_mass)};
+}
+
+bool SpherePdContact::needs_rebuild(const PdBody& b, const std::vector<Sphere>& spheres) const {
+  if (candidates_.size() != spheres.size() || u_at_build_[0].size() != b.n) return true;
+  double moved = 0;
+  for (size_t s = 0; s < spheres.size(); ++s) moved = std::max(moved, norm(spheres[s].x - sphere_x_at_build_[s]));
+  double pd2 = 0;
+#pragma omp parallel for reduction(max : pd2)
+  for (size_t i = 0; i < b.n; ++i) {
+    const double dx = b.u[0][i] - u_at_build_[0][i], dy = b.u[1][i] - u_at_build_[1][i], dz = b.u[2][i] - u_at_build_[2][i];
+    pd2 = std::max(pd2, dx * dx + dy * dy + dz * dz);
+  }
+  return moved + std::sqrt(pd2) > 0.5 * skin_;
+}
+
+void SpherePdContact::build_lists(const PdBody& b, const std::vector<Sphere>& spheres) {
+  ++rebuilds_;
+  candidates_.assign(spheres.size(), {});
+  sphere_x_at_build_.resize(spheres.size());
+  for (size_t s = 0; s < spheres.size(); ++s) sphere_x_at_build_[s] = spheres[s].x;
+  for (int d = 0; d < 3; ++d) u_at_build_[d] = b.u[d];
+  if (b.n == 0 || spheres.empty()) return;
+  // Cell list over the current positions, cells at least as wide as the largest list radius.
+  double h = 0;
+  for (const auto& sp : spheres) h = std::max(h, sp.radius + particle_radius_ + skin_);
+  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  for (size_t i = 0; i < b.n; ++i) {
+    const Vec3 p = b.position(i);
+    for (int d = 0; d < 3; ++d) { lo[d] = std::min(lo[d], p[d]); hi[d] = std::max(hi[d], p[d]); }
+  }
+  std::array<long, 3> nc{};
+  for (;;) {  // a tiny sphere on a big body: widen the cells so the grid stays O(particles)
+    for (int d = 0; d < 3; ++d) nc[d] = static_cast<long>(std::floor((hi[d] - lo[d]) / h)) + 1;
+    if (double(nc[0]) * nc[1] * nc[2] <= 4.0 * double(b.n) + 64) break;
+    h *= 1.5;
+  }
+  auto cell = [&](double p, int d) { return std::clamp(static_cast<long>(std::floor((p - lo[d]) / h)), 0L, nc[d] - 1); };
+  const size_t ncell = size_t(nc[0] * nc[1] * nc[2]);
+  std::vector<uint32_t> head(ncell + 1, 0), order(b.n);
+  std::vector<uint32_t> cid(b.n);
+  for (size_t i = 0; i < b.n; ++i) {
+    const Vec3 p = b.position(i);
+    cid[i] = static_cast<uint32_t>((cell(p.z, 2) * nc[1] + cell(p.y, 1)) * nc[0] + cell(p.x, 0));
+    ++head[cid[i] + 1];
+  }
+  for (size_t c = 0; c < ncell; ++c) head[c + 1] += head[c];
+  {
+    std::vector<uint32_t> fill(head.begin(), head.end() - 1);
+    for (size_t i = 0; i < b.n; ++i) order[fill[cid[i]]++] = static_cast<uint32_t>(i);
+  }
   for (size_t s = 0; s < spheres.size(); ++s) {
-    Sphere& sp = spheres[s];
+    const Sphere& sp = spheres[s];
+    const double cut = sp.radius + particle_radius_ + skin_;
+    std::array<long, 3> c0{}, c1{};
+    bool outside = false;
+    for (int d = 0; d < 3; ++d) {
+      if (sp.x[d] + cut < lo[d] || sp.x[d] - cut > hi[d]) outside = true;
+      c0[d] = cell(sp.x[d] - cut, d);
+      c1[d] = cell(sp.x[d] + cut, d);
+    }
+    if (outside) continue;
+    auto& list = candidates_[s];
+    for (long z = c0[2]; z <= c1[2]; ++z)
+      for (long y = c0[1]; y <= c1[1]; ++y)
+        for (long x = c0[0]; x <= c1[0]; ++x) {
+          const size_t c = size_t((z * nc[1] + y) * nc[0] + x);
+          for (uint32_t p = head[c]; p < head[c + 1]; ++p) {
+            const uint32_t i = order[p];
+            const Vec3 d = b.position(i) - sp.x;
+            if (dot(d, d) <= cut * cut) list.push_back(i);
+          }
+        }
+    std::sort(list.begin(), list.end());  // particle order, as a search over all particles would give
+  }
+}
+
+void SpherePdContact::compute(PdBody& b, std::vector<Sphere>& spheres, double dt) {
+  if (needs_rebuild(b, spheres)) build_lists(b, spheres);
+  std::unordered_map<uint64_t, Vec3> next;
+  stored_ = 0;
+  min_gap_ = 0.5 * skin_;
+  state_.assign(spheres.size(), {});
+  particle_forces_.clear();
+  touching_.clear();
+  double power = 0;  // rate of work of all pair forces and torques on the bodies they act on
+  const double rp = particle_radius_;
+
+  // Sphere-PD pairs. First every pair force, then the N_k of Eq. 10-11, then both sides get
+  // the same scaled force, so action and reaction stay exact under either reading.
+  struct Rec {
+    uint32_t s, i;
+    PairForce pf;
+    Vec3 n, torque;
+    double delta;
+  };
+  std::vector<Rec> recs;
+  for (size_t s = 0; s < spheres.size(); ++s) {
+    const Sphere& sp = spheres[s];
     const double reach = sp.radius + rp;
-    for (size_t i = 0; i < b.n; ++i) {  // in particle order: the sums do not depend on threads
-      const Vec3 xp = b.position(i);
-      const Vec3 d = xp - sp.x;
+    for (uint32_t i : candidates_[s]) {
+      const Vec3 d = b.position(i) - sp.x;
       const double r2 = dot(d, d);
-      if (r2 >= reach * reach || r2 == 0) continue;
+      if (r2 == 0) continue;
       const double r = std::sqrt(r2), delta = reach - r;
+      min_gap_ = std::min(min_gap_, -delta);
+      if (delta <= 0) continue;
       const Vec3 n = d / r;  // from the sphere to the particle
-      const auto& mp = pair_[sphere_material_[s] * nmat_ + b.material[i]];
-      const double Rstar = pair_radius_ ? sp.radius * rp / (sp.radius + rp) : sp.radius;
-      const double mstar = sp.mass * b.mass[i] / (sp.mass + b.mass[i]);
-      const double lever = sp.radius - 0.5 * delta;
+      const PairProps pp = pd_pair(sp, int(s), b.material[i], b.mass[i]);
       const Vec3 vp{b.v[0][i], b.v[1][i], b.v[2][i]};
-      const Vec3 vc = sp.v + cross(sp.omega, lever * n);  // the sphere's contact point
-      const Vec3 vrel = vc - vp;                           // sphere relative to the particle
-      const double delta_dot = dot(vrel, n);
-      HertzNormal nl{mp.Estar, Rstar, mstar, beta, clip_};
-      const double fn = nl.force(delta, delta_dot);
-      const Vec3 slip = vrel - dot(vrel, n) * n;
-      MindlinTangential tl{mp.Gstar, Rstar, mstar, beta, friction_};
+      const Vec3 vrel = sp.v + cross(sp.omega, law_.velocity_lever(sp.radius, delta) * n) - vp;  // sphere's contact point relative to the particle
       const uint64_t key = (uint64_t(s) << 40) | uint64_t(i);
       auto it = history_.find(key);
       Vec3 xi = it == history_.end() ? Vec3{} : it->second;
-      const Vec3 ft = tl.force(xi, n, slip, delta, std::max(fn, 0.0), dt);  // on the sphere
+      Rec rec{uint32_t(s), i, law_.evaluate(pp, delta, n, vrel, xi, dt), n, {}, delta};
+      rec.torque = cross((sp.radius - 0.5 * delta) * n, rec.pf.ft) +
+                   law_.rolling_torque(pp, rec.pf.fn, n, sp.omega, sp.inertia, dt);  // PD particles do not rotate
       next.emplace(key, xi);
-      spring_energy_ += spring(tl, delta, xi);
-      // Eq. 13/14: the particle gets the pair force, the sphere exactly the opposite and its moment
-      const Vec3 on_sphere = ft + (-fn) * n;
-      power += dot(on_sphere, vrel);
-      sp.force += on_sphere;
-      sp.torque += cross(lever * n, ft);
-      for (int a = 0; a < 3; ++a) b.f[a][i] -= on_sphere[a];
-      elastic_energy_ += 8.0 / 15.0 * mp.Estar * std::sqrt(Rstar) * std::pow(delta, 2.5);
+      recs.push_back(rec);
     }
   }
+  std::vector<int> per_sphere(spheres.size(), 0);
+  std::unordered_map<uint32_t, int> per_particle;
+  for (const auto& r : recs) { ++per_sphere[r.s]; ++per_particle[r.i]; }
+  for (const auto& r : recs) {
+    const double w = 1.0 / (per_sphere_average_ ? per_sphere[r.s] : per_particle[r.i]);
+    Sphere& sp = spheres[r.s];
+    const Vec3 on_sphere = w * r.pf.on1, torque = w * r.torque;
+    const Vec3 vp{b.v[0][r.i], b.v[1][r.i], b.v[2][r.i]};
+    power += dot(on_sphere, sp.v - vp) + dot(torque, sp.omega);
+    sp.force += on_sphere;
+    sp.torque += torque;
+    // Eq. 13: the particle gets the pair force as its body force; Eq. 14: the sphere the opposite
+    for (int a = 0; a < 3; ++a) b.f[a][r.i] -= on_sphere[a];
+    stored_ += w * r.pf.stored;
+    auto& st = state_[r.s];
+    ++st.pd_contacts;
+    st.max_overlap = std::max(st.max_overlap, r.delta);
+    st.pd_force += on_sphere;
+    st.target_power -= dot(on_sphere, vp);
+    particle_forces_.emplace_back(r.i, -1.0 * on_sphere);
+    touching_.emplace_back(r.s, r.i);
+  }
+
   // Sphere-sphere contact (grain against grain), the same law with both radii finite.
   for (size_t s = 0; s < spheres.size(); ++s)
     for (size_t t = s + 1; t < spheres.size(); ++t) {
       Sphere &a = spheres[s], &c = spheres[t];
       const Vec3 d = c.x - a.x;
-      const double r = norm(d), reach = a.radius + c.radius;
-      if (r >= reach || r == 0) continue;
-      const double delta = reach - r;
+      const double r = norm(d), reach = a.radius + c.radius, delta = reach - r;
+      min_gap_ = std::min(min_gap_, -delta);
+      if (delta <= 0 || r == 0) continue;
       const Vec3 n = d / r;  // from a to c
       const auto& mp = pair_[sphere_material_[s] * nmat_ + sphere_material_[t]];
-      const double Rstar = a.radius * c.radius / reach, mstar = a.mass * c.mass / (a.mass + c.mass);
-      const double la = a.radius - 0.5 * delta, lc = c.radius - 0.5 * delta;
-      const Vec3 vrel = (a.v + cross(a.omega, la * n)) - (c.v + cross(c.omega, (-lc) * n));  // a's contact point relative to c's
-      HertzNormal nl{mp.Estar, Rstar, mstar, beta, clip_};
-      const double fn = nl.force(delta, dot(vrel, n));
-      MindlinTangential tl{mp.Gstar, Rstar, mstar, beta, friction_};
+      const PairProps pp{mp.Estar, mp.Gstar, a.radius * c.radius / reach, a.mass * c.mass / (a.mass + c.mass)};
+      const Vec3 vrel = (a.v + cross(a.omega, law_.velocity_lever(a.radius, delta) * n)) -
+                        (c.v + cross(c.omega, (-law_.velocity_lever(c.radius, delta)) * n));  // a's contact point relative to c's
       const uint64_t key = (uint64_t(1) << 63) | (uint64_t(s) << 20) | uint64_t(t);
       auto it = history_.find(key);
       Vec3 xi = it == history_.end() ? Vec3{} : it->second;
-      const Vec3 ft = tl.force(xi, n, vrel - dot(vrel, n) * n, delta, std::max(fn, 0.0), dt);  // on a
+      const PairForce pf = law_.evaluate(pp, delta, n, vrel, xi, dt);
       next.emplace(key, xi);
-      spring_energy_ += spring(tl, delta, xi);
-      const Vec3 on_a = ft + (-fn) * n;
-      power += dot(on_a, vrel);
-      a.force += on_a;
-      c.force -= on_a;
-      a.torque += cross(la * n, ft);
-      c.torque += cross((-lc) * n, -1.0 * ft);
-      elastic_energy_ += 8.0 / 15.0 * mp.Estar * std::sqrt(Rstar) * std::pow(delta, 2.5);
+      const double ia = a.inertia * c.inertia / (a.inertia + c.inertia);
+      const Vec3 roll = law_.rolling_torque(pp, pf.fn, n, a.omega - c.omega, ia, dt);  // on a; -roll on c
+      const Vec3 ta = cross((a.radius - 0.5 * delta) * n, pf.ft) + roll;
+      const Vec3 tc = cross((c.radius - 0.5 * delta) * n, pf.ft) - roll;  // the same friction force, reversed, at -n
+      power += dot(pf.on1, a.v - c.v) + dot(ta, a.omega) + dot(tc, c.omega);
+      a.force += pf.on1;
+      c.force -= pf.on1;
+      a.torque += ta;
+      c.torque += tc;
+      stored_ += pf.stored;
+      ++state_[s].other_contacts;
+      ++state_[t].other_contacts;
+      state_[s].max_overlap = std::max(state_[s].max_overlap, delta);
+      state_[t].max_overlap = std::max(state_[t].max_overlap, delta);
     }
   // Sphere-wall contact: R* = R_s, m* = m_s, the wall does not move.
   for (size_t s = 0; s < spheres.size(); ++s)
     for (size_t w = 0; w < walls_.size(); ++w) {
       Sphere& a = spheres[s];
-      const double h = dot(a.x - walls_[w].point, walls_[w].normal), delta = a.radius - h;
+      const double hgt = dot(a.x - walls_[w].point, walls_[w].normal), delta = a.radius - hgt;
+      min_gap_ = std::min(min_gap_, -delta);
       if (delta <= 0) continue;
       const Vec3 n = -1.0 * walls_[w].normal;  // from the sphere to the wall
       const auto& mp = pair_[sphere_material_[s] * nmat_ + wall_material_[w]];
-      const double lever = a.radius - 0.5 * delta;
-      const Vec3 vc = a.v + cross(a.omega, lever * n);
-      HertzNormal nl{mp.Estar, a.radius, a.mass, beta, clip_};
-      const double fn = nl.force(delta, dot(vc, n));
-      MindlinTangential tl{mp.Gstar, a.radius, a.mass, beta, friction_};
+      const PairProps pp{mp.Estar, mp.Gstar, a.radius, a.mass};
+      const Vec3 vc = a.v + cross(a.omega, law_.velocity_lever(a.radius, delta) * n);
       const uint64_t key = (uint64_t(1) << 62) | (uint64_t(s) << 20) | uint64_t(w);
       auto it = history_.find(key);
       Vec3 xi = it == history_.end() ? Vec3{} : it->second;
-      const Vec3 ft = tl.force(xi, n, vc - dot(vc, n) * n, delta, std::max(fn, 0.0), dt);
+      const PairForce pf = law_.evaluate(pp, delta, n, vc, xi, dt);
       next.emplace(key, xi);
-      spring_energy_ += spring(tl, delta, xi);
-      power += dot(ft + (-fn) * n, vc);
-      a.force += ft + (-fn) * n;
-      a.torque += cross(lever * n, ft);
-      elastic_energy_ += 8.0 / 15.0 * mp.Estar * std::sqrt(a.radius) * std::pow(delta, 2.5);
+      const Vec3 ta = cross((a.radius - 0.5 * delta) * n, pf.ft) + law_.rolling_torque(pp, pf.fn, n, a.omega, a.inertia, dt);
+      power += dot(pf.on1, a.v) + dot(ta, a.omega);
+      a.force += pf.on1;
+      a.torque += ta;
+      stored_ += pf.stored;
+      ++state_[s].other_contacts;
+      state_[s].max_overlap = std::max(state_[s].max_overlap, delta);
     }
   history_ = std::move(next);
   // trapezoid in time, like the boundary work: the forces of this call act until the next one
   pair_work_ += 0.5 * dt * (pair_power_ + power);
   pair_power_ = power;
+}
+
+std::vector<std::pair<uint32_t, uint32_t>> SpherePdContact::touching_pairs() const {
+  auto t = touching_;
+  std::sort(t.begin(), t.end());
+  return t;
+}
+
+std::vector<std::pair<uint32_t, uint32_t>> SpherePdContact::touching_pairs_brute_force(const PdBody& b, const std::vector<Sphere>& spheres) {
+  std::vector<std::pair<uint32_t, uint32_t>> t;
+  for (size_t s = 0; s < spheres.size(); ++s)
+    for (size_t i = 0; i < b.n; ++i) {
+      const Vec3 d = b.position(i) - spheres[s].x;
+      const double r2 = dot(d, d), reach = spheres[s].radius + 0.5 * b.spacing;
+      if (r2 > 0 && r2 < reach * reach) t.emplace_back(uint32_t(s), uint32_t(i));
+    }
+  return t;
 }
 
 }  // namespace pdlee

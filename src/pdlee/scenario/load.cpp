@@ -941,6 +941,8 @@ static Scenario load_text(const std::string& text, const std::string& display_na
     sc.time.safety_where = t.where("safety");
     sc.time.step = t.opt_quantity("step");
     sc.time.allow_unstable_step = t.boolean("allow_unstable_step");
+    sc.time.contact_aware = t.enumeration("adaptive") == "contact_aware";
+    sc.time.steps_per_contact = t.number("steps_per_contact");
     if (sc.time.step && sc.time.step > sc.time.end) t.fail("step", "the step is longer than the whole run");
     t.finish();
   }
@@ -1021,6 +1023,11 @@ static Scenario load_text(const std::string& text, const std::string& display_na
     sc.contact.friction = c.number("friction");
     sc.contact.pair_radius = c.enumeration("effective_radius") == "pair";
     sc.contact.clip_attraction = c.boolean("clip_attraction");
+    sc.contact.damping = c.enumeration("damping") == "restitution" ? ContactSpec::Damping::Restitution : ContactSpec::Damping::TsujiLammps2021;
+    sc.contact.averaging = c.enumeration("averaging") == "spheres_per_particle" ? ContactSpec::Averaging::SpheresPerParticle
+                                                                                 : ContactSpec::Averaging::ParticlesPerSphere;
+    sc.contact.rolling_friction = c.number("rolling_friction");
+    sc.contact.skin = c.number("skin");
     c.finish();
   }
   read_output(top.map("output"), sc.output);

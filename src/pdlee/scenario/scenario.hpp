@@ -116,6 +116,8 @@ struct TimeSpec {
   std::optional<double> max_step, step;
   double safety = 0.8;
   bool allow_unstable_step = false;
+  bool contact_aware = false;     // time.adaptive
+  double steps_per_contact = 100;
   SourceLocation step_where, safety_where;
 };
 
@@ -165,9 +167,14 @@ struct WallSpec {
 
 // Sphere-PD contact: Hertz normal + Mindlin tangential with damping and Coulomb friction (Eq. 10-12).
 struct ContactSpec {
-  double restitution = 1.0, friction = 0.3;
+  enum class Damping { Restitution, TsujiLammps2021 };
+  enum class Averaging { SpheresPerParticle, ParticlesPerSphere };  // readings (A) and (B) of N_k (method.md)
+  double restitution = 1.0, friction = 0.3, rolling_friction = 0.0;
   bool pair_radius = true;  // R* = R_s r_p / (R_s + r_p); false: R* = R_s (flat target)
   bool clip_attraction = false;
+  Damping damping = Damping::Restitution;
+  Averaging averaging = Averaging::SpheresPerParticle;
+  double skin = 0.3;  // in spacings
 };
 
 struct Scenario {

@@ -151,6 +151,10 @@ std::vector<KeySpec> build() {
   s.push_back(def(range(key("time.safety", KT::Number, "Step = safety * stable step (Silling-Askari), unless max_step is smaller"), 0.0, 2.0, true, false), "0.8"));
   s.push_back(positive(q("time.step", dim::time, "", "Fixed step; refused when above the stable step unless allow_unstable_step")));
   s.push_back(def(key("time.allow_unstable_step", KT::Bool, "Accept a fixed step above the stable one"), "false"));
+  s.push_back(e("time.adaptive", {"paper", "contact_aware"}, "paper",
+                "paper: every step is min(max_step, safety x stable, contact limit) (the paper's 1e-8 s cap throughout); contact_aware: "
+                "the same while a sphere is in or near contact, safety x stable otherwise"));
+  s.push_back(def(range(key("time.steps_per_contact", KT::Number, "Contact limit: the step resolves each Hertz contact (closed-form duration at the current speed) with this many steps"), 1.0, 1e9), "100"));
 
   s.push_back(key("output", KT::Map, "What is written to results/<name>/"));
   s.push_back(def(range(key("output.interval", KT::Integer, "Steps between snapshots (0 = first and last only)"), 0, 1e12), "0"));
@@ -201,7 +205,15 @@ std::vector<KeySpec> build() {
   s.push_back(def(range(key("contact.friction", KT::Number, "Coulomb friction coefficient lambda (Eq. 12)"), 0.0, 10.0), "0.3"));
   s.push_back(e("contact.effective_radius", {"pair", "sphere"}, "pair",
                 "R* of a sphere-PD-particle pair: R_s r_p/(R_s + r_p) (pair) or R_s (sphere, flat target)"));
-  s.push_back(def(key("contact.clip_attraction", KT::Bool, "Never let the damped normal force pull (raises the effective restitution)"), "false"));
+  s.push_back(def(key("contact.clip_attraction", KT::Bool, "Never let the damped normal force pull; the damping is then set so that the restitution obtained still equals contact.restitution"), "false"));
+  s.push_back(e("contact.damping", {"restitution", "tsuji_lammps2021"}, "restitution",
+                "restitution: damping from e, recovered exactly (method.md option 1); tsuji_lammps2021: LAMMPS 29Sep2021's `damping tsuji` "
+                "(its e = 0.5 gives 0.616), for side-by-side checks"));
+  s.push_back(e("contact.averaging", {"spheres_per_particle", "particles_per_sphere"}, "spheres_per_particle",
+                "N_k of Eq. 10-11: the pair force on a PD particle is averaged over the spheres touching it (reading A; one sphere: plain sum), "
+                "or over the PD particles touching the sphere (reading B); both sides get the same 1/N_k"));
+  s.push_back(def(range(key("contact.rolling_friction", KT::Number, "Rolling resistance coefficient mu_r: torque mu_r R* F_n against the rolling (0 = off)"), 0.0, 10.0), "0"));
+  s.push_back(def(range(key("contact.skin", KT::Number, "Skin of the sphere-PD candidate lists, in spacings (rebuilt when something moved half of it)"), 0.0, 10.0, true, false), "0.3"));
   s.push_back(key("metrics", KT::Map, "Reported metrics"));
   s.push_back(def(range(key("metrics.damage_threshold", KT::Number, "Particles with damage above this count as removed (mass loss)"), 0.0, 1.0, false, true), "0.8"));
   return s;

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <limits>
 
+#include "pdlee/analysis/impactors.hpp"
 #include "pdlee/analysis/metrics.hpp"
 #include "pdlee/core/version.hpp"
 #include "pdlee/io/vtu.hpp"
@@ -106,28 +107,29 @@ void write_images(const Simulation& sim, const Fields& f, const std::string& dir
 
 class Progress {
  public:
-  Progress(RunOptions::Progress mode, bool quiet, long total) : total_(total), start_(Clock::now()), last_(start_) {
+  Progress(RunOptions::Progress mode, bool quiet, double t_end) : t_end_(t_end), start_(Clock::now()), last_(start_) {
     if (quiet) mode = RunOptions::Progress::None;
     if (mode == RunOptions::Progress::Auto) mode = isatty(STDERR_FILENO) ? RunOptions::Progress::Bar : RunOptions::Progress::Lines;
     mode_ = mode;
   }
-  void update(long step, bool force = false) {
+  // Progress in simulated time: with spheres the step adapts, so the number of steps is not known.
+  void update(long step, double t, bool force = false) {
     if (mode_ == RunOptions::Progress::None) return;
     auto now = Clock::now();
     double since = std::chrono::duration<double>(now - last_).count();
     double el = std::chrono::duration<double>(now - start_).count();
     if (!force && since < (mode_ == RunOptions::Progress::Bar ? 0.2 : 10.0)) return;
     last_ = now;
-    double frac = total_ > 0 ? double(step) / total_ : 1.0;
+    double frac = t_end_ > 0 ? std::min(1.0, t / t_end_) : 1.0;
     double sps = el > 0 ? step / el : 0.0;
-    double eta = sps > 0 ? (total_ - step) / sps : 0.0;
+    double eta = frac > 0 ? el * (1 - frac) / frac : 0.0;
     if (mode_ == RunOptions::Progress::Bar) {
       int w = 30, fill = static_cast<int>(frac * w);
-      fmt::print(stderr, "\r[{}{}] {:5.1f}%  step {}/{}  {:.0f} steps/s  ETA {:.0f} s ", std::string(fill, '#'),
-                 std::string(w - fill, '.'), 100 * frac, step, total_, sps, eta);
-      if (step >= total_) fmt::print(stderr, "\n");
+      fmt::print(stderr, "\r[{}{}] {:5.1f}%  t = {:.4g} s  step {}  {:.0f} steps/s  ETA {:.0f} s ", std::string(fill, '#'),
+                 std::string(w - fill, '.'), 100 * frac, t, step, sps, eta);
+      if (frac >= 1) fmt::print(stderr, "\n");
     } else {
-      fmt::print(stderr, "progress: {:5.1f}%  step {}/{}  {:.0f} steps/s  ETA {:.0f} s\n", 100 * frac, step, total_, sps, eta);
+      fmt::print(stderr, "progress: {:5.1f}%  t = {:.4g} s  step {}  {:.0f} steps/s  ETA {:.0f} s\n", 100 * frac, t, step, sps, eta);
     }
     std::fflush(stderr);
   }
@@ -137,7 +139,7 @@ class Progress {
 
  private:
   RunOptions::Progress mode_;
-  long total_;
+  double t_end_;
   Clock::time_point start_, last_;
 };
 
@@ -198,9 +200,10 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     fmt::print("pdlee: {} particles, {} directed bonds, dt = {:.4g} s ({}; stable {:.4g} s), {} steps\n", b.n, b.bonds(),
                ts.dt, ts.rule, ts.stable, ts.steps);
 
-  const long steps = ts.steps;
-  // Default: about 100 rows, but a sample (one pass over all bonds) at most every 5 steps.
-  const long ts_every = sc.output.timeseries_interval > 0 ? sc.output.timeseries_interval : std::max(5L, (steps + 99) / 100);
+  // Default: a row every 1/100 of the run time, but a sample (one pass over all bonds) at most
+  // every 5 steps; output.timeseries_interval gives a fixed number of steps instead.
+  const long ts_every = sc.output.timeseries_interval;
+  const double row_time = sc.time.end / 100;
   const long snap_every = sc.output.interval;
   Fields fields;
   PvdCollection pvd(dir + "/run.pvd");
@@ -245,32 +248,33 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   record();
   snapshot();
 
-  Progress prog(opt.progress, opt.quiet, steps);
+  Progress prog(opt.progress, opt.quiet, sc.time.end);
   double loop_s = 0;
   res.status = "completed";
-  // Per impactor, every step: peak contact force, first and last contact, deepest overlap proxy.
-  const size_t nsp = sim.system().spheres.size();
-  std::vector<double> peak_contact(nsp, 0.0), t_first(nsp, -1.0), t_last(nsp, -1.0);
-  for (long s = 1; s <= steps; ++s) {
+  ImpactorLog imp(sim, dir);
+  const double t_end = sc.time.end;
+  long last_row_step = 0;
+  double next_row_time = row_time;
+  for (long s = 1;; ++s) {
     auto t0 = Clock::now();
-    sim.step();
+    sim.step(t_end);
     loop_s += std::chrono::duration<double>(Clock::now() - t0).count();
-    for (size_t k = 0; k < nsp; ++k) {
-      const double f = norm(sim.system().spheres[k].force);
-      if (f > 0) {
-        if (t_first[k] < 0) t_first[k] = sim.system().time;
-        t_last[k] = sim.system().time;
-      }
-      peak_contact[k] = std::max(peak_contact[k], f);
-    }
-    const bool last_step = s == steps;
+    const double t = sim.system().time;
+    imp.update(sim);
+    const bool last_step = t >= t_end * (1 - 1e-12);
     const bool stop = g_stop_requested.load();
-    if (s % ts_every == 0 || last_step || stop) record();
+    const bool row = ts_every > 0 ? s % ts_every == 0 : (t >= next_row_time * (1 - 1e-12) && s - last_row_step >= 5);
+    if (row || last_step || stop) {
+      record();
+      last_row_step = s;
+      while (next_row_time <= t * (1 + 1e-12)) next_row_time += row_time;
+    }
     if ((snap_every > 0 && s % snap_every == 0 && !last_step) ) {
       if (last.step != s) record(true);
       snapshot();
     }
-    prog.update(s, last_step);
+    prog.update(s, t, last_step);
+    if (last_step && !stop) break;
     if (numerical_failure) { res.status = "numerical_failure"; break; }
     if (stop) { res.status = "interrupted"; prog.finish_line(); break; }
   }
@@ -327,18 +331,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     m["peak_indenter_force_component"] = peak_indenter;  // largest |component| of the body's force on the indenters, sampled rows
     for (const auto& f : sim.indenter_forces()) j["indenters"].push_back({{"final_force", {f.x, f.y, f.z}}});
   }
-  for (size_t k = 0; k < nsp; ++k) {
-    const auto& sp = sim.system().spheres[k];
-    const auto& im = sc.impactors[k];
-    nlohmann::ordered_json q;
-    q["peak_contact_force"] = peak_contact[k];
-    q["contact_duration"] = t_first[k] < 0 ? 0.0 : t_last[k] - t_first[k] + sim.time_step().dt;
-    q["final_velocity"] = {sp.v.x, sp.v.y, sp.v.z};
-    q["final_spin"] = {sp.omega.x, sp.omega.y, sp.omega.z};
-    const double v0 = norm(im.velocity);
-    q["restitution"] = v0 > 0 ? -dot(sp.v, im.velocity) / (v0 * v0) : 0.0;  // rebound along the incoming line
-    j["impactors"].push_back(q);
-  }
+  if (!sim.system().spheres.empty()) j["impactors"] = imp.summary(sim);
   auto& en = j["energy"];
   en["kinetic"] = last.energy.kinetic;
   en["bond"] = last.energy.bond;

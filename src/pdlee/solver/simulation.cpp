@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "pdlee/dem/hertz_normal.hpp"
 #include "pdlee/geometry/regions.hpp"
 
 namespace pdlee {
@@ -90,7 +91,7 @@ void Simulation::setup() {
     }
   }
   // DEM spheres (Eq. 8-9): solid spheres, I = 2/5 m R^2
-  std::vector<int> sphere_material;
+  std::vector<int>& sphere_material = sphere_material_;
   for (const auto& im : sc_.impactors) {
     Sphere sp;
     const int m = sc_.material_index(im.material);
@@ -103,8 +104,64 @@ void Simulation::setup() {
     sys_.spheres.push_back(sp);
     sphere_material.push_back(m);
   }
-  if (!sys_.spheres.empty()) sphere_contact_ = SpherePdContact(sc_, b, sphere_material);
+  if (!sys_.spheres.empty()) {
+    sphere_contact_ = SpherePdContact(sc_, b, sphere_material);
+    std::vector<bool> seen(sc_.materials.size(), false);
+    for (size_t i = 0; i < b.n; ++i) seen[b.material[i]] = true;
+    for (const auto& w : sc_.walls) seen[sc_.material_index(w.material)] = true;
+    for (size_t m = 0; m < seen.size(); ++m)
+      if (seen[m]) target_materials_.push_back(static_cast<int>(m));
+    adaptive_ = !sc_.time.step;
+  }
+  dt_base_ = ts_.dt;
+  dt_free_ = std::min(sc_.time.safety * ts_.stable, sc_.time.end);
   compute_forces(0.0);
+  if (adaptive_) {
+    // the first step's value, for reports: the run may change it
+    const double c = contact_limit();
+    if (sc_.time.contact_aware && !contact_near()) {
+      ts_.dt = dt_free_;
+      ts_.rule = "safety x stable (contact_aware, no contact near)";
+    } else if (c < ts_.dt) {
+      ts_.dt = c;
+      ts_.rule = "contact limit (time.steps_per_contact)";
+    }
+    ts_.steps = static_cast<long>(std::ceil(sc_.time.end / ts_.dt * (1 - 1e-12)));
+  }
+}
+
+double Simulation::contact_limit() const {
+  // Johnson's closed form: t_c = 2.943 delta_max / v, delta_max = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5)
+  auto t_hertz = [](double Estar, double Rstar, double mstar, double v) {
+    if (!(v > 0)) return std::numeric_limits<double>::infinity();
+    return 2.943 * std::pow(15.0 * mstar * v * v / (16.0 * Estar * std::sqrt(Rstar)), 0.4) / v;
+  };
+  auto estar = [&](int a, int c) {
+    const auto &ma = sc_.materials[a], &mc = sc_.materials[c];
+    return HertzNormal::effective_modulus(ma.youngs_modulus, ma.poisson_ratio, mc.youngs_modulus, mc.poisson_ratio);
+  };
+  double t = std::numeric_limits<double>::infinity();
+  const auto& sp = sys_.spheres;
+  for (size_t s = 0; s < sp.size(); ++s) {
+    const double v = norm(sp[s].v);
+    for (int m : target_materials_) t = std::min(t, t_hertz(estar(sphere_material_[s], m), sp[s].radius, sp[s].mass, v));
+    for (size_t q = s + 1; q < sp.size(); ++q)
+      t = std::min(t, t_hertz(estar(sphere_material_[s], sphere_material_[q]), sp[s].radius * sp[q].radius / (sp[s].radius + sp[q].radius),
+                              sp[s].mass * sp[q].mass / (sp[s].mass + sp[q].mass), norm(sp[s].v - sp[q].v)));
+  }
+  return t / sc_.time.steps_per_contact;
+}
+
+bool Simulation::contact_near() const {
+  if (sys_.spheres.empty()) return false;
+  if (sphere_contact_.active() > 0) return true;
+  // Within three free steps at the fastest closing speed: spheres against each other count twice.
+  double vs = 0, vp2 = 0;
+  for (const auto& sp : sys_.spheres) vs = std::max(vs, norm(sp.v));
+  const PdBody& b = sys_.body;
+#pragma omp parallel for reduction(max : vp2)
+  for (size_t i = 0; i < b.n; ++i) vp2 = std::max(vp2, b.v[0][i] * b.v[0][i] + b.v[1][i] * b.v[1][i] + b.v[2][i] * b.v[2][i]);
+  return sphere_contact_.min_gap() <= 3.0 * (2.0 * vs + std::sqrt(vp2)) * dt_free_;
 }
 
 void Simulation::compute_forces(double t) {
@@ -152,8 +209,22 @@ void Simulation::indenter_forces_at(double t) {
   }
 }
 
-void Simulation::step() {
+void Simulation::step(double t_end) {
   PdBody& b = sys_.body;
+  if (adaptive_) {
+    if (sc_.time.contact_aware && !contact_near()) {
+      ts_.dt = dt_free_;
+      ts_.rule = "safety x stable (contact_aware, no contact near)";
+    } else {
+      const double c = contact_limit();
+      ts_.dt = std::min(dt_base_, c);
+      ts_.rule = c < dt_base_ ? "contact limit (time.steps_per_contact)" : "max_step / safety x stable";
+    }
+    // land on t_end: a step that would leave a sliver behind is shortened to end there
+    const double left = t_end - sys_.time;
+    if (left < ts_.dt * (1 + 1e-9)) ts_.dt = left;
+    else if (left < 1.5 * ts_.dt) ts_.dt = 0.5 * left;
+  }
   const double dt = ts_.dt, h = 0.5 * dt;
   // Velocity Verlet: half kick + drift, forces, half kick (spheres too, Eq. 8-9).
   for (auto& sp : sys_.spheres) {

@@ -2,6 +2,7 @@
 // The System (PD body + DEM spheres) and the velocity-Verlet time loop (section 5 time settings).
 #include <atomic>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "pdlee/dem/pd_contact.hpp"
@@ -21,8 +22,8 @@ struct System {
 
 struct TimeStepInfo {
   double stable = 0;  // Silling-Askari
-  double dt = 0;
-  long steps = 0;
+  double dt = 0;      // the step: the current one once the run is under way
+  long steps = 0;     // steps to time.end at the first step (with spheres the step adapts: an estimate)
   const char* rule = "";  // which limit set dt
 };
 
@@ -35,7 +36,15 @@ class Simulation {
   explicit Simulation(const Scenario& sc);
   Simulation(const Scenario& sc, PdBody body);  // for tests that build or edit the body themselves
 
-  void step();  // one velocity-Verlet step
+  // One velocity-Verlet step, never past t_end. With spheres and no fixed time.step the step adapts
+  // (section 5 time settings): min(max_step, safety x stable, contact limit) at every step
+  // (time.adaptive: paper), or safety x stable while no sphere is in or near contact (contact_aware).
+  void step(double t_end = std::numeric_limits<double>::infinity());
+  // The contact limit: the shortest closed-form Hertz contact duration of any sphere at its current
+  // speed (against the stiffest target material, walls and the other spheres) over time.steps_per_contact.
+  [[nodiscard]] double contact_limit() const;
+  [[nodiscard]] bool contact_near() const;  // a sphere touches something or could within the next free step
+  [[nodiscard]] const SpherePdContact& sphere_contact() const { return sphere_contact_; }
   // Recomputes forces from the current state (after a caller edited u or v directly).
   void refresh_forces() { compute_forces(sys_.time); }
   // Force the body exerts on indenter k (N), and the indenters' potential energy (J), at the last force call.
@@ -64,6 +73,10 @@ class Simulation {
   ShortRangeContact contact_;
   SpherePdContact sphere_contact_;
   TimeStepInfo ts_;
+  double dt_base_ = 0, dt_free_ = 0;  // the step without the contact limit; the free-flight step (contact_aware)
+  bool adaptive_ = false;
+  std::vector<int> target_materials_;  // PD and wall materials a sphere may hit
+  std::vector<int> sphere_material_;
   std::vector<uint32_t> clamped_;
   std::vector<uint32_t> driven_;
   std::vector<Vec3> driven_v_;
