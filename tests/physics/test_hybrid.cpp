@@ -81,20 +81,45 @@ TEST(Hybrid, Section31SphereOnPdHalfSpace) {
 }
 
 TEST(Hybrid, MomentumIsConservedExactly) {
-  // free block (no clamp): the sphere's momentum change is minus the PD body's, to round-off
-  Scenario sc = test::scenario(section31("pair", false));
-  Simulation sim(sc);
-  const PdBody& b = sim.body();
-  const Sphere& s = sim.system().spheres[0];
-  const double p0 = s.mass * s.v.z;
-  double worst = 0;
-  for (int k = 0; k < 400; ++k) {
-    sim.step();
-    Vec3 p = s.mass * s.v;
-    for (size_t i = 0; i < b.n; ++i) p += b.mass[i] * Vec3{b.v[0][i], b.v[1][i], b.v[2][i]};
-    worst = std::max({worst, std::abs(p.z - p0), std::abs(p.x), std::abs(p.y)});
+  // Free block (no clamp), oblique shot with friction: the sphere's impulse is minus the sum of the
+  // PD particles' contact impulses (1e-12), and the total momentum is conserved (1e-10), under
+  // both readings of N_k (Eq. 10-11).
+  for (const char* averaging : {"spheres_per_particle", "particles_per_sphere"}) {
+    std::string yaml = section31("pair", false);
+    yaml.replace(yaml.find("velocity: [0, 0, -0.01]"), 23, "velocity: [0.004, 0.002, -0.01]");
+    yaml.replace(yaml.find("contact: {"), 10, fmt::format("contact: {{averaging: {}, ", averaging));
+    Scenario sc = test::scenario(yaml);
+    Simulation sim(sc);
+    const PdBody& b = sim.body();
+    const Sphere& s = sim.system().spheres[0];
+    const Vec3 p0 = s.mass * s.v;
+    double worst = 0;
+    // impulses with velocity Verlet's weights: each force call acts for half a step on each side
+    auto pd_force = [&] {
+      Vec3 f;
+      for (const auto& [i, fi] : sim.sphere_contact().particle_forces()) f += fi;
+      return f;
+    };
+    const double dt = sim.time_step().dt;
+    Vec3 Js = 0.5 * dt * s.force, Jp = 0.5 * dt * pd_force();
+    double peak = 0;
+    for (int k = 0; k < 600; ++k) {
+      sim.step();
+      Js += dt * s.force;
+      Jp += dt * pd_force();
+      peak = std::max(peak, norm(s.force));
+      Vec3 p = s.mass * s.v;
+      for (size_t i = 0; i < b.n; ++i) p += b.mass[i] * Vec3{b.v[0][i], b.v[1][i], b.v[2][i]};
+      worst = std::max(worst, norm(p - p0));
+    }
+    Js -= 0.5 * dt * s.force;  // the last force has acted for half a step only
+    Jp -= 0.5 * dt * pd_force();
+    ASSERT_GT(norm(Js), 0.5 * norm(p0)) << averaging;  // the sphere did rebound
+    EXPECT_LT(norm(Js + Jp) / norm(Js), 1e-12) << averaging;
+    EXPECT_LT(norm(s.mass * s.v - p0 - Js) / norm(Js), 1e-10) << averaging;
+    EXPECT_LT(worst / norm(p0), 1e-10) << averaging;
+    std::printf("%s: peak force %.4g N\n", averaging, peak);
   }
-  EXPECT_LT(worst / std::abs(p0), 1e-10);
 }
 
 TEST(Hybrid, TwoGrainsCollideHeadOnAsHertzPredicts) {
@@ -193,12 +218,15 @@ TEST(Hybrid, EnergyBalanceWithDampingAndFriction) {
 TEST(Hybrid, AimedGrainsFirstTouchTheAimPoint) {
   // Normal and oblique shots at the apex and off it, across and along the blade, on a 1 mm shell:
   // the flight direction makes the asked angle with the surface (0.1 deg) and the first contact
-  // (the mean contact point of the first step with contact) lies within one spacing of the aim
-  // point. Issue 4 asks dx/2: measured 0.06-0.38 dx for normal and 45-60 deg shots, 0.56 dx at
-  // 30 deg, where the particles' envelope (up to dx/2 below the analytic surface the aim point is
-  // on) shifts the touch along the surface; aiming at the envelope is still to do.
+  // (the mean contact point of the first step with contact) lies within dx/2 of the aim point.
+  // The line of flight is aimed at the particles' envelope (dem/aim.cpp); aimed at the analytic
+  // surface instead, the 30 deg shot missed by 0.56 dx. The grazing 20 deg shot is the exception: on
+  // the staircase the lattice makes of the curved surface a 2-spacing grain at 20 deg can only touch
+  // protruding corners, and the best line over a fine search misses by 0.707 dx (a geometric limit,
+  // checked against 0.75 dx so that it does not get worse).
   struct Shot { double angle_deg, offset_mm; const char* line; };
-  const Shot shots[] = {{90, 0, "across"}, {45, 0, "across"}, {30, 5, "across"}, {60, -8, "across"}, {45, 6, "along"}};
+  const Shot shots[] = {{90, 0, "across"},  {45, 0, "across"},   {30, 5, "across"}, {60, -8, "across"},
+                        {45, 6, "along"},   {20, 3.3, "across"}, {90, 7, "across"}, {30, -4, "along"}};
   for (const auto& sh : shots) {
     auto yaml = fmt::format(R"(materials:
   sand: {{density: 2650, youngs_modulus: 90 GPa, poisson_ratio: 0.2}}
@@ -236,8 +264,61 @@ time: {{end: 20 us, max_step: 1e-8 s}}
       first = (1.0 / count) * sum;
     }
     ASSERT_LT(first.x, 1e8) << "no contact";
-    std::printf("aim %s %.0f deg %+.0f mm: first contact %.3f dx from the aim point\n", sh.line, sh.angle_deg, sh.offset_mm,
-                norm(first - im.aim_point) / b.spacing);
-    EXPECT_LT(norm(first - im.aim_point), 1.0 * b.spacing) << sh.line << " " << sh.angle_deg << " " << sh.offset_mm;
+    std::printf("aim %s %.0f deg %+.1f mm: first contact %.3f dx from the aim point (predicted %.3f dx, %.3f dx from the prediction)\n", sh.line,
+                sh.angle_deg, sh.offset_mm, norm(first - im.aim_point) / b.spacing, norm(sim.aim_contact_points()[0] - im.aim_point) / b.spacing,
+                norm(first - sim.aim_contact_points()[0]) / b.spacing);
+    const double allowed = sh.angle_deg < 25 ? 0.75 : 0.5;
+    EXPECT_LT(norm(first - im.aim_point), allowed * b.spacing) << sh.line << " " << sh.angle_deg << " " << sh.offset_mm;
   }
+}
+
+TEST(Hybrid, ContactAwareStepKeepsTheImpactAndSkipsTheFlight) {
+  // A 2 mm grain flies 0.35 mm to a gelcoat block at 70 m/s. Paper mode: 1e-8 s throughout.
+  // contact_aware: the free flight at safety x stable, the contact at 1e-8 s; peak force, contact
+  // duration and rebound velocity agree within 1%, with fewer steps.
+  auto run = [](const char* mode) {
+    auto yaml = fmt::format(R"(materials:
+  sand: {{density: 2650, youngs_modulus: 90 GPa, poisson_ratio: 0.2}}
+  gelcoat: {{density: 1400, youngs_modulus: 7 GPa, poisson_ratio: 0.33}}
+target:
+  shape: {{type: box, min: [-4 mm, -4 mm, -4 mm], max: [4 mm, 4 mm, 0]}}
+  spacing: 0.5 mm
+  material: gelcoat
+  boundary: [{{type: clamped, region: {{type: box, min: [-1, -1, -1], max: [1, 1, -3.5 mm]}}}}]
+impactors:
+  - {{material: sand, diameter: 2 mm, position: [0.1 mm, 0.2 mm, 1.35 mm], velocity: [0, 0, -70 m/s]}}
+contact: {{restitution: 0.5}}
+pd: {{compression: elastic}}
+time: {{end: 16 us, max_step: 1e-8 s, adaptive: {}}}
+)", mode);
+    Scenario sc = test::scenario(yaml);
+    Simulation sim(sc);
+    const Sphere& s = sim.system().spheres[0];
+    struct R { double peak = 0, t_contact = 0, vz = 0, dt_free = 0, dt_contact = 1; long steps = 0; } r;
+    while (sim.system().time < sc.time.end) {
+      sim.step(sc.time.end);
+      const double dt = sim.time_step().dt;
+      if (norm(s.force) > 0) {
+        r.t_contact += dt;
+        r.dt_contact = std::min(r.dt_contact, dt);
+        r.peak = std::max(r.peak, norm(s.force));
+      } else if (sim.system().time < 4e-6) {
+        r.dt_free = std::max(r.dt_free, dt);
+      }
+      ++r.steps;
+    }
+    EXPECT_NEAR(sim.system().time, sc.time.end, 1e-15);
+    r.vz = s.v.z;
+    return r;
+  };
+  const auto paper = run("paper"), aware = run("contact_aware");
+  std::printf("paper: %ld steps, peak %.4g N, contact %.4g s, vz %.4g; contact_aware: %ld steps (free flight dt %.3g s), peak %.4g N, contact %.4g s, vz %.4g\n",
+              paper.steps, paper.peak, paper.t_contact, paper.vz, aware.steps, aware.dt_free, aware.peak, aware.t_contact, aware.vz);
+  EXPECT_NEAR(paper.dt_free, 1e-8, 1e-20);
+  EXPECT_GT(aware.dt_free, 2e-8);          // the flight ran at the PD step
+  EXPECT_LE(aware.dt_contact, 1e-8 * (1 + 1e-12));  // the contact at the cap
+  EXPECT_LT(aware.steps, 0.8 * paper.steps);
+  EXPECT_NEAR(aware.peak / paper.peak, 1.0, 0.01);
+  EXPECT_NEAR(aware.t_contact / paper.t_contact, 1.0, 0.01);
+  EXPECT_NEAR(aware.vz / paper.vz, 1.0, 0.01);
 }

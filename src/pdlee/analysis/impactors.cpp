@@ -92,6 +92,8 @@ nlohmann::ordered_json ImpactorLog::summary(const Simulation& sim) const {
     if (sc.impactors[k].aimed) {
       const Vec3 p = sc.impactors[k].aim_point;
       q["aim_point"] = {p.x, p.y, p.z};
+      const Vec3 c = sim.aim_contact_points()[k];
+      q["predicted_first_contact"] = {c.x, c.y, c.z};  // on the particles' envelope
     }
     q["peak_contact_force"] = tr.peak_force;
     q["contact_duration"] = tr.contact_time;

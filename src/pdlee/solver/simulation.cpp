@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "pdlee/dem/aim.hpp"
 #include "pdlee/dem/hertz_normal.hpp"
 #include "pdlee/geometry/regions.hpp"
 
@@ -100,6 +101,19 @@ void Simulation::setup() {
     sp.inertia = 0.4 * sp.mass * sp.radius * sp.radius;
     sp.x = im.position;
     sp.v = im.velocity;
+    if (im.aimed && norm(im.velocity) > 0) {
+      // aim at the particles' envelope, not the analytic surface: same speed, angle and gap
+      const Vec3 d = normalized(im.velocity);
+      if (const auto a = aim_at(b, im.aim_point, im.aim_normal, d, sp.radius)) {
+        const Vec3 c_analytic = im.aim_point + sp.radius * im.aim_normal;
+        sp.x = a->centre_at_touch - dot(c_analytic - im.position, d) * d;  // the same run-up distance
+        aim_contact_.push_back(a->contact_point);
+      } else {
+        aim_contact_.push_back(im.aim_point);
+      }
+    } else {
+      aim_contact_.push_back(im.position);
+    }
     sp.omega = im.spin;
     sys_.spheres.push_back(sp);
     sphere_material.push_back(m);

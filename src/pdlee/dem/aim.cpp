@@ -1,0 +1,65 @@
+#include "pdlee/dem/aim.hpp"
+
+#include <cmath>
+
+namespace pdlee {
+
+std::optional<Touch> first_touch(const PdBody& b, Vec3 c0, Vec3 d, double rs) {
+  const double reach = rs + 0.5 * b.spacing;
+  std::optional<Touch> best;
+  for (size_t i = 0; i < b.n; ++i) {
+    const Vec3 w = b.position(i) - c0;
+    const double along = dot(w, d), perp2 = dot(w, w) - along * along;
+    if (perp2 >= reach * reach) continue;
+    const double t = along - std::sqrt(reach * reach - perp2);  // |c0 + t d - x_i| = reach
+    if (!best || t < best->t) best = Touch{t, static_cast<uint32_t>(i), {}, {}};
+  }
+  if (best) {
+    best->centre = c0 + best->t * d;
+    best->point = best->centre + rs * normalized(b.position(best->particle) - best->centre);
+  }
+  return best;
+}
+
+std::optional<AimResult> aim_at(const PdBody& b, Vec3 p, Vec3 n, Vec3 d, double rs) {
+  // Only particles near the aim point can be touched first by a line passing near it.
+  const double back = 4 * (rs + b.spacing), keep = back + 2 * rs + 4 * b.spacing;
+  PdBody near;
+  near.spacing = b.spacing;
+  for (int a = 0; a < 3; ++a) { near.X[a].clear(); near.u[a].clear(); }
+  for (size_t i = 0; i < b.n; ++i) {
+    const Vec3 x = b.position(i);
+    if (norm(x - p) > keep) continue;
+    for (int a = 0; a < 3; ++a) { near.X[a].push_back(x[a]); near.u[a].push_back(0.0); }
+  }
+  near.n = near.X[0].size();
+  const Vec3 c_analytic = p + rs * n - back * d;
+  // Two directions normal to d span the possible lines.
+  const Vec3 e1 = normalized(std::abs(d.x) < 0.9 ? cross(d, Vec3{1, 0, 0}) : cross(d, Vec3{0, 1, 0})), e2 = cross(d, e1);
+  std::optional<AimResult> best;
+  Vec3 best_c0 = c_analytic;
+  auto consider = [&](Vec3 c0) {
+    const auto tc = first_touch(near, c0, d, rs);
+    if (!tc) return;
+    const double miss = norm(tc->point - p);
+    if (!best || miss < best->miss) {
+      best = AimResult{tc->centre, tc->point, miss};
+      best_c0 = c0;
+    }
+  };
+  // On a staircase surface (the lattice under a curved one) the touch jumps from corner to corner
+  // as the line moves: search the offsets on a grid first, then refine around the best.
+  const int m = 24;
+  const double span = 2.0 * b.spacing;
+  for (int a = -m; a <= m; ++a)
+    for (int c = -m; c <= m; ++c) consider(c_analytic + (span * a / m) * e1 + (span * c / m) * e2);
+  double h = span / m;
+  for (int level = 0; level < 12 && best; ++level, h *= 0.5) {
+    const Vec3 c = best_c0;
+    for (int a = -2; a <= 2; ++a)
+      for (int q = -2; q <= 2; ++q) consider(c + (h * a) * e1 + (h * q) * e2);
+  }
+  return best;
+}
+
+}  // namespace pdlee
