@@ -1,8 +1,8 @@
 # Section 5.1 of the seed paper: the layered leading-edge section struck normally at its apex by
 # a 2 mm sand grain (Table 4) at 70 m/s, a rigid DEM sphere in Hertz-Mindlin contact with every
-# PD particle (issue 4, in progress: no aiming keys yet, the grain starts 10 um above the apex).
+# PD particle (Eq. 10-14). The default scenario of ./run.sh.
 name: leading_edge_sand_impact
-description: Layered leading edge (Table 3), 2 mm sand grain at 70 m/s normal to the apex (DEM, issue 4 in progress)
+description: Layered leading edge (Table 3), 2 mm sand grain at 70 m/s normal to the apex (section 5.1)
 
 materials:
   sand:        {density: 2650 kg/m^3, youngs_modulus: 90 GPa,  poisson_ratio: 0.2}
@@ -42,23 +42,27 @@ target:
       region: {type: box, min: [18.5 mm, -25 mm, -1 mm], max: [25 mm, 25 mm, 41 mm]}
 
 impactors:
-  # the top particle row is at y = 19.75 mm, its surface at 20 mm; a 10 um gap
-  - {material: sand, diameter: 2 mm, position: [0, 21.01 mm, 20 mm], velocity: [0, -70 m/s, 0]}
-contact: {restitution: 0.5, friction: 0.3, effective_radius: pair}
+  # normal to the surface at the apex, mid-span, starting 50 um from the particles' envelope
+  - {material: sand, diameter: 2 mm, aim: {speed: 70 m/s, angle: 90 deg, offset: 0 mm, line: across, gap: 50 um}}
+contact: {restitution: 0.5, friction: 0.3, effective_radius: pair, effective_mass: pair}
 
 time:
-  end: 20 us
-  max_step: 2e-8 s             # about 290 steps per Hertz contact (5.8 us)
+  end: 30 us
+  max_step: 1e-8 s             # the paper's cap: about 580 steps per Hertz contact (5.8 us)
   safety: 0.8
+  adaptive: contact_aware      # the cap while the grain is in or near contact, the PD step otherwise (docs/validation.md)
 
 output:
-  interval: 50
+  interval: 300                 # steps between ParaView snapshots (about 20 MB each)
+  fields: [displacement, velocity, damage, von_mises, layer, contact_force, max_contact_force]
   images:
     - {field: damage, view: iso}
     - {field: damage, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], name: damage_section}
-    - {field: damage, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], hide_removed: true, name: damage_section_removed}
+    - {field: damage, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], zoom_center: [0, 17 mm, 20 mm], zoom_size: 8 mm, name: damage_section_zoom}
+    - {field: contact_force, view: top, zoom_center: [0, 20 mm, 20 mm], zoom_size: 5 mm, show_impactors: false, name: contact_force_top}
     - {field: displacement, view: iso}
-    - {field: stress, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], name: stress_section}
+    - {field: displacement, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], zoom_center: [0, 17 mm, 20 mm], zoom_size: 8 mm, name: displacement_section_zoom}
+    - {field: stress, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], zoom_center: [0, 17 mm, 20 mm], zoom_size: 8 mm, name: stress_section_zoom}
     - {field: layer, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], name: layers_section}
 
 metrics:

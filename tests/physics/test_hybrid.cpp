@@ -322,3 +322,51 @@ time: {{end: 16 us, max_step: 1e-8 s, adaptive: {}}}
   EXPECT_NEAR(aware.t_contact / paper.t_contact, 1.0, 0.01);
   EXPECT_NEAR(aware.vz / paper.vz, 1.0, 0.01);
 }
+
+TEST(Hybrid, SandGrainOnTheLeadingEdgeBalancesEnergy) {
+  // Section 5.1 at 1 mm (a smaller piece of the layered section): a 2 mm grain at 70 m/s, normal to
+  // the apex, e = 0.5, friction 0.3. It breaks gelcoat bonds and rebounds, and the energy balance
+  // closes within 2% of the grain's lost kinetic energy: lost = target kinetic + bond + released by
+  // broken bonds + damping and friction losses + contact energy.
+  std::string materials = test::kLaminateMaterials;
+  materials.replace(materials.find("materials:\n"), 11, "materials:\n  sand: {density: 2650, youngs_modulus: 90 GPa, poisson_ratio: 0.2}\n");
+  const std::string yaml = materials + R"(
+target:
+  shape: {type: leading_edge, apex_radius: 11.8 mm, apex_height: 20 mm, half_width: 8 mm, y_min: 8 mm, length: 12 mm}
+  spacing: 1 mm
+  layers:
+    - {name: gelcoat, material: gelcoat, thickness: 2 mm}
+    - {name: csm, material: csm, thickness: 2 mm}
+    - {name: glass_epoxy, material: glass_epoxy, thickness: 4 mm}
+  boundary:
+    - {type: clamped, region: {type: box, min: [-20 mm, 0, -1 mm], max: [20 mm, 11 mm, 13 mm]}}
+impactors:
+  - {material: sand, diameter: 2 mm, aim: {speed: 70 m/s, angle: 90 deg, gap: 20 um}}
+contact: {restitution: 0.5, friction: 0.3}
+time: {end: 11 us, max_step: 1e-8 s, adaptive: contact_aware}
+)";
+  Scenario sc = test::scenario(yaml);
+  Simulation sim(sc);
+  const Sphere& s = sim.system().spheres[0];
+  const double ke0 = 0.5 * s.mass * dot(s.v, s.v), E0 = sim.energies().total();
+  bool touched = false;
+  while (sim.system().time < sc.time.end) {
+    sim.step(sc.time.end);
+    touched = touched || norm(s.force) > 0;
+  }
+  const Energies e = sim.energies();
+  const double grain = 0.5 * s.mass * dot(s.v, s.v) + 0.5 * s.inertia * dot(s.omega, s.omega);
+  const double lost = ke0 - grain, target = e.kinetic - grain;
+  const double booked = target + e.bond + e.released + e.dissipated + e.contact;
+  std::printf("grain lost %.4g J: target kinetic %.4g, bond %.4g, released %.4g, contact losses %.4g, contact energy %.3g; "
+              "balance %.3g; %llu broken bonds; rebound %.4g m/s\n",
+              lost, target, e.bond, e.released, e.dissipated, e.contact, (booked - lost) / lost,
+              static_cast<unsigned long long>(sim.broken_this_run()), s.v.y);
+  ASSERT_TRUE(touched);
+  EXPECT_GT(s.v.y, 10.0);                       // rebounded
+  EXPECT_EQ(sim.sphere_contact().active(), 0u);  // and left
+  EXPECT_GT(sim.broken_this_run(), 50u);         // gelcoat bonds broke
+  EXPECT_GT(e.released, 0.02 * lost);            // and their energy is a real part of the balance
+  EXPECT_NEAR(booked / lost, 1.0, 0.02);
+  EXPECT_NEAR(e.total() / E0, 1.0, 0.02 * lost / E0);
+}

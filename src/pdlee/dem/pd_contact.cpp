@@ -11,6 +11,7 @@ namespace pdlee {
 SpherePdContact::SpherePdContact(const Scenario& sc, const PdBody& b, const std::vector<int>& sphere_material)
     : sphere_material_(sphere_material), nmat_(static_cast<int>(sc.materials.size())), law_(sc.contact) {
   pair_radius_ = sc.contact.pair_radius;
+  pair_mass_ = sc.contact.pair_mass;
   per_sphere_average_ = sc.contact.averaging == ContactSpec::Averaging::ParticlesPerSphere;
   particle_radius_ = 0.5 * b.spacing;  // lattice constant = PD particle diameter (section 4.2)
   skin_ = sc.contact.skin * b.spacing;
@@ -29,7 +30,7 @@ SpherePdContact::SpherePdContact(const Scenario& sc, const PdBody& b, const std:
 PairProps SpherePdContact::pd_pair(const Sphere& s, int k, int pd_material, double pd_mass) const {
   const auto& mp = pair_[sphere_material_[k] * nmat_ + pd_material];
   const double Rstar = pair_radius_ ? s.radius * particle_radius_ / (s.radius + particle_radius_) : s.radius;
-  return {mp.Estar, mp.Gstar, Rstar, s.mass * pd_mass / (s.mass + pd_mass)};
+  return {mp.Estar, mp.Gstar, Rstar, pair_mass_ ? s.mass * pd_mass / (s.mass + pd_mass) : s.mass};
 }
 
 bool SpherePdContact::needs_rebuild(const PdBody& b, const std::vector<Sphere>& spheres) const {

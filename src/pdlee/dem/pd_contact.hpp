@@ -67,7 +67,7 @@ class SpherePdContact {
   int nmat_ = 0;
   ContactLaw law_;
   double particle_radius_ = 0, skin_ = 0;
-  bool pair_radius_ = true, per_sphere_average_ = false;
+  bool pair_radius_ = true, pair_mass_ = true, per_sphere_average_ = false;
   std::unordered_map<uint64_t, Vec3> history_;  // tangential springs, one per contact
   double stored_ = 0, pair_work_ = 0, pair_power_ = 0, min_gap_ = 0;
   std::vector<SphereContactState> state_;

@@ -60,6 +60,13 @@ void write_vtu(const std::string& path, const Simulation& sim, const Fields& f) 
   pdata.push_back(make<double>("stress", "Float64", 9, n, [&](size_t i, int c) { return f.stress6[6 * i + map9[c]]; }));
   pdata.push_back(make<double>("von_mises", "Float64", 1, n, [&](size_t i, int) { return f.von_mises[i]; }));
   pdata.push_back(make<double>("mass", "Float64", 1, n, [&](size_t i, int) { return b.mass[i]; }));
+  if (!sim.system().spheres.empty()) {
+    std::vector<double> fc(3 * n, 0.0);
+    for (const auto& [i, fi] : sim.sphere_contact().particle_forces())
+      for (int c = 0; c < 3; ++c) fc[3 * i + c] += fi[c];
+    pdata.push_back(make<double>("contact_force", "Float64", 3, n, [&](size_t i, int c) { return fc[3 * i + c]; }));
+    pdata.push_back(make<double>("max_contact_force", "Float64", 1, n, [&](size_t i, int) { return sim.max_contact_force()[i]; }));
+  }
   std::erase_if(pdata, [&](const Array& a) { return !wanted(a.name.c_str()); });
   Array points = make<double>("Points", "Float64", 3, n, [&](size_t i, int c) { return b.X[c][i] + b.u[c][i]; });
   Array conn = make<int64_t>("connectivity", "Int64", 1, n, [&](size_t i, int) { return static_cast<int64_t>(i); });

@@ -85,12 +85,31 @@ void render_png(const RenderRequest& q, const std::string& path) {
     const double scale = std::min((x1 - x0) / (uhi - ulo + 2 * pad), (y1 - y0) / (vhi - vlo + 2 * pad));
     const double cu = 0.5 * (ulo + uhi), cv = 0.5 * (vlo + vhi);
     const double xm = 0.5 * (x0 + x1), ym = 0.5 * (y0 + y1);
-    std::vector<size_t> order(idx.size());
+    // particles 0..n-1, then the balls: one depth order for all
+    std::vector<size_t> balls;
+    for (size_t k = 0; k < q.balls.size(); ++k) {
+      const auto& bl = q.balls[k];
+      if (q.section_normal && dot(bl.centre - *q.section_point, *q.section_normal) > bl.radius) continue;
+      balls.push_back(k);
+      pd.push_back(dot(bl.centre, cam) + bl.radius);
+    }
+    std::vector<size_t> order(idx.size() + balls.size());
     std::iota(order.begin(), order.end(), 0);
     std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return pd[a] < pd[b]; });  // far first
     const double rad = std::max(0.8, 0.6 * q.particle_diameter * scale);
     const double dr = dhi > dlo ? dhi - dlo : 1.0;
     for (size_t k : order) {
+      if (k >= idx.size()) {
+        const auto& bl = q.balls[balls[k - idx.size()]];
+        const double X = xm + (dot(bl.centre, right) - cu) * scale, Y = ym - (dot(bl.centre, upv) - cv) * scale;
+        cairo_arc(cr, X, Y, bl.radius * scale, 0, 2 * M_PI);
+        cairo_set_source_rgb(cr, 0.62, 0.6, 0.55);
+        cairo_fill_preserve(cr);
+        cairo_set_source_rgb(cr, 0.15, 0.15, 0.15);
+        cairo_set_line_width(cr, 1.5);
+        cairo_stroke(cr);
+        continue;
+      }
       double r, g, b;
       colormap((q.values[idx[k]] - vmin) / (vmax - vmin), r, g, b);
       const double shade = 0.7 + 0.3 * (pd[k] - dlo) / dr;  // nearer is brighter

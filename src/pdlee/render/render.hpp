@@ -19,6 +19,13 @@ struct RenderRequest {
   std::string title, label;  // label: colour-bar caption with unit
   std::vector<std::string> categories;  // non-empty: values are indices 0..n-1, legend shows these names
   int width = 900, height = 700;
+  // Rigid spheres (sand grains), drawn grey with an outline, in depth order with the particles; in a
+  // section view only those the cut plane passes through or that lie on the kept side.
+  struct Ball {
+    Vec3 centre;
+    double radius = 0;
+  };
+  std::vector<Ball> balls;
 };
 
 // Camera direction (from the scene towards the camera) and up vector for a named view.

@@ -772,6 +772,11 @@ void read_output(MapReader o, OutputSpec& out) {
     if (is.min && is.max && !(*is.max > *is.min)) im.fail("max", "max must exceed min");
     is.deformed = im.boolean("deformed");
     is.hide_removed = im.boolean("hide_removed");
+    is.zoom_center = im.opt_vec3("zoom_center");
+    is.zoom_size = im.opt_quantity("zoom_size");
+    if (is.zoom_center.has_value() != is.zoom_size.has_value())
+      im.fail(is.zoom_center ? "zoom_size" : "zoom_center", "a zoom needs both zoom_center and zoom_size");
+    is.show_impactors = im.boolean("show_impactors");
     is.name = im.opt_string("name").value_or(is.field + "_" + is.view + (is.section_point ? "_section" : ""));
     for (char c : is.name)
       if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) im.fail("name", "use letters, digits, '_' and '-' only");
@@ -1022,6 +1027,7 @@ static Scenario load_text(const std::string& text, const std::string& display_na
     sc.contact.restitution = c.number("restitution");
     sc.contact.friction = c.number("friction");
     sc.contact.pair_radius = c.enumeration("effective_radius") == "pair";
+    sc.contact.pair_mass = c.enumeration("effective_mass") == "pair";
     sc.contact.clip_attraction = c.boolean("clip_attraction");
     sc.contact.damping = c.enumeration("damping") == "restitution" ? ContactSpec::Damping::Restitution : ContactSpec::Damping::TsujiLammps2021;
     sc.contact.averaging = c.enumeration("averaging") == "spheres_per_particle" ? ContactSpec::Averaging::SpheresPerParticle

@@ -128,10 +128,14 @@ struct ImageSpec {
   std::optional<double> min, max;
   bool deformed = true;
   bool hide_removed = false;
+  std::optional<Vec3> zoom_center;
+  std::optional<double> zoom_size;
+  bool show_impactors = true;
 };
 
 inline const std::vector<std::string> kSnapshotFields = {"displacement", "velocity", "force", "damage", "material",
-                                                        "layer", "stress", "von_mises", "mass"};
+                                                        "layer", "stress", "von_mises", "mass", "contact_force",
+                                                        "max_contact_force"};
 
 struct OutputSpec {
   std::vector<std::string> fields = kSnapshotFields;
@@ -171,6 +175,7 @@ struct ContactSpec {
   enum class Averaging { SpheresPerParticle, ParticlesPerSphere };  // readings (A) and (B) of N_k (method.md)
   double restitution = 1.0, friction = 0.3, rolling_friction = 0.0;
   bool pair_radius = true;  // R* = R_s r_p / (R_s + r_p); false: R* = R_s (flat target)
+  bool pair_mass = true;    // m* = m_s m_p / (m_s + m_p); false: m* = m_s (damping only)
   bool clip_attraction = false;
   Damping damping = Damping::Restitution;
   Averaging averaging = Averaging::SpheresPerParticle;

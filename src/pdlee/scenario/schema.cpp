@@ -161,10 +161,12 @@ std::vector<KeySpec> build() {
   s.push_back(def(range(key("output.timeseries_interval", KT::Integer, "Steps between timeseries.csv rows (0 = about 100 rows, at most one per 5 steps)"), 0, 1e12), "0"));
   s.push_back(def(key("output.snapshots", KT::Bool, "Write VTU snapshots and the .pvd collection"), "true"));
   s.push_back(def(key("output.fields", KT::StringList,
-                      "Point fields in the VTU snapshots, any of: displacement, velocity, force, damage, material, layer, stress, von_mises, mass"),
-                  "[displacement, velocity, force, damage, material, layer, stress, von_mises, mass]"));
+                      "Point fields in the VTU snapshots, any of: displacement, velocity, force, damage, material, layer, stress, von_mises, mass, "
+                      "contact_force (force of the spheres on each PD particle, N, Eq. 13), max_contact_force (its largest magnitude so far)"),
+                  "[displacement, velocity, force, damage, material, layer, stress, von_mises, mass, contact_force, max_contact_force]"));
   s.push_back(key("output.images", KT::List, "PNG pictures of the final state"));
-  s.push_back(req(e("output.images[].field", {"damage", "displacement", "stress", "velocity", "material", "layer", "force"}, "", "Field to colour by")));
+  s.push_back(req(e("output.images[].field", {"damage", "displacement", "stress", "velocity", "material", "layer", "force", "contact_force"}, "",
+                        "Field to colour by (contact_force: the largest contact force each particle has felt, Fig. 10)")));
   s.push_back(e("output.images[].view", {"iso", "top", "bottom", "front", "back", "left", "right"}, "iso", "Viewing direction"));
   s.push_back(key("output.images[].title", KT::String, "Title (default: field and time)"));
   s.push_back(v3("output.images[].section_point", dim::length, "Section view: a point on the cut plane"));
@@ -177,6 +179,9 @@ std::vector<KeySpec> build() {
   s.push_back(def(key("output.images[].deformed", KT::Bool, "Draw particles at their current positions"), "true"));
   s.push_back(def(key("output.images[].hide_removed", KT::Bool,
                       "Leave out particles with damage above metrics.damage_threshold (the removed material, Fig. 12)"), "false"));
+  s.push_back(v3("output.images[].zoom_center", dim::length, "Zoom: draw only the particles in a cube around this point (reference positions)"));
+  s.push_back(positive(q("output.images[].zoom_size", dim::length, "", "Zoom: edge of that cube")));
+  s.push_back(def(key("output.images[].show_impactors", KT::Bool, "Draw the DEM spheres (grey, outlined)"), "true"));
 
   s.push_back(key("indenters", KT::List, "Rigid spherical indenters of LAMMPS's `fix indent` form (force density K (R - r)^2)"));
   s.push_back(req(v3("indenters[].center", dim::length, "Centre at t = 0")));
@@ -205,6 +210,9 @@ std::vector<KeySpec> build() {
   s.push_back(def(range(key("contact.friction", KT::Number, "Coulomb friction coefficient lambda (Eq. 12)"), 0.0, 10.0), "0.3"));
   s.push_back(e("contact.effective_radius", {"pair", "sphere"}, "pair",
                 "R* of a sphere-PD-particle pair: R_s r_p/(R_s + r_p) (pair) or R_s (sphere, flat target)"));
+  s.push_back(e("contact.effective_mass", {"pair", "sphere"}, "pair",
+                "m* in the damping of a sphere-PD-particle pair: m_s m_p/(m_s + m_p) (pair, as LAMMPS) or m_s (sphere: the target taken as a "
+                "half-space, so that e refers to the grain's rebound)"));
   s.push_back(def(key("contact.clip_attraction", KT::Bool, "Never let the damped normal force pull; the damping is then set so that the restitution obtained still equals contact.restitution"), "false"));
   s.push_back(e("contact.damping", {"restitution", "tsuji_lammps2021"}, "restitution",
                 "restitution: damping from e, recovered exactly (method.md option 1); tsuji_lammps2021: LAMMPS 29Sep2021's `damping tsuji` "

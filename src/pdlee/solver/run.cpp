@@ -55,6 +55,7 @@ const char* field_label(const std::string& f) {
   if (f == "stress") return "von Mises (Pa)";
   if (f == "velocity") return "|v| (m/s)";
   if (f == "force") return "|f| (N)";
+  if (f == "contact_force") return "peak contact force (N)";
   if (f == "material") return "material";
   return "layer";
 }
@@ -74,12 +75,25 @@ void write_images(const Simulation& sim, const Fields& f, const std::string& dir
       else if (im.field == "stress") val = f.von_mises[i];
       else if (im.field == "velocity") val = std::sqrt(b.v[0][i] * b.v[0][i] + b.v[1][i] * b.v[1][i] + b.v[2][i] * b.v[2][i]);
       else if (im.field == "force") val = f.force_magnitude[i];
+      else if (im.field == "contact_force") val = sim.max_contact_force().empty() ? 0.0 : sim.max_contact_force()[i];
       else if (im.field == "material") val = b.material[i];
       else val = b.layer[i];
       // removed material (damage above the threshold) is drawn as a gap: NaN values are skipped
       r.values[i] = im.hide_removed && f.damage[i] > sc.damage_threshold ? std::numeric_limits<double>::quiet_NaN() : val;
+      if (im.zoom_center) {
+        const Vec3 X{b.X[0][i], b.X[1][i], b.X[2][i]};
+        for (int d = 0; d < 3; ++d)
+          if (std::abs(X[d] - (*im.zoom_center)[d]) > 0.5 * *im.zoom_size) r.values[i] = std::numeric_limits<double>::quiet_NaN();
+      }
     }
     r.particle_diameter = b.spacing;
+    if (im.show_impactors)
+      for (const auto& s : sim.system().spheres) {
+        bool in = true;  // in a zoomed picture, only the grains inside the window
+        if (im.zoom_center)
+          for (int d = 0; d < 3; ++d) in = in && std::abs(s.x[d] - (*im.zoom_center)[d]) < 0.5 * *im.zoom_size + s.radius;
+        if (in) r.balls.push_back({s.x, s.radius});
+      }
     r.view = im.view;
     r.section_point = im.section_point;
     r.section_normal = im.section_normal;

@@ -45,6 +45,8 @@ class Simulation {
   [[nodiscard]] double contact_limit() const;
   [[nodiscard]] bool contact_near() const;  // a sphere touches something or could within the next free step
   [[nodiscard]] const SpherePdContact& sphere_contact() const { return sphere_contact_; }
+  // Per PD particle: the largest magnitude of the spheres' contact force so far (N); empty without spheres.
+  [[nodiscard]] const std::vector<double>& max_contact_force() const { return max_contact_force_; }
   // Per impactor: the predicted first contact point with the undeformed particles (aimed ones).
   [[nodiscard]] const std::vector<Vec3>& aim_contact_points() const { return aim_contact_; }
   // Recomputes forces from the current state (after a caller edited u or v directly).
@@ -79,7 +81,8 @@ class Simulation {
   bool adaptive_ = false;
   std::vector<int> target_materials_;  // PD and wall materials a sphere may hit
   std::vector<int> sphere_material_;
-  std::vector<Vec3> aim_contact_;  // per impactor: where an aimed one will first touch the particles (else its start)
+  std::vector<Vec3> aim_contact_;
+  std::vector<double> max_contact_force_;  // per impactor: where an aimed one will first touch the particles (else its start)
   std::vector<uint32_t> clamped_;
   std::vector<uint32_t> driven_;
   std::vector<Vec3> driven_v_;
