@@ -442,6 +442,45 @@ def test_interrupt_on_snapshot_step(tmp):
         check(r.GetErrorCode() == 0 and g.GetNumberOfPoints() == s["particles"], f"every-step run: {f} loads")
 
 
+def test_grain(tmp):
+    """A DEM grain: impactors.csv, summary impactors, contact-force fields, adaptive dt."""
+    out = os.path.join(tmp, "grain")
+    r, _ = run(["run", os.path.join(SRC, "tests", "fixtures", "good", "grain_on_plate.yaml"), "-o", out, "--progress", "none"],
+               timeout=300)
+    check(r.returncode == 0, "grain run exits 0", r.stderr[-2000:])
+    s = json.load(open(os.path.join(out, "summary.json")))
+    imp = s.get("impactors", [])
+    check(len(imp) == 1, "summary.json has one impactor")
+    g = imp[0]
+    for k in ["peak_contact_force", "contact_duration", "max_penetration", "rebound_velocity", "restitution", "work_on_target",
+              "kinetic_energy_lost", "first_contact_time", "max_overlap"]:
+        check(k in g, f"impactor key {k}")
+    check(g["peak_contact_force"] > 10 and 1e-6 < g["contact_duration"] < 11e-6, "grain touched: force and duration plausible",
+          f"{g['peak_contact_force']} N, {g['contact_duration']} s")
+    check(g["rebound_velocity"][2] > 0 and 0 < g["restitution"] < 1, "grain rebounded with 0 < e < 1", str(g["restitution"]))
+    check(0 < g["work_on_target"] < g["kinetic_energy_lost"], "work on target below the grain's lost energy")
+    rows = list(csv.DictReader(open(os.path.join(out, "impactors.csv"))))
+    touching = [x for x in rows if int(x["pd_contacts"]) > 0]
+    check(len(touching) >= 200, "impactors.csv: every step in contact written (>= 200 rows)", str(len(touching)))
+    check(max(float(x["normal_force"]) for x in touching) <= g["peak_contact_force"] * (1 + 1e-9), "impactors.csv force <= peak")
+    pen = [float(x["penetration"]) for x in touching]
+    check(abs(max(pen) - g["max_penetration"]) <= 1e-9 * max(pen) + 1e-15, "impactors.csv penetration peak = max_penetration")
+    dts = {float(x["dt"]) for x in rows}
+    check(len(dts) >= 2 and min(dts) <= 1e-8 * (1 + 1e-6) and max(dts) > 2e-8, "contact-aware: fine steps in contact, PD steps outside",
+          str(sorted(dts)[:3]) + " ... " + str(max(dts)))
+    ts = list(csv.DictReader(open(os.path.join(out, "timeseries.csv"))))
+    check(abs(float(ts[-1]["time"]) - 12e-6) < 1e-15, "the run ends exactly at time.end", ts[-1]["time"])
+    entries = read_pvd(os.path.join(out, "run.pvd"), "grain run")
+    _, grid = read_vtu(os.path.join(out, entries[-1][1]))
+    pd = grid.GetPointData()
+    check(pd.GetArray("contact_force") is not None and pd.GetArray("contact_force").GetNumberOfComponents() == 3,
+          "VTU has contact_force (3 components)")
+    mx = vtk_to_numpy(pd.GetArray("max_contact_force"))
+    check(mx.max() > 1 and (mx > 0).sum() >= 4, "VTU max_contact_force: the touched particles", f"max {mx.max()}, {(mx > 0).sum()} > 0")
+    for name in ["contact_force_top", "damage_section"]:
+        check(png_size(os.path.join(out, "images", name + ".png")) == (400, 300), f"picture {name}.png")
+
+
 def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__)
@@ -454,8 +493,10 @@ def main():
         t2 = time.monotonic()
         test_interrupt_on_snapshot_step(tmp)
         t3 = time.monotonic()
+        test_grain(tmp)
+        t4 = time.monotonic()
     print(f"PASS: {n_checks} checks (full run {t1 - t0:.1f} s, interrupt {t2 - t1:.1f} s, "
-          f"interrupt on a snapshot step {t3 - t2:.1f} s)")
+          f"interrupt on a snapshot step {t3 - t2:.1f} s, grain {t4 - t3:.1f} s)")
 
 
 if __name__ == "__main__":

@@ -40,7 +40,7 @@ void render_png(const RenderRequest& q, const std::string& path) {
   Vec3 cam, up;
   if (q.section_normal) {
     cam = normalized(*q.section_normal);  // look at the cut face from the removed side
-    up = std::abs(cam.y) > 0.9 ? Vec3{0, 0, -1} : Vec3{0, 1, 0};
+    up = std::abs(cam.y) > 0.9 ? Vec3{0, 0, 1} : Vec3{0, 1, 0};  // a cut normal to y: z up
   } else {
     view_basis(q.view, cam, up);
   }
