@@ -59,7 +59,7 @@ target:
 impactors:
   - {{material: sand, diameter: 2 mm, position: [{:.17g}, 0, 0], velocity: [{:.17g}, {:.17g}, 0]}}
   - {{material: sand, diameter: 2 mm, position: [{:.17g}, 0, 0], velocity: [{:.17g}, {:.17g}, 0]}}
-contact: {{damping: tsuji_lammps2021, restitution: {}, friction: {}}}
+contact: {{damping: tsuji_lammps2021, clip_attraction: false, restitution: {}, friction: {}}}
 time: {{end: 8 us, step: {}}}
 )", -(R + 0.5 * gap), 0.5 * vn, 0.5 * vt, R + 0.5 * gap, -0.5 * vn, -0.5 * vt, L.at("e_input"), L.at("mu"), L.at("dt"));
     Scenario sc = test::scenario(yaml);
@@ -210,4 +210,54 @@ TEST(Dem, CellListFindsExactlyTheBruteForcePairs) {
   EXPECT_GT(checked, 1000u);        // the spheres did touch many particles
   EXPECT_LT(c.rebuilds(), 150u);    // and the lists were reused
   EXPECT_GE(c.rebuilds(), 12u);     // and rebuilt at least at every jump
+}
+
+TEST(Dem, ObliqueGrainSlidesOnAWallAsTheoryPredicts) {
+  // Through the solver: a 2 mm grain hits a gelcoat wall at v_n = 1, v_t = 3 m/s (gross sliding:
+  // v_t/v_n > 7/2 mu (1 + e)), e = 0.5, mu = 0.3. Delta v_t = mu (1 + e_measured) v_n (1%); spin =
+  // integral of (R - delta/2) |F_t| dt / I (1e-9, with velocity Verlet's weights) = 5 Delta v_t / (2R)
+  // (1%, delta/R = 0.5%); |F_t| <= mu F_n at every step. The normal force never pulls (the default
+  // clip_attraction), so the normal impulse is the integral of the force the friction is capped by.
+  auto yaml = R"(materials:
+  sand: {density: 2650, youngs_modulus: 90 GPa, poisson_ratio: 0.2}
+  gelcoat: {density: 1400, youngs_modulus: 7 GPa, poisson_ratio: 0.33}
+target:
+  shape: {type: box, min: [1, 1, 1], max: [1.001, 1.001, 1.001]}
+  spacing: 1 mm
+  material: gelcoat
+impactors:
+  - {material: sand, diameter: 2 mm, position: [0, 0, 1.00001 mm], velocity: [3 m/s, 0, -1 m/s]}
+walls:
+  - {point: [0, 0, 0], normal: [0, 0, 1], material: gelcoat}
+contact: {restitution: 0.5, friction: 0.3}
+time: {end: 30 us, step: 1e-9 s}
+)";
+  Scenario sc = test::scenario(yaml);
+  Simulation sim(sc);
+  const Sphere& s = sim.system().spheres[0];
+  const double R = s.radius, dt = sim.time_step().dt;
+  double lever_impulse = 0, max_ratio = 0, max_delta = 0;
+  auto lever_ft = [&] {
+    const double delta = R - s.x.z;
+    if (delta <= 0) return 0.0;
+    max_delta = std::max(max_delta, delta);
+    const double fn = s.force.z, ft = std::hypot(s.force.x, s.force.y);
+    if (fn > 0) max_ratio = std::max(max_ratio, ft / fn);
+    return (R - 0.5 * delta) * ft;
+  };
+  lever_impulse += 0.5 * dt * lever_ft();
+  while (sim.system().time < sc.time.end) {
+    sim.step();
+    lever_impulse += dt * lever_ft();
+  }
+  lever_impulse -= 0.5 * dt * lever_ft();
+  const double e = s.v.z / 1.0, dvt = 3 - s.v.x;
+  std::printf("e %.4f, dvt %.5g (mu (1+e) vn = %.5g), spin %.6g (lever impulse / I %.6g, 5 dvt/(2R) %.6g), max |Ft|/Fn %.6g, delta/R %.3g\n",
+              e, dvt, 0.3 * (1 + e), s.omega.y, lever_impulse / s.inertia, 5 * dvt / (2 * R), max_ratio, max_delta / R);
+  EXPECT_NEAR(e, 0.5, 0.005);
+  EXPECT_NEAR(dvt / (0.3 * (1 + e) * 1.0), 1.0, 0.01);
+  EXPECT_NEAR(std::abs(s.omega.y) / (lever_impulse / s.inertia), 1.0, 1e-9);
+  EXPECT_NEAR(std::abs(s.omega.y) / (5 * dvt / (2 * R)), 1.0, 0.01);
+  EXPECT_LT(max_delta / R, 0.01);
+  EXPECT_LE(max_ratio, 0.3 * (1 + 1e-12));
 }

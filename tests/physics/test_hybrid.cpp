@@ -123,43 +123,59 @@ TEST(Hybrid, MomentumIsConservedExactly) {
 }
 
 TEST(Hybrid, TwoGrainsCollideHeadOnAsHertzPredicts) {
-  // Two 2 mm sand grains at +-5 m/s (the PD target is one particle far away): closed-form Hertz
-  // with R* = R/2, m* = m/2, approach speed 10 m/s; 400+ steps per contact.
-  auto yaml = R"(materials:
-  sand: {density: 2650, youngs_modulus: 90 GPa, poisson_ratio: 0.2}
+  // Two spheres head-on through the solver (the PD target is one particle far away), against
+  // closed-form Hertz with R* = R1 R2/(R1 + R2), m* = m1 m2/(m1 + m2), e = 1; >= 400 steps per contact.
+  struct Case {
+    double d1, d2, v1, v2;
+    const char *m1, *m2;
+  };
+  const Case cases[] = {{2e-3, 2e-3, 5, -5, "sand", "sand"},
+                        {1e-3, 3e-3, 30, -2, "sand", "sand"},
+                        {2e-3, 4e-3, 1, -0.5, "sand", "gelcoat"},
+                        {0.1, 0.1, 0.01, -0.01, "soft", "soft"}};  // section 3.1's sphere and material
+  for (const auto& c : cases) {
+    auto yaml = fmt::format(R"(materials:
+  sand: {{density: 2650, youngs_modulus: 90 GPa, poisson_ratio: 0.2}}
+  gelcoat: {{density: 1400, youngs_modulus: 7 GPa, poisson_ratio: 0.33}}
+  soft: {{density: 1100, youngs_modulus: 1e8, poisson_ratio: 0.25}}
 target:
-  shape: {type: box, min: [1, 1, 1], max: [1.001, 1.001, 1.001]}
+  shape: {{type: box, min: [10, 10, 10], max: [10.001, 10.001, 10.001]}}
   spacing: 1 mm
   material: sand
 impactors:
-  - {material: sand, diameter: 2 mm, position: [-1.001 mm, 0, 0], velocity: [5 m/s, 0, 0]}
-  - {material: sand, diameter: 2 mm, position: [1.001 mm, 0, 0], velocity: [-5 m/s, 0, 0]}
-contact: {restitution: 1, friction: 0.3}
-time: {end: 6 us, step: 1e-9 s}
-)";
-  Scenario sc = test::scenario(yaml);
-  Simulation sim(sc);
-  const auto& sp = sim.system().spheres;
-  HertzNormal law;
-  law.Estar = HertzNormal::effective_modulus(90e9, 0.2, 90e9, 0.2);
-  law.Rstar = 0.5e-3;
-  law.mstar = 0.5 * sp[0].mass;
-  const double vrel = 10;
-  const double dmax = law.max_overlap(vrel), fmax = law.force(dmax, 0), tc = law.contact_time(vrel);
-  ASSERT_LT(sim.time_step().dt, tc / 400);
-  ContactTrace trace;
-  double overlap = 0;
-  while (sim.system().time < 6e-6) {  // contact lasts about 3.5 us
-    sim.step();
-    trace.add(norm(sp[0].force), sim.system().time);
-    overlap = std::max(overlap, 2e-3 - norm(sp[1].x - sp[0].x));
+  - {{material: {}, diameter: {}, position: [{:.17g}, 0, 0], velocity: [{}, 0, 0]}}
+  - {{material: {}, diameter: {}, position: [{:.17g}, 0, 0], velocity: [{}, 0, 0]}}
+contact: {{restitution: 1, friction: 0.3}}
+time: {{end: 1, step: 1e-9 s}}
+)", c.m1, c.d1, -0.5 * c.d1 - 1e-9, c.v1, c.m2, c.d2, 0.5 * c.d2 + 1e-9, c.v2);
+    Scenario sc = test::scenario(yaml);
+    Simulation sim(sc);
+    const auto& sp = sim.system().spheres;
+    const auto &a = sc.materials[sc.material_index(c.m1)], &b2 = sc.materials[sc.material_index(c.m2)];
+    HertzNormal law;
+    law.Estar = HertzNormal::effective_modulus(a.youngs_modulus, a.poisson_ratio, b2.youngs_modulus, b2.poisson_ratio);
+    law.Rstar = sp[0].radius * sp[1].radius / (sp[0].radius + sp[1].radius);
+    law.mstar = sp[0].mass * sp[1].mass / (sp[0].mass + sp[1].mass);
+    const double vrel = c.v1 - c.v2;
+    const double dmax = law.max_overlap(vrel), fmax = law.force(dmax, 0), tc = law.contact_time(vrel);
+    sim.set_dt(tc / 500);
+    ContactTrace trace;
+    double overlap = 0;
+    const double p0 = sp[0].mass * sp[0].v.x + sp[1].mass * sp[1].v.x;
+    while (trace.t_out < 0 && sim.system().time < 3 * tc) {
+      sim.step();
+      trace.add(norm(sp[0].force), sim.system().time);
+      overlap = std::max(overlap, sp[0].radius + sp[1].radius - norm(sp[1].x - sp[0].x));
+    }
+    const std::string what = fmt::format("{} mm {} at {} m/s on {} mm {} at {} m/s", c.d1 * 1e3, c.m1, c.v1, c.d2 * 1e3, c.m2, c.v2);
+    std::printf("%s: peak %.5g N (Hertz %.5g), overlap %.5g m (%.5g), contact %.5g s (%.5g)\n", what.c_str(), trace.peak, fmax, overlap,
+                dmax, trace.duration(), tc);
+    EXPECT_NEAR(trace.peak / fmax, 1.0, 0.01) << what;
+    EXPECT_NEAR(overlap / dmax, 1.0, 0.01) << what;
+    EXPECT_NEAR(trace.duration() / tc, 1.0, 0.01) << what;
+    EXPECT_NEAR((sp[0].v.x - sp[1].v.x) / -vrel, 1.0, 1e-3) << what;  // elastic: the relative velocity reverses
+    EXPECT_NEAR(sp[0].mass * sp[0].v.x + sp[1].mass * sp[1].v.x, p0, 1e-12 * sp[0].mass * std::abs(vrel));
   }
-  EXPECT_NEAR(trace.peak / fmax, 1.0, 0.01);
-  EXPECT_NEAR(overlap / dmax, 1.0, 0.01);
-  EXPECT_NEAR(trace.duration() / tc, 1.0, 0.01);
-  EXPECT_NEAR(sp[0].v.x / -5.0, 1.0, 1e-3);  // elastic: velocities swap sign
-  EXPECT_NEAR(sp[1].v.x / 5.0, 1.0, 1e-3);
-  EXPECT_NEAR(sp[0].mass * sp[0].v.x + sp[1].mass * sp[1].v.x, 0.0, 1e-12 * sp[0].mass * 5);
 }
 
 TEST(Hybrid, GrainOnAGelcoatWallInTheSolver) {

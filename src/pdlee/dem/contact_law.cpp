@@ -41,7 +41,7 @@ PairForce ContactLaw::evaluate(const PairProps& p, double delta, Vec3 n, Vec3 vr
   if (clip_ && r.fn < 0) r.fn = 0;
   // Coulomb cap (Eq. 12): restitution form on the repulsive part only, LAMMPS on |total normal force|
   const double fmax = mu_ * (lammps_ ? std::abs(r.fn) : std::max(r.fn, 0.0));
-  r.ft = MindlinTangential::step(xi, n, vt, kt, ct, fmax, dt);
+  r.ft = MindlinTangential::step(xi, n, vt, kt, ct, fmax, dt, nullptr, /*damping_in_reset=*/lammps_);
   r.on1 = r.ft + (-r.fn) * n;
   r.stored = 8.0 / 15.0 * p.Estar * std::sqrt(p.Rstar) * delta * delta * std::sqrt(delta) + 0.5 * kt * dot(xi, xi);
   return r;

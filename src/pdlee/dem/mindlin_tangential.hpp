@@ -29,9 +29,14 @@ struct MindlinTangential {
   }
 
   // The law itself for given stiffness kt, damping coefficient ct and sliding limit fmax: the spring
-  // xi is kept in the current tangent plane (its magnitude preserved), stretched by v_t dt, and reset
-  // on sliding so that |F_t| = fmax (xi = -(F_t - F_damp) / K_t, Luding's rescaling).
-  static Vec3 step(Vec3& xi, Vec3 n, Vec3 v_t, double kt, double ct, double fmax, double dt, bool* sliding = nullptr) {
+  // xi is kept in the current tangent plane (its magnitude preserved), stretched by v_t dt, and on
+  // sliding |F_t| = fmax along the trial force. The spring then carries the whole sliding force
+  // (xi = -F_t / K_t, as LIGGGHTS): were it set to -(F_t - F_damp) / K_t (Luding's reset, LAMMPS's,
+  // damping_in_reset), a damping force above the cap would leave the spring pointing along the slip
+  // and the friction would push the grain forward in the next step (10% less friction impulse for a
+  // 2 mm grain at e = 0.5, tests/physics/test_dem.cpp).
+  static Vec3 step(Vec3& xi, Vec3 n, Vec3 v_t, double kt, double ct, double fmax, double dt, bool* sliding = nullptr,
+                   bool damping_in_reset = false) {
     const double mag = norm(xi);
     xi -= dot(xi, n) * n;  // rotate into the tangent plane
     const double m2 = norm(xi);
@@ -43,7 +48,7 @@ struct MindlinTangential {
     if (sliding) *sliding = false;
     if (fm > fmax && fm > 0) {
       f = (fmax / fm) * f;
-      if (kt > 0) xi = (-1.0 / kt) * (f - fd);  // spring consistent with the capped force
+      if (kt > 0) xi = (-1.0 / kt) * (damping_in_reset ? f - fd : f);
       if (sliding) *sliding = true;
     }
     return f;

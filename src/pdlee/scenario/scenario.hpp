@@ -176,7 +176,7 @@ struct ContactSpec {
   double restitution = 1.0, friction = 0.3, rolling_friction = 0.0;
   bool pair_radius = true;  // R* = R_s r_p / (R_s + r_p); false: R* = R_s (flat target)
   bool pair_mass = true;    // m* = m_s m_p / (m_s + m_p); false: m* = m_s (damping only)
-  bool clip_attraction = false;
+  bool clip_attraction = true;
   Damping damping = Damping::Restitution;
   Averaging averaging = Averaging::SpheresPerParticle;
   double skin = 0.3;  // in spacings

@@ -213,7 +213,8 @@ std::vector<KeySpec> build() {
   s.push_back(e("contact.effective_mass", {"pair", "sphere"}, "pair",
                 "m* in the damping of a sphere-PD-particle pair: m_s m_p/(m_s + m_p) (pair, as LAMMPS) or m_s (sphere: the target taken as a "
                 "half-space, so that e refers to the grain's rebound)"));
-  s.push_back(def(key("contact.clip_attraction", KT::Bool, "Never let the damped normal force pull; the damping is then set so that the restitution obtained still equals contact.restitution"), "false"));
+  s.push_back(def(key("contact.clip_attraction", KT::Bool, "Never let the damped normal force pull (contacts push only; the damping is set so that the restitution obtained still equals "
+                      "contact.restitution). false: the damped force may pull at the end of a contact, as in LAMMPS without limit_damping"), "true"));
   s.push_back(e("contact.damping", {"restitution", "tsuji_lammps2021"}, "restitution",
                 "restitution: damping from e, recovered exactly (method.md option 1); tsuji_lammps2021: LAMMPS 29Sep2021's `damping tsuji` "
                 "(its e = 0.5 gives 0.616), for side-by-side checks"));
