@@ -234,12 +234,13 @@ TEST(Hybrid, EnergyBalanceWithDampingAndFriction) {
 TEST(Hybrid, AimedGrainsFirstTouchTheAimPoint) {
   // Normal and oblique shots at the apex and off it, across and along the blade, on a 1 mm shell:
   // the flight direction makes the asked angle with the surface (0.1 deg) and the first contact
-  // (the mean contact point of the first step with contact) lies within dx/2 of the aim point.
+  // (the contact point with the particle touched first) lies within dx/2 of the aim point.
   // The line of flight is aimed at the particles' envelope (dem/aim.cpp); aimed at the analytic
   // surface instead, the 30 deg shot missed by 0.56 dx. The grazing 20 deg shot is the exception: on
   // the staircase the lattice makes of the curved surface a 2-spacing grain at 20 deg can only touch
-  // protruding corners, and the best line over a fine search misses by 0.707 dx (a geometric limit,
-  // checked against 0.75 dx so that it does not get worse).
+  // protruding corners, and the best line over a fine search misses by 0.59 dx (a geometric limit,
+  // checked against 0.75 dx so that it does not get worse). The first contact also equals the one
+  // pdlee predicts (summary.json `predicted_first_contact`) to 1e-3 dx.
   struct Shot { double angle_deg, offset_mm; const char* line; };
   const Shot shots[] = {{90, 0, "across"},  {45, 0, "across"},   {30, 5, "across"}, {60, -8, "across"},
                         {45, 6, "along"},   {20, 3.3, "across"}, {90, 7, "across"}, {30, -4, "along"}};
@@ -267,22 +268,31 @@ time: {{end: 20 us, max_step: 1e-8 s}}
     for (int k = 0; k < 2000 && first.x > 1e8; ++k) {
       sim.step();
       if (norm(s.force) == 0) continue;
-      // where the grain first touches: the mean of its contact points with the particles it overlaps
-      // (on a lattice several particles can be touched in the same step, symmetrically)
-      Vec3 sum{0, 0, 0};
-      int count = 0;
+      // where the grain first touches: of the particles it overlaps in the first step with contact,
+      // the one it met earliest (overlap / closing speed back in time), or the mean over exact ties
+      // (symmetric places). The grain flew freely until this step, at its initial velocity.
+      const Vec3 v0 = im.velocity;
+      std::vector<std::pair<double, Vec3>> met;
+      double earliest = 0;
       for (size_t i = 0; i < b.n; ++i) {
         const Vec3 d = b.position(i) - s.x;
-        if (norm(d) - s.radius - 0.5 * b.spacing >= 0) continue;
-        sum += s.x + s.radius * normalized(d);
-        ++count;
+        const double overlap = s.radius + 0.5 * b.spacing - norm(d);
+        if (overlap <= 0) continue;
+        const double back = overlap / dot(v0, normalized(d));  // how long ago it touched this particle
+        met.emplace_back(back, s.x + s.radius * normalized(d));
+        earliest = std::max(earliest, back);
       }
+      Vec3 sum{0, 0, 0};
+      int count = 0;
+      for (const auto& [back, p] : met)
+        if (back >= earliest - 1e-6 * b.spacing / norm(v0)) { sum += p; ++count; }
       first = (1.0 / count) * sum;
     }
     ASSERT_LT(first.x, 1e8) << "no contact";
     std::printf("aim %s %.0f deg %+.1f mm: first contact %.3f dx from the aim point (predicted %.3f dx, %.3f dx from the prediction)\n", sh.line,
                 sh.angle_deg, sh.offset_mm, norm(first - im.aim_point) / b.spacing, norm(sim.aim_contact_points()[0] - im.aim_point) / b.spacing,
                 norm(first - sim.aim_contact_points()[0]) / b.spacing);
+    EXPECT_LT(norm(first - sim.aim_contact_points()[0]), 1e-3 * b.spacing) << sh.line << " " << sh.angle_deg << " " << sh.offset_mm;
     const double allowed = sh.angle_deg < 25 ? 0.75 : 0.5;
     EXPECT_LT(norm(first - im.aim_point), allowed * b.spacing) << sh.line << " " << sh.angle_deg << " " << sh.offset_mm;
   }

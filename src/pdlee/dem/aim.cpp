@@ -1,24 +1,37 @@
 #include "pdlee/dem/aim.hpp"
 
 #include <cmath>
+#include <vector>
 
 namespace pdlee {
 
 std::optional<Touch> first_touch(const PdBody& b, Vec3 c0, Vec3 d, double rs) {
   const double reach = rs + 0.5 * b.spacing;
-  std::optional<Touch> best;
+  std::vector<std::pair<double, uint32_t>> hits;
+  double tmin = 1e300;
   for (size_t i = 0; i < b.n; ++i) {
     const Vec3 w = b.position(i) - c0;
     const double along = dot(w, d), perp2 = dot(w, w) - along * along;
     if (perp2 >= reach * reach) continue;
     const double t = along - std::sqrt(reach * reach - perp2);  // |c0 + t d - x_i| = reach
-    if (!best || t < best->t) best = Touch{t, static_cast<uint32_t>(i), {}, {}};
+    hits.emplace_back(t, static_cast<uint32_t>(i));
+    tmin = std::min(tmin, t);
   }
-  if (best) {
-    best->centre = c0 + best->t * d;
-    best->point = best->centre + rs * normalized(b.position(best->particle) - best->centre);
+  if (hits.empty()) return std::nullopt;
+  // On a lattice several particles are often touched at once (a grain on the apex meets four):
+  // the contact point is the mean of theirs, as a step with contact would see it.
+  Touch r;
+  r.t = tmin;
+  r.centre = c0 + tmin * d;
+  int count = 0;
+  for (const auto& [t, i] : hits) {
+    if (t > tmin + 1e-6 * b.spacing) continue;  // exact ties (symmetric places) only
+    if (count == 0) r.particle = i;
+    r.point += r.centre + rs * normalized(b.position(i) - r.centre);
+    ++count;
   }
-  return best;
+  r.point = (1.0 / count) * r.point;
+  return r;
 }
 
 std::optional<AimResult> aim_at(const PdBody& b, Vec3 p, Vec3 n, Vec3 d, double rs) {
