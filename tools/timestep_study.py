@@ -48,6 +48,12 @@ def values(summary):
     v = {k: float(summary["metrics"][k]) for k, _ in METRICS}
     g = summary["impactors"][0]
     v.update({k: float(g[k]) for k, _ in GRAIN})
+    # energy balance: the grain's lost kinetic energy against what the target and the contact took
+    e = summary["energy"]
+    m, d = g["mass"], g["diameter"]
+    grain = 0.5 * m * sum(x * x for x in g["rebound_velocity"]) + 0.5 * 0.4 * m * (d / 2) ** 2 * sum(x * x for x in g["final_spin"])
+    booked = (e["kinetic"] - grain) + e["bond"] + e["released_by_broken_bonds"] + e["dissipated_in_contacts"] + e["contact"] + e["plastic"]
+    v["balance"] = (booked - g["kinetic_energy_lost"]) / g["kinetic_energy_lost"]
     v["steps"] = summary["derived"]["steps_run"]
     v["loop_s"] = summary["timing"]["loop_s"]
     return v
@@ -99,6 +105,10 @@ def main():
         f"({loop_p / aware['loop_s']:.2f}x faster).",
         "",
         f"All metrics within the allowance: {'yes' if ok_all else 'NO'}.",
+        "",
+        "Energy balance of each run, (target kinetic + bond + released + contact losses + contact energy",
+        "- the grain's lost kinetic energy) / the grain's lost kinetic energy: paper runs "
+        + ", ".join(f"{p['balance'] * 100:+.2f}%" for p in paper) + f"; contact-aware {aware['balance'] * 100:+.2f}%.",
         "",
         "![deviation per metric](images/timestep_study.png)",
         "",

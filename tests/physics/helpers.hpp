@@ -19,6 +19,25 @@ interfaces:
   - {between: [csm, glass_epoxy], fracture_energy: 500 J/m^2}
 )";
 
+// A 2 mm sand grain and a gelcoat wall z = 0 (the PD target is one particle far away); impactor,
+// contact and time are the caller's (YAML flow maps).
+inline std::string grain_on_wall_yaml(const std::string& impactor, const std::string& contact, const std::string& time) {
+  return fmt::format(R"(materials:
+  sand: {{density: 2650, youngs_modulus: 90 GPa, poisson_ratio: 0.2}}
+  gelcoat: {{density: 1400, youngs_modulus: 7 GPa, poisson_ratio: 0.33}}
+target:
+  shape: {{type: box, min: [1, 1, 1], max: [1.001, 1.001, 1.001]}}
+  spacing: 1 mm
+  material: gelcoat
+impactors:
+  - {{material: sand, diameter: 2 mm, {}}}
+walls:
+  - {{point: [0, 0, 0], normal: [0, 0, 1], material: gelcoat}}
+contact: {{{}}}
+time: {{{}}}
+)", impactor, contact, time);
+}
+
 inline Scenario scenario(const std::string& yaml) { return load_scenario_text(yaml, "test.yaml"); }
 
 // A box of nx x ny x nz cells of the given material. target_extra goes inside `target:` (indent

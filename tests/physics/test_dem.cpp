@@ -150,20 +150,8 @@ TEST(Dem, RollingResistanceSlowsTheSpinByItsImpulse) {
   // A spinning grain hits a wall head-on (no friction): the rolling torque mu_r R* F_n takes
   // mu_r R J_n / I off the spin about the tangential axis, J_n = m (v_out - v_in); the spin about
   // the normal (twisting) is left alone. Attraction is clipped: the torque acts on F_n > 0 only.
-  auto yaml = R"(materials:
-  sand: {density: 2650, youngs_modulus: 90 GPa, poisson_ratio: 0.2}
-  gelcoat: {density: 1400, youngs_modulus: 7 GPa, poisson_ratio: 0.33}
-target:
-  shape: {type: box, min: [1, 1, 1], max: [1.001, 1.001, 1.001]}
-  spacing: 1 mm
-  material: gelcoat
-impactors:
-  - {material: sand, diameter: 2 mm, position: [0, 0, 1.0001 mm], velocity: [0, 0, -10 m/s], spin: [3000, 0, 500]}
-walls:
-  - {point: [0, 0, 0], normal: [0, 0, 1], material: gelcoat}
-contact: {restitution: 0.7, friction: 0, rolling_friction: 0.05, clip_attraction: true}
-time: {end: 20 us, step: 5e-9 s}
-)";
+  const std::string yaml = test::grain_on_wall_yaml("position: [0, 0, 1.0001 mm], velocity: [0, 0, -10 m/s], spin: [3000, 0, 500]",
+                                                 "restitution: 0.7, friction: 0, rolling_friction: 0.05, clip_attraction: true", "end: 20 us, step: 5e-9 s");
   Scenario sc = test::scenario(yaml);
   Simulation sim(sc);
   const Sphere& s = sim.system().spheres[0];
@@ -218,20 +206,8 @@ TEST(Dem, ObliqueGrainSlidesOnAWallAsTheoryPredicts) {
   // integral of (R - delta/2) |F_t| dt / I (1e-9, with velocity Verlet's weights) = 5 Delta v_t / (2R)
   // (1%, delta/R = 0.5%); |F_t| <= mu F_n at every step. The normal force never pulls (the default
   // clip_attraction), so the normal impulse is the integral of the force the friction is capped by.
-  auto yaml = R"(materials:
-  sand: {density: 2650, youngs_modulus: 90 GPa, poisson_ratio: 0.2}
-  gelcoat: {density: 1400, youngs_modulus: 7 GPa, poisson_ratio: 0.33}
-target:
-  shape: {type: box, min: [1, 1, 1], max: [1.001, 1.001, 1.001]}
-  spacing: 1 mm
-  material: gelcoat
-impactors:
-  - {material: sand, diameter: 2 mm, position: [0, 0, 1.00001 mm], velocity: [3 m/s, 0, -1 m/s]}
-walls:
-  - {point: [0, 0, 0], normal: [0, 0, 1], material: gelcoat}
-contact: {restitution: 0.5, friction: 0.3}
-time: {end: 30 us, step: 1e-9 s}
-)";
+  const std::string yaml = test::grain_on_wall_yaml("position: [0, 0, 1.00001 mm], velocity: [3 m/s, 0, -1 m/s]", "restitution: 0.5, friction: 0.3",
+                                                 "end: 30 us, step: 1e-9 s");
   Scenario sc = test::scenario(yaml);
   Simulation sim(sc);
   const Sphere& s = sim.system().spheres[0];

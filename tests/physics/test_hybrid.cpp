@@ -181,20 +181,7 @@ time: {{end: 1, step: 1e-9 s}}
 TEST(Hybrid, GrainOnAGelcoatWallInTheSolver) {
   // validation.md A2: 2 mm sand on a gelcoat wall at 70 m/s, e = 1: 494 N, 137.7 um, 5.79 us (1%),
   // here through the solver's sphere integration (>= 200 steps per contact).
-  auto yaml = R"(materials:
-  sand: {density: 2650, youngs_modulus: 90 GPa, poisson_ratio: 0.2}
-  gelcoat: {density: 1400, youngs_modulus: 7 GPa, poisson_ratio: 0.33}
-target:
-  shape: {type: box, min: [1, 1, 1], max: [1.001, 1.001, 1.001]}
-  spacing: 1 mm
-  material: gelcoat
-impactors:
-  - {material: sand, diameter: 2 mm, position: [0, 0, 1.001 mm], velocity: [0, 0, -70 m/s]}
-walls:
-  - {point: [0, 0, 0], normal: [0, 0, 1], material: gelcoat}
-contact: {restitution: 1, friction: 0.3}
-time: {end: 8 us, step: 5e-9 s}
-)";
+  const std::string yaml = test::grain_on_wall_yaml("position: [0, 0, 1.001 mm], velocity: [0, 0, -70 m/s]", "restitution: 1, friction: 0.3", "end: 8 us, step: 5e-9 s");
   Scenario sc = test::scenario(yaml);
   Simulation sim(sc);
   const Sphere& s = sim.system().spheres[0];
