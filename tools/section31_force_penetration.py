@@ -31,6 +31,9 @@ E, NU, RHO, R, V = 1e8, 0.25, 1100.0, 0.05, 0.01
 def scenario(dx, rule):
     nz = round(0.24 / dx)
     top = nz * dx
+    # above the particle column nearest the block's centre, 10 um from its top particle (between
+    # four columns the grain would nest into the hollow of their envelopes, up to dx/3 lower)
+    xc = (math.floor(0.225 / dx) + 0.5) * dx
     return f"""name: section31_{rule}_{dx:g}
 description: Seed paper section 3.1, sphere on a PD block, dx = {dx:g} m, R* rule {rule}
 materials:
@@ -41,7 +44,7 @@ target:
   material: soft
   boundary: [{{type: clamped, region: {{type: box, min: [-1, -1, -1], max: [1, 1, {dx:.10g}]}}}}]
 impactors:
-  - {{material: soft, diameter: 0.1, position: [0.225, 0.225, {top + R + 1e-5:.10g}], velocity: [0, 0, -{V}]}}
+  - {{material: soft, diameter: 0.1, position: [{xc:.10g}, {xc:.10g}, {top + R + 1e-5:.10g}], velocity: [0, 0, -{V}]}}
 contact: {{restitution: 1, friction: 0.3, effective_radius: {rule}}}
 pd: {{compression: elastic}}
 time: {{end: 30 ms}}
