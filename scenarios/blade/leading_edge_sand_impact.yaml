@@ -58,11 +58,13 @@ output:
   images:
     - {field: damage, view: iso}
     - {field: damage, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], name: damage_section}
-    - {field: damage, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], zoom_center: [0, 17 mm, 20 mm], zoom_size: 8 mm, name: damage_section_zoom}
+    - {field: damage, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], zoom_center: [0, 18 mm, 20 mm], zoom_size: 9 mm, name: damage_section_zoom}
+    # during the impact (the grain is in contact from 0.7 to 9.5 us; peak force near 4 us)
+    - {field: damage, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], zoom_center: [0, 18 mm, 20 mm], zoom_size: 9 mm, at: 4 us, name: damage_section_zoom_4us}
+    - {field: stress, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], zoom_center: [0, 18 mm, 20 mm], zoom_size: 9 mm, at: 4 us, name: stress_section_zoom_4us}
+    - {field: displacement, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], zoom_center: [0, 18 mm, 20 mm], zoom_size: 9 mm, at: 4 us, name: displacement_section_zoom_4us}
     - {field: contact_force, view: top, zoom_center: [0, 20 mm, 20 mm], zoom_size: 5 mm, show_impactors: false, name: contact_force_top}
     - {field: displacement, view: iso}
-    - {field: displacement, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], zoom_center: [0, 17 mm, 20 mm], zoom_size: 8 mm, name: displacement_section_zoom}
-    - {field: stress, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], zoom_center: [0, 17 mm, 20 mm], zoom_size: 8 mm, name: stress_section_zoom}
     - {field: layer, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], name: layers_section}
 
 metrics:

@@ -477,8 +477,9 @@ def test_grain(tmp):
           "VTU has contact_force (3 components)")
     mx = vtk_to_numpy(pd.GetArray("max_contact_force"))
     check(mx.max() > 1 and (mx > 0).sum() >= 4, "VTU max_contact_force: the touched particles", f"max {mx.max()}, {(mx > 0).sum()} > 0")
-    for name in ["contact_force_top", "damage_section"]:
+    for name in ["contact_force_top", "damage_section", "stress_during"]:
         check(png_size(os.path.join(out, "images", name + ".png")) == (400, 300), f"picture {name}.png")
+    check(len(s["outputs"]["images"]) == 3, "summary lists the 3 pictures once each", str(s["outputs"]["images"]))
 
 
 def main():

@@ -81,6 +81,12 @@ void render_png(const RenderRequest& q, const std::string& path) {
       vlo = std::min(vlo, pv[k]); vhi = std::max(vhi, pv[k]);
       dlo = std::min(dlo, pd[k]); dhi = std::max(dhi, pd[k]);
     }
+    for (const auto& bl : q.balls) {  // grains drawn are part of the picture: keep them in the frame
+      if (q.section_normal && dot(bl.centre - *q.section_point, *q.section_normal) > bl.radius) continue;
+      const double u = dot(bl.centre, right), v = dot(bl.centre, upv);
+      ulo = std::min(ulo, u - bl.radius); uhi = std::max(uhi, u + bl.radius);
+      vlo = std::min(vlo, v - bl.radius); vhi = std::max(vhi, v + bl.radius);
+    }
     const double pad = q.particle_diameter;
     const double scale = std::min((x1 - x0) / (uhi - ulo + 2 * pad), (y1 - y0) / (vhi - vlo + 2 * pad));
     const double cu = 0.5 * (ulo + uhi), cv = 0.5 * (vlo + vhi);

@@ -777,6 +777,7 @@ void read_output(MapReader o, OutputSpec& out) {
     if (is.zoom_center.has_value() != is.zoom_size.has_value())
       im.fail(is.zoom_center ? "zoom_size" : "zoom_center", "a zoom needs both zoom_center and zoom_size");
     is.show_impactors = im.boolean("show_impactors");
+    is.at = im.opt_quantity("at");
     is.name = im.opt_string("name").value_or(is.field + "_" + is.view + (is.section_point ? "_section" : ""));
     for (char c : is.name)
       if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) im.fail("name", "use letters, digits, '_' and '-' only");

@@ -130,6 +130,7 @@ struct ImageSpec {
   bool hide_removed = false;
   std::optional<Vec3> zoom_center;
   std::optional<double> zoom_size;
+  std::optional<double> at;  // time to draw it (default: the end)
   bool show_impactors = true;
 };
 

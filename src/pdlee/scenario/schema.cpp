@@ -181,6 +181,7 @@ std::vector<KeySpec> build() {
                       "Leave out particles with damage above metrics.damage_threshold (the removed material, Fig. 12)"), "false"));
   s.push_back(v3("output.images[].zoom_center", dim::length, "Zoom: draw only the particles in a cube around this point (reference positions)"));
   s.push_back(positive(q("output.images[].zoom_size", dim::length, "", "Zoom: edge of that cube")));
+  s.push_back(positive(q("output.images[].at", dim::time, "", "Draw at this time instead of at the end (e.g. during an impact)")));
   s.push_back(def(key("output.images[].show_impactors", KT::Bool, "Draw the DEM spheres (grey, outlined)"), "true"));
 
   s.push_back(key("indenters", KT::List, "Rigid spherical indenters of LAMMPS's `fix indent` form (force density K (R - r)^2)"));

@@ -7,6 +7,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -60,10 +61,13 @@ const char* field_label(const std::string& f) {
   return "layer";
 }
 
-void write_images(const Simulation& sim, const Fields& f, const std::string& dir, std::vector<std::string>& written) {
+// Draws the pictures whose time has come: `due(image)` says which.
+template <class Due>
+void write_images(const Simulation& sim, const Fields& f, const std::string& dir, std::vector<std::string>& written, Due&& due) {
   const auto& sc = sim.scenario();
   const PdBody& b = sim.body();
   for (const auto& im : sc.output.images) {
+    if (!due(im)) continue;
     RenderRequest r;
     r.positions.resize(b.n);
     r.values.resize(b.n);
@@ -112,7 +116,7 @@ void write_images(const Simulation& sim, const Fields& f, const std::string& dir
     r.width = im.width;
     r.height = im.height;
     r.label = field_label(im.field);
-    r.title = im.title.empty() ? fmt::format("{}: {} at t = {:.4g} s", sc.name, im.field, sim.system().time) : im.title;
+    r.title = im.title.empty() ? fmt::format("{}: {} at t = {:.4g} s", sc.name, field_label(im.field), sim.system().time) : im.title;
     const std::string p = dir + "/images/" + im.name + ".png";
     render_png(r, p);
     written.push_back(p);
@@ -210,9 +214,13 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   write_text_atomic(dir + "/resolved.yaml", "# Scenario as run by pdlee " + std::string(kVersion) +
                                                ": every default filled in, SI units.\n" + sc.resolved_yaml + "\n" +
                                                derived_yaml(sc, b, ts));
-  if (!opt.quiet)
-    fmt::print("pdlee: {} particles, {} directed bonds, dt = {:.4g} s ({}; stable {:.4g} s), {} steps\n", b.n, b.bonds(),
-               ts.dt, ts.rule, ts.stable, ts.steps);
+  if (!opt.quiet) {
+    const bool adapts = !sim.system().spheres.empty() && !sc.time.step;
+    fmt::print("pdlee: {} particles, {} directed bonds, {} {} dt = {:.4g} s ({}; stable {:.4g} s), {}\n", b.n, b.bonds(),
+               sim.system().spheres.size(), sim.system().spheres.size() == 1 ? "sphere," : "spheres,", ts.dt, ts.rule, ts.stable,
+               adapts ? fmt::format("step adapts (time.adaptive: {})", sc.time.contact_aware ? "contact_aware" : "paper")
+                      : fmt::format("{} steps", ts.steps));
+  }
 
   // Default: a row every 1/100 of the run time, but a sample (one pass over all bonds) at most
   // every 5 steps; output.timeseries_interval gives a fixed number of steps instead.
@@ -268,6 +276,12 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   ImpactorLog imp(sim, dir);
   const double t_end = sc.time.end;
   long last_row_step = 0;
+  std::vector<std::string> images;
+  std::vector<double> pending_images;  // the times of the pictures drawn during the run, ascending
+  for (const auto& im : sc.output.images)
+    if (im.at && *im.at < t_end) pending_images.push_back(*im.at);
+  std::sort(pending_images.begin(), pending_images.end());
+  std::vector<char> drawn(sc.output.images.size(), 0);  // the rest are drawn at the end
   double next_row_time = row_time;
   for (long s = 1;; ++s) {
     auto t0 = Clock::now();
@@ -283,6 +297,18 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       last_row_step = s;
       while (next_row_time <= t * (1 + 1e-12)) next_row_time += row_time;
     }
+    // pictures asked for at a time during the run: drawn at the first step that reaches it
+    if (opt.write_images && !pending_images.empty() && t >= pending_images.front() * (1 - 1e-12) && !last_step) {
+      if (last.step != s) record(true);
+      const double upto = t * (1 + 1e-12);
+      write_images(sim, fields, dir, images, [&](const ImageSpec& im) {
+        const size_t k = &im - sc.output.images.data();
+        if (drawn[k] || !im.at || *im.at > upto) return false;
+        drawn[k] = 1;
+        return true;
+      });
+      while (!pending_images.empty() && pending_images.front() <= upto) pending_images.erase(pending_images.begin());
+    }
     if ((snap_every > 0 && s % snap_every == 0 && !last_step) ) {
       if (last.step != s) record(true);
       snapshot();
@@ -294,8 +320,8 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   }
   if (last.step != sim.system().step) record();
   if (!numerical_failure) snapshot();  // the final state (skipped if it holds NaN: the last good one stays)
-  std::vector<std::string> images;
-  if (opt.write_images && !numerical_failure) write_images(sim, fields, dir, images);
+  if (opt.write_images && !numerical_failure)
+    write_images(sim, fields, dir, images, [&](const ImageSpec& im) { return !drawn[&im - sc.output.images.data()]; });
   if (!opt.state_file.empty()) write_state(opt.state_file, b);
 
   nlohmann::ordered_json j;
