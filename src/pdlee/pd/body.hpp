@@ -31,6 +31,7 @@ struct DerivedPair {
 };
 
 constexpr uint16_t kBondBroken = 0x8000;
+constexpr size_t kTile = 8;  // particles per tile of the tiled bond kernel
 
 struct PdBody {
   // lattice
@@ -59,6 +60,12 @@ struct PdBody {
   std::vector<float> bond_scale;      // partial volume x surface correction
   bool per_bond_scale = false;        // false: bond_scale equals the stencil's volume factor
   std::vector<float> bond_plastic;    // plastic stretch (Compression::Plastic only)
+  // Work items of the bond kernel, fixed by the lattice (not by the threads): a particle index, with
+  // the top bit set when it starts a tile of kTile consecutive particles whose rows are the full
+  // stencil, whose neighbours are those of the previous particle shifted by one index (an x-run of
+  // the lattice) and which share one material away from interfaces. A tile loads its neighbours
+  // contiguously instead of gathering them. Filled by the kernel on first use.
+  std::vector<uint32_t> work;
 
   // LAMMPS peri/pmb failure rule (pd.failure: lammps): per-particle critical stretch s0, and the
   // alpha of each material; s0 starts at +inf (no bond can fail on the first step)

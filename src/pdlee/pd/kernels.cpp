@@ -1,6 +1,9 @@
 #include "pdlee/pd/kernels.hpp"
 
 #include <cmath>
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 #include <type_traits>
 
 #include "pdlee/core/parallel.hpp"
@@ -84,6 +87,124 @@ inline int intact_bonds_force(size_t k0, size_t k1, double uxi, double uyi, doub
   return breaking;
 }
 
+constexpr uint32_t kTileBit = 0x80000000u;
+
+// The work items of PdBody::work: tiles greedily along each x-run, single particles elsewhere.
+void prepare_work(PdBody& b) {
+  const size_t n = b.n, ns = b.stencil.size();
+  std::vector<uint8_t> full(n, 0), shifted(n, 0);  // shifted[i]: i's neighbours = (i-1)'s + 1
+#pragma omp parallel for schedule(static)
+  for (size_t i = 0; i < n; ++i) {
+    full[i] = b.bond_offset[i + 1] - b.bond_offset[i] == ns && (b.nmat == 1 || !b.mixed_family[i]);
+    if (!full[i] || i == 0 || b.bond_offset[i] - b.bond_offset[i - 1] != ns) continue;
+    bool ok = b.material[i] == b.material[i - 1];
+    for (size_t q = 0; q < ns && ok; ++q) ok = b.bond_j[b.bond_offset[i] + q] == b.bond_j[b.bond_offset[i - 1] + q] + 1;
+    shifted[i] = ok;
+  }
+  b.work.clear();
+  for (size_t i = 0; i < n;) {
+    bool tile = i + kTile <= n && full[i];
+    for (size_t t = 1; t < kTile && tile; ++t) tile = full[i + t] && shifted[i + t];
+    b.work.push_back(static_cast<uint32_t>(i) | (tile ? kTileBit : 0u));
+    i += tile ? kTile : 1;
+  }
+}
+
+// Forces of kTile consecutive particles i0.. of a tile with no broken bond: for each stencil offset
+// the kTile neighbours are consecutive, so they are loaded contiguously and the kTile bonds vectorise
+// across particles (no gathers). Each particle sums its bonds in stencil order. Returns a bit mask of
+// the particles with a bond past its critical stretch (left out here, broken by the caller).
+template <Compression Law>
+inline unsigned tile_force(size_t i0, const uint32_t* __restrict row0, size_t ns, const double* __restrict ux, const double* __restrict uy,
+                           const double* __restrict uz, const double* __restrict sx, const double* __restrict sy,
+                           const double* __restrict sz, const double* __restrict sr0, const double* __restrict sinv,
+                           const double* __restrict sfac, double cvv, double sc, double ys, double* __restrict fx,
+                           double* __restrict fy, double* __restrict fz) {
+#if defined(__AVX512F__)
+  static_assert(kTile == 8, "one AVX-512 vector of doubles per tile");
+  // 1/r from the hardware estimate (14 bits) and two Newton steps (about 1 ulp) instead of a square
+  // root and a division, the two slowest instructions of the bond (Eq. 2 needs 1/r, Eq. 4 r).
+  const __m512d vxi = _mm512_loadu_pd(ux + i0), vyi = _mm512_loadu_pd(uy + i0), vzi = _mm512_loadu_pd(uz + i0);
+  const __m512d half = _mm512_set1_pd(0.5), three_halves = _mm512_set1_pd(1.5), zero = _mm512_setzero_pd();
+  const __m512d vsc = _mm512_set1_pd(sc), vys = _mm512_set1_pd(ys), vcvv = _mm512_set1_pd(cvv);
+  __m512d vax = zero, vay = zero, vaz = zero;
+  __mmask8 vbrk = 0;
+  for (size_t q = 0; q < ns; ++q) {
+    const uint32_t j0 = row0[q];
+    const __m512d dx = _mm512_add_pd(_mm512_set1_pd(sx[q]), _mm512_sub_pd(_mm512_loadu_pd(ux + j0), vxi));  // Eq. 4
+    const __m512d dy = _mm512_add_pd(_mm512_set1_pd(sy[q]), _mm512_sub_pd(_mm512_loadu_pd(uy + j0), vyi));
+    const __m512d dz = _mm512_add_pd(_mm512_set1_pd(sz[q]), _mm512_sub_pd(_mm512_loadu_pd(uz + j0), vzi));
+    const __m512d d2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
+    __m512d y = _mm512_mask_rsqrt14_pd(zero, 0xFF, d2);  // (the unmasked form trips GCC 12 -Wmaybe-uninitialized)
+    const __m512d hd2 = _mm512_mul_pd(half, d2);
+    y = _mm512_mul_pd(y, _mm512_fnmadd_pd(hd2, _mm512_mul_pd(y, y), three_halves));
+    y = _mm512_mul_pd(y, _mm512_fnmadd_pd(hd2, _mm512_mul_pd(y, y), three_halves));
+    const __m512d r = _mm512_mul_pd(d2, y);
+    const __m512d s = _mm512_mul_pd(_mm512_sub_pd(r, _mm512_set1_pd(sr0[q])), _mm512_set1_pd(sinv[q]));
+    const __mmask8 breaks = _mm512_cmp_pd_mask(s, vsc, _CMP_GT_OQ);
+    vbrk |= breaks;
+    const __m512d sf = Law == Compression::Capped ? _mm512_mask_max_pd(zero, 0xFF, s, vys) : s;  // Eq. 6
+    // Eq. 2: f = c s (xi + eta) / r, times V^2 and the volume factor; none for a bond that breaks now
+    const __m512d fm = _mm512_maskz_mul_pd(static_cast<__mmask8>(~breaks), _mm512_mul_pd(vcvv, _mm512_mul_pd(sf, _mm512_set1_pd(sfac[q]))), y);
+    vax = _mm512_fmadd_pd(fm, dx, vax);
+    vay = _mm512_fmadd_pd(fm, dy, vay);
+    vaz = _mm512_fmadd_pd(fm, dz, vaz);
+  }
+  double ax[kTile], ay[kTile], az[kTile];
+  _mm512_storeu_pd(ax, vax);
+  _mm512_storeu_pd(ay, vay);
+  _mm512_storeu_pd(az, vaz);
+  const unsigned brkbits = vbrk;
+  unsigned mask = 0;
+  for (size_t t = 0; t < kTile; ++t) {
+    if ((brkbits >> t) & 1u) {
+      mask |= 1u << t;
+      continue;
+    }
+    fx[i0 + t] += ax[t];
+    fy[i0 + t] += ay[t];
+    fz[i0 + t] += az[t];
+  }
+  (void)sr0;
+  return mask;
+#else
+  double xi[kTile], yi[kTile], zi[kTile], ax[kTile] = {}, ay[kTile] = {}, az[kTile] = {};
+  int brk[kTile] = {};
+  for (size_t t = 0; t < kTile; ++t) { xi[t] = ux[i0 + t]; yi[t] = uy[i0 + t]; zi[t] = uz[i0 + t]; }
+  for (size_t q = 0; q < ns; ++q) {
+    const double* __restrict xj = ux + row0[q];
+    const double* __restrict yj = uy + row0[q];
+    const double* __restrict zj = uz + row0[q];
+    const double ex = sx[q], ey = sy[q], ez = sz[q], r0 = sr0[q], inv = sinv[q], w = sfac[q];
+#pragma omp simd
+    for (size_t t = 0; t < kTile; ++t) {
+      const double dx = ex + (xj[t] - xi[t]), dy = ey + (yj[t] - yi[t]), dz = ez + (zj[t] - zi[t]);  // Eq. 4
+      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+      const double s = (r - r0) * inv;
+      const bool breaks = s > sc;
+      double sf = s;
+      if constexpr (Law == Compression::Capped) sf = std::max(s, ys);  // Eq. 6
+      const double fm = breaks ? 0.0 : cvv * sf * w / r;                 // Eq. 2
+      ax[t] += fm * dx;
+      ay[t] += fm * dy;
+      az[t] += fm * dz;
+      brk[t] |= breaks;
+    }
+  }
+  unsigned mask = 0;
+  for (size_t t = 0; t < kTile; ++t) {
+    if (brk[t]) {  // the caller recomputes this particle on the general path, which breaks the bond
+      mask |= 1u << t;
+      continue;
+    }
+    fx[i0 + t] += ax[t];
+    fy[i0 + t] += ay[t];
+    fz[i0 + t] += az[t];
+  }
+  return mask;
+#endif
+}
+
 // One loop for all compression laws and body kinds; the variants are template parameters, so no
 // branch per bond beyond the compiled-in ones. Multi: more than one material (pair-table lookup
 // per bond). PerBond: per-bond factors (surface correction) instead of the stencil's.
@@ -134,8 +255,36 @@ uint64_t bond_forces_impl(PdBody& b) {
   const double* __restrict sinv = sr0 + ns;
   const double* __restrict sfac = sinv + ns;
   uint64_t broken = 0;
-#pragma omp parallel for schedule(static, 256) reduction(+ : broken)
-  for (size_t i = 0; i < n; ++i) {
+  constexpr bool kTiled = Law != Compression::Plastic && !PerBond;
+  if (b.work.empty() && n > 0) prepare_work(b);
+  const uint32_t* __restrict work = b.work.data();
+  // The work items are fixed by the lattice, so which particle takes which path does not depend on
+  // the number of threads.
+  const size_t nwork = b.work.size();
+#pragma omp parallel for schedule(static, 64) reduction(+ : broken)
+  for (size_t item = 0; item < nwork; ++item) {
+  const bool is_tile = (work[item] & kTileBit) != 0;
+  const size_t i_begin = work[item] & ~kTileBit, i_end = i_begin + (is_tile ? kTile : 1);
+  unsigned tiled_breaking = 0;
+  bool tiled = false;
+  if constexpr (kTiled) {
+    if (is_tile) {
+      // all bonds of the tile intact? (the common case away from damage)
+      uint16_t any = 0;
+      const uint16_t* cd = code + off[i_begin];
+      const size_t len = off[i_end] - off[i_begin];
+#pragma omp simd reduction(| : any)
+      for (size_t k = 0; k < len; ++k) any |= cd[k];
+      if (!(any & kBondBroken)) {
+        const size_t m = Multi ? size_t(mat[i_begin]) * nm + mat[i_begin] : 0;
+        tiled_breaking = tile_force<Law>(i_begin, bj + off[i_begin], ns, ux, uy, uz, sx, sy, sz, sr0, sinv, sfac, pcvv[m], psc[m],
+                                         pys[m], fx, fy, fz);
+        tiled = true;
+      }
+    }
+  }
+  for (size_t i = i_begin; i < i_end; ++i) {
+    if (tiled && !((tiled_breaking >> (i - i_begin)) & 1u)) continue;
     const double uxi = ux[i], uyi = uy[i], uzi = uz[i];
     const KernelParams* __restrict row = pairs + (Multi ? mat[i] * nm : 0);
     double ax = 0, ay = 0, az = 0;
@@ -203,6 +352,7 @@ uint64_t bond_forces_impl(PdBody& b) {
     fx[i] += ax;
     fy[i] += ay;
     fz[i] += az;
+  }
   }
   return broken;
 }
