@@ -37,6 +37,10 @@ configure_file(src/pdlee/core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/pdlee
 
 file(GLOB_RECURSE PDLEE_SOURCES CONFIGURE_DEPENDS src/pdlee/*.cpp)
 add_library(pdlee_core STATIC ${PDLEE_SOURCES})
+# GCC 12's avx512fintrin.h builds many intrinsics (_mm512_extractf64x4_pd, _mm512_cvtps_pd, ...) on
+# _mm512_undefined_pd(), which -Wmaybe-uninitialized reports as uninitialized once inlined: a known
+# false positive (GCC PR 105593), silenced for the kernel file only.
+set_source_files_properties(src/pdlee/pd/kernels.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
 target_include_directories(pdlee_core PUBLIC src ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(pdlee_core PUBLIC OpenMP::OpenMP_CXX yaml-cpp fmt::fmt nlohmann_json::nlohmann_json
                       PNG::PNG PkgConfig::CAIRO)

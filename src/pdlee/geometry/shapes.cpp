@@ -117,6 +117,45 @@ LatticeBox lattice_box(const ShapeSpec& s, double dx, const std::optional<Vec3>&
   return B;
 }
 
+// Particles are numbered with the lattice axis of the longest runs of inside cells fastest (x for a
+// box; z, the span, for the leading-edge shell, whose x-rows cross the curved laminate in short
+// pieces). Neighbours along that axis are then consecutive in memory, which the tiled bond kernel
+// needs (pd/kernels.cpp): x-fastest, the shell's tiles covered 13% of the particles.
+void order_along_longest_runs(LatticeFill& L) {
+  const size_t nx = L.dims[0], ny = L.dims[1], nz = L.dims[2];
+  if (double(nx) * ny * nz > 4e8) return;  // the bitmap would be large; keep x fastest
+  std::vector<bool> inside(nx * ny * nz, false);
+  auto at = [&](size_t i, size_t j, size_t k) { return (k * ny + j) * nx + i; };
+  for (const auto& c : L.cell) inside[at(c[0], c[1], c[2])] = true;
+  std::array<size_t, 3> starts{0, 0, 0};  // cells whose predecessor along the axis is outside
+  for (const auto& c : L.cell) {
+    starts[0] += c[0] == 0 || !inside[at(c[0] - 1, c[1], c[2])];
+    starts[1] += c[1] == 0 || !inside[at(c[0], c[1] - 1, c[2])];
+    starts[2] += c[2] == 0 || !inside[at(c[0], c[1], c[2] - 1)];
+  }
+  int fast = 0;
+  for (int d = 1; d < 3; ++d)
+    if (starts[d] < starts[fast]) fast = d;
+  if (fast == 0) return;  // already in this order
+  const int slow = fast == 2 ? 1 : 2, mid = 0;  // fast = y: z, x, y; fast = z: y, x, z
+  std::vector<size_t> perm(L.cell.size());
+  for (size_t p = 0; p < perm.size(); ++p) perm[p] = p;
+  std::sort(perm.begin(), perm.end(), [&](size_t a, size_t b) {
+    const auto &ca = L.cell[a], &cb = L.cell[b];
+    if (ca[slow] != cb[slow]) return ca[slow] < cb[slow];
+    if (ca[mid] != cb[mid]) return ca[mid] < cb[mid];
+    return ca[fast] < cb[fast];
+  });
+  std::vector<std::array<int32_t, 3>> cell(perm.size());
+  std::vector<double> depth(perm.size());
+  for (size_t p = 0; p < perm.size(); ++p) {
+    cell[p] = L.cell[perm[p]];
+    depth[p] = L.depth[perm[p]];
+  }
+  L.cell = std::move(cell);
+  L.depth = std::move(depth);
+}
+
 LatticeFill fill_lattice(const TargetSpec& t, const SourceLocation& where) {
   LatticeFill L;
   const double dx = t.spacing;
@@ -139,6 +178,7 @@ LatticeFill fill_lattice(const TargetSpec& t, const SourceLocation& where) {
   if (L.cell.empty())
     throw InputError(where, "target.shape", "the shape contains no lattice points: it is empty or smaller than the spacing");
   if (L.cell.size() > 0xFFFFFFF0u) throw InputError(where, "target.spacing", "more than 4e9 particles");
+  order_along_longest_runs(L);
   return L;
 }
 

@@ -61,9 +61,9 @@ struct PdBody {
   bool per_bond_scale = false;        // false: bond_scale equals the stencil's volume factor
   std::vector<float> bond_plastic;    // plastic stretch (Compression::Plastic only)
   // Work items of the bond kernel, fixed by the lattice (not by the threads): a particle index, with
-  // the top bit set when it starts a tile of kTile consecutive particles whose rows are the full
-  // stencil, whose neighbours are those of the previous particle shifted by one index (an x-run of
-  // the lattice) and which share one material away from interfaces. A tile loads its neighbours
+  // the top bit set when it starts a tile of kTile consecutive particles of one material whose rows
+  // have the same stencil offsets, each partner shifted by one index from the previous particle's
+  // (a run along the fastest lattice axis, see geometry/shapes.cpp). A tile loads its neighbours
   // contiguously instead of gathering them. Filled by the kernel on first use.
   std::vector<uint32_t> work;
 

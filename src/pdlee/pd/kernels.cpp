@@ -92,60 +92,97 @@ constexpr uint32_t kTileBit = 0x80000000u;
 // The work items of PdBody::work: tiles greedily along each x-run, single particles elsewhere.
 void prepare_work(PdBody& b) {
   const size_t n = b.n, ns = b.stencil.size();
-  std::vector<uint8_t> full(n, 0), shifted(n, 0);  // shifted[i]: i's neighbours = (i-1)'s + 1
+  (void)ns;
+  // shifted[i]: i's row has the same stencil offsets as (i-1)'s, each partner shifted by one index
+  // (true along a run of the fast lattice axis, surface particles included, except where the shape
+  // changes along the run)
+  std::vector<uint8_t> shifted(n, 0);
 #pragma omp parallel for schedule(static)
-  for (size_t i = 0; i < n; ++i) {
-    full[i] = b.bond_offset[i + 1] - b.bond_offset[i] == ns && (b.nmat == 1 || !b.mixed_family[i]);
-    if (!full[i] || i == 0 || b.bond_offset[i] - b.bond_offset[i - 1] != ns) continue;
-    bool ok = b.material[i] == b.material[i - 1];
-    for (size_t q = 0; q < ns && ok; ++q) ok = b.bond_j[b.bond_offset[i] + q] == b.bond_j[b.bond_offset[i - 1] + q] + 1;
+  for (size_t i = 1; i < n; ++i) {
+    const uint32_t a = b.bond_offset[i - 1], c = b.bond_offset[i], len = b.bond_offset[i + 1] - c;
+    if (len != c - a || b.material[i] != b.material[i - 1]) continue;
+    bool ok = true;
+    for (uint32_t k = 0; k < len && ok; ++k)
+      ok = b.bond_j[c + k] == b.bond_j[a + k] + 1 && (b.bond_code[c + k] & ~kBondBroken) == (b.bond_code[a + k] & ~kBondBroken);
     shifted[i] = ok;
   }
   b.work.clear();
   for (size_t i = 0; i < n;) {
-    bool tile = i + kTile <= n && full[i];
-    for (size_t t = 1; t < kTile && tile; ++t) tile = full[i + t] && shifted[i + t];
+    bool tile = i + kTile <= n;
+    for (size_t t = 1; t < kTile && tile; ++t) tile = shifted[i + t];
     b.work.push_back(static_cast<uint32_t>(i) | (tile ? kTileBit : 0u));
     i += tile ? kTile : 1;
   }
 }
 
-// Forces of kTile consecutive particles i0.. of a tile with no broken bond: for each stencil offset
-// the kTile neighbours are consecutive, so they are loaded contiguously and the kTile bonds vectorise
+#if defined(__AVX512F__)
+// 1/sqrt(d2) to about 1 ulp: the 14-bit hardware estimate and two Newton steps (a square root and a
+// division cost several times more on this hardware; Eq. 2 needs 1/r and Eq. 4 r = d2/r).
+inline __m512d inv_sqrt(__m512d d2) {
+  const __m512d half = _mm512_set1_pd(0.5), three_halves = _mm512_set1_pd(1.5);
+  __m512d y = _mm512_mask_rsqrt14_pd(_mm512_setzero_pd(), 0xFF, d2);  // (the unmasked form trips GCC 12 -Wmaybe-uninitialized)
+  const __m512d hd2 = _mm512_mul_pd(half, d2);
+  y = _mm512_mul_pd(y, _mm512_fnmadd_pd(hd2, _mm512_mul_pd(y, y), three_halves));
+  return _mm512_mul_pd(y, _mm512_fnmadd_pd(hd2, _mm512_mul_pd(y, y), three_halves));
+}
+
+#endif
+
+// Forces of kTile consecutive particles i0.. of a tile with no broken bond: their rows have the same
+// stencil offsets (row0/cq: the first particle's partners and codes), and for each offset the kTile
+// neighbours are consecutive, so they are loaded contiguously and the kTile bonds vectorise
 // across particles (no gathers). Each particle sums its bonds in stencil order. Returns a bit mask of
 // the particles with a bond past its critical stretch (left out here, broken by the caller).
-template <Compression Law>
-inline unsigned tile_force(size_t i0, const uint32_t* __restrict row0, size_t ns, const double* __restrict ux, const double* __restrict uy,
-                           const double* __restrict uz, const double* __restrict sx, const double* __restrict sy,
-                           const double* __restrict sz, const double* __restrict sr0, const double* __restrict sinv,
-                           const double* __restrict sfac, double cvv, double sc, double ys, double* __restrict fx,
+// The tile's particles share one material; pcvv/psc/pys point at its row of the pair table. Multi:
+// some bond partner is of another material (near an interface), so the law constants are looked up
+// per bond (contiguous material loads, gathers from the small table); otherwise they are constants.
+template <Compression Law, bool Multi>
+inline unsigned tile_force(size_t i0, const uint32_t* __restrict row0, const uint16_t* __restrict cq, size_t len, const double* __restrict ux,
+                           const double* __restrict uy,
+                           const double* __restrict uz, const int32_t* __restrict mat, const double* __restrict sx,
+                           const double* __restrict sy, const double* __restrict sz, const double* __restrict sr0,
+                           const double* __restrict sinv, const double* __restrict sfac, const double* __restrict pcvv,
+                           const double* __restrict psc, const double* __restrict pys, size_t own, double* __restrict fx,
                            double* __restrict fy, double* __restrict fz) {
+  const double cvv = pcvv[own], sc = psc[own], ys = pys[own];
 #if defined(__AVX512F__)
   static_assert(kTile == 8, "one AVX-512 vector of doubles per tile");
-  // 1/r from the hardware estimate (14 bits) and two Newton steps (about 1 ulp) instead of a square
-  // root and a division, the two slowest instructions of the bond (Eq. 2 needs 1/r, Eq. 4 r).
   const __m512d vxi = _mm512_loadu_pd(ux + i0), vyi = _mm512_loadu_pd(uy + i0), vzi = _mm512_loadu_pd(uz + i0);
-  const __m512d half = _mm512_set1_pd(0.5), three_halves = _mm512_set1_pd(1.5), zero = _mm512_setzero_pd();
+  const __m512d zero = _mm512_setzero_pd();
   const __m512d vsc = _mm512_set1_pd(sc), vys = _mm512_set1_pd(ys), vcvv = _mm512_set1_pd(cvv);
   __m512d vax = zero, vay = zero, vaz = zero;
   __mmask8 vbrk = 0;
-  for (size_t q = 0; q < ns; ++q) {
-    const uint32_t j0 = row0[q];
+  for (size_t k = 0; k < len; ++k) {
+    const size_t q = cq[k] & ~kBondBroken;
+    const uint32_t j0 = row0[k];
     const __m512d dx = _mm512_add_pd(_mm512_set1_pd(sx[q]), _mm512_sub_pd(_mm512_loadu_pd(ux + j0), vxi));  // Eq. 4
     const __m512d dy = _mm512_add_pd(_mm512_set1_pd(sy[q]), _mm512_sub_pd(_mm512_loadu_pd(uy + j0), vyi));
     const __m512d dz = _mm512_add_pd(_mm512_set1_pd(sz[q]), _mm512_sub_pd(_mm512_loadu_pd(uz + j0), vzi));
     const __m512d d2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
-    __m512d y = _mm512_mask_rsqrt14_pd(zero, 0xFF, d2);  // (the unmasked form trips GCC 12 -Wmaybe-uninitialized)
-    const __m512d hd2 = _mm512_mul_pd(half, d2);
-    y = _mm512_mul_pd(y, _mm512_fnmadd_pd(hd2, _mm512_mul_pd(y, y), three_halves));
-    y = _mm512_mul_pd(y, _mm512_fnmadd_pd(hd2, _mm512_mul_pd(y, y), three_halves));
+    const __m512d y = inv_sqrt(d2);
     const __m512d r = _mm512_mul_pd(d2, y);
     const __m512d s = _mm512_mul_pd(_mm512_sub_pd(r, _mm512_set1_pd(sr0[q])), _mm512_set1_pd(sinv[q]));
-    const __mmask8 breaks = _mm512_cmp_pd_mask(s, vsc, _CMP_GT_OQ);
+    __m512d qcvv = vcvv, qsc = vsc, qys = vys;
+    if constexpr (Multi) {
+      // the eight partners are mostly of one material (layers are slabs): then broadcast its
+      // constants; gathers from the table only where a material boundary crosses the run
+      const __m256i mj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(mat + j0));
+      const int m0 = mat[j0];
+      if (_mm256_cmpeq_epi32_mask(mj, _mm256_set1_epi32(m0)) == 0xFF) {
+        qcvv = _mm512_set1_pd(pcvv[m0]);
+        qsc = _mm512_set1_pd(psc[m0]);
+        qys = _mm512_set1_pd(pys[m0]);
+      } else {
+        qcvv = _mm512_i32gather_pd(mj, pcvv, 8);
+        qsc = _mm512_i32gather_pd(mj, psc, 8);
+        qys = _mm512_i32gather_pd(mj, pys, 8);
+      }
+    }
+    const __mmask8 breaks = _mm512_cmp_pd_mask(s, qsc, _CMP_GT_OQ);
     vbrk |= breaks;
-    const __m512d sf = Law == Compression::Capped ? _mm512_mask_max_pd(zero, 0xFF, s, vys) : s;  // Eq. 6
+    const __m512d sf = Law == Compression::Capped ? _mm512_mask_max_pd(zero, 0xFF, s, qys) : s;  // Eq. 6
     // Eq. 2: f = c s (xi + eta) / r, times V^2 and the volume factor; none for a bond that breaks now
-    const __m512d fm = _mm512_maskz_mul_pd(static_cast<__mmask8>(~breaks), _mm512_mul_pd(vcvv, _mm512_mul_pd(sf, _mm512_set1_pd(sfac[q]))), y);
+    const __m512d fm = _mm512_maskz_mul_pd(static_cast<__mmask8>(~breaks), _mm512_mul_pd(qcvv, _mm512_mul_pd(sf, _mm512_set1_pd(sfac[q]))), y);
     vax = _mm512_fmadd_pd(fm, dx, vax);
     vay = _mm512_fmadd_pd(fm, dy, vay);
     vaz = _mm512_fmadd_pd(fm, dz, vaz);
@@ -171,20 +208,22 @@ inline unsigned tile_force(size_t i0, const uint32_t* __restrict row0, size_t ns
   double xi[kTile], yi[kTile], zi[kTile], ax[kTile] = {}, ay[kTile] = {}, az[kTile] = {};
   int brk[kTile] = {};
   for (size_t t = 0; t < kTile; ++t) { xi[t] = ux[i0 + t]; yi[t] = uy[i0 + t]; zi[t] = uz[i0 + t]; }
-  for (size_t q = 0; q < ns; ++q) {
-    const double* __restrict xj = ux + row0[q];
-    const double* __restrict yj = uy + row0[q];
-    const double* __restrict zj = uz + row0[q];
+  for (size_t k = 0; k < len; ++k) {
+    const size_t q = cq[k] & ~kBondBroken;
+    const double* __restrict xj = ux + row0[k];
+    const double* __restrict yj = uy + row0[k];
+    const double* __restrict zj = uz + row0[k];
     const double ex = sx[q], ey = sy[q], ez = sz[q], r0 = sr0[q], inv = sinv[q], w = sfac[q];
 #pragma omp simd
     for (size_t t = 0; t < kTile; ++t) {
       const double dx = ex + (xj[t] - xi[t]), dy = ey + (yj[t] - yi[t]), dz = ez + (zj[t] - zi[t]);  // Eq. 4
       const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
       const double s = (r - r0) * inv;
-      const bool breaks = s > sc;
+      const size_t mj = Multi ? static_cast<size_t>(mat[row0[k] + t]) : own;
+      const bool breaks = s > (Multi ? psc[mj] : sc);
       double sf = s;
-      if constexpr (Law == Compression::Capped) sf = std::max(s, ys);  // Eq. 6
-      const double fm = breaks ? 0.0 : cvv * sf * w / r;                 // Eq. 2
+      if constexpr (Law == Compression::Capped) sf = std::max(s, Multi ? pys[mj] : ys);  // Eq. 6
+      const double fm = breaks ? 0.0 : (Multi ? pcvv[mj] : cvv) * sf * w / r;          // Eq. 2
       ax[t] += fm * dx;
       ay[t] += fm * dy;
       az[t] += fm * dz;
@@ -204,6 +243,7 @@ inline unsigned tile_force(size_t i0, const uint32_t* __restrict row0, size_t ns
   return mask;
 #endif
 }
+
 
 // One loop for all compression laws and body kinds; the variants are template parameters, so no
 // branch per bond beyond the compiled-in ones. Multi: more than one material (pair-table lookup
@@ -276,9 +316,14 @@ uint64_t bond_forces_impl(PdBody& b) {
 #pragma omp simd reduction(| : any)
       for (size_t k = 0; k < len; ++k) any |= cd[k];
       if (!(any & kBondBroken)) {
-        const size_t m = Multi ? size_t(mat[i_begin]) * nm + mat[i_begin] : 0;
-        tiled_breaking = tile_force<Law>(i_begin, bj + off[i_begin], ns, ux, uy, uz, sx, sy, sz, sr0, sinv, sfac, pcvv[m], psc[m],
-                                         pys[m], fx, fy, fz);
+        const size_t ro = Multi ? size_t(mat[i_begin]) * nm : 0, own = Multi ? mat[i_begin] : 0;
+        bool mixed = false;
+        if constexpr (Multi)
+          for (size_t i = i_begin; i < i_end; ++i) mixed = mixed || mixed_family[i];
+        tiled_breaking = mixed ? tile_force<Law, true>(i_begin, bj + off[i_begin], code + off[i_begin], off[i_begin + 1] - off[i_begin], ux, uy, uz, mat32, sx, sy, sz, sr0, sinv, sfac,
+                                                       pcvv + ro, psc + ro, pys + ro, own, fx, fy, fz)
+                               : tile_force<Law, false>(i_begin, bj + off[i_begin], code + off[i_begin], off[i_begin + 1] - off[i_begin], ux, uy, uz, mat32, sx, sy, sz, sr0, sinv, sfac,
+                                                        pcvv + ro, psc + ro, pys + ro, own, fx, fy, fz);
         tiled = true;
       }
     }
