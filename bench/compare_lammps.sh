@@ -1,33 +1,47 @@
 #!/usr/bin/env bash
-# Side-by-side throughput of pdlee and LAMMPS peri/pmb on the same problem (LAMMPS's in.peri.pmb
-# scaled by R and H; pdlee's LAMMPS-compatible scenario, which reproduces it), on this machine, in
-# one run. Prints ns per directed bond-step for each and the ratio.
-#   bench/compare_lammps.sh [R_m H_m STEPS]   default: 0.01 0.01 200 (about 26k particles)
+# Side-by-side throughput of pdlee and LAMMPS peri/pmb on the same problems, on this machine, in one
+# run: LAMMPS's in.peri.pmb (bench/lammps/in.peri.pmb.measured) at the three sizes of
+# scenarios/compat/ (3,487 / 26,397 / 105,525 particles), 1 and 2 ranks/threads, against
+#   - pdlee's LAMMPS-compatible scenario (the identical problem, number for number), and
+#   - pdlee's own mode on the same cylinder (pd.failure: critical_stretch, pd.contact_rule: uniform).
+# Each figure is the median of REPEATS runs of the whole run loop; ns per directed bond-step =
+# loop time / (directed bonds x steps). Prints a markdown table.
+#   bench/compare_lammps.sh [REPEATS]      default 3 (about 10 minutes); 1 for a quick look
 set -euo pipefail
 cd "$(dirname "$0")/.."
-R=${1:-0.01}; H=${2:-0.01}; N=${3:-200}
+REPEATS=${1:-3}
 command -v lmp >/dev/null || { echo "LAMMPS not found: scripts/install-deps --with-lammps"; exit 1; }
 cmake --build build -j"$(nproc)" --target pdlee >/dev/null
 tmp=$(mktemp -d)
-for threads in 1 2; do
-  # LAMMPS: MPI ranks, one OpenMP thread each; "Pair" time covers the bond and contact loops.
-  ( cd "$tmp" && OMP_NUM_THREADS=1 mpirun --allow-run-as-root --oversubscribe -np $threads \
-      lmp -in "$OLDPWD/bench/lammps/in.peri.pmb.measured" -var R $R -var H $H -var N $N -log lmp_$threads.log >/dev/null )
-  lmp_pair=$(awk '/^Pair  /{print $3}' "$tmp/lmp_$threads.log")
-  lmp_loop=$(awk '/^Loop time/{print $4}' "$tmp/lmp_$threads.log")
-  bonds=$(awk '/total # of bonds/{print $NF}' "$tmp/lmp_$threads.log" | tail -1)
-  # pdlee on the same problem for the same number of steps
-  OMP_NUM_THREADS=$threads build/pdlee run scenarios/compat/lammps_peri_pmb.yaml -o "$tmp/pd_$threads" -q --no-images --threads $threads \
-      --set output.snapshots=false --set output.timeseries_interval=100000 \
-      --set "target.shape.radius=$R" --set "target.shape.height=$H" --set "target.shape.center=[0, -$H, 0]" \
-      --set "time.end=$(/usr/bin/python3 -c "print($N*1e-7)")"
-  read -r pd_loop pd_bonds pd_steps < <(/usr/bin/python3 -c "
-import json; s=json.load(open('$tmp/pd_$threads/summary.json')); print(s['timing']['loop_s'], s['bonds'], s['derived']['steps_run'])")
-  /usr/bin/python3 - <<PY
-lmp_ns = $lmp_loop * 1e9 / ($bonds * $N)
-pd_ns = $pd_loop * 1e9 / ($pd_bonds * $pd_steps)
-print(f"threads/ranks {$threads}: LAMMPS {$bonds} bonds, loop {$lmp_loop:.2f} s = {lmp_ns:.2f} ns/bond-step | "
-      f"pdlee {$pd_bonds} bonds, loop {$pd_loop:.2f} s = {pd_ns:.2f} ns/bond-step | ratio {lmp_ns/pd_ns:.1f}x")
-PY
+trap 'rm -rf "$tmp"' EXIT
+median() { /usr/bin/python3 -c "import statistics,sys; print(statistics.median(float(x) for x in sys.argv[1:]))" "$@"; }
+# name  R  H  steps  pdlee scenario
+cases=("3.5k 0.005 0.005 1000 scenarios/compat/lammps_peri_pmb.yaml"
+       "26k 0.01 0.01 200 scenarios/compat/lammps_peri_pmb_26k.yaml"
+       "105k 0.02 0.01 200 scenarios/compat/lammps_peri_pmb_105k.yaml")
+echo "| problem | threads / ranks | LAMMPS ns/bond-step | pdlee compat ns/bond-step | ratio | pdlee own ns/bond-step | ratio |"
+echo "|---|---|---|---|---|---|---|"
+for c in "${cases[@]}"; do
+  read -r name R H N scen <<<"$c"
+  for threads in 1 2; do
+    lmp_ns=(); compat_ns=(); own_ns=()
+    for rep in $(seq "$REPEATS"); do
+      ( cd "$tmp" && OMP_NUM_THREADS=1 mpirun --allow-run-as-root --oversubscribe -np "$threads" \
+          lmp -in "$OLDPWD/bench/lammps/in.peri.pmb.measured" -var R "$R" -var H "$H" -var N "$N" -log lmp.log >/dev/null )
+      loop=$(awk '/^Loop time/{print $4}' "$tmp/lmp.log")
+      bonds=$(awk '/total # of bonds/{print $NF}' "$tmp/lmp.log" | tail -1)
+      lmp_ns+=("$(/usr/bin/python3 -c "print($loop * 1e9 / ($bonds * $N))")")
+      for mode in compat own; do
+        extra=()
+        [[ $mode == own ]] && extra=(--set pd.failure=critical_stretch --set pd.contact_rule=uniform)
+        OMP_NUM_THREADS=$threads build/pdlee run "$scen" -o "$tmp/pd" -q --no-images --threads "$threads" \
+            --set output.snapshots=false --set output.timeseries_interval=100000 "${extra[@]}" \
+            --set "time.end=$(/usr/bin/python3 -c "print($N*1e-7)")"
+        ns=$(/usr/bin/python3 -c "import json; s=json.load(open('$tmp/pd/summary.json')); print(s['timing']['ns_per_bond_step'])")
+        if [[ $mode == compat ]]; then compat_ns+=("$ns"); else own_ns+=("$ns"); fi
+      done
+    done
+    l=$(median "${lmp_ns[@]}"); p=$(median "${compat_ns[@]}"); o=$(median "${own_ns[@]}")
+    /usr/bin/python3 -c "print(f'| {\"$name\"} ({$N} steps) | $threads | {$l:.2f} | {$p:.2f} | {$l/$p:.1f}x | {$o:.2f} | {$l/$o:.1f}x |')"
+  done
 done
-rm -rf "$tmp"

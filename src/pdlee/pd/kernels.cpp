@@ -411,11 +411,94 @@ uint64_t dispatch(PdBody& b) {
 
 }  // namespace
 
+namespace {
+
+#if defined(__AVX512F__)
+// The LAMMPS rule on a tile (see tile_force): every intact bond acts; the tile's minimum stretch per
+// particle gives s0_next. A particle with a bond that may break (s within 1e-12 of the threshold
+// min(s0_i, s0_j) or above) is flagged and redone by the caller on the exact scalar path, so that
+// both copies of a bond always decide with the same stretch. Single material.
+unsigned tile_force_lammps(size_t i0, const uint32_t* __restrict row0, const uint16_t* __restrict cq, size_t len, const PdBody& b,
+                           const double* __restrict sx, const double* __restrict sy, const double* __restrict sz,
+                           const double* __restrict sr0, const double* __restrict sinv, double cvv, const float* __restrict scale,
+                           double* __restrict smin_out, double* __restrict fx, double* __restrict fy, double* __restrict fz) {
+  const double *ux = b.u[0].data(), *uy = b.u[1].data(), *uz = b.u[2].data(), *s0 = b.s0.data();
+  const __m512d vxi = _mm512_loadu_pd(ux + i0), vyi = _mm512_loadu_pd(uy + i0), vzi = _mm512_loadu_pd(uz + i0);
+  const __m512d s0i = _mm512_loadu_pd(s0 + i0), vcvv = _mm512_set1_pd(cvv), margin = _mm512_set1_pd(1e-12);
+  __m512d ax = _mm512_setzero_pd(), ay = ax, az = ax, smin = _mm512_set1_pd(std::numeric_limits<double>::infinity());
+  __mmask8 maybe = 0;
+  for (size_t k = 0; k < len; ++k) {
+    const size_t q = cq[k] & ~kBondBroken;
+    const uint32_t j0 = row0[k];
+    const __m512d dx = _mm512_add_pd(_mm512_set1_pd(sx[q]), _mm512_sub_pd(_mm512_loadu_pd(ux + j0), vxi));  // Eq. 4
+    const __m512d dy = _mm512_add_pd(_mm512_set1_pd(sy[q]), _mm512_sub_pd(_mm512_loadu_pd(uy + j0), vyi));
+    const __m512d dz = _mm512_add_pd(_mm512_set1_pd(sz[q]), _mm512_sub_pd(_mm512_loadu_pd(uz + j0), vzi));
+    const __m512d d2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
+    const __m512d y = inv_sqrt(d2);
+    const __m512d s = _mm512_mul_pd(_mm512_sub_pd(_mm512_mul_pd(d2, y), _mm512_set1_pd(sr0[q])), _mm512_set1_pd(sinv[q]));
+    smin = _mm512_min_pd(smin, s);
+    // the per-bond factor of the first particle's row: equal along the tile (same stencil pattern)
+    const __m512d fm = _mm512_mul_pd(_mm512_mul_pd(vcvv, _mm512_mul_pd(s, _mm512_set1_pd(static_cast<double>(scale[k])))), y);  // Eq. 2
+    ax = _mm512_fmadd_pd(fm, dx, ax);
+    ay = _mm512_fmadd_pd(fm, dy, ay);
+    az = _mm512_fmadd_pd(fm, dz, az);
+    const __m512d thr = _mm512_min_pd(s0i, _mm512_loadu_pd(s0 + j0));
+    maybe |= _mm512_cmp_pd_mask(_mm512_add_pd(s, _mm512_mul_pd(margin, _mm512_abs_pd(thr))), thr, _CMP_GT_OQ);
+  }
+  double tx[8], ty[8], tz[8], tm[8];
+  _mm512_storeu_pd(tx, ax);
+  _mm512_storeu_pd(ty, ay);
+  _mm512_storeu_pd(tz, az);
+  _mm512_storeu_pd(tm, smin);
+  const unsigned flagged = maybe;
+  for (size_t t = 0; t < 8; ++t) {
+    if ((flagged >> t) & 1u) continue;
+    fx[i0 + t] += tx[t];
+    fy[i0 + t] += ty[t];
+    fz[i0 + t] += tz[t];
+    smin_out[t] = tm[t];
+  }
+  return flagged;
+}
+#endif
+
+}  // namespace
+
 uint64_t bond_forces_lammps(PdBody& b, bool update_s0) {
   const double V2 = b.volume[0] * b.volume[0];
   uint64_t broken = 0;
-#pragma omp parallel for schedule(static, 256) reduction(+ : broken)
-  for (size_t i = 0; i < b.n; ++i) {
+  if (b.work.empty() && b.n > 0) prepare_work(b);
+  const size_t nwork = b.work.size(), ns = b.stencil.size();
+  std::vector<double> soa(5 * ns);
+  for (size_t q = 0; q < ns; ++q) {
+    const auto& e = b.stencil[q];
+    soa[q] = e.xi[0]; soa[ns + q] = e.xi[1]; soa[2 * ns + q] = e.xi[2]; soa[3 * ns + q] = e.r0; soa[4 * ns + q] = e.inv_r0;
+  }
+  // The tiles need one material, the stencil's volume factors (no surface correction) and an s0 for
+  // every particle (not during LAMMPS's set-up call).
+  const bool tiles = b.nmat == 1 && update_s0 && !b.per_bond_scale;
+#pragma omp parallel for schedule(static, 64) reduction(+ : broken)
+  for (size_t item = 0; item < nwork; ++item) {
+  const bool is_tile = (b.work[item] & kTileBit) != 0;
+  const size_t i_begin = b.work[item] & ~kTileBit, i_end = i_begin + (is_tile ? kTile : 1);
+  unsigned redo = ~0u;  // particles for the scalar path below
+#if defined(__AVX512F__)
+  if (tiles && is_tile && b.bond_offset[i_begin + 1] > b.bond_offset[i_begin]) {
+    uint16_t anyb = 0;
+    for (uint32_t k = b.bond_offset[i_begin]; k < b.bond_offset[i_end]; ++k) anyb |= b.bond_code[k];
+    if (!(anyb & kBondBroken)) {
+      double smin[kTile];
+      const uint32_t o = b.bond_offset[i_begin];
+      redo = tile_force_lammps(i_begin, b.bond_j.data() + o, b.bond_code.data() + o, b.bond_offset[i_begin + 1] - o, b, soa.data(),
+                               soa.data() + ns, soa.data() + 2 * ns, soa.data() + 3 * ns, soa.data() + 4 * ns, b.pair[0].c * V2,
+                               b.bond_scale.data() + o, smin, b.f[0].data(), b.f[1].data(), b.f[2].data());
+      for (size_t t = 0; t < kTile; ++t)
+        if (!((redo >> t) & 1u)) b.s0_next[i_begin + t] = b.pair[0].critical_stretch - b.alpha[0] * smin[t];
+    }
+  }
+#endif
+  for (size_t i = i_begin; i < i_end; ++i) {
+    if (!((redo >> (i - i_begin)) & 1u)) continue;
     const BondParams* row = &b.pair[b.material[i] * b.nmat];
     double ax = 0, ay = 0, az = 0, released = 0, smin = std::numeric_limits<double>::infinity();
     bool any = false;
@@ -439,6 +522,7 @@ uint64_t bond_forces_lammps(PdBody& b, bool update_s0) {
     b.released_energy[i] += released;
     const double s00 = row[b.material[i]].critical_stretch;
     b.s0_next[i] = any ? s00 - b.alpha[b.material[i]] * smin : std::numeric_limits<double>::infinity();
+  }
   }
   if (update_s0) std::swap(b.s0, b.s0_next);
   return broken;
