@@ -65,11 +65,10 @@ void ShortRangeContact::build(const PdBody& b) {
     for (size_t i = 0; i < b.n; ++i) order[fill[cid[i]]++] = static_cast<uint32_t>(i);
   }
   const double cut2 = cut * cut;
-  std::vector<std::vector<uint32_t>> rows(b.n);
-#pragma omp parallel for schedule(dynamic, 1024)
-  for (size_t i = 0; i < b.n; ++i) {
+  // Two passes over the same candidates, counting then filling the CSR rows in place (no per-row
+  // allocations: a rebuild is frequent where fragments fly).
+  auto visit = [&](size_t i, auto&& take) {
     int c[3] = {cell_of(x[i], 0), cell_of(x[i], 1), cell_of(x[i], 2)};
-    auto& row = rows[i];
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
@@ -88,16 +87,32 @@ void ShortRangeContact::build(const PdBody& b) {
             if (j == i) continue;
             double ddx = x[j].x - x[i].x, ddy = x[j].y - x[i].y, ddz = x[j].z - x[i].z;
             minimum_image(b, ddx, ddy, ddz);
-            if (ddx * ddx + ddy * ddy + ddz * ddz <= cut2) row.push_back(j);
+            if (ddx * ddx + ddy * ddy + ddz * ddz <= cut2) take(j);
           }
         }
-    std::sort(row.begin(), row.end());
-    row.erase(std::unique(row.begin(), row.end()), row.end());  // small periodic boxes revisit cells
-  }
+  };
   offset_.assign(b.n + 1, 0);
-  for (size_t i = 0; i < b.n; ++i) offset_[i + 1] = offset_[i] + static_cast<uint32_t>(rows[i].size());
+#pragma omp parallel for schedule(dynamic, 1024)
+  for (size_t i = 0; i < b.n; ++i) {
+    uint32_t count = 0;
+    visit(i, [&](uint32_t) { ++count; });
+    offset_[i + 1] = count;
+  }
+  for (size_t i = 0; i < b.n; ++i) offset_[i + 1] += offset_[i];
   nbr_.resize(offset_[b.n]);
-  for (size_t i = 0; i < b.n; ++i) std::copy(rows[i].begin(), rows[i].end(), nbr_.begin() + offset_[i]);
+  dist_.resize(offset_[b.n]);
+#pragma omp parallel for schedule(dynamic, 1024)
+  for (size_t i = 0; i < b.n; ++i) {
+    uint32_t* row = nbr_.data() + offset_[i];
+    uint32_t len = 0;
+    visit(i, [&](uint32_t j) { row[len++] = j; });
+    std::sort(row, row + len);
+    // small periodic boxes revisit cells: drop repeats (the row keeps its slots, marked by i itself)
+    uint32_t* end = std::unique(row, row + len);
+    for (uint32_t* p = end; p < row + len; ++p) *p = static_cast<uint32_t>(i);
+    // the contact distance of each pair, from the reference positions: computed once per build
+    for (uint32_t p = offset_[i]; p < offset_[i + 1]; ++p) dist_[p] = nbr_[p] == i ? 0.0 : pair_distance(b, i, nbr_[p]);
+  }
   for (int d = 0; d < 3; ++d) u_at_build_[d] = b.u[d];
 }
 
@@ -121,7 +136,7 @@ void ShortRangeContact::compute(PdBody& b) {
       double dz = (b.X[2][j] + b.u[2][j]) - (b.X[2][i] + b.u[2][i]);
       minimum_image(b, dx, dy, dz);
       const double r2 = dx * dx + dy * dy + dz * dz;
-      const double d0 = pair_distance(b, i, j);
+      const double d0 = dist_[p];
       if (r2 >= d0 * d0 || r2 == 0) continue;
       const double r = std::sqrt(r2);
       // Linear repulsion k (d - r) along the line of centres, k = factor * c V_i V_j / delta.
@@ -147,7 +162,7 @@ double ShortRangeContact::energy(const PdBody& b) const {
       double dx = d.x, dy = d.y, dz = d.z;
       minimum_image(b, dx, dy, dz);
       const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-      const double d0 = pair_distance(b, i, j);
+      const double d0 = dist_[p];
       if (r >= d0) continue;
       const double k = b.params(b.material[i], b.material[j]).contact_k * b.volume[i] * b.volume[j];
       e += 0.25 * k * (d0 - r) * (d0 - r);  // half of the pair's 1/2 k (d-r)^2 at each end

@@ -36,6 +36,7 @@ class ShortRangeContact {
   bool lammps_ = false;
   double pair_distance(const PdBody& b, size_t i, size_t j) const;
   std::vector<uint32_t> offset_, nbr_;
+  std::vector<double> dist_;  // contact distance of each candidate pair
   std::array<std::vector<double>, 3> u_at_build_;
   size_t rebuilds_ = 0;
 };

@@ -387,6 +387,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   t["build_s"] = build_s;
   t["loop_s"] = loop_s;
   t["threads"] = omp_get_max_threads();
+  t["contact_list_builds"] = sim.contact().rebuilds();
   const double bond_steps = double(b.bonds()) * double(std::max<long>(1, sim.system().step));
   t["ns_per_bond_step"] = b.bonds() ? loop_s * 1e9 / bond_steps : 0.0;
   j["outputs"]["timeseries"] = "timeseries.csv";
