@@ -291,7 +291,11 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     imp.update(sim);
     const bool last_step = t >= t_end * (1 - 1e-12);
     const bool stop = g_stop_requested.load();
-    const bool row = ts_every > 0 ? s % ts_every == 0 : (t >= next_row_time * (1 - 1e-12) && s - last_row_step >= 5);
+    // Rows every 1/100 of the run, and every 20 steps while a grain is in contact: the peaks of force
+    // and stress per particle (metrics) happen then and last a few microseconds.
+    const bool in_contact = !sim.system().spheres.empty() && sim.sphere_contact().active() > 0;
+    const bool row = ts_every > 0 ? s % ts_every == 0
+                                  : ((t >= next_row_time * (1 - 1e-12) && s - last_row_step >= 5) || (in_contact && s - last_row_step >= 20));
     if (row || last_step || stop) {
       record();
       last_row_step = s;
