@@ -79,6 +79,11 @@ struct PdBody {
   LatticeSums sums{};
 
   [[nodiscard]] size_t bonds() const { return bond_j.size(); }
+  // The factor of directed bond k (partial volume x surface correction): stored per bond only when
+  // a surface correction makes them differ, else the stencil's (4 bytes per bond saved).
+  [[nodiscard]] double bond_factor(size_t k) const {
+    return per_bond_scale ? static_cast<double>(bond_scale[k]) : stencil[bond_code[k] & ~kBondBroken].volume_factor;
+  }
   [[nodiscard]] const BondParams& params(int a, int b) const { return pair[a * nmat + b]; }
   [[nodiscard]] Vec3 position(size_t i) const { return {X[0][i] + u[0][i], X[1][i] + u[1][i], X[2][i] + u[2][i]}; }
   [[nodiscard]] Vec3 box_length() const { return {dims[0] * spacing, dims[1] * spacing, dims[2] * spacing}; }

@@ -214,7 +214,7 @@ PdBody build_body(const Scenario& sc) {
       if (!t.precracks.empty() && crosses_precrack(t.precracks, b, p, b.stencil[s])) continue;
       b.bond_j.push_back(static_cast<uint32_t>(q));
       b.bond_code.push_back(static_cast<uint16_t>(s));
-      b.bond_scale.push_back(static_cast<float>(b.stencil[s].volume_factor));
+      if (sc.pd.surface_correction == SurfaceCorrection::Energy) b.bond_scale.push_back(static_cast<float>(b.stencil[s].volume_factor));
       b.family_volume[p] += b.volume[q];
       ++total;
     }

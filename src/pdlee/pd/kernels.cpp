@@ -420,7 +420,7 @@ namespace {
 // both copies of a bond always decide with the same stretch. Single material.
 unsigned tile_force_lammps(size_t i0, const uint32_t* __restrict row0, const uint16_t* __restrict cq, size_t len, const PdBody& b,
                            const double* __restrict sx, const double* __restrict sy, const double* __restrict sz,
-                           const double* __restrict sr0, const double* __restrict sinv, double cvv, const float* __restrict scale,
+                           const double* __restrict sr0, const double* __restrict sinv, double cvv, const double* __restrict sfac,
                            double* __restrict smin_out, double* __restrict fx, double* __restrict fy, double* __restrict fz) {
   const double *ux = b.u[0].data(), *uy = b.u[1].data(), *uz = b.u[2].data(), *s0 = b.s0.data();
   const __m512d vxi = _mm512_loadu_pd(ux + i0), vyi = _mm512_loadu_pd(uy + i0), vzi = _mm512_loadu_pd(uz + i0);
@@ -437,8 +437,7 @@ unsigned tile_force_lammps(size_t i0, const uint32_t* __restrict row0, const uin
     const __m512d y = inv_sqrt(d2);
     const __m512d s = _mm512_mul_pd(_mm512_sub_pd(_mm512_mul_pd(d2, y), _mm512_set1_pd(sr0[q])), _mm512_set1_pd(sinv[q]));
     smin = _mm512_min_pd(smin, s);
-    // the per-bond factor of the first particle's row: equal along the tile (same stencil pattern)
-    const __m512d fm = _mm512_mul_pd(_mm512_mul_pd(vcvv, _mm512_mul_pd(s, _mm512_set1_pd(static_cast<double>(scale[k])))), y);  // Eq. 2
+    const __m512d fm = _mm512_mul_pd(_mm512_mul_pd(vcvv, _mm512_mul_pd(s, _mm512_set1_pd(sfac[q]))), y);  // Eq. 2
     ax = _mm512_fmadd_pd(fm, dx, ax);
     ay = _mm512_fmadd_pd(fm, dy, ay);
     az = _mm512_fmadd_pd(fm, dz, az);
@@ -469,10 +468,11 @@ uint64_t bond_forces_lammps(PdBody& b, bool update_s0) {
   uint64_t broken = 0;
   if (b.work.empty() && b.n > 0) prepare_work(b);
   const size_t nwork = b.work.size(), ns = b.stencil.size();
-  std::vector<double> soa(5 * ns);
+  std::vector<double> soa(6 * ns);
   for (size_t q = 0; q < ns; ++q) {
     const auto& e = b.stencil[q];
     soa[q] = e.xi[0]; soa[ns + q] = e.xi[1]; soa[2 * ns + q] = e.xi[2]; soa[3 * ns + q] = e.r0; soa[4 * ns + q] = e.inv_r0;
+    soa[5 * ns + q] = e.volume_factor;
   }
   // The tiles need one material, the stencil's volume factors (no surface correction) and an s0 for
   // every particle (not during LAMMPS's set-up call).
@@ -491,7 +491,7 @@ uint64_t bond_forces_lammps(PdBody& b, bool update_s0) {
       const uint32_t o = b.bond_offset[i_begin];
       redo = tile_force_lammps(i_begin, b.bond_j.data() + o, b.bond_code.data() + o, b.bond_offset[i_begin + 1] - o, b, soa.data(),
                                soa.data() + ns, soa.data() + 2 * ns, soa.data() + 3 * ns, soa.data() + 4 * ns, b.pair[0].c * V2,
-                               b.bond_scale.data() + o, smin, b.f[0].data(), b.f[1].data(), b.f[2].data());
+                               soa.data() + 5 * ns, smin, b.f[0].data(), b.f[1].data(), b.f[2].data());
       for (size_t t = 0; t < kTile; ++t)
         if (!((redo >> t) & 1u)) b.s0_next[i_begin + t] = b.pair[0].critical_stretch - b.alpha[0] * smin[t];
     }
@@ -503,7 +503,7 @@ uint64_t bond_forces_lammps(PdBody& b, bool update_s0) {
     double ax = 0, ay = 0, az = 0, released = 0, smin = std::numeric_limits<double>::infinity();
     bool any = false;
     for_intact_bonds(b, i, [&](uint32_t k, uint32_t j, const StencilEntry& e, double s, double r, double dx, double dy, double dz) {
-      const double w = static_cast<double>(b.bond_scale[k]);
+      const double w = b.bond_factor(k);
       const double fm = row[b.material[j]].c * V2 * s * w / r;  // Eq. 2, acting before the check
       ax += fm * dx;
       ay += fm * dy;
@@ -561,7 +561,7 @@ double particle_bond_energy(const PdBody& b, size_t i, Compression law) {
   double en = 0;
   const BondParams* row = &b.pair[b.material[i] * b.nmat];
   for_intact_bonds(b, i, [&](uint32_t k, uint32_t j, const StencilEntry& e, double s, double, double, double, double) {
-    en += 0.5 * law_energy(law, row[b.material[j]], s, b, k) * e.r0 * b.bond_scale[k] * b.volume[i] * b.volume[j];
+    en += 0.5 * law_energy(law, row[b.material[j]], s, b, k) * e.r0 * b.bond_factor(k) * b.volume[i] * b.volume[j];
   });
   return en;
 }
@@ -603,7 +603,7 @@ double observe_bonds(const PdBody& b, Compression law, std::vector<double>& dama
     const BondParams* row = &b.pair[b.material[i] * b.nmat];
     for_intact_bonds(b, i, [&](uint32_t k, uint32_t j, const StencilEntry& e, double s, double r, double dx, double dy, double dz) {
       const BondParams& p = row[b.material[j]];
-      const double vv = b.bond_scale[k] * b.volume[i] * b.volume[j];
+      const double vv = b.bond_factor(k) * b.volume[i] * b.volume[j];
       intact += b.volume[j];
       en += 0.5 * law_energy(law, p, s, b, k) * e.r0 * vv;
       const double fm = p.c * law_force_stretch(law, p, s, b, k) * vv / r;
@@ -634,7 +634,7 @@ double stable_time_step(const PdBody& b) {
     for (uint32_t q = b.bond_offset[i]; q < b.bond_offset[i + 1]; ++q) {
       const uint32_t j = b.bond_j[q];
       const StencilEntry& e = b.stencil[b.bond_code[q] & ~kBondBroken];
-      k += row[b.material[j]].c * b.bond_scale[q] * b.volume[i] * b.volume[j] * e.inv_r0;
+      k += row[b.material[j]].c * b.bond_factor(q) * b.volume[i] * b.volume[j] * e.inv_r0;
     }
     // The short-range repulsion is a spring too: a particle pressed by its 6 nearest neighbours
     // has stiffness 6 k_c. On a bonded lattice the bonds are stiffer (the bond sum rules); for
