@@ -126,6 +126,23 @@ inline __m512d inv_sqrt(__m512d d2) {
   return _mm512_mul_pd(y, _mm512_fnmadd_pd(hd2, _mm512_mul_pd(y, y), three_halves));
 }
 
+// The eight bonds of one stencil offset of a tile: bond vectors (Eq. 4: reference vector +
+// displacement difference, the partners' displacements loaded contiguously from j0), 1/r, stretch.
+struct TileBond {
+  __m512d dx, dy, dz, y, s;
+};
+inline TileBond tile_bond(const double* __restrict ux, const double* __restrict uy, const double* __restrict uz, uint32_t j0, __m512d vxi,
+                          __m512d vyi, __m512d vzi, double ex, double ey, double ez, double r0, double inv) {
+  TileBond t;
+  t.dx = _mm512_add_pd(_mm512_set1_pd(ex), _mm512_sub_pd(_mm512_loadu_pd(ux + j0), vxi));
+  t.dy = _mm512_add_pd(_mm512_set1_pd(ey), _mm512_sub_pd(_mm512_loadu_pd(uy + j0), vyi));
+  t.dz = _mm512_add_pd(_mm512_set1_pd(ez), _mm512_sub_pd(_mm512_loadu_pd(uz + j0), vzi));
+  const __m512d d2 = _mm512_fmadd_pd(t.dz, t.dz, _mm512_fmadd_pd(t.dy, t.dy, _mm512_mul_pd(t.dx, t.dx)));
+  t.y = inv_sqrt(d2);
+  t.s = _mm512_mul_pd(_mm512_sub_pd(_mm512_mul_pd(d2, t.y), _mm512_set1_pd(r0)), _mm512_set1_pd(inv));
+  return t;
+}
+
 #endif
 
 // Forces of kTile consecutive particles i0.. of a tile with no broken bond: their rows have the same
@@ -155,13 +172,8 @@ inline unsigned tile_force(size_t i0, const uint32_t* __restrict row0, const uin
   for (size_t k = 0; k < len; ++k) {
     const size_t q = cq[k] & ~kBondBroken;
     const uint32_t j0 = row0[k];
-    const __m512d dx = _mm512_add_pd(_mm512_set1_pd(sx[q]), _mm512_sub_pd(_mm512_loadu_pd(ux + j0), vxi));  // Eq. 4
-    const __m512d dy = _mm512_add_pd(_mm512_set1_pd(sy[q]), _mm512_sub_pd(_mm512_loadu_pd(uy + j0), vyi));
-    const __m512d dz = _mm512_add_pd(_mm512_set1_pd(sz[q]), _mm512_sub_pd(_mm512_loadu_pd(uz + j0), vzi));
-    const __m512d d2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
-    const __m512d y = inv_sqrt(d2);
-    const __m512d r = _mm512_mul_pd(d2, y);
-    const __m512d s = _mm512_mul_pd(_mm512_sub_pd(r, _mm512_set1_pd(sr0[q])), _mm512_set1_pd(sinv[q]));
+    const TileBond tb = tile_bond(ux, uy, uz, j0, vxi, vyi, vzi, sx[q], sy[q], sz[q], sr0[q], sinv[q]);
+    const __m512d dx = tb.dx, dy = tb.dy, dz = tb.dz, y = tb.y, s = tb.s;
     __m512d qcvv = vcvv, qsc = vsc, qys = vys;
     if constexpr (Multi) {
       // the eight partners are mostly of one material (layers are slabs): then broadcast its
@@ -430,12 +442,8 @@ unsigned tile_force_lammps(size_t i0, const uint32_t* __restrict row0, const uin
   for (size_t k = 0; k < len; ++k) {
     const size_t q = cq[k] & ~kBondBroken;
     const uint32_t j0 = row0[k];
-    const __m512d dx = _mm512_add_pd(_mm512_set1_pd(sx[q]), _mm512_sub_pd(_mm512_loadu_pd(ux + j0), vxi));  // Eq. 4
-    const __m512d dy = _mm512_add_pd(_mm512_set1_pd(sy[q]), _mm512_sub_pd(_mm512_loadu_pd(uy + j0), vyi));
-    const __m512d dz = _mm512_add_pd(_mm512_set1_pd(sz[q]), _mm512_sub_pd(_mm512_loadu_pd(uz + j0), vzi));
-    const __m512d d2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
-    const __m512d y = inv_sqrt(d2);
-    const __m512d s = _mm512_mul_pd(_mm512_sub_pd(_mm512_mul_pd(d2, y), _mm512_set1_pd(sr0[q])), _mm512_set1_pd(sinv[q]));
+    const TileBond tb = tile_bond(ux, uy, uz, j0, vxi, vyi, vzi, sx[q], sy[q], sz[q], sr0[q], sinv[q]);
+    const __m512d dx = tb.dx, dy = tb.dy, dz = tb.dz, y = tb.y, s = tb.s;
     smin = _mm512_min_pd(smin, s);
     const __m512d fm = _mm512_mul_pd(_mm512_mul_pd(vcvv, _mm512_mul_pd(s, _mm512_set1_pd(sfac[q]))), y);  // Eq. 2
     ax = _mm512_fmadd_pd(fm, dx, ax);
