@@ -237,3 +237,47 @@ TEST(Dem, ObliqueGrainSlidesOnAWallAsTheoryPredicts) {
   EXPECT_LT(max_delta / R, 0.01);
   EXPECT_LE(max_ratio, 0.3 * (1 + 1e-12));
 }
+
+TEST(Dem, AveragingReadingsScaleBothSidesOfEveryPair) {
+  // Eq. 10-11's 1/N_k. A grain resting on four top particles of a block (N = 4 per sphere):
+  // reading B (particles_per_sphere) gives the sphere the mean pair force, a quarter of reading
+  // A's sum, and each particle a quarter of its pair force. Two grains on one particle: reading A
+  // (spheres_per_particle) gives each pair half its force. Action and reaction stay exact.
+  auto forces = [](const char* averaging, std::vector<Vec3> centres) {
+    Scenario sc = test::scenario(test::box_yaml(6, 6, 3, 1e-3, "gelcoat", "",
+                                                fmt::format("contact: {{averaging: {}, friction: 0}}\ntime: {{end: 1e-6}}", averaging)));
+    PdBody b = build_body(sc);
+    std::vector<Sphere> spheres;
+    for (const Vec3& c : centres) {
+      Sphere s;
+      s.radius = 1e-3;
+      s.mass = 1e-5;
+      s.inertia = 4e-12;
+      s.x = c;
+      spheres.push_back(s);
+    }
+    SpherePdContact c(sc, b, std::vector<int>(spheres.size(), 0));
+    c.compute(b, spheres, 1e-9);
+    Vec3 on_pd;
+    for (const auto& [i, f] : c.particle_forces()) on_pd += f;
+    return std::tuple{spheres, c.particle_forces(), on_pd, c.touching_pairs().size()};
+  };
+  const double z = 2.5e-3 + std::sqrt(1.45e-3 * 1.45e-3 - 0.5e-6);  // 1.45 mm from the four (2.5|3.5, 2.5|3.5, 2.5) mm
+  const auto [sa, pa, ta, na] = forces("spheres_per_particle", {{3e-3, 3e-3, z}});
+  const auto [sb, pb, tb, nb] = forces("particles_per_sphere", {{3e-3, 3e-3, z}});
+  ASSERT_EQ(na, 4u);
+  ASSERT_EQ(nb, 4u);
+  EXPECT_GT(sa[0].force.z, 1.0);
+  EXPECT_NEAR(sb[0].force.z, 0.25 * sa[0].force.z, 1e-12 * sa[0].force.z);
+  for (size_t k = 0; k < pa.size(); ++k) EXPECT_NEAR(norm(pb[k].second - 0.25 * pa[k].second), 0.0, 1e-12 * norm(pa[k].second));
+  EXPECT_NEAR(norm(tb + sb[0].force), 0.0, 1e-12 * norm(tb));  // the particles take exactly what the sphere gives
+  // two grains on the corner particle (0.5, 0.5, 2.5) mm, touching only it and not each other
+  const Vec3 p{0.5e-3, 0.5e-3, 2.5e-3};
+  const Vec3 c1 = p + 1.45e-3 * normalized(Vec3{-1, 0.2, 0.6}), c2 = p + 1.45e-3 * normalized(Vec3{0.2, -1, 0.6});
+  const auto [s2a, p2a, t2a, n2a] = forces("spheres_per_particle", {c1, c2});
+  const auto [s1, p1, t1, n1] = forces("spheres_per_particle", {c1});
+  ASSERT_EQ(n1, 1u);
+  ASSERT_EQ(n2a, 2u);
+  EXPECT_NEAR(norm(s2a[0].force - 0.5 * s1[0].force), 0.0, 1e-12 * norm(s1[0].force));
+  EXPECT_NEAR(norm(t2a + s2a[0].force + s2a[1].force), 0.0, 1e-12 * norm(t2a));
+}

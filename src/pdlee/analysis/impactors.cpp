@@ -32,7 +32,7 @@ void ImpactorLog::row(const Simulation& sim, size_t k) {
   const Sphere& s = sim.system().spheres[k];
   const auto& st = sim.sphere_contact().sphere_states()[k];
   const Track& t = tracks_[k];
-  const double pen = t.t_first < 0 ? 0.0 : (t.touching ? t.overlap_first + dot(s.x - t.x_first, t.dir0) : 0.0);
+  const double pen = t.touching ? t.penetration(s.x) : 0.0;
   csv_ << fmt::format("{:.10g},{},{:.6g},{},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{},{},{:.10g}\n",
                       sim.system().time, sim.system().step, sim.time_step().dt, k, s.x.x, s.x.y, s.x.z, s.v.x, s.v.y, s.v.z, s.omega.x,
                       s.omega.y, s.omega.z, s.force.x, s.force.y, s.force.z, -dot(s.force, t.dir0), pen, st.max_overlap, st.pd_contacts,
@@ -68,7 +68,7 @@ void ImpactorLog::update(const Simulation& sim) {
     }
     tr.touching = touching;
     if (touching && tr.contacts == 1)
-      tr.max_penetration = std::max(tr.max_penetration, tr.overlap_first + dot(sp[k].x - tr.x_first, tr.dir0));
+      tr.max_penetration = std::max(tr.max_penetration, tr.penetration(sp[k].x));
     any = any || touching || was;  // the step after a contact ends is written too
   }
   if (any || t >= next_free_row_) {

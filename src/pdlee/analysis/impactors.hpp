@@ -28,6 +28,9 @@ class ImpactorLog {
     double overlap_first = 0;
     int contacts = 0;  // separate contact episodes
     bool touching = false;
+    // penetration (Fig. 4): the approach along the line of flight since first contact, plus the
+    // overlap at that first step
+    [[nodiscard]] double penetration(Vec3 x) const { return overlap_first + dot(x - x_first, dir0); }
   };
   [[nodiscard]] const std::vector<Track>& tracks() const { return tracks_; }
 

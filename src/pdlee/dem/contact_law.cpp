@@ -24,26 +24,23 @@ double ContactLaw::tsuji_alpha(double e) {
 
 PairForce ContactLaw::evaluate(const PairProps& p, double delta, Vec3 n, Vec3 vrel, Vec3& xi, double dt) const {
   PairForce r;
-  const double a = std::sqrt(p.Rstar * delta);  // contact radius
-  const double fe = 4.0 / 3.0 * p.Estar * a * delta;  // Hertz (Eq. 10, normal part)
-  const double delta_dot = dot(vrel, n);             // > 0 approaching
+  const double delta_dot = dot(vrel, n);  // > 0 approaching
   const Vec3 vt = vrel - delta_dot * n;
-  const double kt = 8.0 * p.Gstar * a;               // Mindlin no-slip K_t = 8 G* a (Eq. 11)
-  double cn, ct;
+  const HertzNormal hn{p.Estar, p.Rstar, p.mstar, beta_, clip_};       // Eq. 10, normal part
+  const MindlinTangential mt{p.Gstar, p.Rstar, p.mstar, beta_, mu_};   // Eq. 11-12
   if (lammps_) {
-    cn = alpha_ * std::sqrt(p.mstar * 4.0 / 3.0 * p.Estar * a);  // eta_n = alpha sqrt(m* k_n), secant k_n
-    ct = cn;                                                    // eta_t = x_gamma eta_n, x_gamma = 1
+    // eta_n = alpha sqrt(m* k_n) with the secant k_n = (4/3) E* a; eta_t = x_gamma eta_n, x_gamma = 1;
+    // Coulomb cap on |total normal force|; LAMMPS's spring reset
+    const double eta = alpha_ * std::sqrt(p.mstar * 4.0 / 3.0 * p.Estar * std::sqrt(p.Rstar * delta));
+    r.fn = hn.elastic(delta) + eta * delta_dot;
+    if (clip_ && r.fn < 0) r.fn = 0;
+    r.ft = MindlinTangential::step(xi, n, vt, mt.stiffness(delta), eta, mu_ * std::abs(r.fn), dt, nullptr, /*damping_in_reset=*/true);
   } else {
-    cn = -2.0 * std::sqrt(5.0 / 6.0) * beta_ * std::sqrt(2.0 * p.Estar * a * p.mstar);  // tangent S_n = 2 E* a
-    ct = -2.0 * std::sqrt(5.0 / 6.0) * beta_ * std::sqrt(kt * p.mstar);
+    r.fn = hn.force(delta, delta_dot);
+    r.ft = mt.force(xi, n, vt, delta, std::max(r.fn, 0.0), dt);  // the cap on the repulsive part
   }
-  r.fn = fe + cn * delta_dot;
-  if (clip_ && r.fn < 0) r.fn = 0;
-  // Coulomb cap (Eq. 12): restitution form on the repulsive part only, LAMMPS on |total normal force|
-  const double fmax = mu_ * (lammps_ ? std::abs(r.fn) : std::max(r.fn, 0.0));
-  r.ft = MindlinTangential::step(xi, n, vt, kt, ct, fmax, dt, nullptr, /*damping_in_reset=*/lammps_);
   r.on1 = r.ft + (-r.fn) * n;
-  r.stored = 8.0 / 15.0 * p.Estar * std::sqrt(p.Rstar) * delta * delta * std::sqrt(delta) + 0.5 * kt * dot(xi, xi);
+  r.stored = hn.energy(delta) + 0.5 * mt.stiffness(delta) * dot(xi, xi);
   return r;
 }
 

@@ -1,7 +1,7 @@
 #pragma once
 // Hertz normal contact with restitution damping (seed paper section 2.3, Eq. 10 normal part;
 // shared/reference/physics/method.md section 2, damping option 1). A value type: no loops, no
-// state. The tangential Mindlin spring, friction and the PD coupling arrive with issue 4.
+// state. Used by ContactLaw (dem/contact_law.cpp) for every sphere contact.
 #include <cmath>
 #include <numbers>
 
@@ -22,15 +22,20 @@ struct HertzNormal {
     const double l = std::log(e);
     return l / std::sqrt(l * l + std::numbers::pi * std::numbers::pi);
   }
-  // Force pushing the bodies apart, for overlap delta > 0 growing at rate delta_dot.
-  // Elastic part (4/3) E* sqrt(R*) delta^(3/2); damping C_n delta_dot with
-  // C_n = -2 sqrt(5/6) beta sqrt(S_n m*), S_n = 2 E* sqrt(R* delta).
+  // Restitution damping of a spring of tangent stiffness S: C = -2 sqrt(5/6) beta sqrt(S m*)
+  // (method.md option 1; normal S_n = 2 E* a, tangential K_t = 8 G* a).
+  static double damping_coefficient(double beta, double stiffness, double mstar) {
+    return -2.0 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(stiffness * mstar);
+  }
+  // Elastic force (4/3) E* sqrt(R*) delta^(3/2) and its energy (8/15) E* sqrt(R*) delta^(5/2).
+  [[nodiscard]] double elastic(double delta) const { return 4.0 / 3.0 * Estar * std::sqrt(Rstar * delta) * delta; }
+  [[nodiscard]] double energy(double delta) const { return 8.0 / 15.0 * Estar * std::sqrt(Rstar * delta) * delta * delta; }
+  // Force pushing the bodies apart, for overlap delta > 0 growing at rate delta_dot: elastic part
+  // plus damping C_n delta_dot, S_n = 2 E* sqrt(R* delta).
   [[nodiscard]] double force(double delta, double delta_dot) const {
     if (delta <= 0) return 0.0;
-    const double a = std::sqrt(Rstar * delta);
-    const double fe = 4.0 / 3.0 * Estar * a * delta;
-    const double cn = -2.0 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(2.0 * Estar * a * mstar);
-    const double f = fe + cn * delta_dot;
+    const double cn = damping_coefficient(beta, 2.0 * Estar * std::sqrt(Rstar * delta), mstar);
+    const double f = elastic(delta) + cn * delta_dot;
     return clip_attraction && f < 0 ? 0.0 : f;
   }
   // Closed-form Hertz impact (Johnson, ch. 11) at approach speed v, e = 1.

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "pdlee/core/vec3.hpp"
+#include "pdlee/dem/hertz_normal.hpp"
 
 namespace pdlee {
 
@@ -24,8 +25,7 @@ struct MindlinTangential {
   // force magnitude fn >= 0. Damping C_t = -2 sqrt(5/6) beta sqrt(K_t m*).
   Vec3 force(Vec3& xi, Vec3 n, Vec3 v_t, double delta, double fn, double dt, bool* sliding = nullptr) const {
     const double kt = stiffness(delta);
-    const double ct = -2.0 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(kt * mstar);
-    return step(xi, n, v_t, kt, ct, mu * fn, dt, sliding);
+    return step(xi, n, v_t, kt, HertzNormal::damping_coefficient(beta, kt, mstar), mu * fn, dt, sliding);
   }
 
   // The law itself for given stiffness kt, damping coefficient ct and sliding limit fmax: the spring

@@ -1,6 +1,6 @@
 #pragma once
-// Rigid DEM spheres (Eq. 8-9). Contact with the PD body arrives with the DEM issue; the System
-// already holds them so that kernels add into shared force arrays.
+// Rigid DEM spheres (Eq. 8-9): integrated by Simulation::step, in contact through SpherePdContact.
+
 #include <vector>
 
 #include "pdlee/core/vec3.hpp"

@@ -91,8 +91,7 @@ constexpr uint32_t kTileBit = 0x80000000u;
 
 // The work items of PdBody::work: tiles greedily along each x-run, single particles elsewhere.
 void prepare_work(PdBody& b) {
-  const size_t n = b.n, ns = b.stencil.size();
-  (void)ns;
+  const size_t n = b.n;
   // shifted[i]: i's row has the same stencil offsets as (i-1)'s, each partner shifted by one index
   // (true along a run of the fast lattice axis, surface particles included, except where the shape
   // changes along the run)
@@ -214,7 +213,6 @@ inline unsigned tile_force(size_t i0, const uint32_t* __restrict row0, const uin
     fy[i0 + t] += ay[t];
     fz[i0 + t] += az[t];
   }
-  (void)sr0;
   return mask;
 #else
   double xi[kTile], yi[kTile], zi[kTile], ax[kTile] = {}, ay[kTile] = {}, az[kTile] = {};
@@ -484,7 +482,7 @@ uint64_t bond_forces_lammps(PdBody& b, bool update_s0) {
   }
   // The tiles need one material, the stencil's volume factors (no surface correction) and an s0 for
   // every particle (not during LAMMPS's set-up call).
-  const bool tiles = b.nmat == 1 && update_s0 && !b.per_bond_scale;
+  [[maybe_unused]] const bool tiles = b.nmat == 1 && update_s0 && !b.per_bond_scale;  // (the tiled rule needs AVX-512)
 #pragma omp parallel for schedule(static, 64) reduction(+ : broken)
   for (size_t item = 0; item < nwork; ++item) {
   const bool is_tile = (b.work[item] & kTileBit) != 0;

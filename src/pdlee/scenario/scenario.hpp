@@ -154,7 +154,7 @@ struct IndenterSpec {
   double radius = 0, stiffness = 0;
 };
 
-// A rigid DEM sphere (sand grain, Eq. 8-9), given by position and velocity (aiming: issue 4).
+// A rigid DEM sphere (sand grain, Eq. 8-9), given by position and velocity or by aim (dem/aim.cpp).
 struct ImpactorSpec {
   std::string material;
   double diameter = 0;

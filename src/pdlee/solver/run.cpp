@@ -277,11 +277,8 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   const double t_end = sc.time.end;
   long last_row_step = 0;
   std::vector<std::string> images;
-  std::vector<double> pending_images;  // the times of the pictures drawn during the run, ascending
-  for (const auto& im : sc.output.images)
-    if (im.at && *im.at < t_end) pending_images.push_back(*im.at);
-  std::sort(pending_images.begin(), pending_images.end());
-  std::vector<char> drawn(sc.output.images.size(), 0);  // the rest are drawn at the end
+  std::vector<char> drawn(sc.output.images.size(), 0);  // pictures with `at` are drawn when it comes, the rest at the end
+  auto due = [&](const ImageSpec& im, double upto) { return !drawn[&im - sc.output.images.data()] && im.at && *im.at <= upto; };
   double next_row_time = row_time;
   for (long s = 1;; ++s) {
     auto t0 = Clock::now();
@@ -302,16 +299,14 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       while (next_row_time <= t * (1 + 1e-12)) next_row_time += row_time;
     }
     // pictures asked for at a time during the run: drawn at the first step that reaches it
-    if (opt.write_images && !pending_images.empty() && t >= pending_images.front() * (1 - 1e-12) && !last_step) {
+    const double upto = t * (1 + 1e-12);
+    if (opt.write_images && !last_step && std::any_of(sc.output.images.begin(), sc.output.images.end(), [&](const auto& im) { return due(im, upto); })) {
       if (last.step != s) record(true);
-      const double upto = t * (1 + 1e-12);
       write_images(sim, fields, dir, images, [&](const ImageSpec& im) {
-        const size_t k = &im - sc.output.images.data();
-        if (drawn[k] || !im.at || *im.at > upto) return false;
-        drawn[k] = 1;
+        if (!due(im, upto)) return false;
+        drawn[&im - sc.output.images.data()] = 1;
         return true;
       });
-      while (!pending_images.empty() && pending_images.front() <= upto) pending_images.erase(pending_images.begin());
     }
     if ((snap_every > 0 && s % snap_every == 0 && !last_step) ) {
       if (last.step != s) record(true);

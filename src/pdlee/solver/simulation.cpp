@@ -92,7 +92,6 @@ void Simulation::setup() {
     }
   }
   // DEM spheres (Eq. 8-9): solid spheres, I = 2/5 m R^2
-  std::vector<int>& sphere_material = sphere_material_;
   for (const auto& im : sc_.impactors) {
     Sphere sp;
     const int m = sc_.material_index(im.material);
@@ -116,10 +115,10 @@ void Simulation::setup() {
     }
     sp.omega = im.spin;
     sys_.spheres.push_back(sp);
-    sphere_material.push_back(m);
+    sphere_material_.push_back(m);
   }
   if (!sys_.spheres.empty()) {
-    sphere_contact_ = SpherePdContact(sc_, b, sphere_material);
+    sphere_contact_ = SpherePdContact(sc_, b, sphere_material_);
     std::vector<bool> seen(sc_.materials.size(), false);
     for (size_t i = 0; i < b.n; ++i) seen[b.material[i]] = true;
     for (const auto& w : sc_.walls) seen[sc_.material_index(w.material)] = true;
@@ -145,10 +144,9 @@ void Simulation::setup() {
 }
 
 double Simulation::contact_limit() const {
-  // Johnson's closed form: t_c = 2.943 delta_max / v, delta_max = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5)
+  // Johnson's closed-form contact duration (HertzNormal::contact_time)
   auto t_hertz = [](double Estar, double Rstar, double mstar, double v) {
-    if (!(v > 0)) return std::numeric_limits<double>::infinity();
-    return 2.943 * std::pow(15.0 * mstar * v * v / (16.0 * Estar * std::sqrt(Rstar)), 0.4) / v;
+    return v > 0 ? HertzNormal{Estar, Rstar, mstar}.contact_time(v) : std::numeric_limits<double>::infinity();
   };
   auto estar = [&](int a, int c) {
     const auto &ma = sc_.materials[a], &mc = sc_.materials[c];
