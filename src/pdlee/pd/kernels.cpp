@@ -144,6 +144,19 @@ inline TileBond tile_bond(const double* __restrict ux, const double* __restrict 
 
 #endif
 
+// Adds a tile's forces to the particles not flagged in `breaking` (the caller recomputes those on
+// the general path, which breaks their bonds) and returns `breaking`.
+inline unsigned add_tile_forces(size_t i0, const double* ax, const double* ay, const double* az, unsigned breaking, double* __restrict fx,
+                                double* __restrict fy, double* __restrict fz) {
+  for (size_t t = 0; t < kTile; ++t) {
+    if ((breaking >> t) & 1u) continue;
+    fx[i0 + t] += ax[t];
+    fy[i0 + t] += ay[t];
+    fz[i0 + t] += az[t];
+  }
+  return breaking;
+}
+
 // Forces of kTile consecutive particles i0.. of a tile with no broken bond: their rows have the same
 // stencil offsets (row0/cq: the first particle's partners and codes), and for each offset the kTile
 // neighbours are consecutive, so they are loaded contiguously and the kTile bonds vectorise
@@ -202,18 +215,7 @@ inline unsigned tile_force(size_t i0, const uint32_t* __restrict row0, const uin
   _mm512_storeu_pd(ax, vax);
   _mm512_storeu_pd(ay, vay);
   _mm512_storeu_pd(az, vaz);
-  const unsigned brkbits = vbrk;
-  unsigned mask = 0;
-  for (size_t t = 0; t < kTile; ++t) {
-    if ((brkbits >> t) & 1u) {
-      mask |= 1u << t;
-      continue;
-    }
-    fx[i0 + t] += ax[t];
-    fy[i0 + t] += ay[t];
-    fz[i0 + t] += az[t];
-  }
-  return mask;
+  return add_tile_forces(i0, ax, ay, az, vbrk, fx, fy, fz);
 #else
   double xi[kTile], yi[kTile], zi[kTile], ax[kTile] = {}, ay[kTile] = {}, az[kTile] = {};
   int brk[kTile] = {};
@@ -241,16 +243,8 @@ inline unsigned tile_force(size_t i0, const uint32_t* __restrict row0, const uin
     }
   }
   unsigned mask = 0;
-  for (size_t t = 0; t < kTile; ++t) {
-    if (brk[t]) {  // the caller recomputes this particle on the general path, which breaks the bond
-      mask |= 1u << t;
-      continue;
-    }
-    fx[i0 + t] += ax[t];
-    fy[i0 + t] += ay[t];
-    fz[i0 + t] += az[t];
-  }
-  return mask;
+  for (size_t t = 0; t < kTile; ++t) mask |= unsigned(brk[t] != 0) << t;
+  return add_tile_forces(i0, ax, ay, az, mask, fx, fy, fz);
 #endif
 }
 
