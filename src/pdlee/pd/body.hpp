@@ -33,6 +33,30 @@ struct DerivedPair {
 constexpr uint16_t kBondBroken = 0x8000;
 constexpr size_t kTile = 8;  // particles per tile of the tiled bond kernel
 
+// One entry of the tiled bond kernel: the bonds of stencil offset q from the (up to) kTile
+// consecutive particles of a tile to their partners, each bond owned by its lower-index end.
+struct TileEntry {
+  uint32_t j;         // partner of lane 0, lane t's being j + t; or, gathered, a slot of gather_j
+  uint16_t q;         // stencil index
+  uint8_t mask;       // lanes whose bond is intact (cleared when it breaks)
+  uint8_t gathered;   // 1: partners not consecutive (periodic wrap, shape edges): gather_j[8 j + t]
+};
+// Tiles: runs of consecutive particles along the fastest lattice axis, cut into pieces of kTile;
+// chunks: consecutive tiles spanning at least the largest owned index offset, so a chunk writes
+// only to itself and the next one (even chunks run together, then odd ones: deterministic).
+struct BondTiles {
+  bool built = false;
+  std::vector<uint32_t> tile_i0;       // first particle of each tile
+  std::vector<uint8_t> tile_lanes;     // particles in it (1..kTile)
+  std::vector<uint8_t> tile_uniform;   // 1: the tile and all its partners are of one material
+  std::vector<uint32_t> entry_offset;  // tiles + 1
+  std::vector<TileEntry> entry;
+  std::vector<uint32_t> gather_j;      // kTile per gathered entry
+  std::vector<float> scale;            // kTile per entry, with per-bond factors only
+  std::vector<uint32_t> chunk_offset;  // chunks + 1, in tiles
+  std::vector<uint16_t> reverse;       // stencil index of -n for each stencil entry
+};
+
 struct PdBody {
   // lattice
   double spacing = 0, horizon = 0;
@@ -60,12 +84,11 @@ struct PdBody {
   std::vector<float> bond_scale;      // partial volume x surface correction
   bool per_bond_scale = false;        // false: bond_scale equals the stencil's volume factor
   std::vector<float> bond_plastic;    // plastic stretch (Compression::Plastic only)
-  // Work items of the bond kernel, fixed by the lattice (not by the threads): a particle index, with
-  // the top bit set when it starts a tile of kTile consecutive particles of one material whose rows
-  // have the same stencil offsets, each partner shifted by one index from the previous particle's
-  // (a run along the fastest lattice axis, see geometry/shapes.cpp). A tile loads its neighbours
-  // contiguously instead of gathering them. Filled by the kernel on first use.
-  std::vector<uint32_t> work;
+  // The tiled bond kernel's copy of the intact bonds, each undirected bond once (pd/bond_tiles.cpp);
+  // derived from the rows above on first use. Code that changes bond_code outside the kernels must
+  // call invalidate_tiles().
+  BondTiles tiles;
+  void invalidate_tiles() { tiles = BondTiles{}; }
 
   // LAMMPS peri/pmb failure rule (pd.failure: lammps): per-particle critical stretch s0, and the
   // alpha of each material; s0 starts at +inf (no bond can fail on the first step)

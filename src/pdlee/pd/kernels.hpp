@@ -17,6 +17,15 @@ uint64_t bond_forces(PdBody& b, Compression law);
 // where LAMMPS has no bonds yet (so no bond can fail on the first step).
 uint64_t bond_forces_lammps(PdBody& b, bool update_s0);
 
+// The same two laws computed per directed bond, row by row (each bond twice, once from each end):
+// the reference the tiled kernels (pd/bond_tiles.cpp) are tested against, and the path of the
+// plastic law, whose per-bond history lives in the rows.
+uint64_t bond_forces_directed(PdBody& b, Compression law);
+uint64_t bond_forces_lammps_directed(PdBody& b, bool update_s0);
+
+// Derives b.tiles from the bond rows (done by the kernels on first use).
+void build_bond_tiles(PdBody& b);
+
 struct Energies {
   double kinetic = 0, bond = 0, contact = 0, released = 0, plastic = 0, indenter = 0;
   double dissipated = 0;  // damping and friction of DEM contacts

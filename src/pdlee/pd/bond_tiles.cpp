@@ -1,0 +1,381 @@
+// The tiled bond kernel: every intact bond computed once (Eq. 1-6), its force added to the lower-
+// index end and subtracted from the other (Newton's third law holds exactly), vectorised across
+// the kTile consecutive particles of a tile. Along a lattice run the partners of one stencil offset
+// are consecutive, so their displacements and forces are loaded and stored contiguously; where
+// they are not (periodic wrap), they are gathered. Chunks of tiles run even ones first, then odd
+// ones, each by one thread in a fixed order, so every particle sums its terms in the same order for
+// any number of threads.
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <limits>
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
+#include "pdlee/pd/kernels.hpp"
+
+namespace pdlee {
+
+void build_bond_tiles(PdBody& b) {
+  BondTiles T;
+  const size_t n = b.n, ns = b.stencil.size();
+  T.reverse.assign(ns, 0);
+  for (size_t q = 0; q < ns; ++q)
+    for (size_t r = 0; r < ns; ++r)
+      if (b.stencil[r].n[0] == -b.stencil[q].n[0] && b.stencil[r].n[1] == -b.stencil[q].n[1] && b.stencil[r].n[2] == -b.stencil[q].n[2])
+        T.reverse[q] = static_cast<uint16_t>(r);
+  // Lattice cell of each particle, and the axis along which consecutive particles are most often
+  // lattice neighbours (the numbering's fast axis, geometry/shapes.cpp).
+  auto cell = [&](size_t i, int d) { return std::lround((b.X[d][i] - b.origin[d]) / b.spacing); };
+  auto step_axis = [&](size_t i) {  // d if particle i is particle i-1's neighbour +1 along d, else -1
+    int axis = -1;
+    for (int d = 0; d < 3; ++d) {
+      const long diff = cell(i, d) - cell(i - 1, d);
+      if (diff == 1 && axis < 0) axis = d;
+      else if (diff != 0) return -1;
+    }
+    return axis;
+  };
+  size_t count[3] = {0, 0, 0};
+  for (size_t i = 1; i < n; ++i)
+    if (const int a = step_axis(i); a >= 0) ++count[a];
+  const int fast = static_cast<int>(std::max_element(count, count + 3) - count);
+  // Tiles along the runs.
+  for (size_t i = 0; i < n;) {
+    size_t len = 1;
+    while (len < kTile && i + len < n && step_axis(i + len) == fast) ++len;
+    T.tile_i0.push_back(static_cast<uint32_t>(i));
+    T.tile_lanes.push_back(static_cast<uint8_t>(len));
+    i += len;
+  }
+  const size_t nt = T.tile_i0.size();
+  // Entries: per tile, the owned intact bonds grouped by stencil offset, ordered by the offset's
+  // component along the fast axis, so that successive entries write to different runs (a store
+  // overlapping one still in flight would stall the next load).
+  std::vector<uint16_t> qorder(ns);
+  for (size_t q = 0; q < ns; ++q) qorder[q] = static_cast<uint16_t>(q);
+  std::stable_sort(qorder.begin(), qorder.end(), [&](uint16_t a, uint16_t c) { return b.stencil[a].n[fast] < b.stencil[c].n[fast]; });
+  std::vector<int> rank(ns);
+  for (size_t r = 0; r < ns; ++r) rank[qorder[r]] = static_cast<int>(r);
+  T.entry_offset.assign(nt + 1, 0);
+  T.tile_uniform.assign(nt, 1);
+  size_t max_offset = 1;
+  struct Bond { uint16_t q; uint8_t t; uint32_t j; uint32_t k; };
+  std::vector<Bond> bonds;
+  for (size_t tile = 0; tile < nt; ++tile) {
+    const size_t i0 = T.tile_i0[tile];
+    bonds.clear();
+    for (size_t t = 0; t < T.tile_lanes[tile]; ++t) {
+      const size_t i = i0 + t;
+      if (b.material[i] != b.material[i0]) T.tile_uniform[tile] = 0;
+      for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k) {
+        const uint32_t j = b.bond_j[k];
+        if ((b.bond_code[k] & kBondBroken) || j <= i) continue;  // owned by its lower-index end
+        if (b.material[j] != b.material[i0]) T.tile_uniform[tile] = 0;
+        bonds.push_back({static_cast<uint16_t>(b.bond_code[k]), static_cast<uint8_t>(t), j, k});
+        max_offset = std::max(max_offset, size_t(j - i));
+      }
+    }
+    std::stable_sort(bonds.begin(), bonds.end(), [&](const Bond& a, const Bond& c) { return rank[a.q] < rank[c.q]; });
+    for (size_t p = 0; p < bonds.size();) {
+      size_t e = p;
+      while (e < bonds.size() && bonds[e].q == bonds[p].q) ++e;
+      TileEntry en{};
+      en.q = bonds[p].q;
+      bool contiguous = true;
+      for (size_t r = p; r < e; ++r) {
+        en.mask |= static_cast<uint8_t>(1u << bonds[r].t);
+        contiguous = contiguous && bonds[r].j - bonds[r].t == bonds[p].j - bonds[p].t;
+      }
+      if (contiguous) {
+        en.j = bonds[p].j - bonds[p].t;
+      } else {
+        en.gathered = 1;
+        en.j = static_cast<uint32_t>(T.gather_j.size() / kTile);
+        T.gather_j.resize(T.gather_j.size() + kTile, static_cast<uint32_t>(i0));  // idle lanes: a valid index
+        for (size_t r = p; r < e; ++r) T.gather_j[kTile * en.j + bonds[r].t] = bonds[r].j;
+      }
+      if (b.per_bond_scale) {
+        T.scale.resize(T.scale.size() + kTile, 0.0f);
+        for (size_t r = p; r < e; ++r) T.scale[T.scale.size() - kTile + bonds[r].t] = b.bond_scale[bonds[r].k];
+      }
+      T.entry.push_back(en);
+      p = e;
+    }
+    T.entry_offset[tile + 1] = static_cast<uint32_t>(T.entry.size());
+  }
+  // Chunks of at least max_offset particles: a bond reaches at most into the next chunk.
+  T.chunk_offset.push_back(0);
+  for (size_t tile = 0; tile < nt; ++tile)
+    if (T.tile_i0[tile] >= T.tile_i0[T.chunk_offset.back()] + max_offset) T.chunk_offset.push_back(static_cast<uint32_t>(tile));
+  T.chunk_offset.push_back(static_cast<uint32_t>(nt));
+  T.built = true;
+  b.tiles = std::move(T);
+}
+
+namespace {
+
+enum class Rule { Elastic, Capped, Lammps };
+
+// What a tile kernel reads: flat pointers, so that the compiler sees no aliasing through the body.
+struct TileCtx {
+  const double *ux, *uy, *uz;
+  double *fx, *fy, *fz;
+  const int32_t* mat;
+  int nm;
+  const double *pcvv, *psc, *pys, *pc;  // nm x nm: c V^2, critical stretch, yield stretch, c
+  const double *sx, *sy, *sz, *sr0, *sinv, *sfac;
+  const float* scale;
+  const uint32_t* gj;
+  const double* s0;  // LAMMPS rule: s0 of the previous step
+  double* smin;      // LAMMPS rule: smallest stretch of each particle's intact bonds
+  double V2;
+  bool update;       // LAMMPS rule: false on the set-up call (no bond fails, s0 untouched)
+};
+
+// Breaks the bonds of entry e in lanes `lanes` (stretches s[t]): both directed copies in the rows,
+// the entry's mask, half of the released energy at each end. Rare: scalar.
+uint64_t break_lanes(PdBody& b, const TileCtx& c, size_t e, size_t i0, unsigned lanes, const double* s, Rule rule) {
+  TileEntry& en = b.tiles.entry[e];
+  const uint16_t q = en.q, rq = b.tiles.reverse[q];
+  const StencilEntry& st = b.stencil[q];
+  uint64_t broken = 0;
+  for (unsigned t = 0; t < kTile; ++t) {
+    if (!((lanes >> t) & 1u)) continue;
+    const size_t i = i0 + t, j = en.gathered ? c.gj[kTile * en.j + t] : en.j + t;
+    const size_t p = size_t(c.mat[i]) * c.nm + c.mat[j];
+    const double w = b.per_bond_scale ? static_cast<double>(c.scale[kTile * e + t]) : st.volume_factor;
+    // Own rule: the bond releases what it held at the critical stretch, 1/2 c s_c^2 (what Eq. 5
+    // calibrates against G_c; a step's overshoot was never exerted). LAMMPS: 1/2 c s^2 at its s.
+    const double sb = rule == Rule::Lammps ? s[t] : c.psc[p];
+    const double half = 0.25 * c.pc[p] * sb * sb * st.r0 * w * c.V2;
+    b.released_energy[i] += half;
+    b.released_energy[j] += half;
+    for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k)
+      if (b.bond_j[k] == j && (b.bond_code[k] & ~kBondBroken) == q) b.bond_code[k] |= kBondBroken;
+    for (uint32_t k = b.bond_offset[j]; k < b.bond_offset[j + 1]; ++k)
+      if (b.bond_j[k] == i && (b.bond_code[k] & ~kBondBroken) == rq) b.bond_code[k] |= kBondBroken;
+    en.mask = static_cast<uint8_t>(en.mask & ~(1u << t));
+    broken += 2;
+  }
+  return broken;
+}
+
+#if defined(__AVX512F__)
+static_assert(kTile == 8, "one AVX-512 vector of doubles per tile");
+
+// 1/sqrt(d2) to about 1 ulp: the 14-bit estimate and two Newton steps (a square root and a division
+// cost several times more here; Eq. 2 needs 1/r and Eq. 4 r = d2/r).
+inline __m512d inv_sqrt(__m512d d2) {
+  const __m512d half = _mm512_set1_pd(0.5), three_halves = _mm512_set1_pd(1.5);
+  __m512d y = _mm512_mask_rsqrt14_pd(_mm512_setzero_pd(), 0xFF, d2);  // (the unmasked form trips GCC 12 -Wmaybe-uninitialized)
+  const __m512d hd2 = _mm512_mul_pd(half, d2);
+  y = _mm512_mul_pd(y, _mm512_fnmadd_pd(hd2, _mm512_mul_pd(y, y), three_halves));
+  return _mm512_mul_pd(y, _mm512_fnmadd_pd(hd2, _mm512_mul_pd(y, y), three_halves));
+}
+
+// The partners' values of one entry: contiguous from p + j, or gathered.
+inline __m512d load_j(__mmask8 m, const double* p, const TileEntry& en, __m256i idx) {
+  return en.gathered ? _mm512_mask_i32gather_pd(_mm512_setzero_pd(), m, idx, p, 8) : _mm512_maskz_loadu_pd(m, p + en.j);
+}
+inline void store_j(__mmask8 m, double* p, const TileEntry& en, __m256i idx, __m512d v) {
+  if (en.gathered) _mm512_mask_i32scatter_pd(p, m, idx, v, 8);
+  else _mm512_mask_storeu_pd(p + en.j, m, v);
+}
+
+template <Rule R, bool PerBond, bool Uniform>
+uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
+  const BondTiles& T = b.tiles;
+  const size_t i0 = T.tile_i0[tile];
+  const __mmask8 lanes = static_cast<__mmask8>((1u << T.tile_lanes[tile]) - 1u);
+  const __m512d zero = _mm512_setzero_pd();
+  const __m512d xi = _mm512_maskz_loadu_pd(lanes, c.ux + i0), yi = _mm512_maskz_loadu_pd(lanes, c.uy + i0),
+                zi = _mm512_maskz_loadu_pd(lanes, c.uz + i0);
+  const __m256i mi = _mm256_maskz_loadu_epi32(lanes, c.mat + i0);
+  const size_t p0 = size_t(c.mat[i0]) * c.nm + c.mat[i0];
+  const __m512d ccvv = _mm512_set1_pd(c.pcvv[p0]), csc = _mm512_set1_pd(c.psc[p0]), cys = _mm512_set1_pd(c.pys[p0]);
+  __m512d s0i = zero, smin_i = _mm512_set1_pd(std::numeric_limits<double>::infinity());
+  if constexpr (R == Rule::Lammps) s0i = _mm512_maskz_loadu_pd(lanes, c.s0 + i0);
+  __m512d ax = zero, ay = zero, az = zero;
+  uint64_t broken = 0;
+  for (uint32_t e = T.entry_offset[tile]; e < T.entry_offset[tile + 1]; ++e) {
+    const TileEntry& en = T.entry[e];
+    const __mmask8 m = en.mask;
+    if (!m) continue;
+    const size_t q = en.q;
+    const __m256i idx = en.gathered ? _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.gj + kTile * en.j)) : _mm256_setzero_si256();
+    // Eq. 4: bond vector = reference vector + displacement difference
+    const __m512d dx = _mm512_add_pd(_mm512_set1_pd(c.sx[q]), _mm512_sub_pd(load_j(m, c.ux, en, idx), xi));
+    const __m512d dy = _mm512_add_pd(_mm512_set1_pd(c.sy[q]), _mm512_sub_pd(load_j(m, c.uy, en, idx), yi));
+    const __m512d dz = _mm512_add_pd(_mm512_set1_pd(c.sz[q]), _mm512_sub_pd(load_j(m, c.uz, en, idx), zi));
+    const __m512d d2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
+    const __m512d y = inv_sqrt(d2);
+    const __m512d s = _mm512_mul_pd(_mm512_sub_pd(_mm512_mul_pd(d2, y), _mm512_set1_pd(c.sr0[q])), _mm512_set1_pd(c.sinv[q]));
+    __m512d cvv = ccvv, sc = csc, ys = cys;
+    if constexpr (!Uniform) {
+      const __m256i mj = en.gathered ? _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), m, idx, c.mat, 4)
+                                     : _mm256_maskz_loadu_epi32(m, c.mat + en.j);
+      const __m256i pi = _mm256_add_epi32(_mm256_mullo_epi32(mi, _mm256_set1_epi32(c.nm)), mj);
+      cvv = _mm512_mask_i32gather_pd(zero, m, pi, c.pcvv, 8);
+      sc = _mm512_mask_i32gather_pd(zero, m, pi, c.psc, 8);
+      if constexpr (R == Rule::Capped) ys = _mm512_mask_i32gather_pd(zero, m, pi, c.pys, 8);
+    }
+    const __m512d w = PerBond ? _mm512_cvtps_pd(_mm256_loadu_ps(c.scale + kTile * e)) : _mm512_set1_pd(c.sfac[q]);
+    __mmask8 act = m, brk = 0;
+    __m512d sf = s;
+    if constexpr (R == Rule::Lammps) {
+      // every intact bond acts this step; it breaks afterwards if s > min(s0_i, s0_j)
+      smin_i = _mm512_mask_min_pd(smin_i, m, smin_i, s);
+      if (c.update) {
+        const __m512d sminj = load_j(m, c.smin, en, idx);
+        store_j(m, c.smin, en, idx, _mm512_min_pd(sminj, s));
+        brk = _mm512_mask_cmp_pd_mask(m, s, _mm512_min_pd(s0i, load_j(m, c.s0, en, idx)), _CMP_GT_OQ);
+      }
+    } else {
+      brk = _mm512_mask_cmp_pd_mask(m, s, sc, _CMP_GT_OQ);  // breaks before it acts
+      act = static_cast<__mmask8>(m & ~brk);
+      if constexpr (R == Rule::Capped) sf = _mm512_max_pd(s, ys);  // Eq. 6
+    }
+    // Eq. 2: f = c s (xi + eta) / r, times V^2 and the volume factor
+    const __m512d fm = _mm512_maskz_mul_pd(act, _mm512_mul_pd(cvv, _mm512_mul_pd(sf, w)), y);
+    const __m512d gx = _mm512_mul_pd(fm, dx), gy = _mm512_mul_pd(fm, dy), gz = _mm512_mul_pd(fm, dz);
+    ax = _mm512_add_pd(ax, gx);
+    ay = _mm512_add_pd(ay, gy);
+    az = _mm512_add_pd(az, gz);
+    store_j(act, c.fx, en, idx, _mm512_sub_pd(load_j(act, c.fx, en, idx), gx));
+    store_j(act, c.fy, en, idx, _mm512_sub_pd(load_j(act, c.fy, en, idx), gy));
+    store_j(act, c.fz, en, idx, _mm512_sub_pd(load_j(act, c.fz, en, idx), gz));
+    if (brk) {
+      double sv[kTile];
+      _mm512_storeu_pd(sv, s);
+      broken += break_lanes(b, c, e, i0, brk, sv, R);
+    }
+  }
+  _mm512_mask_storeu_pd(c.fx + i0, lanes, _mm512_add_pd(_mm512_maskz_loadu_pd(lanes, c.fx + i0), ax));
+  _mm512_mask_storeu_pd(c.fy + i0, lanes, _mm512_add_pd(_mm512_maskz_loadu_pd(lanes, c.fy + i0), ay));
+  _mm512_mask_storeu_pd(c.fz + i0, lanes, _mm512_add_pd(_mm512_maskz_loadu_pd(lanes, c.fz + i0), az));
+  if constexpr (R == Rule::Lammps)
+    if (c.update) _mm512_mask_storeu_pd(c.smin + i0, lanes, _mm512_min_pd(_mm512_maskz_loadu_pd(lanes, c.smin + i0), smin_i));
+  return broken;
+}
+
+#else
+
+// Portable lanes: the same operations, one lane at a time (sqrt and division instead of rsqrt14).
+template <Rule R, bool PerBond, bool Uniform>
+uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
+  const BondTiles& T = b.tiles;
+  const size_t i0 = T.tile_i0[tile], L = T.tile_lanes[tile];
+  double ax[kTile] = {}, ay[kTile] = {}, az[kTile] = {}, smin_i[kTile];
+  std::fill(smin_i, smin_i + kTile, std::numeric_limits<double>::infinity());
+  uint64_t broken = 0;
+  for (uint32_t e = T.entry_offset[tile]; e < T.entry_offset[tile + 1]; ++e) {
+    const TileEntry& en = T.entry[e];
+    const unsigned m = en.mask;
+    if (!m) continue;
+    const size_t q = en.q;
+    unsigned brk = 0;
+    double sv[kTile] = {};
+    for (size_t t = 0; t < L; ++t) {
+      if (!((m >> t) & 1u)) continue;
+      const size_t i = i0 + t, j = en.gathered ? c.gj[kTile * en.j + t] : en.j + t;
+      const double dx = c.sx[q] + (c.ux[j] - c.ux[i]), dy = c.sy[q] + (c.uy[j] - c.uy[i]), dz = c.sz[q] + (c.uz[j] - c.uz[i]);  // Eq. 4
+      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+      const double s = (r - c.sr0[q]) * c.sinv[q];
+      sv[t] = s;
+      const size_t p = size_t(c.mat[i]) * c.nm + c.mat[j];
+      const double w = PerBond ? static_cast<double>(c.scale[kTile * e + t]) : c.sfac[q];
+      double sf = s;
+      bool acts = true;
+      if constexpr (R == Rule::Lammps) {
+        smin_i[t] = std::min(smin_i[t], s);
+        if (c.update) {
+          c.smin[j] = std::min(c.smin[j], s);
+          if (s > std::min(c.s0[i], c.s0[j])) brk |= 1u << t;
+        }
+      } else {
+        if (s > c.psc[p]) { brk |= 1u << t; acts = false; }
+        if constexpr (R == Rule::Capped) sf = std::max(s, c.pys[p]);  // Eq. 6
+      }
+      if (!acts) continue;
+      const double fm = c.pcvv[p] * sf * w / r;  // Eq. 2
+      ax[t] += fm * dx; ay[t] += fm * dy; az[t] += fm * dz;
+      c.fx[j] -= fm * dx; c.fy[j] -= fm * dy; c.fz[j] -= fm * dz;
+    }
+    if (brk) broken += break_lanes(b, c, e, i0, brk, sv, R);
+  }
+  for (size_t t = 0; t < L; ++t) {
+    c.fx[i0 + t] += ax[t]; c.fy[i0 + t] += ay[t]; c.fz[i0 + t] += az[t];
+    if (R == Rule::Lammps && c.update) c.smin[i0 + t] = std::min(c.smin[i0 + t], smin_i[t]);
+  }
+  return broken;
+}
+
+#endif
+
+template <Rule R>
+uint64_t run_tiles(PdBody& b, bool update) {
+  if (!b.tiles.built) build_bond_tiles(b);
+  const size_t nm = b.nmat, np = nm * nm;
+  const double V2 = b.volume.empty() ? 0.0 : b.volume[0] * b.volume[0];  // one cell volume on the lattice
+  std::vector<double> tab(4 * np);
+  for (size_t p = 0; p < np; ++p) {
+    tab[p] = b.pair[p].c * V2;
+    tab[np + p] = b.pair[p].critical_stretch;
+    tab[2 * np + p] = b.pair[p].yield_stretch;
+    tab[3 * np + p] = b.pair[p].c;
+  }
+  const size_t ns = b.stencil.size();
+  std::vector<double> soa(6 * ns);
+  for (size_t q = 0; q < ns; ++q) {
+    const auto& e = b.stencil[q];
+    soa[q] = e.xi[0]; soa[ns + q] = e.xi[1]; soa[2 * ns + q] = e.xi[2];
+    soa[3 * ns + q] = e.r0; soa[4 * ns + q] = e.inv_r0; soa[5 * ns + q] = e.volume_factor;
+  }
+  TileCtx c{b.u[0].data(), b.u[1].data(), b.u[2].data(), b.f[0].data(), b.f[1].data(), b.f[2].data(), b.material32.data(),
+            static_cast<int>(nm), tab.data(), tab.data() + np, tab.data() + 2 * np, tab.data() + 3 * np, soa.data(),
+            soa.data() + ns, soa.data() + 2 * ns, soa.data() + 3 * ns, soa.data() + 4 * ns, soa.data() + 5 * ns,
+            b.tiles.scale.data(), b.tiles.gather_j.data(), b.s0.data(), b.s0_next.data(), V2, update};
+  if (R == Rule::Lammps && update) std::fill(b.s0_next.begin(), b.s0_next.end(), std::numeric_limits<double>::infinity());
+  const auto& chunk = b.tiles.chunk_offset;
+  const size_t nchunk = chunk.size() - 1;
+  uint64_t broken = 0;
+  auto tile = [&](size_t t) -> uint64_t {
+    const bool u = b.tiles.tile_uniform[t];
+    if (b.per_bond_scale) return u ? tile_forces<R, true, true>(b, c, t) : tile_forces<R, true, false>(b, c, t);
+    return u ? tile_forces<R, false, true>(b, c, t) : tile_forces<R, false, false>(b, c, t);
+  };
+#pragma omp parallel reduction(+ : broken)
+  for (size_t phase = 0; phase < 2; ++phase) {
+#pragma omp for schedule(dynamic, 1)
+    for (size_t ch = phase; ch < nchunk; ch += 2)
+      for (size_t t = chunk[ch]; t < chunk[ch + 1]; ++t) broken += tile(t);
+  }
+  if (R == Rule::Lammps && update) {
+    // s0 = s00 - alpha * (smallest stretch of the bonds intact at the start of the step); +inf without
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < b.n; ++i) {
+      const int mi = b.material[i];
+      const double sm = b.s0_next[i];
+      b.s0_next[i] = sm < std::numeric_limits<double>::infinity() ? b.pair[mi * nm + mi].critical_stretch - b.alpha[mi] * sm : sm;
+    }
+    std::swap(b.s0, b.s0_next);
+  }
+  return broken;
+}
+
+}  // namespace
+
+uint64_t bond_forces(PdBody& b, Compression law) {
+  switch (law) {
+    case Compression::Elastic: return run_tiles<Rule::Elastic>(b, true);
+    case Compression::Capped: return run_tiles<Rule::Capped>(b, true);
+    case Compression::Plastic: return bond_forces_directed(b, law);  // per-bond plastic history: the directed rows
+  }
+  return 0;
+}
+
+uint64_t bond_forces_lammps(PdBody& b, bool update_s0) { return run_tiles<Rule::Lammps>(b, update_s0); }
+
+}  // namespace pdlee

@@ -1,0 +1,156 @@
+// The tiled bond kernels (each bond once, pd/bond_tiles.cpp) against the directed reference (each
+// bond from both ends, row by row): same forces to rounding, the same bonds broken, the same
+// released energy and LAMMPS s0, on bodies that exercise every path: interfaces between three
+// materials, per-bond surface-correction factors, periodic wrap (gathered partners), short runs of
+// a curved shape, and bonds broken before the tiles are built.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "helpers.hpp"
+#include "pdlee/pd/kernels.hpp"
+
+namespace pdlee {
+namespace {
+
+std::string layered_box(const std::string& top = "") {
+  return fmt::format(R"({}
+target:
+  shape: {{type: box, min: [0, 0, 0], max: [11 mm, 9 mm, 10 mm]}}
+  spacing: 1 mm
+  horizon: 3.0001 mm
+  layers: [{{material: gelcoat, thickness: 3 mm}}, {{material: csm, thickness: 3 mm}}, {{material: glass_epoxy, thickness: 4 mm}}]
+{}
+time: {{end: 1e-6}}
+)", test::kLaminateMaterials, top);
+}
+
+double smallest_critical_stretch(const PdBody& b) {
+  double sc = 1e300;
+  for (size_t i = 0; i < b.n; ++i) sc = std::min(sc, b.params(b.material[i], b.material[i]).critical_stretch);
+  return sc;
+}
+
+// Random displacements of amplitude a (some bonds pass their critical stretch) and a few bonds
+// broken by hand, on both copies.
+void shake(PdBody& b, std::mt19937& rng, double a) {
+  std::uniform_real_distribution<double> U(-a, a);
+  for (int d = 0; d < 3; ++d)
+    for (auto& x : b.u[d]) x = U(rng);
+}
+
+void break_some_bonds(PdBody& b, std::mt19937& rng) {
+  std::uniform_int_distribution<size_t> K(0, b.bonds() - 1);
+  for (int r = 0; r < 200; ++r) {
+    const size_t k = K(rng);
+    size_t i = std::upper_bound(b.bond_offset.begin(), b.bond_offset.end(), uint32_t(k)) - b.bond_offset.begin() - 1;
+    const uint32_t j = b.bond_j[k];
+    b.bond_code[k] |= kBondBroken;
+    for (uint32_t q = b.bond_offset[j]; q < b.bond_offset[j + 1]; ++q)
+      if (b.bond_j[q] == i) b.bond_code[q] |= kBondBroken;
+  }
+  b.invalidate_tiles();
+}
+
+void expect_same_state(const PdBody& tiled, const PdBody& ref, const char* what) {
+  double fmax = 0;
+  for (int d = 0; d < 3; ++d)
+    for (double v : ref.f[d]) fmax = std::max(fmax, std::abs(v));
+  ASSERT_GT(fmax, 0.0) << what;
+  for (int d = 0; d < 3; ++d) {
+    double sum = 0, sum_abs = 0;
+    for (size_t i = 0; i < ref.n; ++i) {
+      ASSERT_NEAR(tiled.f[d][i], ref.f[d][i], 1e-12 * fmax) << what << ": particle " << i << " axis " << d;
+      sum += tiled.f[d][i];
+      sum_abs += std::abs(tiled.f[d][i]);
+    }
+    EXPECT_LE(std::abs(sum), 1e-13 * sum_abs) << what << ": each bond acts on both ends";
+  }
+  EXPECT_EQ(tiled.bond_code, ref.bond_code) << what << ": the same bonds broken";
+  for (size_t i = 0; i < ref.n; ++i) {
+    if (!ref.s0.empty()) {
+      ASSERT_EQ(std::isfinite(tiled.s0[i]), std::isfinite(ref.s0[i])) << what << ": s0 of particle " << i;
+    }
+    ASSERT_NEAR(tiled.released_energy[i], ref.released_energy[i], 1e-12 * (1e-30 + std::abs(ref.released_energy[i]))) << what;
+    if (!ref.s0.empty() && std::isfinite(ref.s0[i])) {
+      ASSERT_NEAR(tiled.s0[i], ref.s0[i], 1e-12 * std::abs(ref.s0[i])) << what << ": s0 of particle " << i;
+    }
+  }
+}
+
+// Three steps of random shaking from a body with hand-broken bonds: both kernels agree each step.
+template <class Tiled, class Ref>
+void compare(const std::string& yaml, Tiled tiled_kernel, Ref ref_kernel, const char* what, double amplitude = 1.2) {
+  PdBody b = build_body(test::scenario(yaml));
+  std::mt19937 rng(12345);
+  break_some_bonds(b, rng);
+  PdBody t = b, r = b;
+  const double a = amplitude * smallest_critical_stretch(b) * b.spacing;
+  uint64_t broken_t = 0, broken_r = 0;
+  for (int step = 0; step < 3; ++step) {
+    shake(t, rng, a);
+    r.u = t.u;
+    for (int d = 0; d < 3; ++d) {
+      std::fill(t.f[d].begin(), t.f[d].end(), 0.0);
+      std::fill(r.f[d].begin(), r.f[d].end(), 0.0);
+    }
+    broken_t += tiled_kernel(t, step);
+    broken_r += ref_kernel(r, step);
+    expect_same_state(t, r, what);
+    EXPECT_EQ(broken_t, broken_r) << what;
+  }
+  EXPECT_GT(broken_r, 0u) << what << ": the shaking breaks bonds";
+  EXPECT_TRUE(t.tiles.built);
+}
+
+TEST(BondTiles, MatchDirectedRowsAcrossInterfaces) {
+  for (Compression law : {Compression::Elastic, Compression::Capped}) {
+    compare(layered_box(), [&](PdBody& b, int) { return bond_forces(b, law); },
+            [&](PdBody& b, int) { return bond_forces_directed(b, law); }, "layered box");
+  }
+  // the layered box has tiles of one material and tiles across interfaces
+  PdBody b = build_body(test::scenario(layered_box()));
+  build_bond_tiles(b);
+  size_t uniform = 0;
+  for (uint8_t u : b.tiles.tile_uniform) uniform += u;
+  EXPECT_GT(uniform, 0u);
+  EXPECT_LT(uniform, b.tiles.tile_uniform.size());
+  EXPECT_TRUE(b.tiles.gather_j.empty());  // a box: every partner run is consecutive
+}
+
+TEST(BondTiles, MatchDirectedRowsWithSurfaceCorrection) {
+  compare(layered_box("pd: {surface_correction: energy}"),
+          [](PdBody& b, int) { return bond_forces(b, Compression::Capped); },
+          [](PdBody& b, int) { return bond_forces_directed(b, Compression::Capped); }, "surface correction");
+}
+
+TEST(BondTiles, MatchDirectedRowsInPeriodicBoxesAndCurvedShapes) {
+  const std::string periodic = test::box_yaml(10, 7, 6, 1e-3, "gelcoat", "  periodic: [x, y]");
+  compare(periodic, [](PdBody& b, int) { return bond_forces(b, Compression::Elastic); },
+          [](PdBody& b, int) { return bond_forces_directed(b, Compression::Elastic); }, "periodic box");
+  PdBody p = build_body(test::scenario(periodic));
+  build_bond_tiles(p);
+  EXPECT_FALSE(p.tiles.gather_j.empty());  // partners across the wrap are gathered
+  const std::string cylinder = fmt::format(R"({}
+target:
+  shape: {{type: cylinder, center: [0, 0, 0], radius: 4.5 mm, height: 5 mm, axis: y}}
+  spacing: 1 mm
+  horizon: 3.0001 mm
+  material: csm
+time: {{end: 1e-6}}
+)", test::kLaminateMaterials);
+  compare(cylinder, [](PdBody& b, int) { return bond_forces(b, Compression::Capped); },
+          [](PdBody& b, int) { return bond_forces_directed(b, Compression::Capped); }, "cylinder");
+}
+
+TEST(BondTiles, MatchDirectedRowsUnderTheLammpsRule) {
+  // step 0 is LAMMPS's set-up call (no bond fails, s0 stays +inf); then s0 follows the stretches
+  const std::string yaml = layered_box("pd: {failure: lammps, compression: elastic}");
+  compare(yaml, [](PdBody& b, int step) { return bond_forces_lammps(b, step > 0); },
+          [](PdBody& b, int step) { return bond_forces_lammps_directed(b, step > 0); },
+          "LAMMPS rule", 0.6);
+}
+
+}  // namespace
+}  // namespace pdlee
