@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <numbers>
+#include <random>
 
 #include "helpers.hpp"
 #include "pdlee/solver/simulation.hpp"
@@ -114,4 +115,73 @@ TEST(Contact, TheStableStepAccountsForTheRepulsion) {
   EXPECT_GT(rmin, 0.5 * b.spacing);
   // bounced back; a 5-step contact is resolved to first order only (issue 4 adds contact-time limits)
   EXPECT_NEAR(b.v[0][0] / -v, 1.0, 0.1);
+}
+
+namespace {
+
+// Forces of every pair closer than its contact distance, by brute force over all pairs in index
+// order (the list's rows are in index order too, so the sums are the same bit for bit).
+std::array<std::vector<double>, 3> brute_force_repulsion(const PdBody& b, double d0) {
+  std::array<std::vector<double>, 3> f;
+  for (auto& c : f) c.assign(b.n, 0.0);
+  for (size_t i = 0; i < b.n; ++i) {
+    double ax = 0, ay = 0, az = 0;
+    for (size_t j = 0; j < b.n; ++j) {
+      if (j == i) continue;
+      double dx = (b.X[0][j] + b.u[0][j]) - (b.X[0][i] + b.u[0][i]);
+      double dy = (b.X[1][j] + b.u[1][j]) - (b.X[1][i] + b.u[1][i]);
+      double dz = (b.X[2][j] + b.u[2][j]) - (b.X[2][i] + b.u[2][i]);
+      minimum_image(b, dx, dy, dz);
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      if (r2 >= d0 * d0 || r2 == 0) continue;
+      const double r = std::sqrt(r2);
+      const double fm = -b.params(b.material[i], b.material[j]).contact_k * b.volume[i] * b.volume[j] * (d0 - r) / r;
+      ax += fm * dx;
+      ay += fm * dy;
+      az += fm * dz;
+    }
+    f[0][i] = ax;
+    f[1][i] = ay;
+    f[2][i] = az;
+  }
+  return f;
+}
+
+}  // namespace
+
+// The candidate list is rebuilt only when some particle has moved half the skin: through 60 steps of
+// random motion (fragments crossing cells, particles piling up), the repulsion equals the brute-force
+// sum over all pairs exactly, for the default skin and a smaller one, in an open and a small
+// periodic box (two cells per axis: the cell scan must not count a neighbour twice).
+TEST(Contact, CandidateListMissesNoPairAndTheSkinChangesNothing) {
+  for (const char* extra : {"", "  periodic: [x, y, z]"}) {
+    PdBody b = build_body(test::scenario(test::box_yaml(4, 4, 4, 1e-3, "gelcoat", extra, "pd: {contact_distance: 0.9}", "1.5001 dx")));
+    const double d0 = 0.9 * b.spacing;
+    ShortRangeContact wide(d0, ShortRangeContact::lattice_skin(0.9) * b.spacing), narrow(d0, 0.1 * b.spacing);
+    std::mt19937 rng(7);
+    std::normal_distribution<double> N(0.0, 0.04 * b.spacing);
+    size_t touching = 0;
+    for (int step = 0; step < 60; ++step) {
+      for (int d = 0; d < 3; ++d)
+        for (size_t i = 0; i < b.n; ++i) b.u[d][i] += N(rng) + (i % 7 == 0 ? 0.03 * b.spacing : 0.0);  // some drift across
+      PdBody p = b, q = b;
+      for (int d = 0; d < 3; ++d) {
+        std::fill(p.f[d].begin(), p.f[d].end(), 0.0);
+        std::fill(q.f[d].begin(), q.f[d].end(), 0.0);
+      }
+      wide.compute(p);
+      narrow.compute(q);
+      const auto ref = brute_force_repulsion(b, d0);
+      for (int d = 0; d < 3; ++d) {
+        ASSERT_EQ(p.f[d], ref[d]) << "skin " << ShortRangeContact::lattice_skin(0.9) << ", step " << step << (extra[0] ? ", periodic" : "");
+        ASSERT_EQ(q.f[d], ref[d]) << "skin 0.1, step " << step << (extra[0] ? ", periodic" : "");
+      }
+      for (double v : ref[0]) touching += v != 0;
+    }
+    EXPECT_GT(touching, 100u) << "the motion brings pairs into contact";
+    EXPECT_GT(narrow.rebuilds(), wide.rebuilds());
+    EXPECT_GT(wide.rebuilds(), 3u);
+  }
+  EXPECT_NEAR(ShortRangeContact::lattice_skin(0.9), std::sqrt(2.0) - 0.02 - 0.9, 1e-15);  // the list at rest: 6 neighbours
+  EXPECT_NEAR(ShortRangeContact::lattice_skin(1.35), std::sqrt(3.0) - 0.02 - 1.35, 1e-15);  // LAMMPS: 18
 }

@@ -3,10 +3,19 @@
 #include <algorithm>
 #include <cmath>
 
+#include <omp.h>
+
 #include "pdlee/core/parallel.hpp"
 #include "pdlee/pd/kernels.hpp"
 
 namespace pdlee {
+
+double ShortRangeContact::lattice_skin(double dc) {
+  const double cut0 = dc + 0.3;
+  // shells of the simple cubic lattice lie at sqrt(k), k = 1, 2, 3, ...
+  const double shell = std::sqrt(std::floor(cut0 * cut0) + 1.0);
+  return std::max(0.3, shell - 0.02 - dc);
+}
 
 bool ShortRangeContact::needs_rebuild(const PdBody& b) const {
   if (offset_.size() != b.n + 1) return true;
@@ -22,97 +31,126 @@ bool ShortRangeContact::needs_rebuild(const PdBody& b) const {
 
 void ShortRangeContact::build(const PdBody& b) {
   ++rebuilds_;
-  const double cut = distance_ + skin_;
-  // Cell list over the current positions' bounding box (or the periodic box).
+  const size_t n = b.n;
+  const double cut = distance_ + skin_, cut2 = cut * cut;
+  // Current positions, wrapped into a periodic box, and their bounding box.
+  std::array<std::vector<double>, 3> x;
   Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-  std::vector<Vec3> x(b.n);
-  for (size_t i = 0; i < b.n; ++i) {
-    x[i] = b.position(i);
-    for (int d = 0; d < 3; ++d) {
-      if (b.periodic[d]) {
-        const double L = b.dims[d] * b.spacing, o = b.origin[d] - 0.5 * b.spacing;
-        x[i][d] = o + std::fmod(std::fmod(x[i][d] - o, L) + L, L);
-      }
-      lo[d] = std::min(lo[d], x[i][d]);
-      hi[d] = std::max(hi[d], x[i][d]);
+  for (int d = 0; d < 3; ++d) {
+    x[d].resize(n);
+    const double L = b.dims[d] * b.spacing, o = b.origin[d] - 0.5 * b.spacing;
+    for (size_t i = 0; i < n; ++i) {
+      double p = b.X[d][i] + b.u[d][i];
+      if (b.periodic[d]) p = o + std::fmod(std::fmod(p - o, L) + L, L);
+      x[d][i] = p;
+      lo[d] = std::min(lo[d], p);
+      hi[d] = std::max(hi[d], p);
     }
   }
   std::array<int, 3> nc;
+  std::array<double, 3> width;
   for (int d = 0; d < 3; ++d) {
     if (b.periodic[d]) {
       lo[d] = b.origin[d] - 0.5 * b.spacing;
       hi[d] = lo[d] + b.dims[d] * b.spacing;
       nc[d] = std::max(1, static_cast<int>(std::floor((hi[d] - lo[d]) / cut)));
+      width[d] = (hi[d] - lo[d]) / nc[d];
     } else {
-      nc[d] = std::max(1, static_cast<int>(std::floor((hi[d] - lo[d]) / cut)) + 1);
-      nc[d] = std::min(nc[d], 1 << 20);
+      nc[d] = std::min(std::max(1, static_cast<int>(std::floor((hi[d] - lo[d]) / cut)) + 1), 1 << 20);
+      width[d] = cut;
     }
   }
-  auto cell_of = [&](const Vec3& p, int d) {
-    const double w = b.periodic[d] ? (hi[d] - lo[d]) / nc[d] : cut;
-    return std::clamp(static_cast<int>(std::floor((p[d] - lo[d]) / w)), 0, nc[d] - 1);
-  };
+  auto cell_of = [&](size_t i, int d) { return std::clamp(static_cast<int>(std::floor((x[d][i] - lo[d]) / width[d])), 0, nc[d] - 1); };
+  // Counting sort into cells; the positions are copied in cell order so that a cell's candidates
+  // are read contiguously.
   const size_t ncell = size_t(nc[0]) * nc[1] * nc[2];
-  std::vector<uint32_t> head(ncell + 1, 0), order(b.n);
-  std::vector<size_t> cid(b.n);
-  for (size_t i = 0; i < b.n; ++i) {
-    cid[i] = (size_t(cell_of(x[i], 2)) * nc[1] + cell_of(x[i], 1)) * nc[0] + cell_of(x[i], 0);
-    ++head[cid[i] + 1];
+  std::vector<uint32_t> head(ncell + 1, 0), order(n);
+  std::vector<std::array<int, 3>> cc(n);
+  for (size_t i = 0; i < n; ++i) {
+    cc[i] = {cell_of(i, 0), cell_of(i, 1), cell_of(i, 2)};
+    ++head[(size_t(cc[i][2]) * nc[1] + cc[i][1]) * nc[0] + cc[i][0] + 1];
   }
   for (size_t c = 0; c < ncell; ++c) head[c + 1] += head[c];
   {
     std::vector<uint32_t> fill(head.begin(), head.end() - 1);
-    for (size_t i = 0; i < b.n; ++i) order[fill[cid[i]]++] = static_cast<uint32_t>(i);
+    for (size_t i = 0; i < n; ++i) order[fill[(size_t(cc[i][2]) * nc[1] + cc[i][1]) * nc[0] + cc[i][0]]++] = static_cast<uint32_t>(i);
   }
-  const double cut2 = cut * cut;
-  // Two passes over the same candidates, counting then filling the CSR rows in place (no per-row
-  // allocations: a rebuild is frequent where fragments fly).
-  auto visit = [&](size_t i, auto&& take) {
-    int c[3] = {cell_of(x[i], 0), cell_of(x[i], 1), cell_of(x[i], 2)};
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          int q[3] = {c[0] + dx, c[1] + dy, c[2] + dz};
-          bool ok = true;
-          for (int d = 0; d < 3; ++d) {
-            if (q[d] < 0 || q[d] >= nc[d]) {
-              if (!b.periodic[d]) { ok = false; break; }
-              q[d] = (q[d] + nc[d]) % nc[d];
+  std::array<std::vector<double>, 3> xs;
+  for (int d = 0; d < 3; ++d) {
+    xs[d].resize(n);
+    for (size_t p = 0; p < n; ++p) xs[d][p] = x[d][order[p]];
+  }
+  // One pass: each thread fills the rows of its block of particles into its own buffer; the
+  // buffers are then joined in particle order (the list does not depend on the threads).
+  offset_.assign(n + 1, 0);
+  const int nthreads = omp_get_max_threads();
+  std::vector<std::vector<uint32_t>> buf(nthreads);
+  std::vector<size_t> first(nthreads, n);
+  // Periodic axes with fewer than three cells reach one cell twice: those lists are deduplicated.
+  const bool periodic = b.periodic[0] || b.periodic[1] || b.periodic[2];
+#pragma omp parallel num_threads(nthreads)
+  {
+    const int tid = omp_get_thread_num();
+    std::vector<uint32_t>& out = buf[tid];
+    size_t ranges[2 * 27];
+#pragma omp for schedule(static)
+    for (size_t i = 0; i < n; ++i) {
+      first[tid] = std::min(first[tid], i);
+      // The candidates as ranges of the cell-ordered arrays: without periodic axes the three cells
+      // along x of each (y, z) neighbour are consecutive, so one range each.
+      size_t nr = 0;
+      if (!periodic) {
+        const int x0 = std::max(cc[i][0] - 1, 0), x1 = std::min(cc[i][0] + 1, nc[0] - 1);
+        for (int z = std::max(cc[i][2] - 1, 0); z <= std::min(cc[i][2] + 1, nc[2] - 1); ++z)
+          for (int y = std::max(cc[i][1] - 1, 0); y <= std::min(cc[i][1] + 1, nc[1] - 1); ++y) {
+            const size_t row = (size_t(z) * nc[1] + y) * nc[0];
+            ranges[nr++] = head[row + x0];
+            ranges[nr++] = head[row + x1 + 1];
+          }
+      } else {
+        for (int dz = -1; dz <= 1; ++dz)
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              int q[3] = {cc[i][0] + dx, cc[i][1] + dy, cc[i][2] + dz};
+              bool ok = true;
+              for (int d = 0; d < 3 && ok; ++d) {
+                if (q[d] >= 0 && q[d] < nc[d]) continue;
+                if (!b.periodic[d]) ok = false;
+                else q[d] = (q[d] + nc[d]) % nc[d];
+              }
+              if (!ok) continue;
+              const size_t c = (size_t(q[2]) * nc[1] + q[1]) * nc[0] + q[0];
+              bool seen = false;
+              for (size_t a = 0; a < nr && !seen; a += 2) seen = ranges[a] == head[c] && ranges[a + 1] == head[c + 1];
+              if (!seen && head[c] < head[c + 1]) {
+                ranges[nr++] = head[c];
+                ranges[nr++] = head[c + 1];
+              }
             }
-          }
-          if (!ok) continue;
-          const size_t cc = (size_t(q[2]) * nc[1] + q[1]) * nc[0] + q[0];
-          for (uint32_t p = head[cc]; p < head[cc + 1]; ++p) {
-            const uint32_t j = order[p];
-            if (j == i) continue;
-            double ddx = x[j].x - x[i].x, ddy = x[j].y - x[i].y, ddz = x[j].z - x[i].z;
-            minimum_image(b, ddx, ddy, ddz);
-            if (ddx * ddx + ddy * ddy + ddz * ddz <= cut2) take(j);
-          }
+      }
+      const size_t row_start = out.size();
+      const double xi = x[0][i], yi = x[1][i], zi = x[2][i];
+      for (size_t a = 0; a < nr; a += 2)
+        for (size_t p = ranges[a]; p < ranges[a + 1]; ++p) {
+          double ddx = xs[0][p] - xi, ddy = xs[1][p] - yi, ddz = xs[2][p] - zi;
+          if (periodic) minimum_image(b, ddx, ddy, ddz);
+          if (ddx * ddx + ddy * ddy + ddz * ddz <= cut2 && order[p] != i) out.push_back(order[p]);
         }
-  };
-  offset_.assign(b.n + 1, 0);
-#pragma omp parallel for schedule(dynamic, 1024)
-  for (size_t i = 0; i < b.n; ++i) {
-    uint32_t count = 0;
-    visit(i, [&](uint32_t) { ++count; });
-    offset_[i + 1] = count;
+      // rows in index order: the sums do not depend on the skin (short rows: insertion sort)
+      for (size_t a = row_start + 1; a < out.size(); ++a)
+        for (size_t c = a; c > row_start && out[c - 1] > out[c]; --c) std::swap(out[c - 1], out[c]);
+      offset_[i + 1] = static_cast<uint32_t>(out.size() - row_start);
+    }
   }
-  for (size_t i = 0; i < b.n; ++i) offset_[i + 1] += offset_[i];
-  nbr_.resize(offset_[b.n]);
-  dist_.resize(offset_[b.n]);
-#pragma omp parallel for schedule(dynamic, 1024)
-  for (size_t i = 0; i < b.n; ++i) {
-    uint32_t* row = nbr_.data() + offset_[i];
-    uint32_t len = 0;
-    visit(i, [&](uint32_t j) { row[len++] = j; });
-    std::sort(row, row + len);
-    // small periodic boxes revisit cells: drop repeats (the row keeps its slots, marked by i itself)
-    uint32_t* end = std::unique(row, row + len);
-    for (uint32_t* p = end; p < row + len; ++p) *p = static_cast<uint32_t>(i);
-    // the contact distance of each pair, from the reference positions: computed once per build
-    for (uint32_t p = offset_[i]; p < offset_[i + 1]; ++p) dist_[p] = nbr_[p] == i ? 0.0 : pair_distance(b, i, nbr_[p]);
-  }
+  for (size_t i = 0; i < n; ++i) offset_[i + 1] += offset_[i];
+  nbr_.resize(offset_[n]);
+  dist_.resize(offset_[n]);
+  for (int t = 0; t < nthreads; ++t)
+    if (!buf[t].empty()) std::copy(buf[t].begin(), buf[t].end(), nbr_.begin() + offset_[first[t]]);
+  // the contact distance of each pair, from the reference positions: computed once per build
+#pragma omp parallel for schedule(static)
+  for (size_t i = 0; i < n; ++i)
+    for (uint32_t p = offset_[i]; p < offset_[i + 1]; ++p) dist_[p] = pair_distance(b, i, nbr_[p]);
   for (int d = 0; d < 3; ++d) u_at_build_[d] = b.u[d];
 }
 

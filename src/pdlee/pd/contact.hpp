@@ -16,11 +16,17 @@ class ShortRangeContact {
   ShortRangeContact(double contact_distance, double skin) : distance_(contact_distance), skin_(skin) {}
   // LAMMPS's peri styles: the contact distance of a pair is min(0.9 |X_i - X_j|, 1.35 l), from the
   // reference positions, l = the lattice constant.
+  static constexpr double kLammpsDistance = 1.35;  // in lattice constants
   static ShortRangeContact lammps(double lattice_constant, double skin) {
-    ShortRangeContact c(1.35 * lattice_constant, skin);
+    ShortRangeContact c(kLammpsDistance * lattice_constant, skin);
     c.lammps_ = true;
     return c;
   }
+
+  // The skin for a simple cubic lattice, in spacings: as large as it can be while the list of a body
+  // at rest holds the same lattice neighbours as with a skin of 0.3 (the next shell of neighbours
+  // stays outside), so a larger skin costs nothing per step and rebuilds come less often.
+  static double lattice_skin(double distance_in_spacings);
 
   // Adds the repulsion to b.f; returns nothing. Rebuilds the list when needed.
   void compute(PdBody& b);

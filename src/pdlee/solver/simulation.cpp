@@ -59,8 +59,9 @@ Simulation::Simulation(const Scenario& sc, PdBody body) : sc_(sc) {
 void Simulation::setup() {
   PdBody& b = sys_.body;
   const double dc = sc_.pd.contact_distance * b.spacing;
-  contact_ = sc_.pd.contact_rule == ContactRule::Lammps ? ShortRangeContact::lammps(b.spacing, 0.3 * b.spacing)
-                                                        : ShortRangeContact(dc, 0.3 * b.spacing);
+  contact_ = sc_.pd.contact_rule == ContactRule::Lammps
+                 ? ShortRangeContact::lammps(b.spacing, ShortRangeContact::lattice_skin(ShortRangeContact::kLammpsDistance) * b.spacing)
+                 : ShortRangeContact(dc, ShortRangeContact::lattice_skin(sc_.pd.contact_distance) * b.spacing);
   ts_ = choose_time_step(sc_, stable_time_step(b));
   // Initial velocity fields, in order.
   for (const auto& iv : sc_.target.initial_velocity) {
