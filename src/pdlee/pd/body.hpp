@@ -42,9 +42,11 @@ struct TileEntry {
   uint8_t gathered;   // 1: partners not consecutive (periodic wrap, shape edges): gather_j[8 j + t]
 };
 // Tiles: runs of consecutive particles along the fastest lattice axis, cut into pieces of kTile;
-// chunks: consecutive tiles spanning at least the largest owned index offset, so a chunk writes
-// only to itself and the next one (even chunks run together, then odd ones: deterministic).
+// chunks: consecutive tiles spanning at least 1/(kColours - 1) of the largest owned index offset,
+// so a chunk writes only to itself and the next kColours - 1; chunk c has colour c % kColours, and
+// the chunks of one colour run together, colour after colour (deterministic for any threads).
 struct BondTiles {
+  static constexpr size_t kColours = 5;
   bool built = false;
   std::vector<uint32_t> tile_i0;       // first particle of each tile
   std::vector<uint8_t> tile_lanes;     // particles in it (1..kTile)

@@ -2,9 +2,9 @@
 // index end and subtracted from the other (Newton's third law holds exactly), vectorised across
 // the kTile consecutive particles of a tile. Along a lattice run the partners of one stencil offset
 // are consecutive, so their displacements and forces are loaded and stored contiguously; where
-// they are not (periodic wrap), they are gathered. Chunks of tiles run even ones first, then odd
-// ones, each by one thread in a fixed order, so every particle sums its terms in the same order for
-// any number of threads.
+// they are not (periodic wrap), they are gathered. Chunks of tiles run colour by colour, each chunk
+// by one thread in a fixed order, so every particle sums its terms in the same order for any number
+// of threads.
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -18,6 +18,7 @@
 namespace pdlee {
 
 void build_bond_tiles(PdBody& b) {
+  constexpr size_t kChunkSplit = BondTiles::kColours - 1;
   BondTiles T;
   const size_t n = b.n, ns = b.stencil.size();
   T.reverse.assign(ns, 0);
@@ -105,10 +106,13 @@ void build_bond_tiles(PdBody& b) {
     }
     T.entry_offset[tile + 1] = static_cast<uint32_t>(T.entry.size());
   }
-  // Chunks of at least max_offset particles: a bond reaches at most into the next chunk.
+  // Chunks of at least max_offset / kChunkSplit particles: a bond reaches at most kChunkSplit chunks
+  // ahead, so chunks kChunkSplit + 1 apart (one colour) never write to the same particle. Several
+  // chunks per colour keep the threads busy; the split depends on the lattice only.
+  const size_t span = (max_offset + kChunkSplit - 1) / kChunkSplit;
   T.chunk_offset.push_back(0);
   for (size_t tile = 0; tile < nt; ++tile)
-    if (T.tile_i0[tile] >= T.tile_i0[T.chunk_offset.back()] + max_offset) T.chunk_offset.push_back(static_cast<uint32_t>(tile));
+    if (T.tile_i0[tile] >= T.tile_i0[T.chunk_offset.back()] + span) T.chunk_offset.push_back(static_cast<uint32_t>(tile));
   T.chunk_offset.push_back(static_cast<uint32_t>(nt));
   T.built = true;
   b.tiles = std::move(T);
@@ -347,9 +351,9 @@ uint64_t run_tiles(PdBody& b, bool update) {
     return u ? tile_forces<R, false, true>(b, c, t) : tile_forces<R, false, false>(b, c, t);
   };
 #pragma omp parallel reduction(+ : broken)
-  for (size_t phase = 0; phase < 2; ++phase) {
+  for (size_t colour = 0; colour < BondTiles::kColours; ++colour) {
 #pragma omp for schedule(dynamic, 1)
-    for (size_t ch = phase; ch < nchunk; ch += 2)
+    for (size_t ch = colour; ch < nchunk; ch += BondTiles::kColours)
       for (size_t t = chunk[ch]; t < chunk[ch + 1]; ++t) broken += tile(t);
   }
   if (R == Rule::Lammps && update) {

@@ -17,14 +17,21 @@ double ShortRangeContact::lattice_skin(double dc) {
   return std::max(0.3, shell - 0.02 - dc);
 }
 
-bool ShortRangeContact::needs_rebuild(const PdBody& b) const {
-  if (offset_.size() != b.n + 1) return true;
+bool ShortRangeContact::update_positions(const PdBody& b) {
+  for (auto& c : x_) c.resize(b.n);
+  const bool listed = offset_.size() == b.n + 1;
   const double lim2 = 0.25 * skin_ * skin_;
-  int any = 0;
-#pragma omp parallel for reduction(| : any)
+  int any = listed ? 0 : 1;
+  // One pass: the current positions and whether some particle has moved half the skin since the
+  // list was built.
+#pragma omp parallel for schedule(static) reduction(| : any)
   for (size_t i = 0; i < b.n; ++i) {
-    const double dx = b.u[0][i] - u_at_build_[0][i], dy = b.u[1][i] - u_at_build_[1][i], dz = b.u[2][i] - u_at_build_[2][i];
-    if (dx * dx + dy * dy + dz * dz > lim2) any = 1;
+    double m2 = 0;
+    for (int d = 0; d < 3; ++d) {
+      x_[d][i] = b.X[d][i] + b.u[d][i];
+      if (listed) m2 += (b.u[d][i] - u_at_build_[d][i]) * (b.u[d][i] - u_at_build_[d][i]);
+    }
+    if (m2 > lim2) any = 1;
   }
   return any != 0;
 }
@@ -33,19 +40,28 @@ void ShortRangeContact::build(const PdBody& b) {
   ++rebuilds_;
   const size_t n = b.n;
   const double cut = distance_ + skin_, cut2 = cut * cut;
-  // Current positions, wrapped into a periodic box, and their bounding box.
-  std::array<std::vector<double>, 3> x;
-  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  // The current positions (x_, from update_positions), wrapped into a periodic box, and their
+  // bounding box.
+  if (x_[0].size() != n) update_positions(b);
+  std::array<std::vector<double>, 3> wrapped;
   for (int d = 0; d < 3; ++d) {
-    x[d].resize(n);
+    if (!b.periodic[d]) continue;
+    wrapped[d].resize(n);
     const double L = b.dims[d] * b.spacing, o = b.origin[d] - 0.5 * b.spacing;
+    for (size_t i = 0; i < n; ++i) wrapped[d][i] = o + std::fmod(std::fmod(x_[d][i] - o, L) + L, L);
+  }
+  const std::array<const double*, 3> x{b.periodic[0] ? wrapped[0].data() : x_[0].data(), b.periodic[1] ? wrapped[1].data() : x_[1].data(),
+                                       b.periodic[2] ? wrapped[2].data() : x_[2].data()};
+  Vec3 lo, hi;
+  for (int d = 0; d < 3; ++d) {
+    double l = 1e300, h = -1e300;
+#pragma omp parallel for schedule(static) reduction(min : l) reduction(max : h)
     for (size_t i = 0; i < n; ++i) {
-      double p = b.X[d][i] + b.u[d][i];
-      if (b.periodic[d]) p = o + std::fmod(std::fmod(p - o, L) + L, L);
-      x[d][i] = p;
-      lo[d] = std::min(lo[d], p);
-      hi[d] = std::max(hi[d], p);
+      l = std::min(l, x[d][i]);
+      h = std::max(h, x[d][i]);
     }
+    lo[d] = l;
+    hi[d] = h;
   }
   std::array<int, 3> nc;
   std::array<double, 3> width;
@@ -66,20 +82,23 @@ void ShortRangeContact::build(const PdBody& b) {
   const size_t ncell = size_t(nc[0]) * nc[1] * nc[2];
   std::vector<uint32_t> head(ncell + 1, 0), order(n);
   std::vector<std::array<int, 3>> cc(n);
+  std::vector<size_t> cid(n);
+#pragma omp parallel for schedule(static)
   for (size_t i = 0; i < n; ++i) {
     cc[i] = {cell_of(i, 0), cell_of(i, 1), cell_of(i, 2)};
-    ++head[(size_t(cc[i][2]) * nc[1] + cc[i][1]) * nc[0] + cc[i][0] + 1];
+    cid[i] = (size_t(cc[i][2]) * nc[1] + cc[i][1]) * nc[0] + cc[i][0];
   }
+  for (size_t i = 0; i < n; ++i) ++head[cid[i] + 1];
   for (size_t c = 0; c < ncell; ++c) head[c + 1] += head[c];
   {
     std::vector<uint32_t> fill(head.begin(), head.end() - 1);
-    for (size_t i = 0; i < n; ++i) order[fill[(size_t(cc[i][2]) * nc[1] + cc[i][1]) * nc[0] + cc[i][0]]++] = static_cast<uint32_t>(i);
+    for (size_t i = 0; i < n; ++i) order[fill[cid[i]]++] = static_cast<uint32_t>(i);
   }
   std::array<std::vector<double>, 3> xs;
-  for (int d = 0; d < 3; ++d) {
-    xs[d].resize(n);
-    for (size_t p = 0; p < n; ++p) xs[d][p] = x[d][order[p]];
-  }
+  for (int d = 0; d < 3; ++d) xs[d].resize(n);
+#pragma omp parallel for schedule(static)
+  for (size_t p = 0; p < n; ++p)
+    for (int d = 0; d < 3; ++d) xs[d][p] = x[d][order[p]];
   // One pass: each thread fills the rows of its block of particles into its own buffer; the
   // buffers are then joined in particle order (the list does not depend on the threads).
   offset_.assign(n + 1, 0);
@@ -151,7 +170,10 @@ void ShortRangeContact::build(const PdBody& b) {
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < n; ++i)
     for (uint32_t p = offset_[i]; p < offset_[i + 1]; ++p) dist_[p] = pair_distance(b, i, nbr_[p]);
-  for (int d = 0; d < 3; ++d) u_at_build_[d] = b.u[d];
+  for (int d = 0; d < 3; ++d) u_at_build_[d].resize(n);
+#pragma omp parallel for schedule(static)
+  for (size_t i = 0; i < n; ++i)
+    for (int d = 0; d < 3; ++d) u_at_build_[d][i] = b.u[d][i];
 }
 
 double ShortRangeContact::pair_distance(const PdBody& b, size_t i, size_t j) const {
@@ -161,24 +183,23 @@ double ShortRangeContact::pair_distance(const PdBody& b, size_t i, size_t j) con
   return std::min(0.9 * std::sqrt(dx * dx + dy * dy + dz * dz), distance_);
 }
 
-void ShortRangeContact::compute(PdBody& b) {
-  if (needs_rebuild(b)) build(b);
+template <bool Periodic>
+void ShortRangeContact::add_forces(PdBody& b) const {
+  const double *px = x_[0].data(), *py = x_[1].data(), *pz = x_[2].data();
 #pragma omp parallel for schedule(static, 256)
   for (size_t i = 0; i < b.n; ++i) {
     double ax = 0, ay = 0, az = 0;
-    const BondParams* row = &b.pair[b.material[i] * b.nmat];
+    const double xi = px[i], yi = py[i], zi = pz[i];
     for (uint32_t p = offset_[i]; p < offset_[i + 1]; ++p) {
       const uint32_t j = nbr_[p];
-      double dx = (b.X[0][j] + b.u[0][j]) - (b.X[0][i] + b.u[0][i]);
-      double dy = (b.X[1][j] + b.u[1][j]) - (b.X[1][i] + b.u[1][i]);
-      double dz = (b.X[2][j] + b.u[2][j]) - (b.X[2][i] + b.u[2][i]);
-      minimum_image(b, dx, dy, dz);
+      double dx = px[j] - xi, dy = py[j] - yi, dz = pz[j] - zi;
+      if constexpr (Periodic) minimum_image(b, dx, dy, dz);
       const double r2 = dx * dx + dy * dy + dz * dz;
       const double d0 = dist_[p];
       if (r2 >= d0 * d0 || r2 == 0) continue;
       const double r = std::sqrt(r2);
       // Linear repulsion k (d - r) along the line of centres, k = factor * c V_i V_j / delta.
-      const double k = row[b.material[j]].contact_k * b.volume[i] * b.volume[j];
+      const double k = b.params(b.material[i], b.material[j]).contact_k * b.volume[i] * b.volume[j];
       const double fm = -k * (d0 - r) / r;
       ax += fm * dx;
       ay += fm * dy;
@@ -188,6 +209,12 @@ void ShortRangeContact::compute(PdBody& b) {
     b.f[1][i] += ay;
     b.f[2][i] += az;
   }
+}
+
+void ShortRangeContact::compute(PdBody& b) {
+  if (update_positions(b)) build(b);
+  if (b.periodic[0] || b.periodic[1] || b.periodic[2]) add_forces<true>(b);
+  else add_forces<false>(b);
 }
 
 double ShortRangeContact::energy(const PdBody& b) const {

@@ -37,13 +37,17 @@ class ShortRangeContact {
   void build(const PdBody& b);
 
  private:
-  bool needs_rebuild(const PdBody& b) const;
+  // Fills x_ with the current positions; true if the list must be rebuilt.
+  bool update_positions(const PdBody& b);
+  template <bool Periodic>
+  void add_forces(PdBody& b) const;
   double distance_ = 0, skin_ = 0;  // distance_: the largest contact distance of any pair
   bool lammps_ = false;
   double pair_distance(const PdBody& b, size_t i, size_t j) const;
   std::vector<uint32_t> offset_, nbr_;
   std::vector<double> dist_;  // contact distance of each candidate pair
   std::array<std::vector<double>, 3> u_at_build_;
+  std::array<std::vector<double>, 3> x_;  // current positions X + u, refreshed by compute
   size_t rebuilds_ = 0;
 };
 

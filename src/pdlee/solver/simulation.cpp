@@ -198,26 +198,41 @@ void Simulation::compute_forces(double t) {
 
 void Simulation::indenter_forces_at(double t) {
   // fix indent's sphere: force density K (R - r)^2 along the outward radius for r < R, i.e. the
-  // force K (R - r)^2 V_i; potential K (R - r)^3 / 3 V_i. Serial: few particles are touched.
+  // force K (R - r)^2 V_i; potential K (R - r)^3 / 3 V_i. The scan over the particles runs in fixed
+  // blocks whose partial sums are added in order (the same result for any number of threads).
   PdBody& b = sys_.body;
   indenter_force_.assign(sc_.indenters.size(), Vec3{});
   indenter_energy_ = 0;
   indenter_power_ = 0;
+  constexpr size_t kBlock = 4096;
+  const size_t nblock = (b.n + kBlock - 1) / kBlock;
+  std::vector<std::array<double, 4>> part(nblock);
   for (size_t k = 0; k < sc_.indenters.size(); ++k) {
     const auto& in = sc_.indenters[k];
     const Vec3 c = in.center + t * in.velocity;
+#pragma omp parallel for schedule(static)
+    for (size_t blk = 0; blk < nblock; ++blk) {
+      std::array<double, 4> acc{0, 0, 0, 0};  // force on the body, energy
+      for (size_t i = blk * kBlock; i < std::min(b.n, (blk + 1) * kBlock); ++i) {
+        const Vec3 d = b.position(i) - c;
+        const double r2 = dot(d, d);
+        if (r2 >= in.radius * in.radius) continue;
+        const double r = std::sqrt(r2);
+        if (r == 0) continue;
+        const double gap = in.radius - r;
+        const double fm = in.stiffness * gap * gap * b.volume[i] / r;
+        for (int a = 0; a < 3; ++a) {
+          b.f[a][i] += fm * d[a];
+          acc[a] += fm * d[a];
+        }
+        acc[3] += in.stiffness * gap * gap * gap / 3.0 * b.volume[i];
+      }
+      part[blk] = acc;
+    }
     Vec3 on_body;
-    for (size_t i = 0; i < b.n; ++i) {
-      const Vec3 d = b.position(i) - c;
-      const double r2 = dot(d, d);
-      if (r2 >= in.radius * in.radius) continue;
-      const double r = std::sqrt(r2);
-      if (r == 0) continue;
-      const double gap = in.radius - r;
-      const double fm = in.stiffness * gap * gap * b.volume[i] / r;
-      for (int a = 0; a < 3; ++a) b.f[a][i] += fm * d[a];
-      on_body += fm * d;
-      indenter_energy_ += in.stiffness * gap * gap * gap / 3.0 * b.volume[i];
+    for (const auto& p : part) {
+      on_body += Vec3{p[0], p[1], p[2]};
+      indenter_energy_ += p[3];
     }
     indenter_force_[k] = -1.0 * on_body;
     indenter_power_ += dot(on_body, in.velocity);
