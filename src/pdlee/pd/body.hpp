@@ -46,7 +46,7 @@ struct TileEntry {
 // so a chunk writes only to itself and the next kColours - 1; chunk c has colour c % kColours, and
 // the chunks of one colour run together, colour after colour (deterministic for any threads).
 struct BondTiles {
-  static constexpr size_t kColours = 5;
+  static constexpr size_t kColours = 2;
   bool built = false;
   std::vector<uint32_t> tile_i0;       // first particle of each tile
   std::vector<uint8_t> tile_lanes;     // particles in it (1..kTile)

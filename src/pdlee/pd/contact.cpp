@@ -17,42 +17,35 @@ double ShortRangeContact::lattice_skin(double dc) {
   return std::max(0.3, shell - 0.02 - dc);
 }
 
-bool ShortRangeContact::update_positions(const PdBody& b) {
-  for (auto& c : x_) c.resize(b.n);
-  const bool listed = offset_.size() == b.n + 1;
-  const double lim2 = 0.25 * skin_ * skin_;
-  int any = listed ? 0 : 1;
-  // One pass: the current positions and whether some particle has moved half the skin since the
-  // list was built.
-#pragma omp parallel for schedule(static) reduction(| : any)
+double ShortRangeContact::max_displacement(const PdBody& b) const {
+  double m2 = 0;
+#pragma omp parallel for schedule(static) reduction(max : m2)
   for (size_t i = 0; i < b.n; ++i) {
-    double m2 = 0;
-    for (int d = 0; d < 3; ++d) {
-      x_[d][i] = b.X[d][i] + b.u[d][i];
-      if (listed) m2 += (b.u[d][i] - u_at_build_[d][i]) * (b.u[d][i] - u_at_build_[d][i]);
-    }
-    if (m2 > lim2) any = 1;
+    const double dx = b.u[0][i] - u_at_build_[0][i], dy = b.u[1][i] - u_at_build_[1][i], dz = b.u[2][i] - u_at_build_[2][i];
+    m2 = std::max(m2, dx * dx + dy * dy + dz * dz);
   }
-  return any != 0;
+  return std::sqrt(m2);
 }
 
 void ShortRangeContact::build(const PdBody& b) {
   ++rebuilds_;
+  drift_ = 0;
   const size_t n = b.n;
   const double cut = distance_ + skin_, cut2 = cut * cut;
-  // The current positions (x_, from update_positions), wrapped into a periodic box, and their
-  // bounding box.
-  if (x_[0].size() != n) update_positions(b);
-  std::array<std::vector<double>, 3> wrapped;
-  for (int d = 0; d < 3; ++d) {
-    if (!b.periodic[d]) continue;
-    wrapped[d].resize(n);
-    const double L = b.dims[d] * b.spacing, o = b.origin[d] - 0.5 * b.spacing;
-    for (size_t i = 0; i < n; ++i) wrapped[d][i] = o + std::fmod(std::fmod(x_[d][i] - o, L) + L, L);
-  }
-  const std::array<const double*, 3> x{b.periodic[0] ? wrapped[0].data() : x_[0].data(), b.periodic[1] ? wrapped[1].data() : x_[1].data(),
-                                       b.periodic[2] ? wrapped[2].data() : x_[2].data()};
+  // The current positions, wrapped into a periodic box, and their bounding box. (Scratch arrays
+  // are kept between builds: fresh large allocations would fault their pages in every time.)
+  auto& x = scratch_.x;
   Vec3 lo, hi;
+  for (int d = 0; d < 3; ++d) {
+    x[d].resize(n);
+    const double L = b.dims[d] * b.spacing, o = b.origin[d] - 0.5 * b.spacing;
+    const bool wrap = b.periodic[d];
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < n; ++i) {
+      const double p = b.X[d][i] + b.u[d][i];
+      x[d][i] = wrap ? o + std::fmod(std::fmod(p - o, L) + L, L) : p;
+    }
+  }
   for (int d = 0; d < 3; ++d) {
     double l = 1e300, h = -1e300;
 #pragma omp parallel for schedule(static) reduction(min : l) reduction(max : h)
@@ -80,9 +73,14 @@ void ShortRangeContact::build(const PdBody& b) {
   // Counting sort into cells; the positions are copied in cell order so that a cell's candidates
   // are read contiguously.
   const size_t ncell = size_t(nc[0]) * nc[1] * nc[2];
-  std::vector<uint32_t> head(ncell + 1, 0), order(n);
-  std::vector<std::array<int, 3>> cc(n);
-  std::vector<size_t> cid(n);
+  auto& head = scratch_.head;
+  auto& order = scratch_.order;
+  auto& cc = scratch_.cell;
+  auto& cid = scratch_.cell_id;
+  head.assign(ncell + 1, 0);
+  order.resize(n);
+  cc.resize(n);
+  cid.resize(n);
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < n; ++i) {
     cc[i] = {cell_of(i, 0), cell_of(i, 1), cell_of(i, 2)};
@@ -91,10 +89,11 @@ void ShortRangeContact::build(const PdBody& b) {
   for (size_t i = 0; i < n; ++i) ++head[cid[i] + 1];
   for (size_t c = 0; c < ncell; ++c) head[c + 1] += head[c];
   {
-    std::vector<uint32_t> fill(head.begin(), head.end() - 1);
+    auto& fill = scratch_.fill;
+    fill.assign(head.begin(), head.end() - 1);
     for (size_t i = 0; i < n; ++i) order[fill[cid[i]]++] = static_cast<uint32_t>(i);
   }
-  std::array<std::vector<double>, 3> xs;
+  auto& xs = scratch_.xs;
   for (int d = 0; d < 3; ++d) xs[d].resize(n);
 #pragma omp parallel for schedule(static)
   for (size_t p = 0; p < n; ++p)
@@ -103,7 +102,8 @@ void ShortRangeContact::build(const PdBody& b) {
   // buffers are then joined in particle order (the list does not depend on the threads).
   offset_.assign(n + 1, 0);
   const int nthreads = omp_get_max_threads();
-  std::vector<std::vector<uint32_t>> buf(nthreads);
+  auto& buf = scratch_.rows;
+  buf.resize(std::max<size_t>(buf.size(), nthreads));
   std::vector<size_t> first(nthreads, n);
   // Periodic axes with fewer than three cells reach one cell twice: those lists are deduplicated.
   const bool periodic = b.periodic[0] || b.periodic[1] || b.periodic[2];
@@ -111,6 +111,7 @@ void ShortRangeContact::build(const PdBody& b) {
   {
     const int tid = omp_get_thread_num();
     std::vector<uint32_t>& out = buf[tid];
+    out.clear();
     size_t ranges[2 * 27];
 #pragma omp for schedule(static)
     for (size_t i = 0; i < n; ++i) {
@@ -160,20 +161,28 @@ void ShortRangeContact::build(const PdBody& b) {
         for (size_t c = a; c > row_start && out[c - 1] > out[c]; --c) std::swap(out[c - 1], out[c]);
       offset_[i + 1] = static_cast<uint32_t>(out.size() - row_start);
     }
+    // join the rows in particle order
+#pragma omp single
+    {
+      for (size_t i = 0; i < n; ++i) offset_[i + 1] += offset_[i];
+      nbr_.resize(offset_[n]);
+      if (lammps_) dist_.resize(offset_[n]);
+    }
+    if (!out.empty()) std::copy(out.begin(), out.end(), nbr_.begin() + offset_[first[tid]]);
+#pragma omp barrier
+    // LAMMPS rule: the contact distance of each pair, from the reference positions, once per build
+    if (lammps_) {
+#pragma omp for schedule(static)
+      for (size_t i = 0; i < n; ++i)
+        for (uint32_t p = offset_[i]; p < offset_[i + 1]; ++p) dist_[p] = pair_distance(b, i, nbr_[p]);
+    }
+    for (int d = 0; d < 3; ++d) {
+#pragma omp single
+      u_at_build_[d].resize(n);
+#pragma omp for schedule(static)
+      for (size_t i = 0; i < n; ++i) u_at_build_[d][i] = b.u[d][i];
+    }
   }
-  for (size_t i = 0; i < n; ++i) offset_[i + 1] += offset_[i];
-  nbr_.resize(offset_[n]);
-  dist_.resize(offset_[n]);
-  for (int t = 0; t < nthreads; ++t)
-    if (!buf[t].empty()) std::copy(buf[t].begin(), buf[t].end(), nbr_.begin() + offset_[first[t]]);
-  // the contact distance of each pair, from the reference positions: computed once per build
-#pragma omp parallel for schedule(static)
-  for (size_t i = 0; i < n; ++i)
-    for (uint32_t p = offset_[i]; p < offset_[i + 1]; ++p) dist_[p] = pair_distance(b, i, nbr_[p]);
-  for (int d = 0; d < 3; ++d) u_at_build_[d].resize(n);
-#pragma omp parallel for schedule(static)
-  for (size_t i = 0; i < n; ++i)
-    for (int d = 0; d < 3; ++d) u_at_build_[d][i] = b.u[d][i];
 }
 
 double ShortRangeContact::pair_distance(const PdBody& b, size_t i, size_t j) const {
@@ -183,19 +192,20 @@ double ShortRangeContact::pair_distance(const PdBody& b, size_t i, size_t j) con
   return std::min(0.9 * std::sqrt(dx * dx + dy * dy + dz * dz), distance_);
 }
 
-template <bool Periodic>
+template <bool Periodic, bool Lammps>
 void ShortRangeContact::add_forces(PdBody& b) const {
-  const double *px = x_[0].data(), *py = x_[1].data(), *pz = x_[2].data();
+  const double *X = b.X[0].data(), *Y = b.X[1].data(), *Z = b.X[2].data();
+  const double *ux = b.u[0].data(), *uy = b.u[1].data(), *uz = b.u[2].data();
 #pragma omp parallel for schedule(static, 256)
   for (size_t i = 0; i < b.n; ++i) {
     double ax = 0, ay = 0, az = 0;
-    const double xi = px[i], yi = py[i], zi = pz[i];
+    const double xi = X[i] + ux[i], yi = Y[i] + uy[i], zi = Z[i] + uz[i];
     for (uint32_t p = offset_[i]; p < offset_[i + 1]; ++p) {
       const uint32_t j = nbr_[p];
-      double dx = px[j] - xi, dy = py[j] - yi, dz = pz[j] - zi;
+      double dx = (X[j] + ux[j]) - xi, dy = (Y[j] + uy[j]) - yi, dz = (Z[j] + uz[j]) - zi;
       if constexpr (Periodic) minimum_image(b, dx, dy, dz);
       const double r2 = dx * dx + dy * dy + dz * dz;
-      const double d0 = dist_[p];
+      const double d0 = Lammps ? dist_[p] : distance_;  // uniform rule: one distance, not stored
       if (r2 >= d0 * d0 || r2 == 0) continue;
       const double r = std::sqrt(r2);
       // Linear repulsion k (d - r) along the line of centres, k = factor * c V_i V_j / delta.
@@ -211,10 +221,23 @@ void ShortRangeContact::add_forces(PdBody& b) const {
   }
 }
 
-void ShortRangeContact::compute(PdBody& b) {
-  if (update_positions(b)) build(b);
-  if (b.periodic[0] || b.periodic[1] || b.periodic[2]) add_forces<true>(b);
-  else add_forces<false>(b);
+void ShortRangeContact::compute(PdBody& b, double moved) {
+  // Rebuild when some particle has moved half the skin since the last build. `drift_` bounds that
+  // displacement from the callers' per-step bounds, so the exact pass over the particles runs only
+  // when the bound passes half the skin (the same rebuild steps as checking every step).
+  const double half = 0.5 * skin_;
+  if (offset_.size() != b.n + 1) {
+    build(b);
+  } else {
+    drift_ = moved >= 0 ? drift_ + moved : half + 1;  // unknown: check
+    if (drift_ > half) {
+      drift_ = max_displacement(b);
+      if (drift_ > half) build(b);
+    }
+  }
+  const bool periodic = b.periodic[0] || b.periodic[1] || b.periodic[2];
+  if (lammps_) periodic ? add_forces<true, true>(b) : add_forces<false, true>(b);
+  else periodic ? add_forces<true, false>(b) : add_forces<false, false>(b);
 }
 
 double ShortRangeContact::energy(const PdBody& b) const {
@@ -227,7 +250,7 @@ double ShortRangeContact::energy(const PdBody& b) const {
       double dx = d.x, dy = d.y, dz = d.z;
       minimum_image(b, dx, dy, dz);
       const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-      const double d0 = dist_[p];
+      const double d0 = lammps_ ? dist_[p] : distance_;
       if (r >= d0) continue;
       const double k = b.params(b.material[i], b.material[j]).contact_k * b.volume[i] * b.volume[j];
       e += 0.25 * k * (d0 - r) * (d0 - r);  // half of the pair's 1/2 k (d-r)^2 at each end

@@ -28,8 +28,9 @@ class ShortRangeContact {
   // stays outside), so a larger skin costs nothing per step and rebuilds come less often.
   static double lattice_skin(double distance_in_spacings);
 
-  // Adds the repulsion to b.f; returns nothing. Rebuilds the list when needed.
-  void compute(PdBody& b);
+  // Adds the repulsion to b.f; rebuilds the list when needed. moved: a bound on how far any particle
+  // has moved since the previous call (the integrator knows it for free), or negative if unknown.
+  void compute(PdBody& b, double moved = -1);
   [[nodiscard]] double energy(const PdBody& b) const;
   [[nodiscard]] size_t rebuilds() const { return rebuilds_; }
   [[nodiscard]] size_t candidate_pairs() const { return nbr_.size(); }
@@ -37,17 +38,24 @@ class ShortRangeContact {
   void build(const PdBody& b);
 
  private:
-  // Fills x_ with the current positions; true if the list must be rebuilt.
-  bool update_positions(const PdBody& b);
-  template <bool Periodic>
+  // The largest displacement of any particle since the last build.
+  [[nodiscard]] double max_displacement(const PdBody& b) const;
+  template <bool Periodic, bool Lammps>
   void add_forces(PdBody& b) const;
   double distance_ = 0, skin_ = 0;  // distance_: the largest contact distance of any pair
   bool lammps_ = false;
   double pair_distance(const PdBody& b, size_t i, size_t j) const;
   std::vector<uint32_t> offset_, nbr_;
-  std::vector<double> dist_;  // contact distance of each candidate pair
+  std::vector<double> dist_;  // contact distance of each candidate pair (LAMMPS rule only)
+  struct Scratch {
+    std::array<std::vector<double>, 3> x, xs;
+    std::vector<uint32_t> head, order, fill;
+    std::vector<std::array<int, 3>> cell;
+    std::vector<size_t> cell_id;
+    std::vector<std::vector<uint32_t>> rows;
+  } scratch_;
   std::array<std::vector<double>, 3> u_at_build_;
-  std::array<std::vector<double>, 3> x_;  // current positions X + u, refreshed by compute
+  double drift_ = 0;  // a bound on max_displacement
   size_t rebuilds_ = 0;
 };
 

@@ -177,7 +177,7 @@ bool Simulation::contact_near() const {
   return sphere_contact_.min_gap() <= 3.0 * (2.0 * vs + std::sqrt(vp2)) * dt_free_;
 }
 
-void Simulation::compute_forces(double t) {
+void Simulation::compute_forces(double t, double moved) {
   PdBody& b = sys_.body;
   for (int d = 0; d < 3; ++d) std::fill(b.f[d].begin(), b.f[d].end(), 0.0);
   if (sc_.pd.failure == Failure::Lammps) {
@@ -186,7 +186,7 @@ void Simulation::compute_forces(double t) {
     bonds_exist_ = true;
   } else
     broken_total_ += bond_forces(b, sc_.pd.compression);
-  contact_.compute(b);
+  contact_.compute(b, moved);
   if (!sc_.indenters.empty()) indenter_forces_at(t);
   if (!sys_.spheres.empty()) {
     for (auto& sp : sys_.spheres) sp.force = sp.torque = Vec3{};
@@ -262,13 +262,17 @@ void Simulation::step(double t_end) {
     sp.omega += (h / sp.inertia) * sp.torque;
     sp.x += dt * sp.v;
   }
-#pragma omp parallel for schedule(static)
+  double moved2 = 0;  // the largest displacement of this step, squared (for the contact list)
+#pragma omp parallel for schedule(static) reduction(max : moved2)
   for (size_t i = 0; i < b.n; ++i) {
     const double im = h / b.mass[i];
+    double m2 = 0;
     for (int d = 0; d < 3; ++d) {
       b.v[d][i] += im * b.f[d][i];
       b.u[d][i] += dt * b.v[d][i];
+      m2 += (dt * b.v[d][i]) * (dt * b.v[d][i]);
     }
+    moved2 = std::max(moved2, m2);
   }
   // Constraints: clamped particles stay at rest at their reference place; driven ones move at
   // their prescribed velocity from t = 0. The reaction force does work on the body (booked).
@@ -278,15 +282,19 @@ void Simulation::step(double t_end) {
     for (int d = 0; d < 3; ++d) { b.u[d][i] = 0; b.v[d][i] = 0; }
   for (size_t k = 0; k < driven_.size(); ++k) {
     const uint32_t i = driven_[k];
+    double m2 = 0;
     for (int d = 0; d < 3; ++d) {
-      if (!driven_mask_[k][d]) continue;  // free component: integrated like any particle
-      work -= b.f[d][i] * driven_v_[k][d] * h;  // first half of the step, with the old force
-      b.u[d][i] = driven_v_[k][d] * t1;
-      b.v[d][i] = driven_v_[k][d];
+      if (driven_mask_[k][d]) {  // (a free component is integrated like any particle)
+        work -= b.f[d][i] * driven_v_[k][d] * h;  // first half of the step, with the old force
+        b.u[d][i] = driven_v_[k][d] * t1;
+        b.v[d][i] = driven_v_[k][d];
+      }
+      m2 += (dt * b.v[d][i]) * (dt * b.v[d][i]);  // this step's displacement, driven or free
     }
+    moved2 = std::max(moved2, m2);
   }
   const double power_before = indenter_power_;
-  compute_forces(t1);
+  compute_forces(t1, std::sqrt(moved2));
   work += 0.5 * dt * (power_before + indenter_power_);  // the moving indenters push on the body
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < b.n; ++i) {

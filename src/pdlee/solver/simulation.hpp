@@ -70,7 +70,8 @@ class Simulation {
 
  private:
   void setup();
-  void compute_forces(double t);
+  // moved: a bound on how far any particle moved since the last call (negative: unknown)
+  void compute_forces(double t, double moved = -1);
   void indenter_forces_at(double t);
   const Scenario& sc_;
   System sys_;
