@@ -1,5 +1,7 @@
 #include "pdlee/solver/simulation.hpp"
 
+#include <omp.h>
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -179,6 +181,12 @@ bool Simulation::contact_near() const {
 
 void Simulation::compute_forces(double t, double moved) {
   PdBody& b = sys_.body;
+  double clock = omp_get_wtime();
+  auto lap = [&clock](double& phase) {
+    const double now = omp_get_wtime();
+    phase += now - clock;
+    clock = now;
+  };
   for (int d = 0; d < 3; ++d) std::fill(b.f[d].begin(), b.f[d].end(), 0.0);
   if (sc_.pd.failure == Failure::Lammps) {
     // LAMMPS builds the bonds after its set-up force call: that call leaves s0 at +inf.
@@ -186,14 +194,18 @@ void Simulation::compute_forces(double t, double moved) {
     bonds_exist_ = true;
   } else
     broken_total_ += bond_forces(b, sc_.pd.compression);
+  lap(phases_.bonds);
   contact_.compute(b, moved);
+  lap(phases_.short_range_contact);
   if (!sc_.indenters.empty()) indenter_forces_at(t);
+  lap(phases_.indenters);
   if (!sys_.spheres.empty()) {
     for (auto& sp : sys_.spheres) sp.force = sp.torque = Vec3{};
     sphere_contact_.compute(b, sys_.spheres, ts_.dt);
     if (max_contact_force_.size() != b.n) max_contact_force_.assign(b.n, 0.0);
     for (const auto& [i, f] : sphere_contact_.particle_forces()) max_contact_force_[i] = std::max(max_contact_force_[i], norm(f));
   }
+  lap(phases_.spheres);
 }
 
 void Simulation::indenter_forces_at(double t) {
@@ -256,6 +268,7 @@ void Simulation::step(double t_end) {
     else if (left < 1.5 * ts_.dt) ts_.dt = 0.5 * left;
   }
   const double dt = ts_.dt, h = 0.5 * dt;
+  const double start = omp_get_wtime();
   // Velocity Verlet: half kick + drift, forces, half kick (spheres too, Eq. 8-9).
   for (auto& sp : sys_.spheres) {
     sp.v += (h / sp.mass) * sp.force;
@@ -294,7 +307,9 @@ void Simulation::step(double t_end) {
     moved2 = std::max(moved2, m2);
   }
   const double power_before = indenter_power_;
+  phases_.integrate += omp_get_wtime() - start;
   compute_forces(t1, std::sqrt(moved2));
+  const double resume = omp_get_wtime();
   work += 0.5 * dt * (power_before + indenter_power_);  // the moving indenters push on the body
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < b.n; ++i) {
@@ -318,6 +333,7 @@ void Simulation::step(double t_end) {
   // The constraint force is minus the internal force on a driven particle (its acceleration is
   // zero), so its power is -f . v. Clamped particles do not move: no work.
   external_work_ += work;
+  phases_.integrate += omp_get_wtime() - resume;
   sys_.time = t1;
   ++sys_.step;
 }

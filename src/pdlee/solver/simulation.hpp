@@ -65,6 +65,11 @@ class Simulation {
   const TimeStepInfo& time_step() const { return ts_; }
   void set_dt(double dt) { ts_.dt = dt; }
   [[nodiscard]] uint64_t broken_this_run() const { return broken_total_; }
+  // Wall time spent in each part of the steps so far (summary.json timing.phases_s).
+  struct PhaseTimes {
+    double bonds = 0, short_range_contact = 0, indenters = 0, spheres = 0, integrate = 0;
+  };
+  [[nodiscard]] const PhaseTimes& phase_times() const { return phases_; }
   [[nodiscard]] const ShortRangeContact& contact() const { return contact_; }
   const Scenario& scenario() const { return sc_; }
 
@@ -92,6 +97,7 @@ class Simulation {
   std::vector<Vec3> indenter_force_;
   double indenter_energy_ = 0, indenter_power_ = 0;
   uint64_t broken_total_ = 0;
+  PhaseTimes phases_;
   bool bonds_exist_ = false;  // pd.failure: lammps: false during the set-up force call
 };
 
