@@ -1,3 +1,3 @@
 find_package(benchmark REQUIRED)
-add_executable(pdlee_bench bench_bonds.cpp)
+add_executable(pdlee_bench bench_kernels.cpp)
 target_link_libraries(pdlee_bench PRIVATE pdlee_core benchmark::benchmark)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "pdlee/dem/hertz_normal.hpp"
 #include "pdlee/dem/mindlin_tangential.hpp"
@@ -33,21 +34,27 @@ PairProps SpherePdContact::pd_pair(const Sphere& s, int k, int pd_material, doub
   return {mp.Estar, mp.Gstar, Rstar, pair_mass_ ? s.mass * pd_mass / (s.mass + pd_mass) : s.mass};
 }
 
-bool SpherePdContact::needs_rebuild(const PdBody& b, const std::vector<Sphere>& spheres) const {
+bool SpherePdContact::needs_rebuild(const PdBody& b, const std::vector<Sphere>& spheres, double pd_moved) {
   if (candidates_.size() != spheres.size() || u_at_build_[0].size() != b.n) return true;
   double moved = 0;
   for (size_t s = 0; s < spheres.size(); ++s) moved = std::max(moved, norm(spheres[s].x - sphere_x_at_build_[s]));
+  // pd_drift_ bounds the PD particles' largest displacement since the build from the integrator's
+  // per-step bounds; the exact pass runs only when the bound could trigger a rebuild.
+  pd_drift_ = pd_moved >= 0 ? pd_drift_ + pd_moved : std::numeric_limits<double>::infinity();
+  if (moved + pd_drift_ <= 0.5 * skin_) return false;
   double pd2 = 0;
 #pragma omp parallel for reduction(max : pd2)
   for (size_t i = 0; i < b.n; ++i) {
     const double dx = b.u[0][i] - u_at_build_[0][i], dy = b.u[1][i] - u_at_build_[1][i], dz = b.u[2][i] - u_at_build_[2][i];
     pd2 = std::max(pd2, dx * dx + dy * dy + dz * dz);
   }
-  return moved + std::sqrt(pd2) > 0.5 * skin_;
+  pd_drift_ = std::sqrt(pd2);
+  return moved + pd_drift_ > 0.5 * skin_;
 }
 
 void SpherePdContact::build_lists(const PdBody& b, const std::vector<Sphere>& spheres) {
   ++rebuilds_;
+  pd_drift_ = 0;
   candidates_.assign(spheres.size(), {});
   sphere_x_at_build_.resize(spheres.size());
   for (size_t s = 0; s < spheres.size(); ++s) sphere_x_at_build_[s] = spheres[s].x;
@@ -107,8 +114,8 @@ void SpherePdContact::build_lists(const PdBody& b, const std::vector<Sphere>& sp
   }
 }
 
-void SpherePdContact::compute(PdBody& b, std::vector<Sphere>& spheres, double dt) {
-  if (needs_rebuild(b, spheres)) build_lists(b, spheres);
+void SpherePdContact::compute(PdBody& b, std::vector<Sphere>& spheres, double dt, double pd_moved) {
+  if (needs_rebuild(b, spheres, pd_moved)) build_lists(b, spheres);
   std::unordered_map<uint64_t, Vec3> next;
   stored_ = 0;
   min_gap_ = 0.5 * skin_;

@@ -32,7 +32,8 @@ class SpherePdContact {
   SpherePdContact() = default;
   SpherePdContact(const Scenario& sc, const PdBody& b, const std::vector<int>& sphere_material);
   // Adds the pair forces to b.f and to the spheres' force and torque (which the caller zeroes).
-  void compute(PdBody& b, std::vector<Sphere>& spheres, double dt);
+  // pd_moved: a bound on how far any PD particle moved since the previous call (negative: unknown).
+  void compute(PdBody& b, std::vector<Sphere>& spheres, double dt, double pd_moved = -1);
 
   [[nodiscard]] double elastic_energy() const { return stored_; }
   [[nodiscard]] size_t active() const { return history_.size(); }
@@ -55,7 +56,7 @@ class SpherePdContact {
   [[nodiscard]] PairProps pd_pair(const Sphere& s, int sphere_index, int pd_material, double pd_mass) const;
 
  private:
-  bool needs_rebuild(const PdBody& b, const std::vector<Sphere>& spheres) const;
+  bool needs_rebuild(const PdBody& b, const std::vector<Sphere>& spheres, double pd_moved);
   void build_lists(const PdBody& b, const std::vector<Sphere>& spheres);
   struct MaterialPair {
     double Estar, Gstar;
@@ -77,6 +78,7 @@ class SpherePdContact {
   std::vector<std::vector<uint32_t>> candidates_;
   std::vector<Vec3> sphere_x_at_build_;
   std::array<std::vector<double>, 3> u_at_build_;
+  double pd_drift_ = 0;  // a bound on the PD particles' largest displacement since the build
   size_t rebuilds_ = 0;
 };
 

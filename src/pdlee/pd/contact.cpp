@@ -112,10 +112,10 @@ void ShortRangeContact::build(const PdBody& b) {
     const int tid = omp_get_thread_num();
     std::vector<uint32_t>& out = buf[tid];
     out.clear();
-    size_t ranges[2 * 27];
-#pragma omp for schedule(static)
+    size_t ranges[2 * 27], mine = n;  // (the first row of this thread: written once, not per row, to share no cache line)
+#pragma omp for schedule(static) nowait
     for (size_t i = 0; i < n; ++i) {
-      first[tid] = std::min(first[tid], i);
+      mine = std::min(mine, i);
       // The candidates as ranges of the cell-ordered arrays: without periodic axes the three cells
       // along x of each (y, z) neighbour are consecutive, so one range each.
       size_t nr = 0;
@@ -161,6 +161,8 @@ void ShortRangeContact::build(const PdBody& b) {
         for (size_t c = a; c > row_start && out[c - 1] > out[c]; --c) std::swap(out[c - 1], out[c]);
       offset_[i + 1] = static_cast<uint32_t>(out.size() - row_start);
     }
+    first[tid] = mine;
+#pragma omp barrier
     // join the rows in particle order
 #pragma omp single
     {

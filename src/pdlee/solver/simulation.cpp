@@ -201,7 +201,7 @@ void Simulation::compute_forces(double t, double moved) {
   lap(phases_.indenters);
   if (!sys_.spheres.empty()) {
     for (auto& sp : sys_.spheres) sp.force = sp.torque = Vec3{};
-    sphere_contact_.compute(b, sys_.spheres, ts_.dt);
+    sphere_contact_.compute(b, sys_.spheres, ts_.dt, moved);
     if (max_contact_force_.size() != b.n) max_contact_force_.assign(b.n, 0.0);
     for (const auto& [i, f] : sphere_contact_.particle_forces()) max_contact_force_[i] = std::max(max_contact_force_[i], norm(f));
   }

@@ -1,0 +1,139 @@
+// Microbenchmarks of each kernel on a block of about 100k particles (horizon 3 spacings):
+//   bonds, tiled (each bond once) and directed (each bond from both ends, the tested reference);
+//   the LAMMPS rule; the short-range contact (forces on a built list, and the list build, i.e. the
+//   neighbour search); the DEM-PD contact of a grain pressed into the block.
+// Bonds report ns per directed bond per step (LAMMPS peri/pmb: about 20 ns on this machine); the
+// others ns per particle per call.
+#include <benchmark/benchmark.h>
+#include <fmt/format.h>
+#include <omp.h>
+
+#include "pdlee/dem/pd_contact.hpp"
+#include "pdlee/pd/body.hpp"
+#include "pdlee/pd/contact.hpp"
+#include "pdlee/pd/kernels.hpp"
+#include "pdlee/scenario/scenario.hpp"
+
+using namespace pdlee;
+
+namespace {
+
+constexpr double kDx = 0.5e-3;
+
+Scenario block(int n, const std::string& pd = "") {
+  const double L = n * kDx;
+  return load_scenario_text(fmt::format(R"(
+materials:
+  glass: {{density: 2540, youngs_modulus: 26 GPa, poisson_ratio: 0.25, fracture_energy: 1000}}
+  sand: {{density: 2650, youngs_modulus: 90 GPa, poisson_ratio: 0.2}}
+target:
+  shape: {{type: box, min: [0, 0, 0], max: [{0}, {0}, {0}]}}
+  spacing: {1}
+  horizon: 3.0001 dx
+  material: glass
+impactors:
+  - {{material: sand, diameter: 4 mm, position: [{2}, {2}, {3}], velocity: [0, 0, -1]}}
+{4}
+time: {{end: 1e-6}}
+)", L, kDx, 0.5 * L, L + 2.1e-3, pd), "bench");
+}
+
+PdBody sheared_block(const Scenario& sc) {
+  PdBody b = build_body(sc);
+  for (size_t i = 0; i < b.n; ++i) b.u[0][i] = 1e-7 * b.X[1][i];  // small shear, no breaking
+  return b;
+}
+
+// kIsRate divides by the elapsed seconds, kInvert flips it: seconds per (value) -> ns per item.
+benchmark::Counter ns_per(double items, const benchmark::State& state) {
+  return benchmark::Counter(items * static_cast<double>(state.iterations()) * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+template <class Kernel>
+void bonds(benchmark::State& state, const std::string& pd, Kernel kernel) {
+  omp_set_num_threads(static_cast<int>(state.range(1)));
+  const Scenario sc = block(static_cast<int>(state.range(0)), pd);
+  PdBody b = sheared_block(sc);
+  for (auto _ : state) {
+    kernel(b);
+    benchmark::DoNotOptimize(b.f[0].data());
+  }
+  state.counters["particles"] = static_cast<double>(b.n);
+  state.counters["bonds"] = static_cast<double>(b.bonds());
+  state.counters["ns_per_bond_step"] = ns_per(static_cast<double>(b.bonds()), state);
+}
+
+void BM_BondForces(benchmark::State& state) {
+  bonds(state, "", [](PdBody& b) { bond_forces(b, Compression::Capped); });
+}
+void BM_BondForcesDirected(benchmark::State& state) {
+  bonds(state, "", [](PdBody& b) { bond_forces_directed(b, Compression::Capped); });
+}
+void BM_BondForcesLammpsRule(benchmark::State& state) {
+  bonds(state, "pd: {failure: lammps, compression: elastic}", [](PdBody& b) { bond_forces_lammps(b, true); });
+}
+
+// Short-range repulsion on a built list (the per-step cost: the list is valid, no rebuild).
+void BM_ShortRangeContact(benchmark::State& state) {
+  omp_set_num_threads(static_cast<int>(state.range(1)));
+  PdBody b = sheared_block(block(static_cast<int>(state.range(0))));
+  ShortRangeContact c(0.9 * kDx, ShortRangeContact::lattice_skin(0.9) * kDx);
+  c.build(b);
+  for (auto _ : state) {
+    c.compute(b, 0.0);
+    benchmark::DoNotOptimize(b.f[0].data());
+  }
+  state.counters["candidates_per_particle"] = static_cast<double>(c.candidate_pairs()) / static_cast<double>(b.n);
+  state.counters["ns_per_particle"] = ns_per(static_cast<double>(b.n), state);
+}
+
+// The neighbour search: one build of the short-range contact list (cell list of the current positions).
+void BM_ShortRangeContactBuild(benchmark::State& state) {
+  omp_set_num_threads(static_cast<int>(state.range(1)));
+  PdBody b = sheared_block(block(static_cast<int>(state.range(0))));
+  ShortRangeContact c(0.9 * kDx, ShortRangeContact::lattice_skin(0.9) * kDx);
+  for (auto _ : state) {
+    c.build(b);
+    benchmark::DoNotOptimize(c.candidate_pairs());
+  }
+  state.counters["ns_per_particle"] = ns_per(static_cast<double>(b.n), state);
+}
+
+// DEM-PD contact: a 4 mm sand grain pressed 0.1 mm into the top face (Hertz-Mindlin pair law,
+// per-grain candidate list, action and reaction).
+void BM_SpherePdContact(benchmark::State& state) {
+  omp_set_num_threads(static_cast<int>(state.range(1)));
+  const Scenario sc = block(static_cast<int>(state.range(0)));
+  PdBody b = sheared_block(sc);
+  int sand = 0;
+  for (size_t m = 0; m < sc.materials.size(); ++m)
+    if (sc.materials[m].name == "sand") sand = static_cast<int>(m);
+  SpherePdContact contact(sc, b, {sand});
+  const double R = 2e-3, top = state.range(0) * kDx;
+  std::vector<Sphere> grain(1);
+  grain[0].radius = R;
+  grain[0].mass = 2650 * 4.0 / 3.0 * 3.14159265358979 * R * R * R;
+  grain[0].inertia = 0.4 * grain[0].mass * R * R;
+  grain[0].x = {0.5 * top, 0.5 * top, top + R - 1e-4};
+  grain[0].v = {0, 0, -1};
+  size_t pairs = 0;
+  for (auto _ : state) {
+    grain[0].force = grain[0].torque = Vec3{};
+    contact.compute(b, grain, 1e-8, 0.0);  // the body at rest: the list stays valid
+    pairs = contact.particle_forces().size();
+    benchmark::DoNotOptimize(grain[0].force);
+  }
+  state.counters["particles_touched"] = static_cast<double>(pairs);
+  state.counters["ns_per_call"] = ns_per(1.0, state);
+}
+
+}  // namespace
+
+BENCHMARK(BM_BondForces)->Args({46, 1})->Args({46, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BondForcesDirected)->Args({46, 1})->Args({46, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BondForcesLammpsRule)->Args({46, 1})->Args({46, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ShortRangeContact)->Args({46, 1})->Args({46, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ShortRangeContactBuild)->Args({46, 1})->Args({46, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SpherePdContact)->Args({46, 1})->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+BENCHMARK_MAIN();
