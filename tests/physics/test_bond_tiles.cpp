@@ -9,6 +9,7 @@
 #include <random>
 
 #include "helpers.hpp"
+#include "pdlee/pd/contact.hpp"
 #include "pdlee/pd/kernels.hpp"
 
 namespace pdlee {
@@ -150,6 +151,56 @@ TEST(BondTiles, MatchDirectedRowsUnderTheLammpsRule) {
   compare(yaml, [](PdBody& b, int step) { return bond_forces_lammps(b, step > 0); },
           [](PdBody& b, int step) { return bond_forces_lammps_directed(b, step > 0); },
           "LAMMPS rule", 0.6);
+}
+
+}  // namespace
+}  // namespace pdlee
+
+namespace pdlee {
+namespace {
+
+// The tiled kernels repel crushed bonded pairs themselves and the contact list leaves those pairs
+// out, taking up the bonds that break: against the directed kernel with the full list, the same
+// forces, broken bonds and contact energy, step after step of random crushing (both contact rules).
+TEST(BondTiles, BondedRepulsionInTheKernelMatchesTheFullContactList) {
+  for (const bool lammps : {false, true}) {
+    const std::string yaml = lammps ? layered_box("pd: {failure: lammps, compression: elastic, contact_rule: lammps}")
+                                    : layered_box("pd: {compression: capped}");
+    PdBody t = build_body(test::scenario(yaml)), r = t;
+    const double dx = t.spacing;
+    ShortRangeContact ct = lammps ? ShortRangeContact::lammps(dx, 0.36 * dx) : ShortRangeContact(0.9 * dx, 0.49 * dx), cr = ct;
+    ct.set_bonded_by_kernel(true);
+    const BondedContact bonded{ct.distance(), lammps};
+    std::mt19937 rng(99);
+    std::normal_distribution<double> N(0.0, 0.03 * dx);
+    double touching = 0;
+    uint64_t broken = 0;
+    for (int step = 0; step < 12; ++step) {
+      for (int d = 0; d < 3; ++d)
+        for (auto& x : t.u[d]) x += N(rng);
+      r.u = t.u;
+      for (int d = 0; d < 3; ++d) {
+        std::fill(t.f[d].begin(), t.f[d].end(), 0.0);
+        std::fill(r.f[d].begin(), r.f[d].end(), 0.0);
+      }
+      if (lammps) {
+        bond_forces_lammps(t, step > 0, &bonded);
+        broken += bond_forces_lammps_directed(r, step > 0);
+      } else {
+        bond_forces(t, Compression::Capped, &bonded);
+        broken += bond_forces_directed(r, Compression::Capped);
+      }
+      ct.compute(t);
+      cr.compute(r);
+      expect_same_state(t, r, lammps ? "LAMMPS rule with contact" : "capped with contact");
+      const double et = ct.energy(t), er = cr.energy(r);
+      EXPECT_NEAR(et, er, 1e-12 * er) << "step " << step;
+      touching = std::max(touching, er);
+    }
+    EXPECT_GT(touching, 0.0) << "pairs come closer than the contact distance";
+    EXPECT_GT(broken, 0u) << "bonds break, and their pairs join the contact list";
+    EXPECT_GT(ct.rebuilds(), 1u);  // the list is rebuilt, with and without bonds broken since
+  }
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pdlee/pd/constants.hpp"
@@ -57,6 +58,8 @@ struct BondTiles {
   std::vector<float> scale;            // kTile per entry, with per-bond factors only
   std::vector<uint32_t> chunk_offset;  // chunks + 1, in tiles
   std::vector<uint16_t> reverse;       // stencil index of -n for each stencil entry
+  // The bonds the last kernel call broke, (i, j) with i < j, sorted (the contact list takes them up).
+  std::vector<std::pair<uint32_t, uint32_t>> broken_log;
 };
 
 struct PdBody {

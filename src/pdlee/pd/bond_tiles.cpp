@@ -9,6 +9,7 @@
 #include <bit>
 #include <cmath>
 #include <limits>
+#include <omp.h>
 #if defined(__AVX512F__)
 #include <immintrin.h>
 #endif
@@ -136,6 +137,9 @@ struct TileCtx {
   double* smin;      // LAMMPS rule: smallest stretch of each particle's intact bonds
   double V2;
   bool update;       // LAMMPS rule: false on the set-up call (no bond fails, s0 untouched)
+  const double* pck;  // nm x nm: contact stiffness x V^2; null: no bonded contact
+  const double* sd0;  // per stencil entry: contact distance of the pair
+  std::vector<std::pair<uint32_t, uint32_t>>* broken;  // this thread's log of broken bonds
 };
 
 // Breaks the bonds of entry e in lanes `lanes` (stretches s[t]): both directed copies in the rows,
@@ -161,6 +165,7 @@ uint64_t break_lanes(PdBody& b, const TileCtx& c, size_t e, size_t i0, unsigned 
     for (uint32_t k = b.bond_offset[j]; k < b.bond_offset[j + 1]; ++k)
       if (b.bond_j[k] == i && (b.bond_code[k] & ~kBondBroken) == rq) b.bond_code[k] |= kBondBroken;
     en.mask = static_cast<uint8_t>(en.mask & ~(1u << t));
+    c.broken->emplace_back(static_cast<uint32_t>(i), static_cast<uint32_t>(j));
     broken += 2;
   }
   return broken;
@@ -242,7 +247,22 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
       if constexpr (R == Rule::Capped) sf = _mm512_max_pd(s, ys);  // Eq. 6
     }
     // Eq. 2: f = c s (xi + eta) / r, times V^2 and the volume factor
-    const __m512d fm = _mm512_maskz_mul_pd(act, _mm512_mul_pd(cvv, _mm512_mul_pd(sf, w)), y);
+    __m512d fm = _mm512_maskz_mul_pd(act, _mm512_mul_pd(cvv, _mm512_mul_pd(sf, w)), y);
+    if (c.pck) {
+      // short-range repulsion of a crushed bonded pair, k (d0 - r) (pd/contact.hpp)
+      const __m512d d0 = _mm512_set1_pd(c.sd0[q]), r = _mm512_mul_pd(d2, y);
+      const __mmask8 touch = _mm512_mask_cmp_pd_mask(m, r, d0, _CMP_LT_OQ);
+      if (touch) {
+        __m512d k = _mm512_set1_pd(c.pck[p0]);
+        if constexpr (!Uniform) {
+          const __m256i mj = en.gathered ? _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), m, idx, c.mat, 4)
+                                         : _mm256_maskz_loadu_epi32(m, c.mat + en.j);
+          k = _mm512_mask_i32gather_pd(zero, m, _mm256_add_epi32(_mm256_mullo_epi32(mi, _mm256_set1_epi32(c.nm)), mj), c.pck, 8);
+        }
+        fm = _mm512_mask_sub_pd(fm, touch, fm, _mm512_mul_pd(_mm512_mul_pd(k, _mm512_sub_pd(d0, r)), y));
+        act = static_cast<__mmask8>(act | touch);
+      }
+    }
     const __m512d gx = _mm512_mul_pd(fm, dx), gy = _mm512_mul_pd(fm, dy), gz = _mm512_mul_pd(fm, dz);
     ax = _mm512_add_pd(ax, gx);
     ay = _mm512_add_pd(ay, gy);
@@ -302,8 +322,12 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
         if (s > c.psc[p]) { brk |= 1u << t; acts = false; }
         if constexpr (R == Rule::Capped) sf = std::max(s, c.pys[p]);  // Eq. 6
       }
+      double fm = acts ? c.pcvv[p] * sf * w / r : 0.0;  // Eq. 2
+      if (c.pck && r < c.sd0[q]) {
+        fm -= c.pck[p] * (c.sd0[q] - r) / r;  // short-range repulsion of a crushed bonded pair
+        acts = true;
+      }
       if (!acts) continue;
-      const double fm = c.pcvv[p] * sf * w / r;  // Eq. 2
       ax[t] += fm * dx; ay[t] += fm * dy; az[t] += fm * dz;
       c.fx[j] -= fm * dx; c.fy[j] -= fm * dy; c.fz[j] -= fm * dz;
     }
@@ -319,43 +343,56 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
 #endif
 
 template <Rule R>
-uint64_t run_tiles(PdBody& b, bool update) {
+uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact) {
   if (!b.tiles.built) build_bond_tiles(b);
   const size_t nm = b.nmat, np = nm * nm;
   const double V2 = b.volume.empty() ? 0.0 : b.volume[0] * b.volume[0];  // one cell volume on the lattice
-  std::vector<double> tab(4 * np);
+  std::vector<double> tab(5 * np);
   for (size_t p = 0; p < np; ++p) {
     tab[p] = b.pair[p].c * V2;
     tab[np + p] = b.pair[p].critical_stretch;
     tab[2 * np + p] = b.pair[p].yield_stretch;
     tab[3 * np + p] = b.pair[p].c;
+    tab[4 * np + p] = b.pair[p].contact_k * V2;
   }
   const size_t ns = b.stencil.size();
-  std::vector<double> soa(6 * ns);
+  std::vector<double> soa(7 * ns);
   for (size_t q = 0; q < ns; ++q) {
     const auto& e = b.stencil[q];
     soa[q] = e.xi[0]; soa[ns + q] = e.xi[1]; soa[2 * ns + q] = e.xi[2];
     soa[3 * ns + q] = e.r0; soa[4 * ns + q] = e.inv_r0; soa[5 * ns + q] = e.volume_factor;
+    if (contact) soa[6 * ns + q] = contact->lammps ? std::min(0.9 * e.r0, contact->distance) : contact->distance;
   }
+  const int nthreads = omp_get_max_threads();
+  std::vector<std::vector<std::pair<uint32_t, uint32_t>>> logs(nthreads);
   TileCtx c{b.u[0].data(), b.u[1].data(), b.u[2].data(), b.f[0].data(), b.f[1].data(), b.f[2].data(), b.material32.data(),
             static_cast<int>(nm), tab.data(), tab.data() + np, tab.data() + 2 * np, tab.data() + 3 * np, soa.data(),
             soa.data() + ns, soa.data() + 2 * ns, soa.data() + 3 * ns, soa.data() + 4 * ns, soa.data() + 5 * ns,
-            b.tiles.scale.data(), b.tiles.gather_j.data(), b.s0.data(), b.s0_next.data(), V2, update};
+            b.tiles.scale.data(), b.tiles.gather_j.data(), b.s0.data(), b.s0_next.data(), V2, update,
+            contact ? tab.data() + 4 * np : nullptr, soa.data() + 6 * ns, nullptr};
   if (R == Rule::Lammps && update) std::fill(b.s0_next.begin(), b.s0_next.end(), std::numeric_limits<double>::infinity());
   const auto& chunk = b.tiles.chunk_offset;
   const size_t nchunk = chunk.size() - 1;
   uint64_t broken = 0;
-  auto tile = [&](size_t t) -> uint64_t {
+  auto tile = [&](const TileCtx& ctx, size_t t) -> uint64_t {
     const bool u = b.tiles.tile_uniform[t];
-    if (b.per_bond_scale) return u ? tile_forces<R, true, true>(b, c, t) : tile_forces<R, true, false>(b, c, t);
-    return u ? tile_forces<R, false, true>(b, c, t) : tile_forces<R, false, false>(b, c, t);
+    if (b.per_bond_scale) return u ? tile_forces<R, true, true>(b, ctx, t) : tile_forces<R, true, false>(b, ctx, t);
+    return u ? tile_forces<R, false, true>(b, ctx, t) : tile_forces<R, false, false>(b, ctx, t);
   };
-#pragma omp parallel reduction(+ : broken)
-  for (size_t colour = 0; colour < BondTiles::kColours; ++colour) {
+#pragma omp parallel num_threads(nthreads) reduction(+ : broken)
+  {
+    TileCtx mine = c;
+    mine.broken = &logs[omp_get_thread_num()];
+    for (size_t colour = 0; colour < BondTiles::kColours; ++colour) {
 #pragma omp for schedule(dynamic, 1)
-    for (size_t ch = colour; ch < nchunk; ch += BondTiles::kColours)
-      for (size_t t = chunk[ch]; t < chunk[ch + 1]; ++t) broken += tile(t);
+      for (size_t ch = colour; ch < nchunk; ch += BondTiles::kColours)
+        for (size_t t = chunk[ch]; t < chunk[ch + 1]; ++t) broken += tile(mine, t);
+    }
   }
+  auto& log = b.tiles.broken_log;
+  log.clear();
+  for (const auto& l : logs) log.insert(log.end(), l.begin(), l.end());
+  std::sort(log.begin(), log.end());  // (which thread broke which bond does not show)
   if (R == Rule::Lammps && update) {
     // s0 = s00 - alpha * (smallest stretch of the bonds intact at the start of the step); +inf without
 #pragma omp parallel for schedule(static)
@@ -371,15 +408,17 @@ uint64_t run_tiles(PdBody& b, bool update) {
 
 }  // namespace
 
-uint64_t bond_forces(PdBody& b, Compression law) {
+uint64_t bond_forces(PdBody& b, Compression law, const BondedContact* contact) {
   switch (law) {
-    case Compression::Elastic: return run_tiles<Rule::Elastic>(b, true);
-    case Compression::Capped: return run_tiles<Rule::Capped>(b, true);
+    case Compression::Elastic: return run_tiles<Rule::Elastic>(b, true, contact);
+    case Compression::Capped: return run_tiles<Rule::Capped>(b, true, contact);
     case Compression::Plastic: return bond_forces_directed(b, law);  // per-bond plastic history: the directed rows
   }
   return 0;
 }
 
-uint64_t bond_forces_lammps(PdBody& b, bool update_s0) { return run_tiles<Rule::Lammps>(b, update_s0); }
+uint64_t bond_forces_lammps(PdBody& b, bool update_s0, const BondedContact* contact) {
+  return run_tiles<Rule::Lammps>(b, update_s0, contact);
+}
 
 }  // namespace pdlee

@@ -27,9 +27,39 @@ double ShortRangeContact::max_displacement(const PdBody& b) const {
   return std::sqrt(m2);
 }
 
+bool ShortRangeContact::intact_bond(const PdBody& b, uint32_t i, uint32_t j) const {
+  // the lattice offset of j from i (reference positions, minimum image), its stencil entry, then
+  // the bond in i's row: at its stencil index in a full row, else searched
+  double d[3] = {b.X[0][j] - b.X[0][i], b.X[1][j] - b.X[1][i], b.X[2][j] - b.X[2][i]};
+  minimum_image(b, d[0], d[1], d[2]);
+  long n[3];
+  for (int a = 0; a < 3; ++a) {
+    n[a] = std::lround(d[a] / b.spacing);
+    if (std::abs(n[a]) > reach_) return false;
+  }
+  const int w = 2 * reach_ + 1;
+  const int q = stencil_of_[((n[2] + reach_) * w + (n[1] + reach_)) * w + (n[0] + reach_)];
+  if (q < 0) return false;
+  const uint32_t k0 = b.bond_offset[i], k1 = b.bond_offset[i + 1];
+  if (k1 - k0 == b.stencil.size()) return b.bond_j[k0 + q] == j && !(b.bond_code[k0 + q] & kBondBroken);
+  for (uint32_t k = k0; k < k1; ++k)
+    if (b.bond_j[k] == j && (b.bond_code[k] & ~kBondBroken) == q) return !(b.bond_code[k] & kBondBroken);
+  return false;
+}
+
 void ShortRangeContact::build(const PdBody& b) {
   ++rebuilds_;
   drift_ = 0;
+  broken_since_build_.clear();
+  if (bonded_by_kernel_ && stencil_of_.empty()) {
+    for (const auto& e : b.stencil) reach_ = std::max({reach_, std::abs(e.n[0]), std::abs(e.n[1]), std::abs(e.n[2])});
+    const int w = 2 * reach_ + 1;
+    stencil_of_.assign(size_t(w) * w * w, -1);
+    for (size_t q = 0; q < b.stencil.size(); ++q) {
+      const auto& e = b.stencil[q];
+      stencil_of_[((e.n[2] + reach_) * w + (e.n[1] + reach_)) * w + (e.n[0] + reach_)] = static_cast<int32_t>(q);
+    }
+  }
   const size_t n = b.n;
   const double cut = distance_ + skin_, cut2 = cut * cut;
   // The current positions, wrapped into a periodic box, and their bounding box. (Scratch arrays
@@ -154,7 +184,9 @@ void ShortRangeContact::build(const PdBody& b) {
         for (size_t p = ranges[a]; p < ranges[a + 1]; ++p) {
           double ddx = xs[0][p] - xi, ddy = xs[1][p] - yi, ddz = xs[2][p] - zi;
           if (periodic) minimum_image(b, ddx, ddy, ddz);
-          if (ddx * ddx + ddy * ddy + ddz * ddz <= cut2 && order[p] != i) out.push_back(order[p]);
+          if (ddx * ddx + ddy * ddy + ddz * ddz <= cut2 && order[p] != i &&
+              !(bonded_by_kernel_ && intact_bond(b, static_cast<uint32_t>(i), order[p])))
+            out.push_back(order[p]);
         }
       // rows in index order: the sums do not depend on the skin (short rows: insertion sort)
       for (size_t a = row_start + 1; a < out.size(); ++a)
@@ -221,6 +253,25 @@ void ShortRangeContact::add_forces(PdBody& b) const {
     b.f[1][i] += ay;
     b.f[2][i] += az;
   }
+  // bonds broken since the build: both ends, in pair order (few)
+  for (const auto& [i, j] : broken_since_build_) {
+    double dx, dy, dz;
+    const double fm = pair_force(b, i, j, Lammps ? pair_distance(b, i, j) : distance_, dx, dy, dz);
+    if (fm == 0) continue;
+    b.f[0][i] += fm * dx; b.f[1][i] += fm * dy; b.f[2][i] += fm * dz;
+    b.f[0][j] -= fm * dx; b.f[1][j] -= fm * dy; b.f[2][j] -= fm * dz;
+  }
+}
+
+double ShortRangeContact::pair_force(const PdBody& b, uint32_t i, uint32_t j, double d0, double& dx, double& dy, double& dz) const {
+  dx = (b.X[0][j] + b.u[0][j]) - (b.X[0][i] + b.u[0][i]);
+  dy = (b.X[1][j] + b.u[1][j]) - (b.X[1][i] + b.u[1][i]);
+  dz = (b.X[2][j] + b.u[2][j]) - (b.X[2][i] + b.u[2][i]);
+  minimum_image(b, dx, dy, dz);
+  const double r2 = dx * dx + dy * dy + dz * dz;
+  if (r2 >= d0 * d0 || r2 == 0) return 0.0;
+  const double r = std::sqrt(r2);
+  return -b.params(b.material[i], b.material[j]).contact_k * b.volume[i] * b.volume[j] * (d0 - r) / r;
 }
 
 void ShortRangeContact::compute(PdBody& b, double moved) {
@@ -228,15 +279,28 @@ void ShortRangeContact::compute(PdBody& b, double moved) {
   // displacement from the callers' per-step bounds, so the exact pass over the particles runs only
   // when the bound passes half the skin (the same rebuild steps as checking every step).
   const double half = 0.5 * skin_;
+  bool built = false;
   if (offset_.size() != b.n + 1) {
     build(b);
+    built = true;
   } else {
     drift_ = moved >= 0 ? drift_ + moved : half + 1;  // unknown: check
     if (drift_ > half) {
       drift_ = max_displacement(b);
-      if (drift_ > half) build(b);
+      if (drift_ > half) {
+        build(b);
+        built = true;
+      }
     }
   }
+  if (bonded_by_kernel_ && !built && !b.tiles.broken_log.empty()) {
+    // the kernel's bonds broken in this step leave it: the list takes the pairs until the next build
+    // (a build now has them already)
+    const size_t old = broken_since_build_.size();
+    broken_since_build_.insert(broken_since_build_.end(), b.tiles.broken_log.begin(), b.tiles.broken_log.end());
+    std::inplace_merge(broken_since_build_.begin(), broken_since_build_.begin() + static_cast<std::ptrdiff_t>(old), broken_since_build_.end());
+  }
+  b.tiles.broken_log.clear();
   const bool periodic = b.periodic[0] || b.periodic[1] || b.periodic[2];
   if (lammps_) periodic ? add_forces<true, true>(b) : add_forces<false, true>(b);
   else periodic ? add_forces<true, false>(b) : add_forces<false, false>(b);
@@ -244,21 +308,28 @@ void ShortRangeContact::compute(PdBody& b, double moved) {
 
 double ShortRangeContact::energy(const PdBody& b) const {
   if (offset_.size() != b.n + 1) return 0;
-  return deterministic_sum(b.n, [&](size_t i) {
-    double e = 0;
-    for (uint32_t p = offset_[i]; p < offset_[i + 1]; ++p) {
-      const uint32_t j = nbr_[p];
-      const Vec3 d = b.position(j) - b.position(i);
-      double dx = d.x, dy = d.y, dz = d.z;
-      minimum_image(b, dx, dy, dz);
-      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-      const double d0 = lammps_ ? dist_[p] : distance_;
-      if (r >= d0) continue;
-      const double k = b.params(b.material[i], b.material[j]).contact_k * b.volume[i] * b.volume[j];
-      e += 0.25 * k * (d0 - r) * (d0 - r);  // half of the pair's 1/2 k (d-r)^2 at each end
-    }
-    return e;
+  auto pair_energy = [&](size_t i, size_t j, double d0) {  // 1/2 k (d0 - r)^2 below d0
+    const Vec3 d = b.position(j) - b.position(i);
+    double dx = d.x, dy = d.y, dz = d.z;
+    minimum_image(b, dx, dy, dz);
+    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+    if (r >= d0) return 0.0;
+    return 0.5 * b.params(b.material[i], b.material[j]).contact_k * b.volume[i] * b.volume[j] * (d0 - r) * (d0 - r);
+  };
+  double e = deterministic_sum(b.n, [&](size_t i) {
+    double ei = 0;
+    for (uint32_t p = offset_[i]; p < offset_[i + 1]; ++p)
+      ei += 0.5 * pair_energy(i, nbr_[p], lammps_ ? dist_[p] : distance_);  // half at each end
+    if (bonded_by_kernel_)  // the intact bonded pairs, whose repulsion the bond kernel applies
+      for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k) {
+        if (b.bond_code[k] & kBondBroken) continue;
+        const double r0 = b.stencil[b.bond_code[k]].r0;
+        ei += 0.5 * pair_energy(i, b.bond_j[k], lammps_ ? std::min(0.9 * r0, distance_) : distance_);
+      }
+    return ei;
   });
+  for (const auto& [i, j] : broken_since_build_) e += pair_energy(i, j, lammps_ ? pair_distance(b, i, j) : distance_);
+  return e;
 }
 
 }  // namespace pdlee

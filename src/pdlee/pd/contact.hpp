@@ -2,7 +2,9 @@
 // Short-range repulsion between any two PD particles closer than the contact distance, bonded or
 // not (so crushed material under Eq. 6's cap cannot pass through itself, and fragments collide).
 // Candidate pairs come from a cell list with a skin; the list is rebuilt only when some particle
-// has moved more than half the skin since the last build.
+// has moved more than half the skin since the last build. With bonded_by_kernel, the pairs joined
+// by an intact bond are the tiled bond kernel's (pd/kernels.hpp, BondedContact): the list leaves
+// them out, and takes up the bonds the kernel breaks (b.tiles.broken_log) until the next build.
 #include <cstdint>
 #include <vector>
 
@@ -28,6 +30,13 @@ class ShortRangeContact {
   // stays outside), so a larger skin costs nothing per step and rebuilds come less often.
   static double lattice_skin(double distance_in_spacings);
 
+  // The tiled bond kernel applies the repulsion of intact bonded pairs (BondedContact).
+  void set_bonded_by_kernel(bool on) {
+    bonded_by_kernel_ = on;
+    offset_.clear();  // rebuild
+  }
+  [[nodiscard]] bool bonded_by_kernel() const { return bonded_by_kernel_; }
+
   // Adds the repulsion to b.f; rebuilds the list when needed. moved: a bound on how far any particle
   // has moved since the previous call (the integrator knows it for free), or negative if unknown.
   void compute(PdBody& b, double moved = -1);
@@ -43,7 +52,13 @@ class ShortRangeContact {
   template <bool Periodic, bool Lammps>
   void add_forces(PdBody& b) const;
   double distance_ = 0, skin_ = 0;  // distance_: the largest contact distance of any pair
-  bool lammps_ = false;
+  bool lammps_ = false, bonded_by_kernel_ = false;
+  // the pairs whose bond broke since the last build (bonded_by_kernel), i < j, sorted
+  std::vector<std::pair<uint32_t, uint32_t>> broken_since_build_;
+  [[nodiscard]] bool intact_bond(const PdBody& b, uint32_t i, uint32_t j) const;
+  [[nodiscard]] double pair_force(const PdBody& b, uint32_t i, uint32_t j, double d0, double& dx, double& dy, double& dz) const;
+  std::vector<int32_t> stencil_of_;  // stencil index of each lattice offset in the horizon's cube, -1 outside
+  int reach_ = 0;                    // the cube's half width
   double pair_distance(const PdBody& b, size_t i, size_t j) const;
   std::vector<uint32_t> offset_, nbr_;
   std::vector<double> dist_;  // contact distance of each candidate pair (LAMMPS rule only)

@@ -9,13 +9,22 @@ namespace pdlee {
 
 // Eq. 1-6: bond forces of every intact bond; bonds whose stretch exceeds the critical stretch break
 // (irreversibly) before contributing. Returns the number of directed bonds broken in this call.
-uint64_t bond_forces(PdBody& b, Compression law);
+// Short-range repulsion of the pairs joined by an intact bond, applied by the tiled kernels (which
+// have the bond's length at hand) instead of the contact list: k (d0 - r) for r < d0, k = contact_k
+// V_i V_j, d0 = distance, or min(0.9 |xi|, distance) under the LAMMPS rule. The contact list
+// (pd/contact.hpp) then leaves such pairs out.
+struct BondedContact {
+  double distance = 0;
+  bool lammps = false;
+};
+
+uint64_t bond_forces(PdBody& b, Compression law, const BondedContact* contact = nullptr);
 
 // LAMMPS peri/pmb (pd.failure: lammps, elastic bonds): every intact bond acts first, then breaks if
 // s > min(s0_i, s0_j) of the previous step; afterwards s0_i = s00 - alpha * (smallest stretch of the
 // bonds intact at the start of the step), +inf without bonds. update_s0 = false on the set-up call,
 // where LAMMPS has no bonds yet (so no bond can fail on the first step).
-uint64_t bond_forces_lammps(PdBody& b, bool update_s0);
+uint64_t bond_forces_lammps(PdBody& b, bool update_s0, const BondedContact* contact = nullptr);
 
 // The same two laws computed per directed bond, row by row (each bond twice, once from each end):
 // the reference the tiled kernels (pd/bond_tiles.cpp) are tested against, and the path of the
