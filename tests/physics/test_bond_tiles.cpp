@@ -169,8 +169,8 @@ TEST(BondTiles, BondedRepulsionInTheKernelMatchesTheFullContactList) {
     PdBody t = build_body(test::scenario(yaml)), r = t;
     const double dx = t.spacing;
     ShortRangeContact ct = lammps ? ShortRangeContact::lammps(dx, 0.36 * dx) : ShortRangeContact(0.9 * dx, 0.49 * dx), cr = ct;
-    ct.set_bonded_by_kernel(true);
-    const BondedContact bonded{ct.distance(), lammps};
+    ct.set_bonded_by_kernel(true, dx);
+    const BondedContact bonded{ct.distance(), lammps, ct.bonded_reach()};
     std::mt19937 rng(99);
     std::normal_distribution<double> N(0.0, 0.03 * dx);
     double touching = 0;

@@ -185,3 +185,21 @@ TEST(Contact, CandidateListMissesNoPairAndTheSkinChangesNothing) {
   EXPECT_NEAR(ShortRangeContact::lattice_skin(0.9), std::sqrt(2.0) - 0.02 - 0.9, 1e-15);  // the list at rest: 6 neighbours
   EXPECT_NEAR(ShortRangeContact::lattice_skin(1.35), std::sqrt(3.0) - 0.02 - 1.35, 1e-15);  // LAMMPS: 18
 }
+
+// A pair of particles flung a metre away (the grid then covers the middle of the body, the far ones
+// clamped into its boundary cells) still repels, exactly as the brute-force sum says.
+TEST(Contact, FarFlungFragmentsStillCollide) {
+  PdBody b = build_body(test::scenario(test::box_yaml(6, 6, 6, 1e-3, "gelcoat", "", "pd: {contact_distance: 0.9}", "1.5001 dx")));
+  const double d0 = 0.9 * b.spacing;
+  for (size_t i : {size_t(0), size_t(1)}) {  // 0 and 1 are neighbours along x: 0.5 dx apart out there
+    b.u[0][i] = 1.0 - (b.X[0][i] - b.X[0][0]) * 0.5;
+    b.u[1][i] = -0.7;
+  }
+  b.u[2][b.n - 1] = -0.9;  // and one more far away on its own
+  ShortRangeContact c(d0, ShortRangeContact::lattice_skin(0.9) * b.spacing);
+  for (int d = 0; d < 3; ++d) std::fill(b.f[d].begin(), b.f[d].end(), 0.0);
+  c.compute(b);
+  const auto ref = brute_force_repulsion(b, d0);
+  EXPECT_NE(ref[0][0], 0.0);
+  for (int d = 0; d < 3; ++d) EXPECT_EQ(b.f[d], ref[d]);
+}

@@ -361,7 +361,8 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact) {
     const auto& e = b.stencil[q];
     soa[q] = e.xi[0]; soa[ns + q] = e.xi[1]; soa[2 * ns + q] = e.xi[2];
     soa[3 * ns + q] = e.r0; soa[4 * ns + q] = e.inv_r0; soa[5 * ns + q] = e.volume_factor;
-    if (contact) soa[6 * ns + q] = contact->lammps ? std::min(0.9 * e.r0, contact->distance) : contact->distance;
+    // (beyond the reach, d0 = 0: never touching here, the contact list has such pairs)
+    if (contact && e.r0 <= contact->reach) soa[6 * ns + q] = contact->lammps ? std::min(0.9 * e.r0, contact->distance) : contact->distance;
   }
   const int nthreads = omp_get_max_threads();
   std::vector<std::vector<std::pair<uint32_t, uint32_t>>> logs(nthreads);

@@ -27,39 +27,13 @@ double ShortRangeContact::max_displacement(const PdBody& b) const {
   return std::sqrt(m2);
 }
 
-bool ShortRangeContact::intact_bond(const PdBody& b, uint32_t i, uint32_t j) const {
-  // the lattice offset of j from i (reference positions, minimum image), its stencil entry, then
-  // the bond in i's row: at its stencil index in a full row, else searched
-  double d[3] = {b.X[0][j] - b.X[0][i], b.X[1][j] - b.X[1][i], b.X[2][j] - b.X[2][i]};
-  minimum_image(b, d[0], d[1], d[2]);
-  long n[3];
-  for (int a = 0; a < 3; ++a) {
-    n[a] = std::lround(d[a] / b.spacing);
-    if (std::abs(n[a]) > reach_) return false;
-  }
-  const int w = 2 * reach_ + 1;
-  const int q = stencil_of_[((n[2] + reach_) * w + (n[1] + reach_)) * w + (n[0] + reach_)];
-  if (q < 0) return false;
-  const uint32_t k0 = b.bond_offset[i], k1 = b.bond_offset[i + 1];
-  if (k1 - k0 == b.stencil.size()) return b.bond_j[k0 + q] == j && !(b.bond_code[k0 + q] & kBondBroken);
-  for (uint32_t k = k0; k < k1; ++k)
-    if (b.bond_j[k] == j && (b.bond_code[k] & ~kBondBroken) == q) return !(b.bond_code[k] & kBondBroken);
-  return false;
-}
-
 void ShortRangeContact::build(const PdBody& b) {
   ++rebuilds_;
   drift_ = 0;
   broken_since_build_.clear();
-  if (bonded_by_kernel_ && stencil_of_.empty()) {
-    for (const auto& e : b.stencil) reach_ = std::max({reach_, std::abs(e.n[0]), std::abs(e.n[1]), std::abs(e.n[2])});
-    const int w = 2 * reach_ + 1;
-    stencil_of_.assign(size_t(w) * w * w, -1);
-    for (size_t q = 0; q < b.stencil.size(); ++q) {
-      const auto& e = b.stencil[q];
-      stencil_of_[((e.n[2] + reach_) * w + (e.n[1] + reach_)) * w + (e.n[0] + reach_)] = static_cast<int32_t>(q);
-    }
-  }
+  if (bonded_by_kernel_ && near_.empty())
+    for (size_t q = 0; q < b.stencil.size(); ++q)
+      if (b.stencil[q].r0 <= bonded_reach_) near_.push_back(static_cast<uint16_t>(q));
   const size_t n = b.n;
   const double cut = distance_ + skin_, cut2 = cut * cut;
   // The current positions, wrapped into a periodic box, and their bounding box. (Scratch arrays
@@ -88,6 +62,24 @@ void ShortRangeContact::build(const PdBody& b) {
   }
   std::array<int, 3> nc;
   std::array<double, 3> width;
+  // Fragments flown far would make the grid of the whole box huge: then the grid covers the middle
+  // 99% of the particles on each open axis, and the others are clamped into its boundary cells.
+  // That misses no pair (clamping never moves two particles' cells further apart), it only puts
+  // the far ones into fuller cells.
+  double cells = 1;
+  for (int d = 0; d < 3; ++d) cells *= b.periodic[d] ? 1.0 : std::floor((hi[d] - lo[d]) / cut) + 1;
+  if (cells > 8.0 * double(n) + 4096) {
+    std::vector<double> c;
+    for (int d = 0; d < 3; ++d) {
+      if (b.periodic[d]) continue;
+      c.assign(x[d].begin(), x[d].end());
+      const size_t a = n / 200, z = n - 1 - n / 200;
+      std::nth_element(c.begin(), c.begin() + static_cast<std::ptrdiff_t>(a), c.end());
+      lo[d] = c[a];
+      std::nth_element(c.begin(), c.begin() + static_cast<std::ptrdiff_t>(z), c.end());
+      hi[d] = c[z];
+    }
+  }
   for (int d = 0; d < 3; ++d) {
     if (b.periodic[d]) {
       lo[d] = b.origin[d] - 0.5 * b.spacing;
@@ -97,6 +89,16 @@ void ShortRangeContact::build(const PdBody& b) {
     } else {
       nc[d] = std::min(std::max(1, static_cast<int>(std::floor((hi[d] - lo[d]) / cut)) + 1), 1 << 20);
       width[d] = cut;
+    }
+  }
+  // and if the middle is still too wide, wider cells (at least `cut` wide, so still every pair)
+  const double limit = 8.0 * double(n) + 4096, ncells = double(nc[0]) * nc[1] * nc[2];
+  if (ncells > limit) {
+    const double f = std::cbrt(ncells / limit);
+    for (int d = 0; d < 3; ++d) {
+      if (b.periodic[d]) continue;
+      width[d] = cut * f;
+      nc[d] = std::max(1, static_cast<int>(std::floor((hi[d] - lo[d]) / width[d])) + 1);
     }
   }
   auto cell_of = [&](size_t i, int d) { return std::clamp(static_cast<int>(std::floor((x[d][i] - lo[d]) / width[d])), 0, nc[d] - 1); };
@@ -134,6 +136,8 @@ void ShortRangeContact::build(const PdBody& b) {
   const int nthreads = omp_get_max_threads();
   auto& buf = scratch_.rows;
   buf.resize(std::max<size_t>(buf.size(), nthreads));
+  auto& stamps = scratch_.stamps;
+  stamps.resize(std::max<size_t>(stamps.size(), nthreads));
   std::vector<size_t> first(nthreads, n);
   // Periodic axes with fewer than three cells reach one cell twice: those lists are deduplicated.
   const bool periodic = b.periodic[0] || b.periodic[1] || b.periodic[2];
@@ -142,6 +146,9 @@ void ShortRangeContact::build(const PdBody& b) {
     const int tid = omp_get_thread_num();
     std::vector<uint32_t>& out = buf[tid];
     out.clear();
+    // bonded_by_kernel: stamp[j] == i marks i's intact bond partners, which the list leaves out
+    std::vector<uint32_t>& stamp = stamps[tid];
+    if (bonded_by_kernel_) stamp.assign(n, UINT32_MAX);
     size_t ranges[2 * 27], mine = n;  // (the first row of this thread: written once, not per row, to share no cache line)
 #pragma omp for schedule(static) nowait
     for (size_t i = 0; i < n; ++i) {
@@ -178,14 +185,25 @@ void ShortRangeContact::build(const PdBody& b) {
               }
             }
       }
+      if (bonded_by_kernel_) {
+        const uint32_t k0 = b.bond_offset[i], k1 = b.bond_offset[i + 1];
+        auto mark = [&](uint32_t k) {
+          if (!(b.bond_code[k] & kBondBroken)) stamp[b.bond_j[k]] = static_cast<uint32_t>(i);
+        };
+        if (k1 - k0 == b.stencil.size()) {
+          for (uint16_t q : near_) mark(k0 + q);  // a full row: bond q at position q
+        } else {
+          for (uint32_t k = k0; k < k1; ++k)
+            if (b.stencil[b.bond_code[k] & ~kBondBroken].r0 <= bonded_reach_) mark(k);
+        }
+      }
       const size_t row_start = out.size();
       const double xi = x[0][i], yi = x[1][i], zi = x[2][i];
       for (size_t a = 0; a < nr; a += 2)
         for (size_t p = ranges[a]; p < ranges[a + 1]; ++p) {
           double ddx = xs[0][p] - xi, ddy = xs[1][p] - yi, ddz = xs[2][p] - zi;
           if (periodic) minimum_image(b, ddx, ddy, ddz);
-          if (ddx * ddx + ddy * ddy + ddz * ddz <= cut2 && order[p] != i &&
-              !(bonded_by_kernel_ && intact_bond(b, static_cast<uint32_t>(i), order[p])))
+          if (ddx * ddx + ddy * ddy + ddz * ddz <= cut2 && order[p] != i && !(bonded_by_kernel_ && stamp[order[p]] == i))
             out.push_back(order[p]);
         }
       // rows in index order: the sums do not depend on the skin (short rows: insertion sort)
@@ -320,10 +338,11 @@ double ShortRangeContact::energy(const PdBody& b) const {
     double ei = 0;
     for (uint32_t p = offset_[i]; p < offset_[i + 1]; ++p)
       ei += 0.5 * pair_energy(i, nbr_[p], lammps_ ? dist_[p] : distance_);  // half at each end
-    if (bonded_by_kernel_)  // the intact bonded pairs, whose repulsion the bond kernel applies
+    if (bonded_by_kernel_)  // the intact bonded pairs whose repulsion the bond kernel applies
       for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k) {
         if (b.bond_code[k] & kBondBroken) continue;
         const double r0 = b.stencil[b.bond_code[k]].r0;
+        if (r0 > bonded_reach_) continue;
         ei += 0.5 * pair_energy(i, b.bond_j[k], lammps_ ? std::min(0.9 * r0, distance_) : distance_);
       }
     return ei;

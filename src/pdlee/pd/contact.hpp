@@ -30,12 +30,15 @@ class ShortRangeContact {
   // stays outside), so a larger skin costs nothing per step and rebuilds come less often.
   static double lattice_skin(double distance_in_spacings);
 
-  // The tiled bond kernel applies the repulsion of intact bonded pairs (BondedContact).
-  void set_bonded_by_kernel(bool on) {
+  // The tiled bond kernel applies the repulsion of intact bonded pairs up to bonded_reach()
+  // (BondedContact); reach in lattice spacings' units of length.
+  void set_bonded_by_kernel(bool on, double spacing) {
     bonded_by_kernel_ = on;
+    bonded_reach_ = 1.75 * spacing;  // the nearest 26 neighbours (|n| <= sqrt 3)
     offset_.clear();  // rebuild
   }
   [[nodiscard]] bool bonded_by_kernel() const { return bonded_by_kernel_; }
+  [[nodiscard]] double bonded_reach() const { return bonded_reach_; }
 
   // Adds the repulsion to b.f; rebuilds the list when needed. moved: a bound on how far any particle
   // has moved since the previous call (the integrator knows it for free), or negative if unknown.
@@ -53,12 +56,11 @@ class ShortRangeContact {
   void add_forces(PdBody& b) const;
   double distance_ = 0, skin_ = 0;  // distance_: the largest contact distance of any pair
   bool lammps_ = false, bonded_by_kernel_ = false;
+  double bonded_reach_ = 0;
+  std::vector<uint16_t> near_;  // stencil entries within the bonded reach
   // the pairs whose bond broke since the last build (bonded_by_kernel), i < j, sorted
   std::vector<std::pair<uint32_t, uint32_t>> broken_since_build_;
-  [[nodiscard]] bool intact_bond(const PdBody& b, uint32_t i, uint32_t j) const;
   [[nodiscard]] double pair_force(const PdBody& b, uint32_t i, uint32_t j, double d0, double& dx, double& dy, double& dz) const;
-  std::vector<int32_t> stencil_of_;  // stencil index of each lattice offset in the horizon's cube, -1 outside
-  int reach_ = 0;                    // the cube's half width
   double pair_distance(const PdBody& b, size_t i, size_t j) const;
   std::vector<uint32_t> offset_, nbr_;
   std::vector<double> dist_;  // contact distance of each candidate pair (LAMMPS rule only)
@@ -67,7 +69,7 @@ class ShortRangeContact {
     std::vector<uint32_t> head, order, fill;
     std::vector<std::array<int, 3>> cell;
     std::vector<size_t> cell_id;
-    std::vector<std::vector<uint32_t>> rows;
+    std::vector<std::vector<uint32_t>> rows, stamps;
   } scratch_;
   std::array<std::vector<double>, 3> u_at_build_;
   double drift_ = 0;  // a bound on max_displacement

@@ -9,13 +9,15 @@ namespace pdlee {
 
 // Eq. 1-6: bond forces of every intact bond; bonds whose stretch exceeds the critical stretch break
 // (irreversibly) before contributing. Returns the number of directed bonds broken in this call.
-// Short-range repulsion of the pairs joined by an intact bond, applied by the tiled kernels (which
-// have the bond's length at hand) instead of the contact list: k (d0 - r) for r < d0, k = contact_k
-// V_i V_j, d0 = distance, or min(0.9 |xi|, distance) under the LAMMPS rule. The contact list
-// (pd/contact.hpp) then leaves such pairs out.
+// Short-range repulsion of the pairs joined by an intact bond no longer than `reach` (the lattice's
+// nearest 26 neighbours), applied by the tiled kernels (which have the bond's length at hand)
+// instead of the contact list: k (d0 - r) for r < d0, k = contact_k V_i V_j, d0 = distance, or
+// min(0.9 |xi|, distance) under the LAMMPS rule. The contact list (pd/contact.hpp) then leaves such
+// pairs out.
 struct BondedContact {
   double distance = 0;
   bool lammps = false;
+  double reach = 0;
 };
 
 uint64_t bond_forces(PdBody& b, Compression law, const BondedContact* contact = nullptr);

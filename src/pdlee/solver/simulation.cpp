@@ -65,7 +65,7 @@ void Simulation::setup() {
                  ? ShortRangeContact::lammps(b.spacing, ShortRangeContact::lattice_skin(ShortRangeContact::kLammpsDistance) * b.spacing)
                  : ShortRangeContact(dc, ShortRangeContact::lattice_skin(sc_.pd.contact_distance) * b.spacing);
   // The tiled bond kernels (every law but the plastic one) repel crushed bonded pairs themselves.
-  contact_.set_bonded_by_kernel(sc_.pd.compression != Compression::Plastic);
+  contact_.set_bonded_by_kernel(sc_.pd.compression != Compression::Plastic, b.spacing);
   ts_ = choose_time_step(sc_, stable_time_step(b));
   // Initial velocity fields, in order.
   for (const auto& iv : sc_.target.initial_velocity) {
@@ -190,7 +190,7 @@ void Simulation::compute_forces(double t, double moved) {
     clock = now;
   };
   for (int d = 0; d < 3; ++d) std::fill(b.f[d].begin(), b.f[d].end(), 0.0);
-  const BondedContact bonded{contact_.distance(), sc_.pd.contact_rule == ContactRule::Lammps};
+  const BondedContact bonded{contact_.distance(), sc_.pd.contact_rule == ContactRule::Lammps, contact_.bonded_reach()};
   const BondedContact* by_kernel = contact_.bonded_by_kernel() ? &bonded : nullptr;
   if (sc_.pd.failure == Failure::Lammps) {
     // LAMMPS builds the bonds after its set-up force call: that call leaves s0 at +inf.
