@@ -73,6 +73,20 @@ void BM_BondForcesLammpsRule(benchmark::State& state) {
   bonds(state, "pd: {failure: lammps, compression: elastic}", [](PdBody& b) { bond_forces_lammps(b, true); });
 }
 
+// The leading-edge shell of section 5.1 (157k particles, four materials and their interfaces).
+void BM_BondForcesBlade(benchmark::State& state) {
+  omp_set_num_threads(static_cast<int>(state.range(0)));
+  const Scenario sc = load_scenario(PDLEE_SOURCE_DIR "/scenarios/blade/leading_edge_sand_impact.yaml");
+  PdBody b = sheared_block(sc);
+  const BondedContact bonded{0.9 * b.spacing, false, 1.75 * b.spacing};
+  for (auto _ : state) {
+    bond_forces(b, sc.pd.compression, &bonded);
+    benchmark::DoNotOptimize(b.f[0].data());
+  }
+  state.counters["particles"] = static_cast<double>(b.n);
+  state.counters["ns_per_bond_step"] = ns_per(static_cast<double>(b.bonds()), state);
+}
+
 // Short-range repulsion on a built list (the per-step cost: the list is valid, no rebuild).
 void BM_ShortRangeContact(benchmark::State& state) {
   omp_set_num_threads(static_cast<int>(state.range(1)));
@@ -130,6 +144,7 @@ void BM_SpherePdContact(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_BondForces)->Args({46, 1})->Args({46, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BondForcesBlade)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BondForcesDirected)->Args({46, 1})->Args({46, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BondForcesLammpsRule)->Args({46, 1})->Args({46, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ShortRangeContact)->Args({46, 1})->Args({46, 2})->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -40,7 +40,12 @@ struct TileEntry {
   uint32_t j;         // partner of lane 0, lane t's being j + t; or, gathered, a slot of gather_j
   uint16_t q;         // stencil index
   uint8_t mask;       // lanes whose bond is intact (cleared when it breaks)
-  uint8_t gathered;   // 1: partners not consecutive (periodic wrap, shape edges): gather_j[8 j + t]
+  uint8_t flags;      // kGathered, kOnePair
+  // partners not consecutive (periodic wrap): lane t's is gather_j[8 j + t]
+  static constexpr uint8_t kGathered = 1;
+  // every lane's bond joins the same two materials (the law's constants are broadcast, not gathered)
+  static constexpr uint8_t kOnePair = 2;
+  [[nodiscard]] bool gathered() const { return flags & kGathered; }
 };
 // Tiles: runs of consecutive particles along the fastest lattice axis, cut into pieces of kTile;
 // chunks: consecutive tiles spanning at least 1/(kColours - 1) of the largest owned index offset,

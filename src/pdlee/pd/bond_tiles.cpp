@@ -6,7 +6,6 @@
 // by one thread in a fixed order, so every particle sums its terms in the same order for any number
 // of threads.
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <limits>
 #include <omp.h>
@@ -85,15 +84,17 @@ void build_bond_tiles(PdBody& b) {
       while (e < bonds.size() && bonds[e].q == bonds[p].q) ++e;
       TileEntry en{};
       en.q = bonds[p].q;
-      bool contiguous = true;
+      bool contiguous = true, one_pair = true;
       for (size_t r = p; r < e; ++r) {
         en.mask |= static_cast<uint8_t>(1u << bonds[r].t);
         contiguous = contiguous && bonds[r].j - bonds[r].t == bonds[p].j - bonds[p].t;
+        one_pair = one_pair && b.material[i0 + bonds[r].t] == b.material[i0 + bonds[p].t] && b.material[bonds[r].j] == b.material[bonds[p].j];
       }
+      if (one_pair) en.flags |= TileEntry::kOnePair;
       if (contiguous) {
         en.j = bonds[p].j - bonds[p].t;
       } else {
-        en.gathered = 1;
+        en.flags |= TileEntry::kGathered;
         en.j = static_cast<uint32_t>(T.gather_j.size() / kTile);
         T.gather_j.resize(T.gather_j.size() + kTile, static_cast<uint32_t>(i0));  // idle lanes: a valid index
         for (size_t r = p; r < e; ++r) T.gather_j[kTile * en.j + bonds[r].t] = bonds[r].j;
@@ -151,7 +152,7 @@ uint64_t break_lanes(PdBody& b, const TileCtx& c, size_t e, size_t i0, unsigned 
   uint64_t broken = 0;
   for (unsigned t = 0; t < kTile; ++t) {
     if (!((lanes >> t) & 1u)) continue;
-    const size_t i = i0 + t, j = en.gathered ? c.gj[kTile * en.j + t] : en.j + t;
+    const size_t i = i0 + t, j = en.gathered() ? c.gj[kTile * en.j + t] : en.j + t;
     const size_t p = size_t(c.mat[i]) * c.nm + c.mat[j];
     const double w = b.per_bond_scale ? static_cast<double>(c.scale[kTile * e + t]) : st.volume_factor;
     // Own rule: the bond releases what it held at the critical stretch, 1/2 c s_c^2 (what Eq. 5
@@ -186,10 +187,10 @@ inline __m512d inv_sqrt(__m512d d2) {
 
 // The partners' values of one entry: contiguous from p + j, or gathered.
 inline __m512d load_j(__mmask8 m, const double* p, const TileEntry& en, __m256i idx) {
-  return en.gathered ? _mm512_mask_i32gather_pd(_mm512_setzero_pd(), m, idx, p, 8) : _mm512_maskz_loadu_pd(m, p + en.j);
+  return en.gathered() ? _mm512_mask_i32gather_pd(_mm512_setzero_pd(), m, idx, p, 8) : _mm512_maskz_loadu_pd(m, p + en.j);
 }
 inline void store_j(__mmask8 m, double* p, const TileEntry& en, __m256i idx, __m512d v) {
-  if (en.gathered) _mm512_mask_i32scatter_pd(p, m, idx, v, 8);
+  if (en.gathered()) _mm512_mask_i32scatter_pd(p, m, idx, v, 8);
   else _mm512_mask_storeu_pd(p + en.j, m, v);
 }
 
@@ -213,7 +214,7 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
     const __mmask8 m = en.mask;
     if (!m) continue;
     const size_t q = en.q;
-    const __m256i idx = en.gathered ? _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.gj + kTile * en.j)) : _mm256_setzero_si256();
+    const __m256i idx = en.gathered() ? _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.gj + kTile * en.j)) : _mm256_setzero_si256();
     // Eq. 4: bond vector = reference vector + displacement difference
     const __m512d dx = _mm512_add_pd(_mm512_set1_pd(c.sx[q]), _mm512_sub_pd(load_j(m, c.ux, en, idx), xi));
     const __m512d dy = _mm512_add_pd(_mm512_set1_pd(c.sy[q]), _mm512_sub_pd(load_j(m, c.uy, en, idx), yi));
@@ -222,8 +223,17 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
     const __m512d y = inv_sqrt(d2);
     const __m512d s = _mm512_mul_pd(_mm512_sub_pd(_mm512_mul_pd(d2, y), _mm512_set1_pd(c.sr0[q])), _mm512_set1_pd(c.sinv[q]));
     __m512d cvv = ccvv, sc = csc, ys = cys;
-    if constexpr (!Uniform) {
-      const __m256i mj = en.gathered ? _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), m, idx, c.mat, 4)
+    size_t pair = p0;  // the material pair of every lane, when they share one
+    if constexpr (!Uniform) if (en.flags & TileEntry::kOnePair) {
+      // (layers are slabs across the runs: an entry's partners are mostly of one material)
+      const unsigned t0 = static_cast<unsigned>(__builtin_ctz(m));
+      pair = size_t(c.mat[i0 + t0]) * c.nm + c.mat[en.gathered() ? c.gj[kTile * en.j + t0] : en.j + t0];
+      cvv = _mm512_set1_pd(c.pcvv[pair]);
+      sc = _mm512_set1_pd(c.psc[pair]);
+      ys = _mm512_set1_pd(c.pys[pair]);
+    }
+    if constexpr (!Uniform) if (!(en.flags & TileEntry::kOnePair)) {
+      const __m256i mj = en.gathered() ? _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), m, idx, c.mat, 4)
                                      : _mm256_maskz_loadu_epi32(m, c.mat + en.j);
       const __m256i pi = _mm256_add_epi32(_mm256_mullo_epi32(mi, _mm256_set1_epi32(c.nm)), mj);
       cvv = _mm512_mask_i32gather_pd(zero, m, pi, c.pcvv, 8);
@@ -253,9 +263,9 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
       const __m512d d0 = _mm512_set1_pd(c.sd0[q]), r = _mm512_mul_pd(d2, y);
       const __mmask8 touch = _mm512_mask_cmp_pd_mask(m, r, d0, _CMP_LT_OQ);
       if (touch) {
-        __m512d k = _mm512_set1_pd(c.pck[p0]);
-        if constexpr (!Uniform) {
-          const __m256i mj = en.gathered ? _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), m, idx, c.mat, 4)
+        __m512d k = _mm512_set1_pd(c.pck[pair]);
+        if constexpr (!Uniform) if (!(en.flags & TileEntry::kOnePair)) {
+          const __m256i mj = en.gathered() ? _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), m, idx, c.mat, 4)
                                          : _mm256_maskz_loadu_epi32(m, c.mat + en.j);
           k = _mm512_mask_i32gather_pd(zero, m, _mm256_add_epi32(_mm256_mullo_epi32(mi, _mm256_set1_epi32(c.nm)), mj), c.pck, 8);
         }
@@ -303,7 +313,7 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
     double sv[kTile] = {};
     for (size_t t = 0; t < L; ++t) {
       if (!((m >> t) & 1u)) continue;
-      const size_t i = i0 + t, j = en.gathered ? c.gj[kTile * en.j + t] : en.j + t;
+      const size_t i = i0 + t, j = en.gathered() ? c.gj[kTile * en.j + t] : en.j + t;
       const double dx = c.sx[q] + (c.ux[j] - c.ux[i]), dy = c.sy[q] + (c.uy[j] - c.uy[i]), dz = c.sz[q] + (c.uz[j] - c.uz[i]);  // Eq. 4
       const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
       const double s = (r - c.sr0[q]) * c.sinv[q];
