@@ -48,9 +48,9 @@ struct TileEntry {
   [[nodiscard]] bool gathered() const { return flags & kGathered; }
 };
 // Tiles: runs of consecutive particles along the fastest lattice axis, cut into pieces of kTile;
-// chunks: consecutive tiles spanning at least 1/(kColours - 1) of the largest owned index offset,
-// so a chunk writes only to itself and the next kColours - 1; chunk c has colour c % kColours, and
-// the chunks of one colour run together, colour after colour (deterministic for any threads).
+// chunks: consecutive tiles spanning at least the largest owned index offset, so a chunk writes only
+// to itself and the next one; chunk c has colour c % kColours, and the chunks of one colour run
+// together, colour after colour (deterministic for any number of threads).
 struct BondTiles {
   static constexpr size_t kColours = 2;
   bool built = false;

@@ -18,7 +18,6 @@
 namespace pdlee {
 
 void build_bond_tiles(PdBody& b) {
-  constexpr size_t kChunkSplit = BondTiles::kColours - 1;
   BondTiles T;
   const size_t n = b.n, ns = b.stencil.size();
   T.reverse.assign(ns, 0);
@@ -108,14 +107,26 @@ void build_bond_tiles(PdBody& b) {
     }
     T.entry_offset[tile + 1] = static_cast<uint32_t>(T.entry.size());
   }
-  // Chunks of at least max_offset / kChunkSplit particles: a bond reaches at most kChunkSplit chunks
-  // ahead, so chunks kChunkSplit + 1 apart (one colour) never write to the same particle. Several
-  // chunks per colour keep the threads busy; the split depends on the lattice only.
-  const size_t span = (max_offset + kChunkSplit - 1) / kChunkSplit;
+  // Chunks of equal particle counts, each at least max_offset + kTile long: a bond then reaches at
+  // most into the next chunk, so the chunks of one colour (every other one) never write to the same
+  // particle. Their number is a multiple of 4 where the body allows (two colours of an even number
+  // of chunks: two or four threads share each colour evenly); it depends on the lattice only.
+  size_t nchunk = n / (max_offset + kTile);
+  nchunk = nchunk >= 4 ? nchunk / 4 * 4 : nchunk >= 2 ? nchunk / 2 * 2 : 1;
   T.chunk_offset.push_back(0);
-  for (size_t tile = 0; tile < nt; ++tile)
-    if (T.tile_i0[tile] >= T.tile_i0[T.chunk_offset.back()] + span) T.chunk_offset.push_back(static_cast<uint32_t>(tile));
+  for (size_t tile = 0, k = 1; tile < nt && k < nchunk; ++tile)
+    if (T.tile_i0[tile] >= k * (n / nchunk)) {
+      T.chunk_offset.push_back(static_cast<uint32_t>(tile));
+      ++k;
+    }
   T.chunk_offset.push_back(static_cast<uint32_t>(nt));
+  // (every chunk between the first and the last must hold max_offset particles, or the writes of
+  // its neighbours could meet: then one chunk)
+  for (size_t k = 1; k + 2 < T.chunk_offset.size(); ++k)
+    if (T.tile_i0[T.chunk_offset[k + 1]] - T.tile_i0[T.chunk_offset[k]] < max_offset) {
+      T.chunk_offset = {0, static_cast<uint32_t>(nt)};
+      break;
+    }
   T.built = true;
   b.tiles = std::move(T);
 }
