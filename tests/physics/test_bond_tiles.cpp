@@ -205,3 +205,35 @@ TEST(BondTiles, BondedRepulsionInTheKernelMatchesTheFullContactList) {
 
 }  // namespace
 }  // namespace pdlee
+
+namespace pdlee {
+namespace {
+
+// The observers on the tiles (each bond once) against the rows: damage, virial stress, von Mises
+// and bond energy, on a shaken layered body with broken bonds and per-bond factors, both laws.
+TEST(BondTiles, ObserversMatchTheRows) {
+  for (const char* pd : {"pd: {compression: capped}", "pd: {compression: elastic, surface_correction: energy}"}) {
+    const Compression law = std::string(pd).find("capped") != std::string::npos ? Compression::Capped : Compression::Elastic;
+    PdBody b = build_body(test::scenario(layered_box(pd)));
+    std::mt19937 rng(5);
+    break_some_bonds(b, rng);
+    shake(b, rng, 2.0 * smallest_critical_stretch(b) * b.spacing);
+    bond_forces(b, law);  // builds the tiles, breaks the overstretched bonds
+    shake(b, rng, 0.8 * smallest_critical_stretch(b) * b.spacing);
+    std::vector<double> d1, s1, v1, d2, s2, v2;
+    const double e1 = observe_bonds(b, law, d1, s1, v1), e2 = observe_bonds_directed(b, law, d2, s2, v2);
+    EXPECT_NEAR(e1, e2, 1e-12 * e2) << pd;
+    double smax = 0, dmax = 0;
+    for (double v : s2) smax = std::max(smax, std::abs(v));
+    for (size_t i = 0; i < b.n; ++i) {
+      ASSERT_NEAR(d1[i], d2[i], 1e-13) << pd << ": damage of " << i;
+      ASSERT_NEAR(v1[i], v2[i], 1e-12 * smax) << pd << ": von Mises of " << i;
+      dmax = std::max(dmax, d2[i]);
+    }
+    for (size_t k = 0; k < s2.size(); ++k) ASSERT_NEAR(s1[k], s2[k], 1e-12 * smax) << pd;
+    EXPECT_GT(dmax, 0.05) << pd << ": the body is damaged";
+  }
+}
+
+}  // namespace
+}  // namespace pdlee

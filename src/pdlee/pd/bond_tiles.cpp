@@ -13,7 +13,9 @@
 #include <immintrin.h>
 #endif
 
+#include "pdlee/core/parallel.hpp"
 #include "pdlee/pd/kernels.hpp"
+#include "pdlee/pd/pmb_bond.hpp"
 
 namespace pdlee {
 
@@ -429,6 +431,67 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact) {
 }
 
 }  // namespace
+
+double observe_bonds(const PdBody& b, Compression law, std::vector<double>& damage, std::vector<double>& s6, std::vector<double>& vm) {
+  // (the plastic law keeps its history in the rows; before the first force call there are no tiles)
+  if (law == Compression::Plastic || !b.tiles.built) return observe_bonds_directed(b, law, damage, s6, vm);
+  const size_t n = b.n;
+  const BondTiles& T = b.tiles;
+  // per particle: the six virial components sum_j (x_j - x_i) (x) f_ij, the bond energy, and the
+  // volume of the intact partners; each bond adds the same tensor and half its energy at both ends
+  std::vector<double> acc(8 * n, 0.0);
+  const double V2 = b.volume.empty() ? 0.0 : b.volume[0] * b.volume[0];
+  auto bond = [&](size_t i, size_t j, size_t q, double w) {
+    const StencilEntry& e = b.stencil[q];
+    const double dx = e.xi[0] + (b.u[0][j] - b.u[0][i]), dy = e.xi[1] + (b.u[1][j] - b.u[1][i]), dz = e.xi[2] + (b.u[2][j] - b.u[2][i]);
+    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double s = (r - e.r0) * e.inv_r0;
+    const BondParams& p = b.params(b.material[i], b.material[j]);
+    const double sf = law == Compression::Capped ? PmbBond::capped_stretch(s, p) : s;
+    const double energy = law == Compression::Capped ? PmbBond::capped_energy(s, p) : 0.5 * p.c * s * s;
+    const double vv = w * V2, fm = p.c * sf * vv / r;
+    const double t[8] = {dx * fm * dx, dy * fm * dy, dz * fm * dz, dx * fm * dy, dy * fm * dz, dx * fm * dz, 0.5 * energy * e.r0 * vv, 0};
+    double* ai = &acc[8 * i];
+    double* aj = &acc[8 * j];
+    for (int c = 0; c < 7; ++c) {
+      ai[c] += t[c];
+      aj[c] += t[c];
+    }
+    ai[7] += b.volume[j];
+    aj[7] += b.volume[i];
+  };
+  const auto& chunk = T.chunk_offset;
+  const size_t nchunk = chunk.size() - 1;
+#pragma omp parallel
+  for (size_t colour = 0; colour < BondTiles::kColours; ++colour) {
+#pragma omp for schedule(dynamic, 1)
+    for (size_t ch = colour; ch < nchunk; ch += BondTiles::kColours)
+      for (size_t tile = chunk[ch]; tile < chunk[ch + 1]; ++tile)
+        for (uint32_t e = T.entry_offset[tile]; e < T.entry_offset[tile + 1]; ++e) {
+          const TileEntry& en = T.entry[e];
+          for (unsigned t = 0; t < kTile; ++t) {
+            if (!((en.mask >> t) & 1u)) continue;
+            const size_t j = en.gathered() ? T.gather_j[kTile * en.j + t] : en.j + t;
+            bond(T.tile_i0[tile] + t, j, en.q, b.per_bond_scale ? static_cast<double>(T.scale[kTile * e + t]) : b.stencil[en.q].volume_factor);
+          }
+        }
+  }
+  damage.resize(n);
+  s6.assign(6 * n, 0.0);
+  vm.assign(n, 0.0);
+#pragma omp parallel for schedule(static)
+  for (size_t i = 0; i < n; ++i) {
+    const double* a = &acc[8 * i];
+    damage[i] = b.family_volume[i] == 0 ? 0.0 : 1.0 - a[7] / b.family_volume[i];  // Eq. 7; never bonded: 0
+    // virial stress sigma_i = 1/(2 V_i) sum_j (x_j - x_i) (x) f_ij
+    const double inv = 0.5 / b.volume[i];
+    double* q = &s6[6 * i];
+    for (int c = 0; c < 6; ++c) q[c] = a[c] * inv;
+    vm[i] = std::sqrt(0.5 * ((q[0] - q[1]) * (q[0] - q[1]) + (q[1] - q[2]) * (q[1] - q[2]) + (q[2] - q[0]) * (q[2] - q[0])) +
+                      3.0 * (q[3] * q[3] + q[4] * q[4] + q[5] * q[5]));
+  }
+  return deterministic_sum(n, [&](size_t i) { return acc[8 * i + 6]; });
+}
 
 uint64_t bond_forces(PdBody& b, Compression law, const BondedContact* contact) {
   switch (law) {

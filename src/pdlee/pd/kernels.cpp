@@ -315,8 +315,8 @@ uint64_t broken_bond_count(const PdBody& b) {
   return c;
 }
 
-double observe_bonds(const PdBody& b, Compression law, std::vector<double>& damage, std::vector<double>& s6,
-                     std::vector<double>& vm) {
+double observe_bonds_directed(const PdBody& b, Compression law, std::vector<double>& damage, std::vector<double>& s6,
+                              std::vector<double>& vm) {
   damage.resize(b.n);
   s6.assign(6 * b.n, 0.0);
   vm.assign(b.n, 0.0);

@@ -52,8 +52,13 @@ uint64_t broken_bond_count(const PdBody& b);
 // One pass over the bonds for the observers: damage (Eq. 7), virial stress
 // sigma_i = 1/(2 V_i) sum_j (x_j - x_i) (x) f_ij (6 components: xx yy zz xy yz xz) and von Mises;
 // returns the bond energy.
+// Each bond once, on the tiles built by the force kernels (the plastic law, or a body whose forces
+// were never computed: the rows).
 double observe_bonds(const PdBody& b, Compression law, std::vector<double>& damage, std::vector<double>& stress6,
                      std::vector<double>& von_mises);
+// The same row by row, each bond from both ends: the reference.
+double observe_bonds_directed(const PdBody& b, Compression law, std::vector<double>& damage, std::vector<double>& stress6,
+                              std::vector<double>& von_mises);
 
 // Silling-Askari stable step: min_i sqrt(2 m_i / sum_j c_ij V_i V_j nu_ij / |xi_ij|).
 double stable_time_step(const PdBody& b);
