@@ -87,11 +87,13 @@ void BM_BondForcesBlade(benchmark::State& state) {
   state.counters["ns_per_bond_step"] = ns_per(static_cast<double>(b.bonds()), state);
 }
 
-// Short-range repulsion on a built list (the per-step cost: the list is valid, no rebuild).
+// Short-range repulsion on a built list (the per-step cost: the list is valid, no rebuild), with
+// the bonded pairs in the list (range 2 = 0: the plastic law's case) or left to the bond kernel (1).
 void BM_ShortRangeContact(benchmark::State& state) {
   omp_set_num_threads(static_cast<int>(state.range(1)));
   PdBody b = sheared_block(block(static_cast<int>(state.range(0))));
   ShortRangeContact c(0.9 * kDx, ShortRangeContact::lattice_skin(0.9) * kDx);
+  c.set_bonded_by_kernel(state.range(2) != 0, kDx);
   c.build(b);
   for (auto _ : state) {
     c.compute(b, 0.0);
@@ -147,7 +149,7 @@ BENCHMARK(BM_BondForces)->Args({46, 1})->Args({46, 2})->Unit(benchmark::kMillise
 BENCHMARK(BM_BondForcesBlade)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BondForcesDirected)->Args({46, 1})->Args({46, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BondForcesLammpsRule)->Args({46, 1})->Args({46, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_ShortRangeContact)->Args({46, 1})->Args({46, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ShortRangeContact)->Args({46, 1, 0})->Args({46, 2, 0})->Args({46, 1, 1})->Args({46, 2, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ShortRangeContactBuild)->Args({46, 1})->Args({46, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_SpherePdContact)->Args({46, 1})->Unit(benchmark::kMicrosecond)->UseRealTime();
 

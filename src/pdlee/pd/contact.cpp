@@ -250,6 +250,7 @@ void ShortRangeContact::add_forces(PdBody& b) const {
   const double *ux = b.u[0].data(), *uy = b.u[1].data(), *uz = b.u[2].data();
 #pragma omp parallel for schedule(static, 256)
   for (size_t i = 0; i < b.n; ++i) {
+    if (offset_[i] == offset_[i + 1]) continue;  // (most rows, when the bond kernel has the bonded pairs)
     double ax = 0, ay = 0, az = 0;
     const double xi = X[i] + ux[i], yi = Y[i] + uy[i], zi = Z[i] + uz[i];
     for (uint32_t p = offset_[i]; p < offset_[i + 1]; ++p) {
