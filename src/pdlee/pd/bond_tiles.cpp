@@ -379,13 +379,11 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact) {
     tab[4 * np + p] = b.pair[p].contact_k * V2;
   }
   const size_t ns = b.stencil.size();
-  std::vector<double> soa(7 * ns);
+  std::vector<double> soa = stencil_columns(b, 1);  // + the bonded pairs' contact distance
   for (size_t q = 0; q < ns; ++q) {
-    const auto& e = b.stencil[q];
-    soa[q] = e.xi[0]; soa[ns + q] = e.xi[1]; soa[2 * ns + q] = e.xi[2];
-    soa[3 * ns + q] = e.r0; soa[4 * ns + q] = e.inv_r0; soa[5 * ns + q] = e.volume_factor;
+    const double r0 = b.stencil[q].r0;
     // (beyond the reach, d0 = 0: never touching here, the contact list has such pairs)
-    if (contact && e.r0 <= contact->reach) soa[6 * ns + q] = contact->lammps ? std::min(0.9 * e.r0, contact->distance) : contact->distance;
+    if (contact && r0 <= contact->reach) soa[6 * ns + q] = contact->lammps ? std::min(0.9 * r0, contact->distance) : contact->distance;
   }
   const int nthreads = omp_get_max_threads();
   std::vector<std::vector<std::pair<uint32_t, uint32_t>>> logs(nthreads);

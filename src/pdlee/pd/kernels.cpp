@@ -124,12 +124,7 @@ uint64_t bond_forces_impl(PdBody& b) {
   const double* pys = psc + table.size();
   // The stencil as separate arrays, so that the vectorised loop gathers plain doubles.
   const size_t ns = b.stencil.size();
-  std::vector<double> soa(6 * ns);
-  for (size_t q = 0; q < ns; ++q) {
-    const auto& e = b.stencil[q];
-    soa[q] = e.xi[0]; soa[ns + q] = e.xi[1]; soa[2 * ns + q] = e.xi[2];
-    soa[3 * ns + q] = e.r0; soa[4 * ns + q] = e.inv_r0; soa[5 * ns + q] = e.volume_factor;
-  }
+  const std::vector<double> soa = stencil_columns(b);
   const double* __restrict sx = soa.data();
   const double* __restrict sy = sx + ns;
   const double* __restrict sz = sy + ns;
@@ -218,6 +213,17 @@ uint64_t dispatch(PdBody& b) {
 }
 
 }  // namespace
+
+std::vector<double> stencil_columns(const PdBody& b, size_t extra) {
+  const size_t ns = b.stencil.size();
+  std::vector<double> soa((6 + extra) * ns, 0.0);
+  for (size_t q = 0; q < ns; ++q) {
+    const auto& e = b.stencil[q];
+    soa[q] = e.xi[0]; soa[ns + q] = e.xi[1]; soa[2 * ns + q] = e.xi[2];
+    soa[3 * ns + q] = e.r0; soa[4 * ns + q] = e.inv_r0; soa[5 * ns + q] = e.volume_factor;
+  }
+  return soa;
+}
 
 uint64_t bond_forces_lammps_directed(PdBody& b, bool update_s0) {
   const double V2 = b.volume[0] * b.volume[0];
