@@ -255,6 +255,47 @@ void Simulation::indenter_forces_at(double t) {
   }
 }
 
+namespace {
+
+// Half kick v += h f / m, then (dt > 0) drift u += dt v; returns the largest |dt v|^2 (0 without
+// drift). Flat restrict pointers, so that the loop vectorises (through the body's arrays GCC
+// cannot rule out aliasing).
+double kick_arrays(size_t n, double h, double dt, const double* __restrict mass, const double* __restrict fx, const double* __restrict fy,
+                   const double* __restrict fz, double* __restrict vx, double* __restrict vy, double* __restrict vz,
+                   double* __restrict ux, double* __restrict uy, double* __restrict uz) {
+  double moved2 = 0;
+  if (dt > 0) {
+#pragma omp parallel for simd schedule(static) reduction(max : moved2)
+    for (size_t i = 0; i < n; ++i) {
+      const double im = h / mass[i];
+      const double ax = vx[i] + im * fx[i], ay = vy[i] + im * fy[i], az = vz[i] + im * fz[i];
+      vx[i] = ax;
+      vy[i] = ay;
+      vz[i] = az;
+      ux[i] += dt * ax;
+      uy[i] += dt * ay;
+      uz[i] += dt * az;
+      moved2 = std::max(moved2, (dt * ax) * (dt * ax) + (dt * ay) * (dt * ay) + (dt * az) * (dt * az));
+    }
+  } else {
+#pragma omp parallel for simd schedule(static)
+    for (size_t i = 0; i < n; ++i) {
+      const double im = h / mass[i];
+      vx[i] += im * fx[i];
+      vy[i] += im * fy[i];
+      vz[i] += im * fz[i];
+    }
+  }
+  return moved2;
+}
+
+double kick(PdBody& b, double h, double dt) {
+  return kick_arrays(b.n, h, dt, b.mass.data(), b.f[0].data(), b.f[1].data(), b.f[2].data(), b.v[0].data(), b.v[1].data(), b.v[2].data(),
+                     b.u[0].data(), b.u[1].data(), b.u[2].data());
+}
+
+}  // namespace
+
 void Simulation::step(double t_end) {
   PdBody& b = sys_.body;
   if (adaptive_) {
@@ -279,18 +320,8 @@ void Simulation::step(double t_end) {
     sp.omega += (h / sp.inertia) * sp.torque;
     sp.x += dt * sp.v;
   }
-  double moved2 = 0;  // the largest displacement of this step, squared (for the contact list)
-#pragma omp parallel for schedule(static) reduction(max : moved2)
-  for (size_t i = 0; i < b.n; ++i) {
-    const double im = h / b.mass[i];
-    double m2 = 0;
-    for (int d = 0; d < 3; ++d) {
-      b.v[d][i] += im * b.f[d][i];
-      b.u[d][i] += dt * b.v[d][i];
-      m2 += (dt * b.v[d][i]) * (dt * b.v[d][i]);
-    }
-    moved2 = std::max(moved2, m2);
-  }
+  // the largest displacement of this step, squared (for the contact list)
+  double moved2 = kick(b, h, dt);
   // Constraints: clamped particles stay at rest at their reference place; driven ones move at
   // their prescribed velocity from t = 0. The reaction force does work on the body (booked).
   const double t1 = sys_.time + dt;
@@ -315,11 +346,7 @@ void Simulation::step(double t_end) {
   compute_forces(t1, std::sqrt(moved2));
   const double resume = omp_get_wtime();
   work += 0.5 * dt * (power_before + indenter_power_);  // the moving indenters push on the body
-#pragma omp parallel for schedule(static)
-  for (size_t i = 0; i < b.n; ++i) {
-    const double im = h / b.mass[i];
-    for (int d = 0; d < 3; ++d) b.v[d][i] += im * b.f[d][i];
-  }
+  kick(b, h, 0.0);
   for (auto& sp : sys_.spheres) {
     sp.v += (h / sp.mass) * sp.force;
     sp.omega += (h / sp.inertia) * sp.torque;
