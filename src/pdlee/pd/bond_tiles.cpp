@@ -109,26 +109,38 @@ void build_bond_tiles(PdBody& b) {
     }
     T.entry_offset[tile + 1] = static_cast<uint32_t>(T.entry.size());
   }
-  // Chunks of equal particle counts, each at least max_offset + kTile long: a bond then reaches at
-  // most into the next chunk, so the chunks of one colour (every other one) never write to the same
-  // particle. Their number is a multiple of 4 where the body allows (two colours of an even number
-  // of chunks: two or four threads share each colour evenly); it depends on the lattice only.
-  size_t nchunk = n / (max_offset + kTile);
+  // Chunks of equal work (bonds), each at least max_offset + kTile particles long: a bond then
+  // reaches at most into the next chunk, so the chunks of one colour (every other one) never write
+  // to the same particle. Their number is a multiple of 4 where the body allows (two colours of an
+  // even number of chunks: two or four threads share each colour evenly); it depends on the
+  // lattice only.
+  size_t nchunk = n / (max_offset + 2 * kTile);
   nchunk = nchunk >= 4 ? nchunk / 4 * 4 : nchunk >= 2 ? nchunk / 2 * 2 : 1;
-  T.chunk_offset.push_back(0);
-  for (size_t tile = 0, k = 1; tile < nt && k < nchunk; ++tile)
-    if (T.tile_i0[tile] >= k * (n / nchunk)) {
-      T.chunk_offset.push_back(static_cast<uint32_t>(tile));
-      ++k;
-    }
-  T.chunk_offset.push_back(static_cast<uint32_t>(nt));
+  std::vector<size_t> work(nt + 1, 0);  // bonds before each tile
+  for (size_t tile = 0; tile < nt; ++tile) {
+    size_t w = 0;
+    for (uint32_t e = T.entry_offset[tile]; e < T.entry_offset[tile + 1]; ++e) w += static_cast<size_t>(__builtin_popcount(T.entry[e].mask));
+    work[tile + 1] = work[tile] + w;
+  }
+  auto split = [&](bool by_work) {
+    T.chunk_offset.assign(1, 0);
+    for (size_t tile = 0, k = 1; tile < nt && k < nchunk; ++tile)
+      if (by_work ? work[tile] * nchunk >= k * work[nt] : T.tile_i0[tile] >= k * (n / nchunk)) {
+        T.chunk_offset.push_back(static_cast<uint32_t>(tile));
+        ++k;
+      }
+    T.chunk_offset.push_back(static_cast<uint32_t>(nt));
+  };
+  auto long_enough = [&] {
+    for (size_t k = 1; k + 2 < T.chunk_offset.size(); ++k)
+      if (T.tile_i0[T.chunk_offset[k + 1]] - T.tile_i0[T.chunk_offset[k]] < max_offset) return false;
+    return true;
+  };
+  split(true);
+  if (!long_enough()) split(false);  // (equal work made a chunk too short: equal particle counts)
   // (every chunk between the first and the last must hold max_offset particles, or the writes of
   // its neighbours could meet: then one chunk)
-  for (size_t k = 1; k + 2 < T.chunk_offset.size(); ++k)
-    if (T.tile_i0[T.chunk_offset[k + 1]] - T.tile_i0[T.chunk_offset[k]] < max_offset) {
-      T.chunk_offset = {0, static_cast<uint32_t>(nt)};
-      break;
-    }
+  if (!long_enough()) T.chunk_offset = {0, static_cast<uint32_t>(nt)};
   T.built = true;
   b.tiles = std::move(T);
 }
