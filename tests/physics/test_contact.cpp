@@ -6,6 +6,7 @@
 #include <random>
 
 #include "helpers.hpp"
+#include "pdlee/pd/kernels.hpp"
 #include "pdlee/solver/simulation.hpp"
 
 using namespace pdlee;
@@ -201,5 +202,43 @@ TEST(Contact, FarFlungFragmentsStillCollide) {
   c.compute(b);
   const auto ref = brute_force_repulsion(b, d0);
   EXPECT_NE(ref[0][0], 0.0);
+  for (int d = 0; d < 3; ++d) EXPECT_EQ(b.f[d], ref[d]);
+}
+
+// A bond longer than the kernel's bonded reach (2 spacings) is the list's pair all along: when it
+// breaks and the particles then crush together, the repulsion is counted once, as brute force
+// says (it was counted twice when the broken bond also joined the list's broken pairs).
+TEST(Contact, ALongBrokenBondIsRepelledOnce) {
+  auto sc = test::scenario(fmt::format(R"({}
+target:
+  shape: {{type: box, min: [0, 0, 0], max: [1 mm, 1 mm, 3 mm]}}
+  spacing: 1 mm
+  horizon: 2.5 mm
+  material: gelcoat
+  remove: [{{type: box, min: [-1 mm, -1 mm, 1.2 mm], max: [2 mm, 2 mm, 1.8 mm]}}]
+pd: {{compression: elastic}}
+time: {{end: 1e-6}}
+)", test::kLaminateMaterials));
+  PdBody b = build_body(sc);
+  ASSERT_EQ(b.n, 2u);
+  ASSERT_EQ(b.bonds(), 2u);  // one bond, 2 spacings long
+  const double dx = b.spacing, d0 = 0.9 * dx;
+  ShortRangeContact c(d0, 2.4 * dx);  // a skin wide enough to keep the pair listed through the motion
+  c.set_bonded_by_kernel(true, dx);
+  const BondedContact bonded{d0, false, c.bonded_reach()};
+  auto forces = [&](double gap) {  // particles `gap` apart along z
+    b.u[2][0] = 0.5 * (2 * dx - gap);
+    b.u[2][1] = -0.5 * (2 * dx - gap);
+    for (int d = 0; d < 3; ++d) std::fill(b.f[d].begin(), b.f[d].end(), 0.0);
+    bond_forces(b, Compression::Elastic, &bonded);
+    c.compute(b);
+  };
+  forces(2 * dx);         // at rest: the list is built with the pair in it
+  forces(2.06 * dx);      // stretched: the bond breaks, no rebuild
+  EXPECT_TRUE(b.bond_code[0] & kBondBroken);
+  forces(0.8 * dx);       // crushed below the contact distance, still no rebuild
+  EXPECT_EQ(c.rebuilds(), 1u);
+  const auto ref = brute_force_repulsion(b, d0);
+  ASSERT_NE(ref[2][0], 0.0);
   for (int d = 0; d < 3; ++d) EXPECT_EQ(b.f[d], ref[d]);
 }

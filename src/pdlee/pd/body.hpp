@@ -54,6 +54,7 @@ struct TileEntry {
 struct BondTiles {
   static constexpr size_t kColours = 2;
   bool built = false;
+  uint64_t generation = 0;             // counts the builds (the contact list rebuilds on a new one)
   std::vector<uint32_t> tile_i0;       // first particle of each tile
   std::vector<uint8_t> tile_lanes;     // particles in it (1..kTile)
   std::vector<uint8_t> tile_uniform;   // 1: the tile and all its partners are of one material
@@ -98,7 +99,11 @@ struct PdBody {
   // derived from the rows above on first use. Code that changes bond_code outside the kernels must
   // call invalidate_tiles().
   BondTiles tiles;
-  void invalidate_tiles() { tiles = BondTiles{}; }
+  void invalidate_tiles() {
+    const uint64_t g = tiles.generation;
+    tiles = BondTiles{};
+    tiles.generation = g;
+  }
 
   // LAMMPS peri/pmb failure rule (pd.failure: lammps): per-particle critical stretch s0, and the
   // alpha of each material; s0 starts at +inf (no bond can fail on the first step)

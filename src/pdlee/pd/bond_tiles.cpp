@@ -109,7 +109,7 @@ void build_bond_tiles(PdBody& b) {
     }
     T.entry_offset[tile + 1] = static_cast<uint32_t>(T.entry.size());
   }
-  // Chunks of equal work (bonds), each at least max_offset + kTile particles long: a bond then
+  // Chunks of equal work (bonds); each inner chunk at least max_offset particles long: a bond then
   // reaches at most into the next chunk, so the chunks of one colour (every other one) never write
   // to the same particle. Their number is a multiple of 4 where the body allows (two colours of an
   // even number of chunks: two or four threads share each colour evenly); it depends on the
@@ -142,6 +142,7 @@ void build_bond_tiles(PdBody& b) {
   // its neighbours could meet: then one chunk)
   if (!long_enough()) T.chunk_offset = {0, static_cast<uint32_t>(nt)};
   T.built = true;
+  T.generation = b.tiles.generation + 1;
   b.tiles = std::move(T);
 }
 
@@ -191,7 +192,8 @@ uint64_t break_lanes(PdBody& b, const TileCtx& c, size_t e, size_t i0, unsigned 
     for (uint32_t k = b.bond_offset[j]; k < b.bond_offset[j + 1]; ++k)
       if (b.bond_j[k] == i && (b.bond_code[k] & ~kBondBroken) == rq) b.bond_code[k] |= kBondBroken;
     en.mask = static_cast<uint8_t>(en.mask & ~(1u << t));
-    c.broken->emplace_back(static_cast<uint32_t>(i), static_cast<uint32_t>(j));
+    // the contact list takes up the pairs whose repulsion this kernel gave (the others it has)
+    if (c.pck && c.sd0[q] > 0) c.broken->emplace_back(static_cast<uint32_t>(i), static_cast<uint32_t>(j));
     broken += 2;
   }
   return broken;
@@ -286,7 +288,8 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
     if (c.pck) {
       // short-range repulsion of a crushed bonded pair, k (d0 - r) (pd/contact.hpp)
       const __m512d d0 = _mm512_set1_pd(c.sd0[q]), r = _mm512_mul_pd(d2, y);
-      const __mmask8 touch = _mm512_mask_cmp_pd_mask(m, r, d0, _CMP_LT_OQ);
+      // (not a bond that breaks now: the contact list takes that pair from this step on)
+      const __mmask8 touch = _mm512_mask_cmp_pd_mask(static_cast<__mmask8>(m & ~brk), r, d0, _CMP_LT_OQ);
       if (touch) {
         __m512d k = _mm512_set1_pd(c.pck[pair]);
         if constexpr (!Uniform) if (!(en.flags & TileEntry::kOnePair)) {
@@ -358,8 +361,8 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
         if constexpr (R == Rule::Capped) sf = std::max(s, c.pys[p]);  // Eq. 6
       }
       double fm = acts ? c.pcvv[p] * sf * w / r : 0.0;  // Eq. 2
-      if (c.pck && r < c.sd0[q]) {
-        fm -= c.pck[p] * (c.sd0[q] - r) / r;  // short-range repulsion of a crushed bonded pair
+      if (c.pck && r < c.sd0[q] && !((brk >> t) & 1u)) {
+        fm -= c.pck[p] * (c.sd0[q] - r) / r;  // short-range repulsion of a crushed bonded pair (not one breaking now)
         acts = true;
       }
       if (!acts) continue;

@@ -31,6 +31,7 @@ void ShortRangeContact::build(const PdBody& b) {
   ++rebuilds_;
   drift_ = 0;
   broken_since_build_.clear();
+  tiles_generation_ = b.tiles.generation;
   if (bonded_by_kernel_ && near_.empty())
     for (size_t q = 0; q < b.stencil.size(); ++q)
       if (b.stencil[q].r0 <= bonded_reach_) near_.push_back(static_cast<uint16_t>(q));
@@ -84,10 +85,10 @@ void ShortRangeContact::build(const PdBody& b) {
     if (b.periodic[d]) {
       lo[d] = b.origin[d] - 0.5 * b.spacing;
       hi[d] = lo[d] + b.dims[d] * b.spacing;
-      nc[d] = std::max(1, static_cast<int>(std::floor((hi[d] - lo[d]) / cut)));
+      nc[d] = static_cast<int>(std::clamp(std::floor((hi[d] - lo[d]) / cut), 1.0, double(1 << 20)));
       width[d] = (hi[d] - lo[d]) / nc[d];
     } else {
-      nc[d] = std::min(std::max(1, static_cast<int>(std::floor((hi[d] - lo[d]) / cut)) + 1), 1 << 20);
+      nc[d] = static_cast<int>(std::clamp(std::floor((hi[d] - lo[d]) / cut) + 1, 1.0, double(1 << 20)));  // (clamped before the cast)
       width[d] = cut;
     }
   }
@@ -98,10 +99,11 @@ void ShortRangeContact::build(const PdBody& b) {
     for (int d = 0; d < 3; ++d) {
       if (b.periodic[d]) continue;
       width[d] = cut * f;
-      nc[d] = std::max(1, static_cast<int>(std::floor((hi[d] - lo[d]) / width[d])) + 1);
+      nc[d] = static_cast<int>(std::clamp(std::floor((hi[d] - lo[d]) / width[d]) + 1, 1.0, double(1 << 20)));
     }
   }
-  auto cell_of = [&](size_t i, int d) { return std::clamp(static_cast<int>(std::floor((x[d][i] - lo[d]) / width[d])), 0, nc[d] - 1); };
+  // (clamped in double: a far outlier's cell index could overflow an int)
+  auto cell_of = [&](size_t i, int d) { return static_cast<int>(std::clamp(std::floor((x[d][i] - lo[d]) / width[d]), 0.0, double(nc[d] - 1))); };
   // Counting sort into cells; the positions are copied in cell order so that a cell's candidates
   // are read contiguously.
   const size_t ncell = size_t(nc[0]) * nc[1] * nc[2];
@@ -206,7 +208,9 @@ void ShortRangeContact::build(const PdBody& b) {
           if (ddx * ddx + ddy * ddy + ddz * ddz <= cut2 && order[p] != i && !(bonded_by_kernel_ && stamp[order[p]] == i))
             out.push_back(order[p]);
         }
-      // rows in index order: the sums do not depend on the skin (short rows: insertion sort)
+      // rows in index order, so the sums do not depend on the skin (short rows: insertion sort); with
+      // bonded_by_kernel the pairs broken since the build are added after the rows, so there the
+      // last bits depend on when the list was built (not on the threads)
       for (size_t a = row_start + 1; a < out.size(); ++a)
         for (size_t c = a; c > row_start && out[c - 1] > out[c]; --c) std::swap(out[c - 1], out[c]);
       offset_[i + 1] = static_cast<uint32_t>(out.size() - row_start);
@@ -299,7 +303,8 @@ void ShortRangeContact::compute(PdBody& b, double moved) {
   // when the bound passes half the skin (the same rebuild steps as checking every step).
   const double half = 0.5 * skin_;
   bool built = false;
-  if (offset_.size() != b.n + 1) {
+  // (new tiles: bonds may have been broken outside the kernels, which the list must see)
+  if (offset_.size() != b.n + 1 || (bonded_by_kernel_ && b.tiles.generation != tiles_generation_)) {
     build(b);
     built = true;
   } else {

@@ -35,6 +35,7 @@ class ShortRangeContact {
   void set_bonded_by_kernel(bool on, double spacing) {
     bonded_by_kernel_ = on;
     bonded_reach_ = 1.75 * spacing;  // the nearest 26 neighbours (|n| <= sqrt 3)
+    near_.clear();
     offset_.clear();  // rebuild
   }
   [[nodiscard]] bool bonded_by_kernel() const { return bonded_by_kernel_; }
@@ -58,6 +59,7 @@ class ShortRangeContact {
   bool lammps_ = false, bonded_by_kernel_ = false;
   double bonded_reach_ = 0;
   std::vector<uint16_t> near_;  // stencil entries within the bonded reach
+  uint64_t tiles_generation_ = 0;  // b.tiles.generation at the last build
   // the pairs whose bond broke since the last build (bonded_by_kernel), i < j, sorted
   std::vector<std::pair<uint32_t, uint32_t>> broken_since_build_;
   [[nodiscard]] double pair_force(const PdBody& b, uint32_t i, uint32_t j, double d0, double& dx, double& dy, double& dz) const;
