@@ -167,6 +167,7 @@ struct TileCtx {
   const double* pck;  // nm x nm: contact stiffness x V^2; null: no bonded contact
   const double* sd0;  // per stencil entry: contact distance of the pair
   std::vector<std::pair<uint32_t, uint32_t>>* broken;  // this thread's log of broken bonds
+  uint64_t* touching;                                   // this thread's count of repelled bonded pairs
 };
 
 // Breaks the bonds of entry e in lanes `lanes` (stretches s[t]): both directed copies in the rows,
@@ -299,6 +300,7 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
         }
         fm = _mm512_mask_sub_pd(fm, touch, fm, _mm512_mul_pd(_mm512_mul_pd(k, _mm512_sub_pd(d0, r)), y));
         act = static_cast<__mmask8>(act | touch);
+        *c.touching += static_cast<uint64_t>(__builtin_popcount(touch));
       }
     }
     const __m512d gx = _mm512_mul_pd(fm, dx), gy = _mm512_mul_pd(fm, dy), gz = _mm512_mul_pd(fm, dz);
@@ -363,6 +365,7 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
       double fm = acts ? c.pcvv[p] * sf * w / r : 0.0;  // Eq. 2
       if (c.pck && r < c.sd0[q] && !((brk >> t) & 1u)) {
         fm -= c.pck[p] * (c.sd0[q] - r) / r;  // short-range repulsion of a crushed bonded pair (not one breaking now)
+        ++*c.touching;
         acts = true;
       }
       if (!acts) continue;
@@ -406,7 +409,8 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact) {
             static_cast<int>(nm), tab.data(), tab.data() + np, tab.data() + 2 * np, tab.data() + 3 * np, soa.data(),
             soa.data() + ns, soa.data() + 2 * ns, soa.data() + 3 * ns, soa.data() + 4 * ns, soa.data() + 5 * ns,
             b.tiles.scale.data(), b.tiles.gather_j.data(), b.s0.data(), b.s0_next.data(), V2, update,
-            contact ? tab.data() + 4 * np : nullptr, soa.data() + 6 * ns, nullptr};
+            contact ? tab.data() + 4 * np : nullptr, soa.data() + 6 * ns, nullptr, nullptr};
+  std::vector<uint64_t> touching(nthreads, 0);
   if (R == Rule::Lammps && update) std::fill(b.s0_next.begin(), b.s0_next.end(), std::numeric_limits<double>::infinity());
   const auto& chunk = b.tiles.chunk_offset;
   const size_t nchunk = chunk.size() - 1;
@@ -420,12 +424,15 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact) {
   {
     TileCtx mine = c;
     mine.broken = &logs[omp_get_thread_num()];
+    mine.touching = &touching[omp_get_thread_num()];
     for (size_t colour = 0; colour < BondTiles::kColours; ++colour) {
 #pragma omp for schedule(dynamic, 1)
       for (size_t ch = colour; ch < nchunk; ch += BondTiles::kColours)
         for (size_t t = chunk[ch]; t < chunk[ch + 1]; ++t) broken += tile(mine, t);
     }
   }
+  b.tiles.bonded_touching = 0;
+  for (uint64_t t : touching) b.tiles.bonded_touching += t;
   auto& log = b.tiles.broken_log;
   log.clear();
   for (const auto& l : logs) log.insert(log.end(), l.begin(), l.end());

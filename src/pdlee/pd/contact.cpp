@@ -344,7 +344,7 @@ double ShortRangeContact::energy(const PdBody& b) const {
     double ei = 0;
     for (uint32_t p = offset_[i]; p < offset_[i + 1]; ++p)
       ei += 0.5 * pair_energy(i, nbr_[p], lammps_ ? dist_[p] : distance_);  // half at each end
-    if (bonded_by_kernel_)  // the intact bonded pairs whose repulsion the bond kernel applies
+    if (bonded_by_kernel_ && b.tiles.bonded_touching != 0)  // the intact bonded pairs whose repulsion the bond kernel applies
       for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k) {
         if (b.bond_code[k] & kBondBroken) continue;
         const double r0 = b.stencil[b.bond_code[k]].r0;
