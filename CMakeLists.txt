@@ -40,7 +40,7 @@ add_library(pdlee_core STATIC ${PDLEE_SOURCES})
 # GCC 12's avx512fintrin.h builds many intrinsics (_mm512_extractf64x4_pd, _mm512_cvtps_pd, ...) on
 # _mm512_undefined_pd(), which -Wmaybe-uninitialized reports as uninitialized once inlined: a known
 # false positive (GCC PR 105593), silenced for the kernel file only.
-set_source_files_properties(src/pdlee/pd/kernels.cpp src/pdlee/pd/bond_tiles.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
+set_source_files_properties(src/pdlee/pd/bond_tiles.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
 target_include_directories(pdlee_core PUBLIC src ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(pdlee_core PUBLIC OpenMP::OpenMP_CXX yaml-cpp fmt::fmt nlohmann_json::nlohmann_json
                       PNG::PNG PkgConfig::CAIRO)

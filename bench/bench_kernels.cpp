@@ -78,7 +78,9 @@ void BM_BondForcesBlade(benchmark::State& state) {
   omp_set_num_threads(static_cast<int>(state.range(0)));
   const Scenario sc = load_scenario(PDLEE_SOURCE_DIR "/scenarios/blade/leading_edge_sand_impact.yaml");
   PdBody b = sheared_block(sc);
-  const BondedContact bonded{0.9 * b.spacing, false, 1.75 * b.spacing};
+  ShortRangeContact list(0.9 * b.spacing, ShortRangeContact::lattice_skin(0.9) * b.spacing);
+  list.set_bonded_by_kernel(true, b.spacing);
+  const BondedContact bonded = list.bonded();
   for (auto _ : state) {
     bond_forces(b, sc.pd.compression, &bonded);
     benchmark::DoNotOptimize(b.f[0].data());

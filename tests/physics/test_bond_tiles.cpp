@@ -170,7 +170,7 @@ TEST(BondTiles, BondedRepulsionInTheKernelMatchesTheFullContactList) {
     const double dx = t.spacing;
     ShortRangeContact ct = lammps ? ShortRangeContact::lammps(dx, 0.36 * dx) : ShortRangeContact(0.9 * dx, 0.49 * dx), cr = ct;
     ct.set_bonded_by_kernel(true, dx);
-    const BondedContact bonded{ct.distance(), lammps, ct.bonded_reach()};
+    const BondedContact bonded = ct.bonded();
     std::mt19937 rng(99);
     std::normal_distribution<double> N(0.0, 0.03 * dx);
     double touching = 0;
@@ -219,6 +219,7 @@ TEST(BondTiles, ObserversMatchTheRows) {
     break_some_bonds(b, rng);
     shake(b, rng, 2.0 * smallest_critical_stretch(b) * b.spacing);
     bond_forces(b, law);  // builds the tiles, breaks the overstretched bonds
+    ASSERT_TRUE(b.tiles.built);  // (else observe_bonds would fall back to the rows and compare them with themselves)
     shake(b, rng, 0.8 * smallest_critical_stretch(b) * b.spacing);
     std::vector<double> d1, s1, v1, d2, s2, v2;
     const double e1 = observe_bonds(b, law, d1, s1, v1), e2 = observe_bonds_directed(b, law, d2, s2, v2);

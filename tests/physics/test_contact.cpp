@@ -225,7 +225,7 @@ time: {{end: 1e-6}}
   const double dx = b.spacing, d0 = 0.9 * dx;
   ShortRangeContact c(d0, 2.4 * dx);  // a skin wide enough to keep the pair listed through the motion
   c.set_bonded_by_kernel(true, dx);
-  const BondedContact bonded{d0, false, c.bonded_reach()};
+  const BondedContact bonded = c.bonded();
   auto forces = [&](double gap) {  // particles `gap` apart along z
     b.u[2][0] = 0.5 * (2 * dx - gap);
     b.u[2][1] = -0.5 * (2 * dx - gap);

@@ -66,9 +66,6 @@ struct BondTiles {
   std::vector<uint16_t> reverse;       // stencil index of -n for each stencil entry
   // The bonds the last kernel call broke, (i, j) with i < j, sorted (the contact list takes them up).
   std::vector<std::pair<uint32_t, uint32_t>> broken_log;
-  // Bonded pairs the last kernel call repelled (BondedContact); unknown before a call. The contact
-  // energy skips its pass over the bonds when none did.
-  uint64_t bonded_touching = UINT64_MAX;
 };
 
 struct PdBody {

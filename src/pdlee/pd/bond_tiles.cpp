@@ -109,38 +109,20 @@ void build_bond_tiles(PdBody& b) {
     }
     T.entry_offset[tile + 1] = static_cast<uint32_t>(T.entry.size());
   }
-  // Chunks of equal work (bonds); each inner chunk at least max_offset particles long: a bond then
-  // reaches at most into the next chunk, so the chunks of one colour (every other one) never write
-  // to the same particle. Their number is a multiple of 4 where the body allows (two colours of an
-  // even number of chunks: two or four threads share each colour evenly); it depends on the
-  // lattice only.
-  size_t nchunk = n / (max_offset + 2 * kTile);
+  // Chunks of equal particle counts S >= max_offset + kTile: a boundary lands on the first tile at or
+  // after k S, so every chunk holds at least S - (kTile - 1) > max_offset particles and a bond reaches
+  // at most into the next chunk; the chunks of one colour (every other one) never write to the same
+  // particle. Their number is a multiple of 4 where the body allows (each colour splits evenly over
+  // two or four threads); it depends on the lattice only.
+  size_t nchunk = n / (max_offset + kTile);
   nchunk = nchunk >= 4 ? nchunk / 4 * 4 : nchunk >= 2 ? nchunk / 2 * 2 : 1;
-  std::vector<size_t> work(nt + 1, 0);  // bonds before each tile
-  for (size_t tile = 0; tile < nt; ++tile) {
-    size_t w = 0;
-    for (uint32_t e = T.entry_offset[tile]; e < T.entry_offset[tile + 1]; ++e) w += static_cast<size_t>(__builtin_popcount(T.entry[e].mask));
-    work[tile + 1] = work[tile] + w;
-  }
-  auto split = [&](bool by_work) {
-    T.chunk_offset.assign(1, 0);
-    for (size_t tile = 0, k = 1; tile < nt && k < nchunk; ++tile)
-      if (by_work ? work[tile] * nchunk >= k * work[nt] : T.tile_i0[tile] >= k * (n / nchunk)) {
-        T.chunk_offset.push_back(static_cast<uint32_t>(tile));
-        ++k;
-      }
-    T.chunk_offset.push_back(static_cast<uint32_t>(nt));
-  };
-  auto long_enough = [&] {
-    for (size_t k = 1; k + 2 < T.chunk_offset.size(); ++k)
-      if (T.tile_i0[T.chunk_offset[k + 1]] - T.tile_i0[T.chunk_offset[k]] < max_offset) return false;
-    return true;
-  };
-  split(true);
-  if (!long_enough()) split(false);  // (equal work made a chunk too short: equal particle counts)
-  // (every chunk between the first and the last must hold max_offset particles, or the writes of
-  // its neighbours could meet: then one chunk)
-  if (!long_enough()) T.chunk_offset = {0, static_cast<uint32_t>(nt)};
+  T.chunk_offset.push_back(0);
+  for (size_t tile = 0, k = 1; tile < nt && k < nchunk; ++tile)
+    if (T.tile_i0[tile] >= k * (n / nchunk)) {
+      T.chunk_offset.push_back(static_cast<uint32_t>(tile));
+      ++k;
+    }
+  T.chunk_offset.push_back(static_cast<uint32_t>(nt));
   T.built = true;
   T.generation = b.tiles.generation + 1;
   b.tiles = std::move(T);
@@ -167,7 +149,6 @@ struct TileCtx {
   const double* pck;  // nm x nm: contact stiffness x V^2; null: no bonded contact
   const double* sd0;  // per stencil entry: contact distance of the pair
   std::vector<std::pair<uint32_t, uint32_t>>* broken;  // this thread's log of broken bonds
-  uint64_t* touching;                                   // this thread's count of repelled bonded pairs
 };
 
 // Breaks the bonds of entry e in lanes `lanes` (stretches s[t]): both directed copies in the rows,
@@ -300,7 +281,6 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
         }
         fm = _mm512_mask_sub_pd(fm, touch, fm, _mm512_mul_pd(_mm512_mul_pd(k, _mm512_sub_pd(d0, r)), y));
         act = static_cast<__mmask8>(act | touch);
-        *c.touching += static_cast<uint64_t>(__builtin_popcount(touch));
       }
     }
     const __m512d gx = _mm512_mul_pd(fm, dx), gy = _mm512_mul_pd(fm, dy), gz = _mm512_mul_pd(fm, dz);
@@ -365,7 +345,6 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
       double fm = acts ? c.pcvv[p] * sf * w / r : 0.0;  // Eq. 2
       if (c.pck && r < c.sd0[q] && !((brk >> t) & 1u)) {
         fm -= c.pck[p] * (c.sd0[q] - r) / r;  // short-range repulsion of a crushed bonded pair (not one breaking now)
-        ++*c.touching;
         acts = true;
       }
       if (!acts) continue;
@@ -409,8 +388,7 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact) {
             static_cast<int>(nm), tab.data(), tab.data() + np, tab.data() + 2 * np, tab.data() + 3 * np, soa.data(),
             soa.data() + ns, soa.data() + 2 * ns, soa.data() + 3 * ns, soa.data() + 4 * ns, soa.data() + 5 * ns,
             b.tiles.scale.data(), b.tiles.gather_j.data(), b.s0.data(), b.s0_next.data(), V2, update,
-            contact ? tab.data() + 4 * np : nullptr, soa.data() + 6 * ns, nullptr, nullptr};
-  std::vector<uint64_t> touching(nthreads, 0);
+            contact ? tab.data() + 4 * np : nullptr, soa.data() + 6 * ns, nullptr};
   if (R == Rule::Lammps && update) std::fill(b.s0_next.begin(), b.s0_next.end(), std::numeric_limits<double>::infinity());
   const auto& chunk = b.tiles.chunk_offset;
   const size_t nchunk = chunk.size() - 1;
@@ -424,15 +402,12 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact) {
   {
     TileCtx mine = c;
     mine.broken = &logs[omp_get_thread_num()];
-    mine.touching = &touching[omp_get_thread_num()];
     for (size_t colour = 0; colour < BondTiles::kColours; ++colour) {
 #pragma omp for schedule(dynamic, 1)
       for (size_t ch = colour; ch < nchunk; ch += BondTiles::kColours)
         for (size_t t = chunk[ch]; t < chunk[ch + 1]; ++t) broken += tile(mine, t);
     }
   }
-  b.tiles.bonded_touching = 0;
-  for (uint64_t t : touching) b.tiles.bonded_touching += t;
   auto& log = b.tiles.broken_log;
   log.clear();
   for (const auto& l : logs) log.insert(log.end(), l.begin(), l.end());

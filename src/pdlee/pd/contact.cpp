@@ -265,9 +265,7 @@ void ShortRangeContact::add_forces(PdBody& b) const {
       const double d0 = Lammps ? dist_[p] : distance_;  // uniform rule: one distance, not stored
       if (r2 >= d0 * d0 || r2 == 0) continue;
       const double r = std::sqrt(r2);
-      // Linear repulsion k (d - r) along the line of centres, k = factor * c V_i V_j / delta.
-      const double k = b.params(b.material[i], b.material[j]).contact_k * b.volume[i] * b.volume[j];
-      const double fm = -k * (d0 - r) / r;
+      const double fm = -stiffness(b, i, j) * (d0 - r) / r;
       ax += fm * dx;
       ay += fm * dy;
       az += fm * dz;
@@ -294,7 +292,7 @@ double ShortRangeContact::pair_force(const PdBody& b, uint32_t i, uint32_t j, do
   const double r2 = dx * dx + dy * dy + dz * dz;
   if (r2 >= d0 * d0 || r2 == 0) return 0.0;
   const double r = std::sqrt(r2);
-  return -b.params(b.material[i], b.material[j]).contact_k * b.volume[i] * b.volume[j] * (d0 - r) / r;
+  return -stiffness(b, i, j) * (d0 - r) / r;
 }
 
 void ShortRangeContact::compute(PdBody& b, double moved) {
@@ -338,13 +336,13 @@ double ShortRangeContact::energy(const PdBody& b) const {
     minimum_image(b, dx, dy, dz);
     const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
     if (r >= d0) return 0.0;
-    return 0.5 * b.params(b.material[i], b.material[j]).contact_k * b.volume[i] * b.volume[j] * (d0 - r) * (d0 - r);
+    return 0.5 * stiffness(b, i, j) * (d0 - r) * (d0 - r);
   };
   double e = deterministic_sum(b.n, [&](size_t i) {
     double ei = 0;
     for (uint32_t p = offset_[i]; p < offset_[i + 1]; ++p)
       ei += 0.5 * pair_energy(i, nbr_[p], lammps_ ? dist_[p] : distance_);  // half at each end
-    if (bonded_by_kernel_ && b.tiles.bonded_touching != 0)  // the intact bonded pairs whose repulsion the bond kernel applies
+    if (bonded_by_kernel_)  // the intact bonded pairs whose repulsion the bond kernel applies
       for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k) {
         if (b.bond_code[k] & kBondBroken) continue;
         const double r0 = b.stencil[b.bond_code[k]].r0;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "pdlee/pd/body.hpp"
+#include "pdlee/pd/kernels.hpp"
 
 namespace pdlee {
 
@@ -40,6 +41,8 @@ class ShortRangeContact {
   }
   [[nodiscard]] bool bonded_by_kernel() const { return bonded_by_kernel_; }
   [[nodiscard]] double bonded_reach() const { return bonded_reach_; }
+  // What the bond kernel needs to repel the bonded pairs (the same distances as this list's).
+  [[nodiscard]] BondedContact bonded() const { return {distance_, lammps_, bonded_reach_}; }
 
   // Adds the repulsion to b.f; rebuilds the list when needed. moved: a bound on how far any particle
   // has moved since the previous call (the integrator knows it for free), or negative if unknown.
@@ -62,6 +65,10 @@ class ShortRangeContact {
   uint64_t tiles_generation_ = 0;  // b.tiles.generation at the last build
   // the pairs whose bond broke since the last build (bonded_by_kernel), i < j, sorted
   std::vector<std::pair<uint32_t, uint32_t>> broken_since_build_;
+  // Linear repulsion k (d - r) along the line of centres, k = factor * c V_i V_j / delta.
+  static double stiffness(const PdBody& b, size_t i, size_t j) {
+    return b.params(b.material[i], b.material[j]).contact_k * b.volume[i] * b.volume[j];
+  }
   [[nodiscard]] double pair_force(const PdBody& b, uint32_t i, uint32_t j, double d0, double& dx, double& dy, double& dz) const;
   double pair_distance(const PdBody& b, size_t i, size_t j) const;
   std::vector<uint32_t> offset_, nbr_;

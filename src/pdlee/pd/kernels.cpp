@@ -1,9 +1,6 @@
 #include "pdlee/pd/kernels.hpp"
 
 #include <cmath>
-#if defined(__AVX512F__)
-#include <immintrin.h>
-#endif
 #include <type_traits>
 
 #include "pdlee/core/parallel.hpp"

@@ -190,7 +190,7 @@ void Simulation::compute_forces(double t, double moved) {
     clock = now;
   };
   for (int d = 0; d < 3; ++d) std::fill(b.f[d].begin(), b.f[d].end(), 0.0);
-  const BondedContact bonded{contact_.distance(), sc_.pd.contact_rule == ContactRule::Lammps, contact_.bonded_reach()};
+  const BondedContact bonded = contact_.bonded();
   const BondedContact* by_kernel = contact_.bonded_by_kernel() ? &bonded : nullptr;
   if (sc_.pd.failure == Failure::Lammps) {
     // LAMMPS builds the bonds after its set-up force call: that call leaves s0 at +inf.
