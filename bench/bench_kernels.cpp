@@ -89,6 +89,22 @@ void BM_BondForcesBlade(benchmark::State& state) {
   state.counters["ns_per_bond_step"] = ns_per(static_cast<double>(b.bonds()), state);
 }
 
+// The compat cylinders of bench/compare_lammps.sh (3.5k, 26k, 105k particles; range 0 = 0, 1, 2),
+// own mode's law: short lattice runs and few chunks (the hardest to share between threads).
+void BM_BondForcesCylinder(benchmark::State& state) {
+  static const char* kScenario[] = {"lammps_peri_pmb", "lammps_peri_pmb_26k", "lammps_peri_pmb_105k"};
+  omp_set_num_threads(static_cast<int>(state.range(1)));
+  const Scenario sc = load_scenario(fmt::format(PDLEE_SOURCE_DIR "/scenarios/compat/{}.yaml", kScenario[state.range(0)]));
+  PdBody b = sheared_block(sc);
+  for (auto _ : state) {
+    bond_forces(b, Compression::Elastic);
+    benchmark::DoNotOptimize(b.f[0].data());
+  }
+  state.counters["particles"] = static_cast<double>(b.n);
+  state.counters["chunks"] = static_cast<double>(b.tiles.chunk_offset.size() - 1);
+  state.counters["ns_per_bond_step"] = ns_per(static_cast<double>(b.bonds()), state);
+}
+
 // Short-range repulsion on a built list (the per-step cost: the list is valid, no rebuild), with
 // the bonded pairs in the list (range 2 = 0: the plastic law's case) or left to the bond kernel (1).
 void BM_ShortRangeContact(benchmark::State& state) {
@@ -149,6 +165,7 @@ void BM_SpherePdContact(benchmark::State& state) {
 
 BENCHMARK(BM_BondForces)->Args({46, 1})->Args({46, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BondForcesBlade)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BondForcesCylinder)->ArgsProduct({{0, 1, 2}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BondForcesDirected)->Args({46, 1})->Args({46, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BondForcesLammpsRule)->Args({46, 1})->Args({46, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ShortRangeContact)->Args({46, 1, 0})->Args({46, 2, 0})->Args({46, 1, 1})->Args({46, 2, 1})->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -4,6 +4,9 @@
 #include <cmath>
 
 #include <omp.h>
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+#include <immintrin.h>
+#endif
 
 #include "pdlee/core/parallel.hpp"
 #include "pdlee/pd/kernels.hpp"
@@ -32,9 +35,16 @@ void ShortRangeContact::build(const PdBody& b) {
   drift_ = 0;
   broken_since_build_.clear();
   tiles_generation_ = b.tiles.generation;
-  if (bonded_by_kernel_ && near_.empty())
+  if (bonded_by_kernel_ && near_.empty()) {
+    near_flag_.assign(b.stencil.size(), 0);
     for (size_t q = 0; q < b.stencil.size(); ++q)
-      if (b.stencil[q].r0 <= bonded_reach_) near_.push_back(static_cast<uint16_t>(q));
+      if (b.stencil[q].r0 <= bonded_reach_) {
+        near_.push_back(static_cast<uint16_t>(q));
+        near_flag_[q] = 1;
+      }
+    near_lo_ = near_.empty() ? 1 : near_.front();
+    near_hi_ = near_.empty() ? 0 : near_.back();
+  }
   const size_t n = b.n;
   const double cut = distance_ + skin_, cut2 = cut * cut;
   // The current positions, wrapped into a periodic box, and their bounding box. (Scratch arrays
@@ -140,6 +150,8 @@ void ShortRangeContact::build(const PdBody& b) {
   buf.resize(std::max<size_t>(buf.size(), nthreads));
   auto& stamps = scratch_.stamps;
   stamps.resize(std::max<size_t>(stamps.size(), nthreads));
+  auto& cands = scratch_.candidates;
+  cands.resize(std::max<size_t>(cands.size(), nthreads));
   std::vector<size_t> first(nthreads, n);
   // Periodic axes with fewer than three cells reach one cell twice: those lists are deduplicated.
   const bool periodic = b.periodic[0] || b.periodic[1] || b.periodic[2];
@@ -151,6 +163,7 @@ void ShortRangeContact::build(const PdBody& b) {
     // bonded_by_kernel: stamp[j] == i marks i's intact bond partners, which the list leaves out
     std::vector<uint32_t>& stamp = stamps[tid];
     if (bonded_by_kernel_) stamp.assign(n, UINT32_MAX);
+    std::vector<uint32_t>& cand = cands[tid];
     size_t ranges[2 * 27], mine = n;  // (the first row of this thread: written once, not per row, to share no cache line)
 #pragma omp for schedule(static) nowait
     for (size_t i = 0; i < n; ++i) {
@@ -188,26 +201,45 @@ void ShortRangeContact::build(const PdBody& b) {
             }
       }
       if (bonded_by_kernel_) {
-        const uint32_t k0 = b.bond_offset[i], k1 = b.bond_offset[i + 1];
-        auto mark = [&](uint32_t k) {
-          if (!(b.bond_code[k] & kBondBroken)) stamp[b.bond_j[k]] = static_cast<uint32_t>(i);
-        };
-        if (k1 - k0 == b.stencil.size()) {
-          for (uint16_t q : near_) mark(k0 + q);  // a full row: bond q at position q
-        } else {
-          for (uint32_t k = k0; k < k1; ++k)
-            if (b.stencil[b.bond_code[k] & ~kBondBroken].r0 <= bonded_reach_) mark(k);
-        }
+        for_each_near_bond(b, i, [&](uint32_t k) { stamp[b.bond_j[k]] = static_cast<uint32_t>(i); });
       }
-      const size_t row_start = out.size();
+      // the candidates within the cut-off, without branches (most pass or fail unpredictably), then
+      // those that are not i's intact near bonds
+      size_t room = 8;  // (the vector path stores 8 at a time)
+      for (size_t a = 0; a < nr; a += 2) room += ranges[a + 1] - ranges[a];
+      if (cand.size() < room) cand.resize(2 * room);
+      uint32_t* cd = cand.data();
+      size_t nc_in = 0;
       const double xi = x[0][i], yi = x[1][i], zi = x[2][i];
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+      if (!periodic) {
+        // 8 candidates at a time; the indices of those within the cut-off compressed in a register
+        const __m512d vx = _mm512_set1_pd(xi), vy = _mm512_set1_pd(yi), vz = _mm512_set1_pd(zi), vc = _mm512_set1_pd(cut2);
+        for (size_t a = 0; a < nr; a += 2)
+          for (size_t p = ranges[a]; p < ranges[a + 1]; p += 8) {
+            const size_t left = ranges[a + 1] - p;
+            const __mmask8 m = left >= 8 ? __mmask8(0xFF) : static_cast<__mmask8>((1u << left) - 1);
+            const __m512d dx = _mm512_sub_pd(_mm512_maskz_loadu_pd(m, &xs[0][p]), vx);
+            const __m512d dy = _mm512_sub_pd(_mm512_maskz_loadu_pd(m, &xs[1][p]), vy);
+            const __m512d dz = _mm512_sub_pd(_mm512_maskz_loadu_pd(m, &xs[2][p]), vz);
+            const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
+            const __mmask8 in = _mm512_mask_cmp_pd_mask(m, r2, vc, _CMP_LE_OQ);
+            const __m256i idx = _mm256_maskz_loadu_epi32(m, &order[p]);
+            _mm256_storeu_si256(reinterpret_cast<__m256i*>(cd + nc_in), _mm256_maskz_compress_epi32(in, idx));
+            nc_in += static_cast<size_t>(__builtin_popcount(in));
+          }
+      } else
+#endif
       for (size_t a = 0; a < nr; a += 2)
         for (size_t p = ranges[a]; p < ranges[a + 1]; ++p) {
           double ddx = xs[0][p] - xi, ddy = xs[1][p] - yi, ddz = xs[2][p] - zi;
           if (periodic) minimum_image(b, ddx, ddy, ddz);
-          if (ddx * ddx + ddy * ddy + ddz * ddz <= cut2 && order[p] != i && !(bonded_by_kernel_ && stamp[order[p]] == i))
-            out.push_back(order[p]);
+          cd[nc_in] = order[p];
+          nc_in += (ddx * ddx + ddy * ddy + ddz * ddz <= cut2);
         }
+      const size_t row_start = out.size();
+      for (size_t m = 0; m < nc_in; ++m)
+        if (cd[m] != i && !(bonded_by_kernel_ && stamp[cd[m]] == i)) out.push_back(cd[m]);
       // rows in index order, so the sums do not depend on the skin (short rows: insertion sort); with
       // bonded_by_kernel the pairs broken since the build are added after the rows, so there the
       // last bits depend on when the list was built (not on the threads)
@@ -343,12 +375,10 @@ double ShortRangeContact::energy(const PdBody& b) const {
     for (uint32_t p = offset_[i]; p < offset_[i + 1]; ++p)
       ei += 0.5 * pair_energy(i, nbr_[p], lammps_ ? dist_[p] : distance_);  // half at each end
     if (bonded_by_kernel_)  // the intact bonded pairs whose repulsion the bond kernel applies
-      for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k) {
-        if (b.bond_code[k] & kBondBroken) continue;
+      for_each_near_bond(b, i, [&](uint32_t k) {
         const double r0 = b.stencil[b.bond_code[k]].r0;
-        if (r0 > bonded_reach_) continue;
         ei += 0.5 * pair_energy(i, b.bond_j[k], lammps_ ? std::min(0.9 * r0, distance_) : distance_);
-      }
+      });
     return ei;
   });
   for (const auto& [i, j] : broken_since_build_) e += pair_energy(i, j, lammps_ ? pair_distance(b, i, j) : distance_);

@@ -5,6 +5,7 @@
 // has moved more than half the skin since the last build. With bonded_by_kernel, the pairs joined
 // by an intact bond are the tiled bond kernel's (pd/kernels.hpp, BondedContact): the list leaves
 // them out, and takes up the bonds the kernel breaks (b.tiles.broken_log) until the next build.
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -58,10 +59,27 @@ class ShortRangeContact {
   [[nodiscard]] double max_displacement(const PdBody& b) const;
   template <bool Periodic, bool Lammps>
   void add_forces(PdBody& b) const;
+  // f(k) for each intact bond k of i within the bonded reach (after the first build)
+  template <class F>
+  void for_each_near_bond(const PdBody& b, size_t i, F&& f) const {
+    const uint32_t k0 = b.bond_offset[i], k1 = b.bond_offset[i + 1];
+    const uint16_t* code = b.bond_code.data();
+    if (k1 - k0 == b.stencil.size()) {
+      for (uint16_t q : near_)  // a full row: bond q at position q
+        if (!(code[k0 + q] & kBondBroken)) f(k0 + q);
+      return;
+    }
+    // a row lists its bonds in stencil order: the near ones lie between near_lo_ and near_hi_
+    auto k = static_cast<uint32_t>(std::partition_point(code + k0, code + k1, [&](uint16_t c) { return (c & ~kBondBroken) < near_lo_; }) - code);
+    for (; k < k1 && (code[k] & ~kBondBroken) <= near_hi_; ++k)
+      if (!(code[k] & kBondBroken) && near_flag_[code[k]]) f(k);
+  }
   double distance_ = 0, skin_ = 0;  // distance_: the largest contact distance of any pair
   bool lammps_ = false, bonded_by_kernel_ = false;
   double bonded_reach_ = 0;
-  std::vector<uint16_t> near_;  // stencil entries within the bonded reach
+  std::vector<uint16_t> near_;      // stencil entries within the bonded reach
+  std::vector<uint8_t> near_flag_;  // per stencil entry: 1 if within it
+  uint16_t near_lo_ = 0, near_hi_ = 0;  // the first and last of them (rows are in stencil order)
   uint64_t tiles_generation_ = 0;  // b.tiles.generation at the last build
   // the pairs whose bond broke since the last build (bonded_by_kernel), i < j, sorted
   std::vector<std::pair<uint32_t, uint32_t>> broken_since_build_;
@@ -78,7 +96,7 @@ class ShortRangeContact {
     std::vector<uint32_t> head, order, fill;
     std::vector<std::array<int, 3>> cell;
     std::vector<size_t> cell_id;
-    std::vector<std::vector<uint32_t>> rows, stamps;
+    std::vector<std::vector<uint32_t>> rows, stamps, candidates;
   } scratch_;
   std::array<std::vector<double>, 3> u_at_build_;
   double drift_ = 0;  // a bound on max_displacement

@@ -189,7 +189,9 @@ void Simulation::compute_forces(double t, double moved) {
     phase += now - clock;
     clock = now;
   };
-  for (int d = 0; d < 3; ++d) std::fill(b.f[d].begin(), b.f[d].end(), 0.0);
+  double *fx = b.f[0].data(), *fy = b.f[1].data(), *fz = b.f[2].data();
+#pragma omp parallel for simd schedule(static)  // (the integrator's partition: each thread clears what it streams)
+  for (size_t i = 0; i < b.n; ++i) fx[i] = fy[i] = fz[i] = 0.0;
   const BondedContact bonded = contact_.bonded();
   const BondedContact* by_kernel = contact_.bonded_by_kernel() ? &bonded : nullptr;
   if (sc_.pd.failure == Failure::Lammps) {
