@@ -89,6 +89,18 @@ void BM_BondForcesBlade(benchmark::State& state) {
   state.counters["ns_per_bond_step"] = ns_per(static_cast<double>(b.bonds()), state);
 }
 
+// The observers of an output step (damage, virial stress, bond energy: one pass over the tiles) on
+// the leading-edge shell.
+void BM_ObserveBonds(benchmark::State& state) {
+  omp_set_num_threads(static_cast<int>(state.range(0)));
+  const Scenario sc = load_scenario(PDLEE_SOURCE_DIR "/scenarios/blade/leading_edge_sand_impact.yaml");
+  PdBody b = sheared_block(sc);
+  bond_forces(b, sc.pd.compression);  // builds the tiles
+  std::vector<double> damage, s6, vm;
+  for (auto _ : state) benchmark::DoNotOptimize(observe_bonds(b, sc.pd.compression, damage, s6, vm));
+  state.counters["ns_per_bond"] = ns_per(static_cast<double>(b.bonds()), state);
+}
+
 // The compat cylinders of bench/compare_lammps.sh (3.5k, 26k, 105k particles; range 0 = 0, 1, 2),
 // own mode's law: short lattice runs and few chunks (the hardest to share between threads).
 void BM_BondForcesCylinder(benchmark::State& state) {
@@ -166,6 +178,7 @@ void BM_SpherePdContact(benchmark::State& state) {
 BENCHMARK(BM_BondForces)->Args({46, 1})->Args({46, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BondForcesBlade)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BondForcesCylinder)->ArgsProduct({{0, 1, 2}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ObserveBonds)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BondForcesDirected)->Args({46, 1})->Args({46, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BondForcesLammpsRule)->Args({46, 1})->Args({46, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ShortRangeContact)->Args({46, 1, 0})->Args({46, 2, 0})->Args({46, 1, 1})->Args({46, 2, 1})->Unit(benchmark::kMillisecond)->UseRealTime();

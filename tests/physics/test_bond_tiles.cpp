@@ -234,6 +234,36 @@ TEST(BondTiles, ObserversMatchTheRows) {
     for (size_t k = 0; k < s2.size(); ++k) ASSERT_NEAR(s1[k], s2[k], 1e-12 * smax) << pd;
     EXPECT_GT(dmax, 0.05) << pd << ": the body is damaged";
   }
+  // partners across a periodic wrap (gathered)
+  PdBody p = build_body(test::scenario(test::box_yaml(10, 7, 6, 1e-3, "gelcoat", "  periodic: [x, y]")));
+  std::mt19937 rng(7);
+  shake(p, rng, 0.5 * smallest_critical_stretch(p) * p.spacing);
+  bond_forces(p, Compression::Elastic);
+  ASSERT_TRUE(p.tiles.built);
+  std::vector<double> d1, s1, v1, d2, s2, v2;
+  const double e1 = observe_bonds(p, Compression::Elastic, d1, s1, v1), e2 = observe_bonds_directed(p, Compression::Elastic, d2, s2, v2);
+  EXPECT_NEAR(e1, e2, 1e-12 * e2);
+  double smax = 0;
+  for (double v : s2) smax = std::max(smax, std::abs(v));
+  for (size_t k = 0; k < s2.size(); ++k) ASSERT_NEAR(s1[k], s2[k], 1e-12 * smax) << "periodic";
+  for (size_t i = 0; i < p.n; ++i) ASSERT_EQ(d1[i], 0.0) << "periodic: intact, so exactly undamaged";
+}
+
+// At rest every bond has s = 0 exactly: no bond energy, no stress, no damage (what a user reads
+// off the first output row), for every material pair and both laws.
+TEST(BondTiles, ObserversOfAnUndeformedBodyAreExactlyZero) {
+  for (const char* pd : {"pd: {compression: capped}", "pd: {compression: elastic, surface_correction: energy}"}) {
+    const Compression law = std::string(pd).find("capped") != std::string::npos ? Compression::Capped : Compression::Elastic;
+    PdBody b = build_body(test::scenario(layered_box(pd)));
+    bond_forces(b, law);
+    ASSERT_TRUE(b.tiles.built);
+    std::vector<double> d, s6, vm;
+    EXPECT_EQ(observe_bonds(b, law, d, s6, vm), 0.0) << pd;
+    for (size_t i = 0; i < b.n; ++i) {
+      ASSERT_EQ(vm[i], 0.0) << pd << ": von Mises of " << i;
+      ASSERT_EQ(d[i], 0.0) << pd << ": damage of " << i;
+    }
+  }
 }
 
 }  // namespace

@@ -362,6 +362,98 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
 
 #endif
 
+// What the tiled observers read, and their per-particle sums: 8 columns of n (the six virial
+// components sum_j (x_j - x_i) (x) f_ij, the bond energy, the volume of the intact partners).
+struct ObsCtx {
+  const double *ux, *uy, *uz, *vol;
+  const int32_t* mat;
+  int nm;
+  const double *pcvv, *pys;  // nm x nm: c V^2, yield stretch
+  const double *sx, *sy, *sz, *sr0, *sinv, *sfac;
+  const float* scale;
+  const uint32_t* gj;
+  double* acc;
+  size_t n;
+};
+
+#if defined(__AVX512F__)
+// One tile's bonds, each once: the same tensor and half the energy at both ends (Eq. 7 counts the
+// intact partners' volume). Vectorised like tile_forces; own sums in registers, partners' in place.
+template <bool Capped, bool PerBond, bool Uniform>
+void tile_observe(const BondTiles& T, const ObsCtx& c, size_t tile) {
+  const size_t i0 = T.tile_i0[tile], n = c.n;
+  const __mmask8 lanes = static_cast<__mmask8>((1u << T.tile_lanes[tile]) - 1u);
+  const __m512d zero = _mm512_setzero_pd();
+  const __m512d xi = _mm512_maskz_loadu_pd(lanes, c.ux + i0), yi = _mm512_maskz_loadu_pd(lanes, c.uy + i0),
+                zi = _mm512_maskz_loadu_pd(lanes, c.uz + i0), vi = _mm512_maskz_loadu_pd(lanes, c.vol + i0);
+  const __m256i mi = _mm256_maskz_loadu_epi32(lanes, c.mat + i0);
+  const size_t p0 = size_t(c.mat[i0]) * c.nm + c.mat[i0];
+  const __m512d ccvv = _mm512_set1_pd(c.pcvv[p0]), cys = _mm512_set1_pd(c.pys[p0]), half = _mm512_set1_pd(0.5);
+  __m512d a[7];
+  for (auto& v : a) v = zero;
+  for (uint32_t e = T.entry_offset[tile]; e < T.entry_offset[tile + 1]; ++e) {
+    const TileEntry& en = T.entry[e];
+    const __mmask8 m = en.mask;
+    if (!m) continue;
+    const size_t q = en.q;
+    const __m256i idx = en.gathered() ? _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.gj + kTile * en.j)) : _mm256_setzero_si256();
+    const __m512d dx = _mm512_add_pd(_mm512_set1_pd(c.sx[q]), _mm512_sub_pd(load_j(m, c.ux, en, idx), xi));  // Eq. 4
+    const __m512d dy = _mm512_add_pd(_mm512_set1_pd(c.sy[q]), _mm512_sub_pd(load_j(m, c.uy, en, idx), yi));
+    const __m512d dz = _mm512_add_pd(_mm512_set1_pd(c.sz[q]), _mm512_sub_pd(load_j(m, c.uz, en, idx), zi));
+    const __m512d d2 = _mm512_fmadd_pd(dx, dx, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dz, dz)));  // (make_stencil's order)
+    // (a correctly rounded root, not rsqrt14: at rest r is then exactly r0, so the energy and stress
+    // of an undeformed body are exactly 0; idle lanes get 1, not 1/0)
+    const __m512d r = _mm512_sqrt_pd(_mm512_mask_mov_pd(_mm512_set1_pd(1.0), m, d2));
+    const __m512d y = _mm512_div_pd(_mm512_set1_pd(1.0), r);
+    const __m512d s = _mm512_mul_pd(_mm512_sub_pd(r, _mm512_set1_pd(c.sr0[q])), _mm512_set1_pd(c.sinv[q]));
+    __m512d cvv = ccvv, ys = cys;
+    if constexpr (!Uniform) {
+      if (en.flags & TileEntry::kOnePair) {
+        const unsigned t0 = static_cast<unsigned>(__builtin_ctz(m));
+        const size_t pair = size_t(c.mat[i0 + t0]) * c.nm + c.mat[en.gathered() ? c.gj[kTile * en.j + t0] : en.j + t0];
+        cvv = _mm512_set1_pd(c.pcvv[pair]);
+        ys = _mm512_set1_pd(c.pys[pair]);
+      } else {
+        const __m256i mj = en.gathered() ? _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), m, idx, c.mat, 4)
+                                       : _mm256_maskz_loadu_epi32(m, c.mat + en.j);
+        const __m256i pi = _mm256_add_epi32(_mm256_mullo_epi32(mi, _mm256_set1_epi32(c.nm)), mj);
+        cvv = _mm512_mask_i32gather_pd(zero, m, pi, c.pcvv, 8);
+        if constexpr (Capped) ys = _mm512_mask_i32gather_pd(zero, m, pi, c.pys, 8);
+      }
+    }
+    const __m512d w = PerBond ? _mm512_cvtps_pd(_mm256_loadu_ps(c.scale + kTile * e)) : _mm512_set1_pd(c.sfac[q]);
+    const __m512d cvvw = _mm512_mul_pd(cvv, w);
+    __m512d sf = s, g = _mm512_mul_pd(half, _mm512_mul_pd(s, s));  // energy / c
+    if constexpr (Capped) {
+      sf = _mm512_max_pd(s, ys);  // Eq. 6; below the yield stretch the energy grows linearly
+      const __mmask8 below = _mm512_cmp_pd_mask(s, ys, _CMP_LT_OQ);
+      g = _mm512_mask_mov_pd(g, below, _mm512_mul_pd(ys, _mm512_fmadd_pd(half, ys, _mm512_sub_pd(s, ys))));
+    }
+    const __m512d fm = _mm512_maskz_mul_pd(m, _mm512_mul_pd(cvvw, sf), y);  // Eq. 2, |f| / r
+    const __m512d fx = _mm512_mul_pd(fm, dx), fy = _mm512_mul_pd(fm, dy), fz = _mm512_mul_pd(fm, dz);
+    const __m512d t[8] = {_mm512_mul_pd(dx, fx), _mm512_mul_pd(dy, fy), _mm512_mul_pd(dz, fz), _mm512_mul_pd(dx, fy),
+                          _mm512_mul_pd(dy, fz), _mm512_mul_pd(dx, fz),
+                          _mm512_maskz_mul_pd(m, _mm512_mul_pd(half, _mm512_set1_pd(c.sr0[q])), _mm512_mul_pd(cvvw, g)),
+                          load_j(m, c.vol, en, idx)};
+    for (int k = 0; k < 7; ++k) {
+      a[k] = _mm512_add_pd(a[k], t[k]);
+      double* col = c.acc + k * n;
+      store_j(m, col, en, idx, _mm512_add_pd(load_j(m, col, en, idx), t[k]));
+    }
+    // The partners' volume is added in memory, one bond after another at both ends: a sum of equal
+    // volumes then comes out exactly as the family volume it is compared with (Eq. 7: an intact
+    // particle's damage is exactly 0).
+    double* vol = c.acc + 7 * n;
+    _mm512_mask_storeu_pd(vol + i0, m, _mm512_add_pd(_mm512_maskz_loadu_pd(m, vol + i0), t[7]));
+    store_j(m, vol, en, idx, _mm512_add_pd(load_j(m, vol, en, idx), vi));
+  }
+  for (int k = 0; k < 7; ++k) {
+    double* col = c.acc + k * n + i0;
+    _mm512_mask_storeu_pd(col, lanes, _mm512_add_pd(_mm512_maskz_loadu_pd(lanes, col), a[k]));
+  }
+}
+#endif
+
 template <Rule R>
 uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact) {
   if (!b.tiles.built) build_bond_tiles(b);
@@ -432,60 +524,83 @@ double observe_bonds(const PdBody& b, Compression law, std::vector<double>& dama
   if (law == Compression::Plastic || !b.tiles.built) return observe_bonds_directed(b, law, damage, s6, vm);
   const size_t n = b.n;
   const BondTiles& T = b.tiles;
-  // per particle: the six virial components sum_j (x_j - x_i) (x) f_ij, the bond energy, and the
-  // volume of the intact partners; each bond adds the same tensor and half its energy at both ends
+  // per particle, in 8 columns of n: the six virial components sum_j (x_j - x_i) (x) f_ij, the bond
+  // energy, and the volume of the intact partners; each bond adds the same tensor and half its
+  // energy at both ends
   std::vector<double> acc(8 * n, 0.0);
   const double V2 = b.volume.empty() ? 0.0 : b.volume[0] * b.volume[0];
+  const bool capped = law == Compression::Capped;
+#if defined(__AVX512F__)
+  const size_t nm = b.nmat, np = nm * nm, ns = b.stencil.size();
+  std::vector<double> tab(2 * np);
+  for (size_t p = 0; p < np; ++p) {
+    tab[p] = b.pair[p].c * V2;
+    tab[np + p] = b.pair[p].yield_stretch;
+  }
+  const std::vector<double> soa = stencil_columns(b);
+  const ObsCtx c{b.u[0].data(), b.u[1].data(), b.u[2].data(), b.volume.data(), b.material32.data(), static_cast<int>(nm),
+                 tab.data(), tab.data() + np, soa.data(), soa.data() + ns, soa.data() + 2 * ns, soa.data() + 3 * ns,
+                 soa.data() + 4 * ns, soa.data() + 5 * ns, T.scale.data(), T.gather_j.data(), acc.data(), n};
+  auto tile = [&](size_t t) {
+    const bool u = T.tile_uniform[t];
+    if (capped) {
+      if (b.per_bond_scale) return u ? tile_observe<true, true, true>(T, c, t) : tile_observe<true, true, false>(T, c, t);
+      return u ? tile_observe<true, false, true>(T, c, t) : tile_observe<true, false, false>(T, c, t);
+    }
+    if (b.per_bond_scale) return u ? tile_observe<false, true, true>(T, c, t) : tile_observe<false, true, false>(T, c, t);
+    return u ? tile_observe<false, false, true>(T, c, t) : tile_observe<false, false, false>(T, c, t);
+  };
+#else
   auto bond = [&](size_t i, size_t j, size_t q, double w) {
     const StencilEntry& e = b.stencil[q];
     const double dx = e.xi[0] + (b.u[0][j] - b.u[0][i]), dy = e.xi[1] + (b.u[1][j] - b.u[1][i]), dz = e.xi[2] + (b.u[2][j] - b.u[2][i]);
     const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
     const double s = (r - e.r0) * e.inv_r0;
     const BondParams& p = b.params(b.material[i], b.material[j]);
-    const double sf = law == Compression::Capped ? PmbBond::capped_stretch(s, p) : s;
-    const double energy = law == Compression::Capped ? PmbBond::capped_energy(s, p) : 0.5 * p.c * s * s;
+    const double sf = capped ? PmbBond::capped_stretch(s, p) : s;
+    const double energy = capped ? PmbBond::capped_energy(s, p) : 0.5 * p.c * s * s;
     const double vv = w * V2, fm = p.c * sf * vv / r;
-    const double t[8] = {dx * fm * dx, dy * fm * dy, dz * fm * dz, dx * fm * dy, dy * fm * dz, dx * fm * dz, 0.5 * energy * e.r0 * vv, 0};
-    double* ai = &acc[8 * i];
-    double* aj = &acc[8 * j];
-    for (int c = 0; c < 7; ++c) {
-      ai[c] += t[c];
-      aj[c] += t[c];
+    const double t[7] = {dx * fm * dx, dy * fm * dy, dz * fm * dz, dx * fm * dy, dy * fm * dz, dx * fm * dz, 0.5 * energy * e.r0 * vv};
+    for (int k = 0; k < 7; ++k) {
+      acc[k * n + i] += t[k];
+      acc[k * n + j] += t[k];
     }
-    ai[7] += b.volume[j];
-    aj[7] += b.volume[i];
+    acc[7 * n + i] += b.volume[j];
+    acc[7 * n + j] += b.volume[i];
   };
+  auto tile = [&](size_t tl) {
+    for (uint32_t e = T.entry_offset[tl]; e < T.entry_offset[tl + 1]; ++e) {
+      const TileEntry& en = T.entry[e];
+      for (unsigned t = 0; t < kTile; ++t) {
+        if (!((en.mask >> t) & 1u)) continue;
+        const size_t j = en.gathered() ? T.gather_j[kTile * en.j + t] : en.j + t;
+        bond(T.tile_i0[tl] + t, j, en.q, b.per_bond_scale ? static_cast<double>(T.scale[kTile * e + t]) : b.stencil[en.q].volume_factor);
+      }
+    }
+  };
+#endif
   const auto& chunk = T.chunk_offset;
   const size_t nchunk = chunk.size() - 1;
 #pragma omp parallel
   for (size_t colour = 0; colour < BondTiles::kColours; ++colour) {
 #pragma omp for schedule(dynamic, 1)
     for (size_t ch = colour; ch < nchunk; ch += BondTiles::kColours)
-      for (size_t tile = chunk[ch]; tile < chunk[ch + 1]; ++tile)
-        for (uint32_t e = T.entry_offset[tile]; e < T.entry_offset[tile + 1]; ++e) {
-          const TileEntry& en = T.entry[e];
-          for (unsigned t = 0; t < kTile; ++t) {
-            if (!((en.mask >> t) & 1u)) continue;
-            const size_t j = en.gathered() ? T.gather_j[kTile * en.j + t] : en.j + t;
-            bond(T.tile_i0[tile] + t, j, en.q, b.per_bond_scale ? static_cast<double>(T.scale[kTile * e + t]) : b.stencil[en.q].volume_factor);
-          }
-        }
+      for (size_t t = chunk[ch]; t < chunk[ch + 1]; ++t) tile(t);
   }
   damage.resize(n);
   s6.assign(6 * n, 0.0);
   vm.assign(n, 0.0);
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < n; ++i) {
-    const double* a = &acc[8 * i];
-    damage[i] = b.family_volume[i] == 0 ? 0.0 : 1.0 - a[7] / b.family_volume[i];  // Eq. 7; never bonded: 0
+    damage[i] = b.family_volume[i] == 0 ? 0.0 : 1.0 - acc[7 * n + i] / b.family_volume[i];  // Eq. 7; never bonded: 0
     // virial stress sigma_i = 1/(2 V_i) sum_j (x_j - x_i) (x) f_ij
     const double inv = 0.5 / b.volume[i];
     double* q = &s6[6 * i];
-    for (int c = 0; c < 6; ++c) q[c] = a[c] * inv;
+    for (size_t k = 0; k < 6; ++k) q[k] = acc[k * n + i] * inv;
     vm[i] = std::sqrt(0.5 * ((q[0] - q[1]) * (q[0] - q[1]) + (q[1] - q[2]) * (q[1] - q[2]) + (q[2] - q[0]) * (q[2] - q[0])) +
                       3.0 * (q[3] * q[3] + q[4] * q[4] + q[5] * q[5]));
   }
-  return deterministic_sum(n, [&](size_t i) { return acc[8 * i + 6]; });
+  return deterministic_sum(n, [&](size_t i) { return acc[6 * n + i]; });
 }
 
 uint64_t bond_forces(PdBody& b, Compression law, const BondedContact* contact) {
