@@ -14,6 +14,7 @@
 #endif
 
 #include "pdlee/core/parallel.hpp"
+#include "pdlee/pd/constants.hpp"
 #include "pdlee/pd/kernels.hpp"
 #include "pdlee/pd/pmb_bond.hpp"
 
@@ -400,7 +401,7 @@ void tile_observe(const BondTiles& T, const ObsCtx& c, size_t tile) {
     const __m512d dx = _mm512_add_pd(_mm512_set1_pd(c.sx[q]), _mm512_sub_pd(load_j(m, c.ux, en, idx), xi));  // Eq. 4
     const __m512d dy = _mm512_add_pd(_mm512_set1_pd(c.sy[q]), _mm512_sub_pd(load_j(m, c.uy, en, idx), yi));
     const __m512d dz = _mm512_add_pd(_mm512_set1_pd(c.sz[q]), _mm512_sub_pd(load_j(m, c.uz, en, idx), zi));
-    const __m512d d2 = _mm512_fmadd_pd(dx, dx, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dz, dz)));  // (make_stencil's order)
+    const __m512d d2 = _mm512_fmadd_pd(dx, dx, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dz, dz)));  // (length2's order)
     // (a correctly rounded root, not rsqrt14: at rest r is then exactly r0, so the energy and stress
     // of an undeformed body are exactly 0; idle lanes get 1, not 1/0)
     const __m512d r = _mm512_sqrt_pd(_mm512_mask_mov_pd(_mm512_set1_pd(1.0), m, d2));
@@ -554,7 +555,7 @@ double observe_bonds(const PdBody& b, Compression law, std::vector<double>& dama
   auto bond = [&](size_t i, size_t j, size_t q, double w) {
     const StencilEntry& e = b.stencil[q];
     const double dx = e.xi[0] + (b.u[0][j] - b.u[0][i]), dy = e.xi[1] + (b.u[1][j] - b.u[1][i]), dz = e.xi[2] + (b.u[2][j] - b.u[2][i]);
-    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double r = std::sqrt(length2(dx, dy, dz));  // (make_stencil's rounding: s = 0 at rest)
     const double s = (r - e.r0) * e.inv_r0;
     const BondParams& p = b.params(b.material[i], b.material[j]);
     const double sf = capped ? PmbBond::capped_stretch(s, p) : s;

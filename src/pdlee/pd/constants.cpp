@@ -14,8 +14,7 @@ std::vector<StencilEntry> make_stencil(double dx, double delta, PartialVolume pv
         StencilEntry e{};
         e.n[0] = i; e.n[1] = j; e.n[2] = k;
         e.xi[0] = i * dx; e.xi[1] = j * dx; e.xi[2] = k * dx;
-        // (an explicit order of rounding: the vectorised observers repeat it, so an undeformed bond has s = 0 exactly)
-        e.r0 = std::sqrt(std::fma(e.xi[0], e.xi[0], std::fma(e.xi[1], e.xi[1], e.xi[2] * e.xi[2])));
+        e.r0 = std::sqrt(length2(e.xi[0], e.xi[1], e.xi[2]));  // (the observers' order of rounding)
         if (e.r0 > delta) continue;
         e.inv_r0 = 1.0 / e.r0;
         e.volume_factor = pv == PartialVolume::Linear ? partial_volume_linear(e.r0, delta, dx) : 1.0;

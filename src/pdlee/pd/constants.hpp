@@ -42,6 +42,17 @@ struct StencilEntry {
 
 // All lattice offsets n != 0 with |n| dx <= delta, ordered by (nz, ny, nx) so that neighbours are
 // visited in memory order.
+// |v|^2 in one fixed order of rounding, x^2 + (y^2 + z^2), fused where the machine fuses: the
+// stencil's r0 and the observers' bond lengths (scalar and AVX-512 alike) use it, so an undeformed
+// bond has r = r0 and s = 0 exactly whatever the compiler contracts elsewhere.
+inline double length2(double x, double y, double z) {
+#ifdef FP_FAST_FMA
+  return std::fma(x, x, std::fma(y, y, z * z));
+#else
+  return x * x + (y * y + z * z);
+#endif
+}
+
 std::vector<StencilEntry> make_stencil(double dx, double delta, PartialVolume pv);
 
 // Sums over a bulk (interior) lattice point, per unit c, giving the discrete/continuum ratios.
