@@ -1,9 +1,10 @@
-// Microbenchmarks of each kernel on a block of about 100k particles (horizon 3 spacings):
+// Microbenchmarks of each kernel, mostly on a block of about 100k particles (horizon 3 spacings):
 //   bonds, tiled (each bond once) and directed (each bond from both ends, the tested reference);
-//   the LAMMPS rule; the short-range contact (forces on a built list, and the list build, i.e. the
-//   neighbour search); the DEM-PD contact of a grain pressed into the block.
-// Bonds report ns per directed bond per step (LAMMPS peri/pmb: about 20 ns on this machine); the
-// others ns per particle per call.
+//   the LAMMPS rule; the tiled kernel on the leading-edge shell and on the compat cylinders; the
+//   observers of an output step (shell); the short-range contact (forces on a built list, and the
+//   list build, i.e. the neighbour search); the DEM-PD contact of a grain pressed into the block.
+// Bonds report ns per directed bond per step (LAMMPS peri/pmb: about 20 ns on this machine), the
+// observers ns per directed bond; the others ns per particle or per call.
 #include <benchmark/benchmark.h>
 #include <fmt/format.h>
 #include <omp.h>

@@ -234,35 +234,66 @@ TEST(BondTiles, ObserversMatchTheRows) {
     for (size_t k = 0; k < s2.size(); ++k) ASSERT_NEAR(s1[k], s2[k], 1e-12 * smax) << pd;
     EXPECT_GT(dmax, 0.05) << pd << ": the body is damaged";
   }
-  // partners across a periodic wrap (gathered)
-  PdBody p = build_body(test::scenario(test::box_yaml(10, 7, 6, 1e-3, "gelcoat", "  periodic: [x, y]")));
-  std::mt19937 rng(7);
-  shake(p, rng, 0.5 * smallest_critical_stretch(p) * p.spacing);
-  bond_forces(p, Compression::Elastic);
-  ASSERT_TRUE(p.tiles.built);
-  std::vector<double> d1, s1, v1, d2, s2, v2;
-  const double e1 = observe_bonds(p, Compression::Elastic, d1, s1, v1), e2 = observe_bonds_directed(p, Compression::Elastic, d2, s2, v2);
-  EXPECT_NEAR(e1, e2, 1e-12 * e2);
-  double smax = 0;
-  for (double v : s2) smax = std::max(smax, std::abs(v));
-  for (size_t k = 0; k < s2.size(); ++k) ASSERT_NEAR(s1[k], s2[k], 1e-12 * smax) << "periodic";
-  for (size_t i = 0; i < p.n; ++i) ASSERT_EQ(d1[i], 0.0) << "periodic: intact, so exactly undamaged";
+  // partners across a periodic wrap (gathered): one material, and three layers with the capped law
+  // and per-bond factors (tiles across an interface gather the partners' materials too)
+  const std::string layered_periodic = fmt::format(R"({}
+target:
+  shape: {{type: box, min: [0, 0, 0], max: [11 mm, 9 mm, 10 mm]}}
+  spacing: 1 mm
+  horizon: 3.0001 mm
+  periodic: [x, y]
+  layers: [{{material: gelcoat, thickness: 3 mm}}, {{material: csm, thickness: 3 mm}}, {{material: glass_epoxy, thickness: 4 mm}}]
+pd: {{compression: capped, surface_correction: energy}}
+time: {{end: 1e-6}}
+)", test::kLaminateMaterials);
+  for (const auto& [yaml, law] : {std::pair{test::box_yaml(10, 7, 6, 1e-3, "gelcoat", "  periodic: [x, y]"), Compression::Elastic},
+                                  std::pair{layered_periodic, Compression::Capped}}) {
+    PdBody p = build_body(test::scenario(yaml));
+    std::mt19937 rng(7);
+    shake(p, rng, 0.5 * smallest_critical_stretch(p) * p.spacing);
+    bond_forces(p, law);
+    ASSERT_TRUE(p.tiles.built);
+    bool gathered = false, mixed_gathered = false;
+    for (size_t t = 0; t < p.tiles.tile_i0.size(); ++t)
+      for (uint32_t e = p.tiles.entry_offset[t]; e < p.tiles.entry_offset[t + 1]; ++e) {
+        gathered = gathered || p.tiles.entry[e].gathered();
+        mixed_gathered = mixed_gathered || (p.tiles.entry[e].gathered() && !p.tiles.tile_uniform[t]);
+      }
+    ASSERT_TRUE(gathered) << "the wrap makes gathered entries";
+    if (law == Compression::Capped) {
+      ASSERT_TRUE(mixed_gathered) << "gathered entries across an interface";
+    }
+    std::vector<double> d1, s1, v1, d2, s2, v2;
+    const double e1 = observe_bonds(p, law, d1, s1, v1), e2 = observe_bonds_directed(p, law, d2, s2, v2);
+    EXPECT_NEAR(e1, e2, 1e-12 * e2);
+    double smax = 0;
+    for (double v : s2) smax = std::max(smax, std::abs(v));
+    for (size_t k = 0; k < s2.size(); ++k) ASSERT_NEAR(s1[k], s2[k], 1e-12 * smax) << "periodic";
+    for (size_t i = 0; i < p.n; ++i) ASSERT_EQ(d1[i], 0.0) << "periodic: intact, so exactly undamaged";
+  }
 }
 
 // At rest every bond has s = 0 exactly: no bond energy, no stress, no damage (what a user reads
-// off the first output row), for every material pair and both laws.
+// off the first output row), for every material pair and each law, tiled and from the rows (the
+// plastic law's observers, and bond_energy), before and after the tiles are built.
 TEST(BondTiles, ObserversOfAnUndeformedBodyAreExactlyZero) {
-  for (const char* pd : {"pd: {compression: capped}", "pd: {compression: elastic, surface_correction: energy}"}) {
-    const Compression law = std::string(pd).find("capped") != std::string::npos ? Compression::Capped : Compression::Elastic;
+  for (const char* pd : {"pd: {compression: capped}", "pd: {compression: elastic, surface_correction: energy}", "pd: {compression: plastic}"}) {
+    const std::string text(pd);
+    const Compression law = text.find("capped") != std::string::npos    ? Compression::Capped
+                            : text.find("plastic") != std::string::npos ? Compression::Plastic
+                                                                        : Compression::Elastic;
     PdBody b = build_body(test::scenario(layered_box(pd)));
+    EXPECT_EQ(bond_energy(b, law), 0.0) << pd << ": from the rows";
     bond_forces(b, law);
-    ASSERT_TRUE(b.tiles.built);
+    ASSERT_EQ(b.tiles.built, law != Compression::Plastic);
+    EXPECT_EQ(bond_energy(b, law), 0.0) << pd;
     std::vector<double> d, s6, vm;
     EXPECT_EQ(observe_bonds(b, law, d, s6, vm), 0.0) << pd;
     for (size_t i = 0; i < b.n; ++i) {
       ASSERT_EQ(vm[i], 0.0) << pd << ": von Mises of " << i;
       ASSERT_EQ(d[i], 0.0) << pd << ": damage of " << i;
     }
+    for (size_t k = 0; k < s6.size(); ++k) ASSERT_EQ(s6[k], 0.0) << pd << ": stress component " << k;
   }
 }
 

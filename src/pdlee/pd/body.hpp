@@ -91,7 +91,7 @@ struct PdBody {
   // directed bonds (CSR): each bond i->j stored in i's row; both copies see the same stretch
   std::vector<uint32_t> bond_offset;  // n + 1
   std::vector<uint32_t> bond_j;
-  std::vector<uint16_t> bond_code;    // stencil index | kBondBroken
+  std::vector<uint16_t> bond_code;    // stencil index | kBondBroken; a row's codes ascend, each once (pd/contact.hpp relies on it)
   std::vector<float> bond_scale;      // partial volume x surface correction
   bool per_bond_scale = false;        // false: bond_scale equals the stencil's volume factor
   std::vector<float> bond_plastic;    // plastic stretch (Compression::Plastic only)

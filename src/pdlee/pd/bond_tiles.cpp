@@ -9,7 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <omp.h>
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) && defined(__AVX512VL__)  // (the tile kernels use 256-bit masked forms too)
 #include <immintrin.h>
 #endif
 
@@ -182,7 +182,7 @@ uint64_t break_lanes(PdBody& b, const TileCtx& c, size_t e, size_t i0, unsigned 
   return broken;
 }
 
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) && defined(__AVX512VL__)
 static_assert(kTile == 8, "one AVX-512 vector of doubles per tile");
 
 // 1/sqrt(d2) to about 1 ulp: the 14-bit estimate and two Newton steps (a square root and a division
@@ -326,7 +326,7 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
       if (!((m >> t) & 1u)) continue;
       const size_t i = i0 + t, j = en.gathered() ? c.gj[kTile * en.j + t] : en.j + t;
       const double dx = c.sx[q] + (c.ux[j] - c.ux[i]), dy = c.sy[q] + (c.uy[j] - c.uy[i]), dz = c.sz[q] + (c.uz[j] - c.uz[i]);  // Eq. 4
-      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+      const double r = std::sqrt(length2(dx, dy, dz));
       const double s = (r - c.sr0[q]) * c.sinv[q];
       sv[t] = s;
       const size_t p = size_t(c.mat[i]) * c.nm + c.mat[j];
@@ -377,9 +377,10 @@ struct ObsCtx {
   size_t n;
 };
 
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) && defined(__AVX512VL__)
 // One tile's bonds, each once: the same tensor and half the energy at both ends (Eq. 7 counts the
-// intact partners' volume). Vectorised like tile_forces; own sums in registers, partners' in place.
+// intact partners' volume). Vectorised like tile_forces; own sums in registers (the volume in
+// memory, below), partners' in place.
 template <bool Capped, bool PerBond, bool Uniform>
 void tile_observe(const BondTiles& T, const ObsCtx& c, size_t tile) {
   const size_t i0 = T.tile_i0[tile], n = c.n;
@@ -531,7 +532,7 @@ double observe_bonds(const PdBody& b, Compression law, std::vector<double>& dama
   std::vector<double> acc(8 * n, 0.0);
   const double V2 = b.volume.empty() ? 0.0 : b.volume[0] * b.volume[0];
   const bool capped = law == Compression::Capped;
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) && defined(__AVX512VL__)
   const size_t nm = b.nmat, np = nm * nm, ns = b.stencil.size();
   std::vector<double> tab(2 * np);
   for (size_t p = 0; p < np; ++p) {

@@ -40,19 +40,20 @@ struct StencilEntry {
   double volume_factor;  // partial-volume factor (1 without)
 };
 
-// All lattice offsets n != 0 with |n| dx <= delta, ordered by (nz, ny, nx) so that neighbours are
-// visited in memory order.
-// |v|^2 in one fixed order of rounding, x^2 + (y^2 + z^2), fused where the machine fuses: the
-// stencil's r0 and the observers' bond lengths (scalar and AVX-512 alike) use it, so an undeformed
-// bond has r = r0 and s = 0 exactly whatever the compiler contracts elsewhere.
+// |v|^2 in one fixed order of rounding, x^2 + (y^2 + z^2), fused where the machine fuses. The
+// stencil's r0 and every bond length measured from a displacement difference (the kernels' scalar
+// paths, the observers, AVX-512 alike) use it, so an undeformed bond has r = r0 and s = 0 exactly.
+// (The tiled force kernel's rsqrt14 estimate is not exact: its rest forces are rounding noise.)
 inline double length2(double x, double y, double z) {
-#ifdef FP_FAST_FMA
+#if defined(FP_FAST_FMA) || defined(__FMA__)
   return std::fma(x, x, std::fma(y, y, z * z));
 #else
   return x * x + (y * y + z * z);
 #endif
 }
 
+// All lattice offsets n != 0 with |n| dx <= delta, ordered by (nz, ny, nx) so that neighbours are
+// visited in memory order.
 std::vector<StencilEntry> make_stencil(double dx, double delta, PartialVolume pv);
 
 // Sums over a bulk (interior) lattice point, per unit c, giving the discrete/continuum ratios.

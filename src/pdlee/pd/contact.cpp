@@ -35,7 +35,8 @@ void ShortRangeContact::build(const PdBody& b) {
   drift_ = 0;
   broken_since_build_.clear();
   tiles_generation_ = b.tiles.generation;
-  if (bonded_by_kernel_ && near_.empty()) {
+  if (bonded_by_kernel_ && near_flag_.size() != b.stencil.size()) {  // (first build, or another body)
+    near_.clear();
     near_flag_.assign(b.stencil.size(), 0);
     for (size_t q = 0; q < b.stencil.size(); ++q)
       if (b.stencil[q].r0 <= bonded_reach_) {

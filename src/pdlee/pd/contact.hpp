@@ -79,7 +79,7 @@ class ShortRangeContact {
   double bonded_reach_ = 0;
   std::vector<uint16_t> near_;      // stencil entries within the bonded reach
   std::vector<uint8_t> near_flag_;  // per stencil entry: 1 if within it
-  uint16_t near_lo_ = 0, near_hi_ = 0;  // the first and last of them (rows are in stencil order)
+  uint16_t near_lo_ = 1, near_hi_ = 0;  // the first and last of them (rows are in stencil order); none yet
   uint64_t tiles_generation_ = 0;  // b.tiles.generation at the last build
   // the pairs whose bond broke since the last build (bonded_by_kernel), i < j, sorted
   std::vector<std::pair<uint32_t, uint32_t>> broken_since_build_;

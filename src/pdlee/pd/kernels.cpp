@@ -4,6 +4,7 @@
 #include <type_traits>
 
 #include "pdlee/core/parallel.hpp"
+#include "pdlee/pd/constants.hpp"
 #include "pdlee/pd/pmb_bond.hpp"
 
 namespace pdlee {
@@ -22,7 +23,7 @@ inline void for_intact_bonds(const PdBody& b, size_t i, F&& fn) {
     const double dx = e.xi[0] + (b.u[0][j] - b.u[0][i]);
     const double dy = e.xi[1] + (b.u[1][j] - b.u[1][i]);
     const double dz = e.xi[2] + (b.u[2][j] - b.u[2][i]);
-    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double r = std::sqrt(length2(dx, dy, dz));  // (make_stencil's rounding: s = 0 at rest)
     fn(k, j, e, (r - e.r0) * e.inv_r0, r, dx, dy, dz);
   }
 }
@@ -61,7 +62,7 @@ inline int intact_bonds_force(size_t k0, size_t k1, double uxi, double uyi, doub
     const double dx = sx[q] + (ux[j] - uxi);
     const double dy = sy[q] + (uy[j] - uyi);
     const double dz = sz[q] + (uz[j] - uzi);
-    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double r = std::sqrt(length2(dx, dy, dz));
     const double s = (r - sr0[q]) * sinv[q];
     // material pair column (pcvv etc. point at particle i's row of the pair table)
     const double cvv = Multi ? pcvv[mat[j]] : cvv0;

@@ -390,7 +390,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   const auto& ph = sim.phase_times();  // the parts of loop_s (plus the time-step choice)
   t["phases_s"] = {{"bonds", ph.bonds}, {"short_range_contact", ph.short_range_contact}, {"indenters", ph.indenters},
                    {"spheres", ph.spheres}, {"integrate", ph.integrate}};
-  if (b.tiles.built) t["bond_chunks"] = b.tiles.chunk_offset.size() - 1;  // how the bond kernel shares out its work
+  t["bond_chunks"] = b.tiles.built ? b.tiles.chunk_offset.size() - 1 : 0;  // how the bond kernel shares out its work (0: rows)
   const double bond_steps = double(b.bonds()) * double(std::max<long>(1, sim.system().step));
   t["ns_per_bond_step"] = b.bonds() ? loop_s * 1e9 / bond_steps : 0.0;
   j["outputs"]["timeseries"] = "timeseries.csv";
