@@ -92,9 +92,9 @@ TEST(Lattice, HomogeneousStrainGivesNoNetForceAndTheLatticeStress) {
     z += nz * nz * nz * nz * e.r0;
   }
   for (size_t i = 0; i < b.n; i += 37) {
-    EXPECT_NEAR(s6[6 * i + 2] / szz, 1.0, 1e-3);
-    EXPECT_NEAR(s6[6 * i + 0] / s6[6 * i + 2], a / z, 1e-3);
-    EXPECT_NEAR(s6[6 * i + 3], 0.0, 1e-9 * szz);  // no shear
+    EXPECT_NEAR(s6[2 * b.n + i] / szz, 1.0, 1e-3);  // (component c of particle i at c n + i)
+    EXPECT_NEAR(s6[0 * b.n + i] / s6[2 * b.n + i], a / z, 1e-3);
+    EXPECT_NEAR(s6[3 * b.n + i], 0.0, 1e-9 * szz);  // no shear
     EXPECT_EQ(phi[i], 0.0);
   }
 }

@@ -8,7 +8,7 @@
 namespace pdlee {
 
 struct Fields {
-  std::vector<double> damage, stress6, von_mises, displacement_magnitude, force_magnitude;
+  std::vector<double> damage, stress6, von_mises, displacement_magnitude, force_magnitude;  // stress6: component c of particle i at c n + i
 };
 
 struct Sample {

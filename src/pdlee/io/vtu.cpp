@@ -57,7 +57,7 @@ void write_vtu(const std::string& path, const Simulation& sim, const Fields& f) 
   pdata.push_back(make<int32_t>("layer", "Int32", 1, n, [&](size_t i, int) { return b.layer[i]; }));
   // Full symmetric tensor, 9 components (ParaView's tensor convention).
   static const int map9[9] = {0, 3, 5, 3, 1, 4, 5, 4, 2};
-  pdata.push_back(make<double>("stress", "Float64", 9, n, [&](size_t i, int c) { return f.stress6[6 * i + map9[c]]; }));
+  pdata.push_back(make<double>("stress", "Float64", 9, n, [&](size_t i, int c) { return f.stress6[map9[c] * n + i]; }));
   pdata.push_back(make<double>("von_mises", "Float64", 1, n, [&](size_t i, int) { return f.von_mises[i]; }));
   pdata.push_back(make<double>("mass", "Float64", 1, n, [&](size_t i, int) { return b.mass[i]; }));
   if (!sim.system().spheres.empty()) {

@@ -364,7 +364,8 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
 #endif
 
 // What the tiled observers read, and their per-particle sums: 8 columns of n (the six virial
-// components sum_j (x_j - x_i) (x) f_ij, the bond energy, the volume of the intact partners).
+// components sum_j (x_j - x_i) (x) f_ij, the bond energy, the volume of the intact partners),
+// summed where the results go (stress6, von_mises, damage), so no scratch the size of the body.
 struct ObsCtx {
   const double *ux, *uy, *uz, *vol;
   const int32_t* mat;
@@ -373,8 +374,7 @@ struct ObsCtx {
   const double *sx, *sy, *sz, *sr0, *sinv, *sfac;
   const float* scale;
   const uint32_t* gj;
-  double* acc;
-  size_t n;
+  double* col[8];
 };
 
 #if defined(__AVX512F__) && defined(__AVX512VL__)
@@ -383,7 +383,7 @@ struct ObsCtx {
 // memory, below), partners' in place.
 template <bool Capped, bool PerBond, bool Uniform>
 void tile_observe(const BondTiles& T, const ObsCtx& c, size_t tile) {
-  const size_t i0 = T.tile_i0[tile], n = c.n;
+  const size_t i0 = T.tile_i0[tile];
   const __mmask8 lanes = static_cast<__mmask8>((1u << T.tile_lanes[tile]) - 1u);
   const __m512d zero = _mm512_setzero_pd();
   const __m512d xi = _mm512_maskz_loadu_pd(lanes, c.ux + i0), yi = _mm512_maskz_loadu_pd(lanes, c.uy + i0),
@@ -439,18 +439,17 @@ void tile_observe(const BondTiles& T, const ObsCtx& c, size_t tile) {
                           load_j(m, c.vol, en, idx)};
     for (int k = 0; k < 7; ++k) {
       a[k] = _mm512_add_pd(a[k], t[k]);
-      double* col = c.acc + k * n;
-      store_j(m, col, en, idx, _mm512_add_pd(load_j(m, col, en, idx), t[k]));
+      store_j(m, c.col[k], en, idx, _mm512_add_pd(load_j(m, c.col[k], en, idx), t[k]));
     }
     // The partners' volume is added in memory, one bond after another at both ends: a sum of equal
     // volumes then comes out exactly as the family volume it is compared with (Eq. 7: an intact
     // particle's damage is exactly 0).
-    double* vol = c.acc + 7 * n;
+    double* vol = c.col[7];
     _mm512_mask_storeu_pd(vol + i0, m, _mm512_add_pd(_mm512_maskz_loadu_pd(m, vol + i0), t[7]));
     store_j(m, vol, en, idx, _mm512_add_pd(load_j(m, vol, en, idx), vi));
   }
   for (int k = 0; k < 7; ++k) {
-    double* col = c.acc + k * n + i0;
+    double* col = c.col[k] + i0;
     _mm512_mask_storeu_pd(col, lanes, _mm512_add_pd(_mm512_maskz_loadu_pd(lanes, col), a[k]));
   }
 }
@@ -526,10 +525,13 @@ double observe_bonds(const PdBody& b, Compression law, std::vector<double>& dama
   if (law == Compression::Plastic || !b.tiles.built) return observe_bonds_directed(b, law, damage, s6, vm);
   const size_t n = b.n;
   const BondTiles& T = b.tiles;
-  // per particle, in 8 columns of n: the six virial components sum_j (x_j - x_i) (x) f_ij, the bond
-  // energy, and the volume of the intact partners; each bond adds the same tensor and half its
-  // energy at both ends
-  std::vector<double> acc(8 * n, 0.0);
+  // per particle, in 8 columns of n: the six virial components sum_j (x_j - x_i) (x) f_ij (in s6,
+  // component by component), the bond energy (in vm until the end) and the volume of the intact
+  // partners (in damage until the end); each bond adds the same tensor and half its energy at both ends
+  s6.assign(6 * n, 0.0);
+  vm.assign(n, 0.0);
+  damage.assign(n, 0.0);
+  double* col[8] = {s6.data(), s6.data() + n, s6.data() + 2 * n, s6.data() + 3 * n, s6.data() + 4 * n, s6.data() + 5 * n, vm.data(), damage.data()};
   const double V2 = b.volume.empty() ? 0.0 : b.volume[0] * b.volume[0];
   const bool capped = law == Compression::Capped;
 #if defined(__AVX512F__) && defined(__AVX512VL__)
@@ -542,7 +544,7 @@ double observe_bonds(const PdBody& b, Compression law, std::vector<double>& dama
   const std::vector<double> soa = stencil_columns(b);
   const ObsCtx c{b.u[0].data(), b.u[1].data(), b.u[2].data(), b.volume.data(), b.material32.data(), static_cast<int>(nm),
                  tab.data(), tab.data() + np, soa.data(), soa.data() + ns, soa.data() + 2 * ns, soa.data() + 3 * ns,
-                 soa.data() + 4 * ns, soa.data() + 5 * ns, T.scale.data(), T.gather_j.data(), acc.data(), n};
+                 soa.data() + 4 * ns, soa.data() + 5 * ns, T.scale.data(), T.gather_j.data(), {col[0], col[1], col[2], col[3], col[4], col[5], col[6], col[7]}};
   auto tile = [&](size_t t) {
     const bool u = T.tile_uniform[t];
     if (capped) {
@@ -564,11 +566,11 @@ double observe_bonds(const PdBody& b, Compression law, std::vector<double>& dama
     const double vv = w * V2, fm = p.c * sf * vv / r;
     const double t[7] = {dx * fm * dx, dy * fm * dy, dz * fm * dz, dx * fm * dy, dy * fm * dz, dx * fm * dz, 0.5 * energy * e.r0 * vv};
     for (int k = 0; k < 7; ++k) {
-      acc[k * n + i] += t[k];
-      acc[k * n + j] += t[k];
+      col[k][i] += t[k];
+      col[k][j] += t[k];
     }
-    acc[7 * n + i] += b.volume[j];
-    acc[7 * n + j] += b.volume[i];
+    col[7][i] += b.volume[j];
+    col[7][j] += b.volume[i];
   };
   auto tile = [&](size_t tl) {
     for (uint32_t e = T.entry_offset[tl]; e < T.entry_offset[tl + 1]; ++e) {
@@ -589,20 +591,17 @@ double observe_bonds(const PdBody& b, Compression law, std::vector<double>& dama
     for (size_t ch = colour; ch < nchunk; ch += BondTiles::kColours)
       for (size_t t = chunk[ch]; t < chunk[ch + 1]; ++t) tile(t);
   }
-  damage.resize(n);
-  s6.assign(6 * n, 0.0);
-  vm.assign(n, 0.0);
+  const double energy = deterministic_sum(n, [&](size_t i) { return vm[i]; });
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < n; ++i) {
-    damage[i] = b.family_volume[i] == 0 ? 0.0 : 1.0 - acc[7 * n + i] / b.family_volume[i];  // Eq. 7; never bonded: 0
+    damage[i] = b.family_volume[i] == 0 ? 0.0 : 1.0 - damage[i] / b.family_volume[i];  // Eq. 7; never bonded: 0
     // virial stress sigma_i = 1/(2 V_i) sum_j (x_j - x_i) (x) f_ij
     const double inv = 0.5 / b.volume[i];
-    double* q = &s6[6 * i];
-    for (size_t k = 0; k < 6; ++k) q[k] = acc[k * n + i] * inv;
-    vm[i] = std::sqrt(0.5 * ((q[0] - q[1]) * (q[0] - q[1]) + (q[1] - q[2]) * (q[1] - q[2]) + (q[2] - q[0]) * (q[2] - q[0])) +
-                      3.0 * (q[3] * q[3] + q[4] * q[4] + q[5] * q[5]));
+    double q[6];
+    for (size_t k = 0; k < 6; ++k) q[k] = s6[k * n + i] *= inv;
+    vm[i] = von_mises(q);
   }
-  return deterministic_sum(n, [&](size_t i) { return acc[6 * n + i]; });
+  return energy;
 }
 
 uint64_t bond_forces(PdBody& b, Compression law, const BondedContact* contact) {

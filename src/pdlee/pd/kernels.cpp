@@ -343,10 +343,9 @@ double observe_bonds_directed(const PdBody& b, Compression law, std::vector<doub
     energy[i] = en;
     // virial stress sigma_i = 1/(2 V_i) sum_j (x_j - x_i) (x) f_ij
     const double inv = 0.5 / b.volume[i];
-    double* q = &s6[6 * i];
-    for (int c = 0; c < 6; ++c) q[c] = t[c] * inv;
-    vm[i] = std::sqrt(0.5 * ((q[0] - q[1]) * (q[0] - q[1]) + (q[1] - q[2]) * (q[1] - q[2]) + (q[2] - q[0]) * (q[2] - q[0])) +
-                      3.0 * (q[3] * q[3] + q[4] * q[4] + q[5] * q[5]));
+    double q[6];
+    for (size_t c = 0; c < 6; ++c) q[c] = s6[c * b.n + i] = t[c] * inv;
+    vm[i] = von_mises(q);
   }
   return deterministic_sum(b.n, [&](size_t i) { return energy[i]; });
 }

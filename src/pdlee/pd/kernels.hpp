@@ -1,5 +1,6 @@
 #pragma once
 // Loops over bonds and pairs; each adds into the force arrays of the body.
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -49,13 +50,19 @@ struct Energies {
 double kinetic_energy(const PdBody& b);
 double bond_energy(const PdBody& b, Compression law);
 
+// The von Mises stress of a symmetric tensor (xx yy zz xy yz xz).
+inline double von_mises(const double* q) {
+  return std::sqrt(0.5 * ((q[0] - q[1]) * (q[0] - q[1]) + (q[1] - q[2]) * (q[1] - q[2]) + (q[2] - q[0]) * (q[2] - q[0])) +
+                   3.0 * (q[3] * q[3] + q[4] * q[4] + q[5] * q[5]));
+}
+
 // Eq. 7 (with V_j weights): 0 intact, 1 isolated.
 void compute_damage(const PdBody& b, std::vector<double>& damage);
 uint64_t broken_bond_count(const PdBody& b);
 
 // One pass over the bonds for the observers: damage (Eq. 7), virial stress
-// sigma_i = 1/(2 V_i) sum_j (x_j - x_i) (x) f_ij (6 components: xx yy zz xy yz xz) and von Mises;
-// returns the bond energy.
+// sigma_i = 1/(2 V_i) sum_j (x_j - x_i) (x) f_ij (6 components: xx yy zz xy yz xz, component c of
+// particle i at stress6[c n + i]) and von Mises; returns the bond energy.
 // Each bond once, on the tiles built by the force kernels (the plastic law, or a body whose forces
 // were never computed: the rows).
 double observe_bonds(const PdBody& b, Compression law, std::vector<double>& damage, std::vector<double>& stress6,
