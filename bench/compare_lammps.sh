@@ -7,6 +7,7 @@
 # Each figure is the median of REPEATS runs of the whole run loop; ns per directed bond-step =
 # loop time / (directed bonds x steps). Prints a markdown table.
 #   bench/compare_lammps.sh [REPEATS]      default 3 (about 10 minutes); 1 for a quick look
+# Last line: the 2-thread speed-up of each code (1 and 2 threads alternate within each repeat).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 REPEATS=${1:-3}
@@ -21,27 +22,37 @@ cases=("3.5k 0.005 0.005 1000 scenarios/compat/lammps_peri_pmb.yaml"
        "105k 0.02 0.01 200 scenarios/compat/lammps_peri_pmb_105k.yaml")
 echo "| problem | threads / ranks | LAMMPS ns/bond-step | pdlee compat ns/bond-step | ratio | pdlee own ns/bond-step | ratio |"
 echo "|---|---|---|---|---|---|---|"
+scaling=()
 for c in "${cases[@]}"; do
   read -r name R H N scen <<<"$c"
-  for threads in 1 2; do
-    lmp_ns=(); compat_ns=(); own_ns=()
-    for rep in $(seq "$REPEATS"); do
+  declare -A ns=()
+  # 1 and 2 threads alternate within each repeat, so that a slow spell of one core (common on a
+  # shared machine) falls on both and the 2-against-1 ratios stay fair
+  for rep in $(seq "$REPEATS"); do
+    for threads in 1 2; do
       ( cd "$tmp" && OMP_NUM_THREADS=1 mpirun --allow-run-as-root --oversubscribe -np "$threads" \
           lmp -in "$OLDPWD/bench/lammps/in.peri.pmb.measured" -var R "$R" -var H "$H" -var N "$N" -log lmp.log >/dev/null )
       loop=$(awk '/^Loop time/{print $4}' "$tmp/lmp.log")
       bonds=$(awk '/total # of bonds/{print $NF}' "$tmp/lmp.log" | tail -1)
-      lmp_ns+=("$(/usr/bin/python3 -c "print($loop * 1e9 / ($bonds * $N))")")
+      ns[lmp$threads]+=" $(/usr/bin/python3 -c "print($loop * 1e9 / ($bonds * $N))")"
       for mode in compat own; do
         extra=()
         [[ $mode == own ]] && extra=(--set pd.failure=critical_stretch --set pd.contact_rule=uniform)
         OMP_NUM_THREADS=$threads build/pdlee run "$scen" -o "$tmp/pd" -q --no-images --threads "$threads" \
             --set output.snapshots=false --set output.timeseries_interval=100000 "${extra[@]}" \
             --set "time.end=$(/usr/bin/python3 -c "print($N*1e-7)")"
-        ns=$(/usr/bin/python3 -c "import json; s=json.load(open('$tmp/pd/summary.json')); print(s['timing']['ns_per_bond_step'])")
-        if [[ $mode == compat ]]; then compat_ns+=("$ns"); else own_ns+=("$ns"); fi
+        ns[$mode$threads]+=" $(/usr/bin/python3 -c "import json; s=json.load(open('$tmp/pd/summary.json')); print(s['timing']['ns_per_bond_step'])")"
       done
     done
-    l=$(median "${lmp_ns[@]}"); p=$(median "${compat_ns[@]}"); o=$(median "${own_ns[@]}")
+  done
+  for threads in 1 2; do
+    # shellcheck disable=SC2086
+    l=$(median ${ns[lmp$threads]}); p=$(median ${ns[compat$threads]}); o=$(median ${ns[own$threads]})
     /usr/bin/python3 -c "print(f'| {\"$name\"} ({$N} steps) | $threads | {$l:.2f} | {$p:.2f} | {$l/$p:.1f}x | {$o:.2f} | {$l/$o:.1f}x |')"
   done
+  # shellcheck disable=SC2086
+  scaling+=("$name: LAMMPS $(/usr/bin/python3 -c "print(f'{$(median ${ns[lmp1]})/$(median ${ns[lmp2]}):.2f}')")x, compat $(/usr/bin/python3 -c "print(f'{$(median ${ns[compat1]})/$(median ${ns[compat2]}):.2f}')")x, own $(/usr/bin/python3 -c "print(f'{$(median ${ns[own1]})/$(median ${ns[own2]}):.2f}')")x")
+  unset ns
 done
+echo
+echo "2 threads/ranks against 1 (ratio of the medians): ${scaling[*]}"
