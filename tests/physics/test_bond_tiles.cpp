@@ -46,10 +46,10 @@ void break_some_bonds(PdBody& b, std::mt19937& rng) {
   for (int r = 0; r < 200; ++r) {
     const size_t k = K(rng);
     size_t i = std::upper_bound(b.bond_offset.begin(), b.bond_offset.end(), uint32_t(k)) - b.bond_offset.begin() - 1;
-    const uint32_t j = b.bond_j[k];
+    const uint32_t j = b.partner(i, k);
     b.bond_code[k] |= kBondBroken;
     for (uint32_t q = b.bond_offset[j]; q < b.bond_offset[j + 1]; ++q)
-      if (b.bond_j[q] == i) b.bond_code[q] |= kBondBroken;
+      if (b.partner(j, q) == i) b.bond_code[q] |= kBondBroken;
   }
   b.invalidate_tiles();
 }
@@ -295,6 +295,39 @@ TEST(BondTiles, ObserversOfAnUndeformedBodyAreExactlyZero) {
     }
     for (size_t k = 0; k < s6.size(); ++k) ASSERT_EQ(s6[k], 0.0) << pd << ": stress component " << k;
   }
+}
+
+}  // namespace
+}  // namespace pdlee
+
+namespace pdlee {
+namespace {
+
+// The partners come from the lattice (PdBody::partner) unless an axis wraps or the plastic law's
+// row kernel needs them stored: each is the particle at the bond's reference vector.
+TEST(BondTiles, PartnersFromTheLatticeSitAtTheReferenceVector) {
+  const std::string cylinder = fmt::format(R"({}
+target:
+  shape: {{type: cylinder, center: [0, 0, 0], axis: z, radius: 5 mm, height: 4 mm}}
+  spacing: 0.5 mm
+  horizon: 1.5001 mm
+  material: gelcoat
+time: {{end: 1e-6}}
+)", test::kLaminateMaterials);
+  for (const std::string& yaml : {layered_box(""), cylinder}) {
+    const PdBody b = build_body(test::scenario(yaml));
+    ASSERT_TRUE(b.bond_j.empty()) << "the lattice gives the partners";
+    for (size_t i = 0; i < b.n; ++i)
+      for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k) {
+        const size_t j = b.partner(i, k);
+        ASSERT_LT(j, b.n);
+        const StencilEntry& e = b.stencil[b.bond_code[k] & ~kBondBroken];
+        for (int d = 0; d < 3; ++d) ASSERT_NEAR(b.X[d][j] - b.X[d][i], e.xi[d], 1e-9 * b.spacing) << i << " " << k;
+      }
+  }
+  EXPECT_FALSE(build_body(test::scenario(layered_box("pd: {compression: plastic}"))).bond_j.empty()) << "the plastic law keeps them";
+  EXPECT_FALSE(build_body(test::scenario(test::box_yaml(10, 7, 6, 1e-3, "gelcoat", "  periodic: [x, y]"))).bond_j.empty())
+      << "a periodic body keeps them";
 }
 
 }  // namespace

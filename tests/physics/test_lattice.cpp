@@ -224,7 +224,7 @@ TEST(Damage, ZeroIntactOneIsolated) {
   const double expect = 1.0 / double(b.bond_offset[j + 1] - b.bond_offset[j]);
   EXPECT_NEAR(phi[j], 0.0, 1e-15);  // i's bonds were broken only on i's side so far
   for (uint32_t k = b.bond_offset[j]; k < b.bond_offset[j + 1]; ++k)
-    if (b.bond_j[k] == i) b.bond_code[k] |= kBondBroken;
+    if (b.partner(j, k) == i) b.bond_code[k] |= kBondBroken;
   compute_damage(b, phi);
   EXPECT_NEAR(phi[j], expect, 1e-14);
 }
@@ -258,7 +258,7 @@ double plane_energy_ratio(const std::string& top) {
       uint64_t crossing_intact = 0;
       for (size_t i = 0; i < b.n; ++i)
         for (uint32_t q = b.bond_offset[i]; q < b.bond_offset[i + 1]; ++q)
-          if (!(b.bond_code[q] & kBondBroken) && ((b.X[2][i] > zmid) != (b.X[2][b.bond_j[q]] > zmid))) ++crossing_intact;
+          if (!(b.bond_code[q] & kBondBroken) && ((b.X[2][i] > zmid) != (b.X[2][b.partner(i, q)] > zmid))) ++crossing_intact;
       if (crossing_intact == 0) break;
     }
   }

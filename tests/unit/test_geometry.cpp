@@ -129,7 +129,7 @@ TEST(Geometry, PrecrackCutsExactlyTheCrossingBonds) {
   size_t crossing = 0;
   for (size_t i = 0; i < without.n; ++i)
     for (uint32_t k = without.bond_offset[i]; k < without.bond_offset[i + 1]; ++k)
-      crossing += ((without.X[0][i] < 4e-3) != (without.X[0][without.bond_j[k]] < 4e-3)) ? 1 : 0;
+      crossing += ((without.X[0][i] < 4e-3) != (without.X[0][without.partner(i, k)] < 4e-3)) ? 1 : 0;
   EXPECT_GT(crossing, 0u);
   EXPECT_EQ(without.bonds() - with.bonds(), crossing);
 }

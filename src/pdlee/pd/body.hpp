@@ -90,7 +90,18 @@ struct PdBody {
 
   // directed bonds (CSR): each bond i->j stored in i's row; both copies see the same stretch
   std::vector<uint32_t> bond_offset;  // n + 1
+  // Partner of each directed bond; read it through partner(). Kept only where the lattice cannot
+  // give it (periodic bodies, the plastic law's row kernel, a lattice box much larger than the
+  // body): otherwise it is cell_particle[cell_of[i] + stencil_step[q]], and the 4 bytes per
+  // directed bond (a third of the body's memory) are not stored.
   std::vector<uint32_t> bond_j;
+  std::vector<uint32_t> cell_of;        // linear lattice cell of each particle (without bond_j)
+  std::vector<uint32_t> cell_particle;  // the particle in each cell of the lattice box, or UINT32_MAX
+  std::vector<int64_t> stencil_step;    // linear cell offset of each stencil entry
+  [[nodiscard]] uint32_t partner(size_t i, size_t k) const {
+    if (!bond_j.empty()) return bond_j[k];
+    return cell_particle[static_cast<size_t>(static_cast<int64_t>(cell_of[i]) + stencil_step[bond_code[k] & ~kBondBroken])];
+  }
   std::vector<uint16_t> bond_code;    // stencil index | kBondBroken; a row's codes ascend, each once (pd/contact.hpp relies on it)
   std::vector<float> bond_scale;      // partial volume x surface correction
   bool per_bond_scale = false;        // false: bond_scale equals the stencil's volume factor
@@ -116,7 +127,7 @@ struct PdBody {
   std::vector<std::string> material_names, layer_names;
   LatticeSums sums{};
 
-  [[nodiscard]] size_t bonds() const { return bond_j.size(); }
+  [[nodiscard]] size_t bonds() const { return bond_code.size(); }
   // The factor of directed bond k (partial volume x surface correction): stored per bond only when
   // a surface correction makes them differ, else the stencil's (4 bytes per bond saved).
   [[nodiscard]] double bond_factor(size_t k) const {

@@ -73,7 +73,7 @@ void build_bond_tiles(PdBody& b) {
       const size_t i = i0 + t;
       if (b.material[i] != b.material[i0]) T.tile_uniform[tile] = 0;
       for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k) {
-        const uint32_t j = b.bond_j[k];
+        const uint32_t j = b.partner(i, k);
         if ((b.bond_code[k] & kBondBroken) || j <= i) continue;  // owned by its lower-index end
         if (b.material[j] != b.material[i0]) T.tile_uniform[tile] = 0;
         bonds.push_back({static_cast<uint16_t>(b.bond_code[k]), static_cast<uint8_t>(t), j, k});
@@ -170,10 +170,11 @@ uint64_t break_lanes(PdBody& b, const TileCtx& c, size_t e, size_t i0, unsigned 
     const double half = 0.25 * c.pc[p] * sb * sb * st.r0 * w * c.V2;
     b.released_energy[i] += half;
     b.released_energy[j] += half;
+    // (a row holds each stencil entry at most once: the code alone finds the bond)
     for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k)
-      if (b.bond_j[k] == j && (b.bond_code[k] & ~kBondBroken) == q) b.bond_code[k] |= kBondBroken;
+      if ((b.bond_code[k] & ~kBondBroken) == q) b.bond_code[k] |= kBondBroken;
     for (uint32_t k = b.bond_offset[j]; k < b.bond_offset[j + 1]; ++k)
-      if (b.bond_j[k] == i && (b.bond_code[k] & ~kBondBroken) == rq) b.bond_code[k] |= kBondBroken;
+      if ((b.bond_code[k] & ~kBondBroken) == rq) b.bond_code[k] |= kBondBroken;
     en.mask = static_cast<uint8_t>(en.mask & ~(1u << t));
     // the contact list takes up the pairs whose repulsion this kernel gave (the others it has)
     if (c.pck && c.sd0[q] > 0) c.broken->emplace_back(static_cast<uint32_t>(i), static_cast<uint32_t>(j));

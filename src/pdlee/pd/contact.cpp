@@ -202,7 +202,7 @@ void ShortRangeContact::build(const PdBody& b) {
             }
       }
       if (bonded_by_kernel_) {
-        for_each_near_bond(b, i, [&](uint32_t k) { stamp[b.bond_j[k]] = static_cast<uint32_t>(i); });
+        for_each_near_bond(b, i, [&](uint32_t k) { stamp[b.partner(i, k)] = static_cast<uint32_t>(i); });
       }
       // the candidates within the cut-off, without branches (most pass or fail unpredictably), then
       // those that are not i's intact near bonds
@@ -378,7 +378,7 @@ double ShortRangeContact::energy(const PdBody& b) const {
     if (bonded_by_kernel_)  // the intact bonded pairs whose repulsion the bond kernel applies
       for_each_near_bond(b, i, [&](uint32_t k) {
         const double r0 = b.stencil[b.bond_code[k]].r0;
-        ei += 0.5 * pair_energy(i, b.bond_j[k], lammps_ ? std::min(0.9 * r0, distance_) : distance_);
+        ei += 0.5 * pair_energy(i, b.partner(i, k), lammps_ ? std::min(0.9 * r0, distance_) : distance_);
       });
     return ei;
   });

@@ -18,7 +18,7 @@ inline void for_intact_bonds(const PdBody& b, size_t i, F&& fn) {
   for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k) {
     const uint16_t cd = b.bond_code[k];
     if (cd & kBondBroken) continue;
-    const uint32_t j = b.bond_j[k];
+    const uint32_t j = b.partner(i, k);
     const StencilEntry& e = b.stencil[cd];
     const double dx = e.xi[0] + (b.u[0][j] - b.u[0][i]);
     const double dy = e.xi[1] + (b.u[1][j] - b.u[1][i]);
@@ -91,6 +91,15 @@ inline int intact_bonds_force(size_t k0, size_t k1, double uxi, double uyi, doub
 template <Compression Law, bool Multi, bool PerBond>
 uint64_t bond_forces_impl(PdBody& b) {
   const size_t n = b.n;
+  // This row kernel gathers the partners per bond: where the lattice gives them (PdBody::partner),
+  // the reference use of it (tests, benchmarks) stores them once.
+  if (b.bond_j.empty() && b.bonds() > 0) {
+    std::vector<uint32_t> j(b.bonds());
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < n; ++i)
+      for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k) j[k] = b.partner(i, k);
+    b.bond_j = std::move(j);
+  }
   const double* __restrict ux = b.u[0].data();
   const double* __restrict uy = b.u[1].data();
   const double* __restrict uz = b.u[2].data();
@@ -298,7 +307,7 @@ double particle_damage(const PdBody& b, size_t i) {
   if (b.family_volume[i] == 0) return 0.0;  // never had bonds: nothing to lose (Eq. 7 is 0/0)
   double intact = 0;
   for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k)
-    if (!(b.bond_code[k] & kBondBroken)) intact += b.volume[b.bond_j[k]];
+    if (!(b.bond_code[k] & kBondBroken)) intact += b.volume[b.partner(i, k)];
   return 1.0 - intact / b.family_volume[i];
 }
 
@@ -359,7 +368,7 @@ double stable_time_step(const PdBody& b) {
     double k = 0;
     const BondParams* row = &b.pair[b.material[i] * b.nmat];
     for (uint32_t q = b.bond_offset[i]; q < b.bond_offset[i + 1]; ++q) {
-      const uint32_t j = b.bond_j[q];
+      const uint32_t j = b.partner(i, q);
       const StencilEntry& e = b.stencil[b.bond_code[q] & ~kBondBroken];
       k += row[b.material[j]].c * b.bond_factor(q) * b.volume[i] * b.volume[j] * e.inv_r0;
     }

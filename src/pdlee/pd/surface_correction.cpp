@@ -19,7 +19,7 @@ void apply_surface_correction(PdBody& b) {
         const auto& e = b.stencil[b.bond_code[k] & ~kBondBroken];
         const double nd = e.xi[d] * e.inv_r0;
         w += 0.25 * nd * nd * nd * nd * e.r0 *
-             b.volume[b.bond_j[k]] * b.bond_scale[k];
+             b.volume[b.partner(i, k)] * b.bond_scale[k];
       }
       m[3 * i + d] = w > 0 ? w_cont / w : 1.0;
     }
@@ -27,7 +27,7 @@ void apply_surface_correction(PdBody& b) {
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < b.n; ++i) {
     for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k) {
-      const uint32_t j = b.bond_j[k];
+      const uint32_t j = b.partner(i, k);
       const auto& e = b.stencil[b.bond_code[k] & ~kBondBroken];
       double acc = 0;
       for (int d = 0; d < 3; ++d) {
