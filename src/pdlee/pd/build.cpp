@@ -196,7 +196,21 @@ PdBody build_body(const Scenario& sc) {
   size_t total = 0;
   std::vector<uint32_t> row_j;
   std::vector<uint16_t> row_s;
-  b.bond_j.reserve(n * b.stencil.size());
+  // The partners from the lattice instead of stored (PdBody::partner) where no axis wraps (then the
+  // neighbour's linear cell is the particle's plus the stencil entry's offset), unless the plastic
+  // law's row kernel needs them per bond or the box's cell map would rival the partner list.
+  const bool wraps = t.periodic[0] || t.periodic[1] || t.periodic[2];
+  const bool lattice_partners = !wraps && sc.pd.compression != Compression::Plastic && grid.size() < n * b.stencil.size() / 4;
+  if (lattice_partners) {
+    b.cell_of.resize(n);
+    for (size_t p = 0; p < n; ++p) b.cell_of[p] = static_cast<uint32_t>(gidx(L.cell[p][0], L.cell[p][1], L.cell[p][2]));
+    b.stencil_step.resize(b.stencil.size());
+    for (size_t s = 0; s < b.stencil.size(); ++s)
+      b.stencil_step[s] = (int64_t(b.stencil[s].n[2]) * L.dims[1] + b.stencil[s].n[1]) * L.dims[0] + b.stencil[s].n[0];
+    b.cell_particle.assign(grid.begin(), grid.end());  // (-1 -> UINT32_MAX)
+  } else
+    b.bond_j.reserve(n * b.stencil.size());
+  b.bond_code.reserve(n * b.stencil.size());  // (an upper bound: no reallocation, untouched pages cost nothing)
   for (size_t p = 0; p < n; ++p) {
     for (size_t s = 0; s < b.stencil.size(); ++s) {
       int c[3];
@@ -212,7 +226,7 @@ PdBody build_body(const Scenario& sc) {
       int32_t q = grid[gidx(c[0], c[1], c[2])];
       if (q < 0) continue;
       if (!t.precracks.empty() && crosses_precrack(t.precracks, b, p, b.stencil[s])) continue;
-      b.bond_j.push_back(static_cast<uint32_t>(q));
+      if (!lattice_partners) b.bond_j.push_back(static_cast<uint32_t>(q));
       b.bond_code.push_back(static_cast<uint16_t>(s));
       if (sc.pd.surface_correction == SurfaceCorrection::Energy) b.bond_scale.push_back(static_cast<float>(b.stencil[s].volume_factor));
       b.family_volume[p] += b.volume[q];
@@ -224,31 +238,9 @@ PdBody build_body(const Scenario& sc) {
   b.mixed_family.assign(n, 0);
   for (size_t p = 0; p < n; ++p)
     for (uint32_t k = b.bond_offset[p]; k < b.bond_offset[p + 1]; ++k)
-      if (b.material[b.bond_j[k]] != b.material[p]) b.mixed_family[p] = 1;
+      if (b.material[b.partner(p, k)] != b.material[p]) b.mixed_family[p] = 1;
   if (sc.pd.compression == Compression::Plastic) b.bond_plastic.assign(total, 0.0f);
   if (sc.pd.surface_correction == SurfaceCorrection::Energy) apply_surface_correction(b);
-  // The partners from the lattice instead of stored (PdBody::partner): where no axis wraps, the
-  // plastic law's row kernel does not need them per bond, and the box's cell map is smaller than
-  // the partner list. Checked bond by bond before bond_j goes.
-  const bool wraps = t.periodic[0] || t.periodic[1] || t.periodic[2];
-  if (!wraps && sc.pd.compression != Compression::Plastic && grid.size() < total) {
-    b.cell_of.resize(n);
-    for (size_t p = 0; p < n; ++p) b.cell_of[p] = static_cast<uint32_t>(gidx(L.cell[p][0], L.cell[p][1], L.cell[p][2]));
-    b.stencil_step.resize(b.stencil.size());
-    for (size_t s = 0; s < b.stencil.size(); ++s)
-      b.stencil_step[s] = (int64_t(b.stencil[s].n[2]) * L.dims[1] + b.stencil[s].n[1]) * L.dims[0] + b.stencil[s].n[0];
-    b.cell_particle.assign(grid.begin(), grid.end());  // (-1 -> UINT32_MAX)
-    bool same = true;
-    for (size_t p = 0; p < n && same; ++p)
-      for (uint32_t k = b.bond_offset[p]; k < b.bond_offset[p + 1]; ++k)
-        same = same && b.cell_particle[size_t(int64_t(b.cell_of[p]) + b.stencil_step[b.bond_code[k]])] == b.bond_j[k];
-    if (same) std::vector<uint32_t>().swap(b.bond_j);
-    else {
-      b.cell_of.clear();
-      b.cell_particle.clear();
-      b.stencil_step.clear();
-    }
-  }
   if (sc.pd.failure == Failure::Lammps) {
     b.s0.assign(n, std::numeric_limits<double>::infinity());
     b.s0_next.assign(n, std::numeric_limits<double>::infinity());
