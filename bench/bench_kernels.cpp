@@ -55,6 +55,7 @@ void bonds(benchmark::State& state, const std::string& pd, Kernel kernel) {
   omp_set_num_threads(static_cast<int>(state.range(1)));
   const Scenario sc = block(static_cast<int>(state.range(0)), pd);
   PdBody b = sheared_block(sc);
+  kernel(b);  // (untimed: builds the tiles, or the directed kernel's partner list)
   for (auto _ : state) {
     kernel(b);
     benchmark::DoNotOptimize(b.f[0].data());

@@ -314,7 +314,9 @@ target:
   material: gelcoat
 time: {{end: 1e-6}}
 )", test::kLaminateMaterials);
-  for (const std::string& yaml : {layered_box(""), cylinder}) {
+  const std::string precracked = test::box_yaml(8, 8, 8, 1e-3, "gelcoat",
+                                                "  precracks: [{normal: x, at: 4 mm, min: [0, -1 mm, -1 mm], max: [0, 9 mm, 9 mm]}]");
+  for (const std::string& yaml : {layered_box(""), cylinder, precracked}) {
     const PdBody b = build_body(test::scenario(yaml));
     ASSERT_TRUE(b.bond_j.empty()) << "the lattice gives the partners";
     for (size_t i = 0; i < b.n; ++i)
@@ -328,6 +330,34 @@ time: {{end: 1e-6}}
   EXPECT_FALSE(build_body(test::scenario(layered_box("pd: {compression: plastic}"))).bond_j.empty()) << "the plastic law keeps them";
   EXPECT_FALSE(build_body(test::scenario(test::box_yaml(10, 7, 6, 1e-3, "gelcoat", "  periodic: [x, y]"))).bond_j.empty())
       << "a periodic body keeps them";
+}
+
+}  // namespace
+}  // namespace pdlee
+
+namespace pdlee {
+namespace {
+
+// Simple shear u_x = gamma y: the virial stress of an interior particle has its xy component, none
+// of yz and xz, and the same as the rows give (pins the observers' tensor layout, c n + i).
+TEST(BondTiles, SimpleShearGivesTheShearComponentOnly) {
+  PdBody b = build_body(test::scenario(test::box_yaml(10, 10, 10, 1e-3, "gelcoat")));
+  bond_forces(b, Compression::Elastic);
+  for (size_t i = 0; i < b.n; ++i) b.u[0][i] = 1e-4 * b.X[1][i];
+  std::vector<double> d1, s1, v1, d2, s2, v2;
+  observe_bonds(b, Compression::Elastic, d1, s1, v1);
+  observe_bonds_directed(b, Compression::Elastic, d2, s2, v2);
+  size_t interior = 0;
+  for (size_t i = 0; i < b.n; ++i) {
+    if (b.bond_offset[i + 1] - b.bond_offset[i] != b.stencil.size()) continue;  // a full family
+    ++interior;
+    const double xy = s1[3 * b.n + i];
+    ASSERT_GT(xy, 0.0) << i;
+    EXPECT_NEAR(s1[4 * b.n + i], 0.0, 1e-9 * xy) << "yz of " << i;
+    EXPECT_NEAR(s1[5 * b.n + i], 0.0, 1e-9 * xy) << "xz of " << i;
+    for (size_t c = 0; c < 6; ++c) ASSERT_NEAR(s1[c * b.n + i], s2[c * b.n + i], 1e-12 * xy) << c << " of " << i;
+  }
+  EXPECT_GT(interior, 0u);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "pdlee/geometry/regions.hpp"
 #include "pdlee/geometry/shapes.hpp"
@@ -200,7 +201,7 @@ PdBody build_body(const Scenario& sc) {
   // neighbour's linear cell is the particle's plus the stencil entry's offset), unless the plastic
   // law's row kernel needs them per bond or the box's cell map would rival the partner list.
   const bool wraps = t.periodic[0] || t.periodic[1] || t.periodic[2];
-  const bool lattice_partners = !wraps && sc.pd.compression != Compression::Plastic && grid.size() < n * b.stencil.size() / 4;
+  const bool lattice_partners = !wraps && sc.pd.compression != Compression::Plastic && grid.size() + n < n * b.stencil.size() / 4;
   if (lattice_partners) {
     b.cell_of.resize(n);
     for (size_t p = 0; p < n; ++p) b.cell_of[p] = static_cast<uint32_t>(gidx(L.cell[p][0], L.cell[p][1], L.cell[p][2]));
@@ -227,6 +228,8 @@ PdBody build_body(const Scenario& sc) {
       if (q < 0) continue;
       if (!t.precracks.empty() && crosses_precrack(t.precracks, b, p, b.stencil[s])) continue;
       if (!lattice_partners) b.bond_j.push_back(static_cast<uint32_t>(q));
+      else if (int64_t(b.cell_of[p]) + b.stencil_step[s] != int64_t(gidx(c[0], c[1], c[2])))  // (cannot happen without a wrap)
+        throw std::logic_error("pdlee: the lattice's partner map disagrees with the grid");
       b.bond_code.push_back(static_cast<uint16_t>(s));
       if (sc.pd.surface_correction == SurfaceCorrection::Energy) b.bond_scale.push_back(static_cast<float>(b.stencil[s].volume_factor));
       b.family_volume[p] += b.volume[q];
