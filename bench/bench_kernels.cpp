@@ -83,6 +83,7 @@ void BM_BondForcesBlade(benchmark::State& state) {
   ShortRangeContact list(0.9 * b.spacing, ShortRangeContact::lattice_skin(0.9) * b.spacing);
   list.set_bonded_by_kernel(true, b.spacing);
   const BondedContact bonded = list.bonded();
+  bond_forces(b, sc.pd.compression, &bonded);  // (untimed: builds the tiles)
   for (auto _ : state) {
     bond_forces(b, sc.pd.compression, &bonded);
     benchmark::DoNotOptimize(b.f[0].data());
@@ -110,6 +111,7 @@ void BM_BondForcesCylinder(benchmark::State& state) {
   omp_set_num_threads(static_cast<int>(state.range(1)));
   const Scenario sc = load_scenario(fmt::format(PDLEE_SOURCE_DIR "/scenarios/compat/{}.yaml", kScenario[state.range(0)]));
   PdBody b = sheared_block(sc);
+  bond_forces(b, Compression::Elastic);  // (untimed: builds the tiles)
   for (auto _ : state) {
     bond_forces(b, Compression::Elastic);
     benchmark::DoNotOptimize(b.f[0].data());

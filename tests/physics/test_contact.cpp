@@ -242,3 +242,24 @@ time: {{end: 1e-6}}
   ASSERT_NE(ref[2][0], 0.0);
   for (int d = 0; d < 3; ++d) EXPECT_EQ(b.f[d], ref[d]);
 }
+
+namespace pdlee {
+namespace {
+
+// On an intact body every close pair is an intact bond, which the bond kernel repels: the list is
+// empty. It stays so when the setting is made again with another spacing (the bonded reach and its
+// stencil tables are recomputed, not kept from before).
+TEST(Contact, AnIntactBodyLeavesTheListEmptyAfterTheSettingChanges) {
+  PdBody b = build_body(test::scenario(test::box_yaml(6, 6, 6, 1e-3, "gelcoat", "")));
+  const double dx = b.spacing;
+  ShortRangeContact c(0.9 * dx, ShortRangeContact::lattice_skin(0.9) * dx);
+  c.set_bonded_by_kernel(true, 0.5 * dx);  // a reach of 0.875 dx: no bond within it
+  c.build(b);
+  EXPECT_GT(c.candidate_pairs(), 0u) << "the face neighbours are in the list";
+  c.set_bonded_by_kernel(true, dx);  // the nearest 26 neighbours
+  c.build(b);
+  EXPECT_EQ(c.candidate_pairs(), 0u);
+}
+
+}  // namespace
+}  // namespace pdlee

@@ -205,6 +205,36 @@ inline void store_j(__mmask8 m, double* p, const TileEntry& en, __m256i idx, __m
   else _mm512_mask_storeu_pd(p + en.j, m, v);
 }
 
+// What the force and the observer kernels share per entry (their contexts, TileCtx and ObsCtx, name
+// the same fields): the partners' indices where gathered, and the lanes' bond vectors, Eq. 4 (the
+// reference vector plus the displacement difference).
+struct EntryBonds {
+  __m256i idx;
+  __m512d dx, dy, dz;
+};
+template <class Ctx>
+inline EntryBonds entry_bonds(const Ctx& c, const TileEntry& en, __mmask8 m, __m512d xi, __m512d yi, __m512d zi) {
+  const size_t q = en.q;
+  const __m256i idx = en.gathered() ? _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.gj + kTile * en.j)) : _mm256_setzero_si256();
+  return {idx, _mm512_add_pd(_mm512_set1_pd(c.sx[q]), _mm512_sub_pd(load_j(m, c.ux, en, idx), xi)),
+          _mm512_add_pd(_mm512_set1_pd(c.sy[q]), _mm512_sub_pd(load_j(m, c.uy, en, idx), yi)),
+          _mm512_add_pd(_mm512_set1_pd(c.sz[q]), _mm512_sub_pd(load_j(m, c.uz, en, idx), zi))};
+}
+// The material pair of an entry whose lanes all join the same two materials (TileEntry::kOnePair;
+// layers are slabs across the runs, so an entry's partners are mostly of one material).
+template <class Ctx>
+inline size_t entry_pair(const Ctx& c, const TileEntry& en, __mmask8 m, size_t i0) {
+  const unsigned t0 = static_cast<unsigned>(__builtin_ctz(m));
+  return size_t(c.mat[i0 + t0]) * c.nm + c.mat[en.gathered() ? c.gj[kTile * en.j + t0] : en.j + t0];
+}
+// Each lane's pair-table index (an entry across a material boundary); mi: the tile's materials.
+template <class Ctx>
+inline __m256i entry_pairs(const Ctx& c, const TileEntry& en, __mmask8 m, __m256i idx, __m256i mi) {
+  const __m256i mj = en.gathered() ? _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), m, idx, c.mat, 4)
+                                 : _mm256_maskz_loadu_epi32(m, c.mat + en.j);
+  return _mm256_add_epi32(_mm256_mullo_epi32(mi, _mm256_set1_epi32(c.nm)), mj);
+}
+
 template <Rule R, bool PerBond, bool Uniform>
 uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
   const BondTiles& T = b.tiles;
@@ -225,31 +255,24 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
     const __mmask8 m = en.mask;
     if (!m) continue;
     const size_t q = en.q;
-    const __m256i idx = en.gathered() ? _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.gj + kTile * en.j)) : _mm256_setzero_si256();
-    // Eq. 4: bond vector = reference vector + displacement difference
-    const __m512d dx = _mm512_add_pd(_mm512_set1_pd(c.sx[q]), _mm512_sub_pd(load_j(m, c.ux, en, idx), xi));
-    const __m512d dy = _mm512_add_pd(_mm512_set1_pd(c.sy[q]), _mm512_sub_pd(load_j(m, c.uy, en, idx), yi));
-    const __m512d dz = _mm512_add_pd(_mm512_set1_pd(c.sz[q]), _mm512_sub_pd(load_j(m, c.uz, en, idx), zi));
+    const auto [idx, dx, dy, dz] = entry_bonds(c, en, m, xi, yi, zi);
     const __m512d d2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
     const __m512d y = inv_sqrt(d2);
     const __m512d s = _mm512_mul_pd(_mm512_sub_pd(_mm512_mul_pd(d2, y), _mm512_set1_pd(c.sr0[q])), _mm512_set1_pd(c.sinv[q]));
     __m512d cvv = ccvv, sc = csc, ys = cys;
     size_t pair = p0;  // the material pair of every lane, when they share one
-    if constexpr (!Uniform) if (en.flags & TileEntry::kOnePair) {
-      // (layers are slabs across the runs: an entry's partners are mostly of one material)
-      const unsigned t0 = static_cast<unsigned>(__builtin_ctz(m));
-      pair = size_t(c.mat[i0 + t0]) * c.nm + c.mat[en.gathered() ? c.gj[kTile * en.j + t0] : en.j + t0];
-      cvv = _mm512_set1_pd(c.pcvv[pair]);
-      sc = _mm512_set1_pd(c.psc[pair]);
-      ys = _mm512_set1_pd(c.pys[pair]);
-    }
-    if constexpr (!Uniform) if (!(en.flags & TileEntry::kOnePair)) {
-      const __m256i mj = en.gathered() ? _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), m, idx, c.mat, 4)
-                                     : _mm256_maskz_loadu_epi32(m, c.mat + en.j);
-      const __m256i pi = _mm256_add_epi32(_mm256_mullo_epi32(mi, _mm256_set1_epi32(c.nm)), mj);
+    const bool one_pair = Uniform || (en.flags & TileEntry::kOnePair);
+    __m256i pi = _mm256_setzero_si256();  // else each lane's
+    if (!one_pair) {
+      pi = entry_pairs(c, en, m, idx, mi);
       cvv = _mm512_mask_i32gather_pd(zero, m, pi, c.pcvv, 8);
       sc = _mm512_mask_i32gather_pd(zero, m, pi, c.psc, 8);
       if constexpr (R == Rule::Capped) ys = _mm512_mask_i32gather_pd(zero, m, pi, c.pys, 8);
+    } else if constexpr (!Uniform) {
+      pair = entry_pair(c, en, m, i0);
+      cvv = _mm512_set1_pd(c.pcvv[pair]);
+      sc = _mm512_set1_pd(c.psc[pair]);
+      ys = _mm512_set1_pd(c.pys[pair]);
     }
     const __m512d w = PerBond ? _mm512_cvtps_pd(_mm256_loadu_ps(c.scale + kTile * e)) : _mm512_set1_pd(c.sfac[q]);
     __mmask8 act = m, brk = 0;
@@ -275,12 +298,7 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
       // (not a bond that breaks now: the contact list takes that pair from this step on)
       const __mmask8 touch = _mm512_mask_cmp_pd_mask(static_cast<__mmask8>(m & ~brk), r, d0, _CMP_LT_OQ);
       if (touch) {
-        __m512d k = _mm512_set1_pd(c.pck[pair]);
-        if constexpr (!Uniform) if (!(en.flags & TileEntry::kOnePair)) {
-          const __m256i mj = en.gathered() ? _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), m, idx, c.mat, 4)
-                                         : _mm256_maskz_loadu_epi32(m, c.mat + en.j);
-          k = _mm512_mask_i32gather_pd(zero, m, _mm256_add_epi32(_mm256_mullo_epi32(mi, _mm256_set1_epi32(c.nm)), mj), c.pck, 8);
-        }
+        const __m512d k = one_pair ? _mm512_set1_pd(c.pck[pair]) : _mm512_mask_i32gather_pd(zero, m, pi, c.pck, 8);
         fm = _mm512_mask_sub_pd(fm, touch, fm, _mm512_mul_pd(_mm512_mul_pd(k, _mm512_sub_pd(d0, r)), y));
         act = static_cast<__mmask8>(act | touch);
       }
@@ -399,10 +417,7 @@ void tile_observe(const BondTiles& T, const ObsCtx& c, size_t tile) {
     const __mmask8 m = en.mask;
     if (!m) continue;
     const size_t q = en.q;
-    const __m256i idx = en.gathered() ? _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.gj + kTile * en.j)) : _mm256_setzero_si256();
-    const __m512d dx = _mm512_add_pd(_mm512_set1_pd(c.sx[q]), _mm512_sub_pd(load_j(m, c.ux, en, idx), xi));  // Eq. 4
-    const __m512d dy = _mm512_add_pd(_mm512_set1_pd(c.sy[q]), _mm512_sub_pd(load_j(m, c.uy, en, idx), yi));
-    const __m512d dz = _mm512_add_pd(_mm512_set1_pd(c.sz[q]), _mm512_sub_pd(load_j(m, c.uz, en, idx), zi));
+    const auto [idx, dx, dy, dz] = entry_bonds(c, en, m, xi, yi, zi);
     const __m512d d2 = _mm512_fmadd_pd(dx, dx, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dz, dz)));  // (length2's order)
     // (a correctly rounded root, not rsqrt14: at rest r is then exactly r0, so the energy and stress
     // of an undeformed body are exactly 0; idle lanes get 1, not 1/0)
@@ -412,14 +427,11 @@ void tile_observe(const BondTiles& T, const ObsCtx& c, size_t tile) {
     __m512d cvv = ccvv, ys = cys;
     if constexpr (!Uniform) {
       if (en.flags & TileEntry::kOnePair) {
-        const unsigned t0 = static_cast<unsigned>(__builtin_ctz(m));
-        const size_t pair = size_t(c.mat[i0 + t0]) * c.nm + c.mat[en.gathered() ? c.gj[kTile * en.j + t0] : en.j + t0];
+        const size_t pair = entry_pair(c, en, m, i0);
         cvv = _mm512_set1_pd(c.pcvv[pair]);
         ys = _mm512_set1_pd(c.pys[pair]);
       } else {
-        const __m256i mj = en.gathered() ? _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), m, idx, c.mat, 4)
-                                       : _mm256_maskz_loadu_epi32(m, c.mat + en.j);
-        const __m256i pi = _mm256_add_epi32(_mm256_mullo_epi32(mi, _mm256_set1_epi32(c.nm)), mj);
+        const __m256i pi = entry_pairs(c, en, m, idx, mi);
         cvv = _mm512_mask_i32gather_pd(zero, m, pi, c.pcvv, 8);
         if constexpr (Capped) ys = _mm512_mask_i32gather_pd(zero, m, pi, c.pys, 8);
       }

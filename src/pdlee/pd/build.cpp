@@ -195,8 +195,6 @@ PdBody build_body(const Scenario& sc) {
   b.bond_offset[0] = 0;
   b.family_volume.assign(n, 0.0);
   size_t total = 0;
-  std::vector<uint32_t> row_j;
-  std::vector<uint16_t> row_s;
   // The partners from the lattice instead of stored (PdBody::partner) where no axis wraps (then the
   // neighbour's linear cell is the particle's plus the stencil entry's offset), unless the plastic
   // law's row kernel needs them per bond or the box's cell map would rival the partner list.

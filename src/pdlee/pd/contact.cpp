@@ -43,8 +43,6 @@ void ShortRangeContact::build(const PdBody& b) {
         near_.push_back(static_cast<uint16_t>(q));
         near_flag_[q] = 1;
       }
-    near_lo_ = near_.empty() ? 1 : near_.front();
-    near_hi_ = near_.empty() ? 0 : near_.back();
   }
   const size_t n = b.n;
   const double cut = distance_ + skin_, cut2 = cut * cut;

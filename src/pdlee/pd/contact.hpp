@@ -37,7 +37,8 @@ class ShortRangeContact {
   void set_bonded_by_kernel(bool on, double spacing) {
     bonded_by_kernel_ = on;
     bonded_reach_ = 1.75 * spacing;  // the nearest 26 neighbours (|n| <= sqrt 3)
-    near_.clear();
+    near_.clear();  // (the reach may have changed)
+    near_flag_.clear();
     offset_.clear();  // rebuild
   }
   [[nodiscard]] bool bonded_by_kernel() const { return bonded_by_kernel_; }
@@ -62,6 +63,7 @@ class ShortRangeContact {
   // f(k) for each intact bond k of i within the bonded reach (after the first build)
   template <class F>
   void for_each_near_bond(const PdBody& b, size_t i, F&& f) const {
+    if (near_.empty()) return;
     const uint32_t k0 = b.bond_offset[i], k1 = b.bond_offset[i + 1];
     const uint16_t* code = b.bond_code.data();
     if (k1 - k0 == b.stencil.size()) {
@@ -69,17 +71,17 @@ class ShortRangeContact {
         if (!(code[k0 + q] & kBondBroken)) f(k0 + q);
       return;
     }
-    // a row lists its bonds in stencil order: the near ones lie between near_lo_ and near_hi_
-    auto k = static_cast<uint32_t>(std::partition_point(code + k0, code + k1, [&](uint16_t c) { return (c & ~kBondBroken) < near_lo_; }) - code);
-    for (; k < k1 && (code[k] & ~kBondBroken) <= near_hi_; ++k)
+    // a row lists its bonds in stencil order: the near ones lie between the first and last near entry
+    const uint16_t lo = near_.front(), hi = near_.back();
+    auto k = static_cast<uint32_t>(std::partition_point(code + k0, code + k1, [&](uint16_t c) { return (c & ~kBondBroken) < lo; }) - code);
+    for (; k < k1 && (code[k] & ~kBondBroken) <= hi; ++k)
       if (!(code[k] & kBondBroken) && near_flag_[code[k]]) f(k);
   }
   double distance_ = 0, skin_ = 0;  // distance_: the largest contact distance of any pair
   bool lammps_ = false, bonded_by_kernel_ = false;
   double bonded_reach_ = 0;
-  std::vector<uint16_t> near_;      // stencil entries within the bonded reach
-  std::vector<uint8_t> near_flag_;  // per stencil entry: 1 if within it
-  uint16_t near_lo_ = 1, near_hi_ = 0;  // the first and last of them (rows are in stencil order); none yet
+  std::vector<uint16_t> near_;      // stencil entries within the bonded reach, ascending
+  std::vector<uint8_t> near_flag_;  // per stencil entry: 1 if within it (both set by the first build)
   uint64_t tiles_generation_ = 0;  // b.tiles.generation at the last build
   // the pairs whose bond broke since the last build (bonded_by_kernel), i < j, sorted
   std::vector<std::pair<uint32_t, uint32_t>> broken_since_build_;
