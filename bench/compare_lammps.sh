@@ -7,7 +7,10 @@
 # Each figure is the median of REPEATS runs of the whole run loop; ns per directed bond-step =
 # loop time / (directed bonds x steps). Prints a markdown table.
 #   bench/compare_lammps.sh [REPEATS]      default 3 (about 10 minutes); 1 for a quick look
-# Last line: the 2-thread speed-up of each code (1 and 2 threads alternate within each repeat).
+# Last lines: the 2-thread speed-up of each code (1 and 2 threads alternate within each repeat), from
+# the medians and from the fastest runs. On a shared VM interference only ever slows a run down, so
+# the fastest of the repeats is the code's own speed-up; the median is what a run typically sees.
+# shellcheck disable=SC2086  # (the lists of numbers are split into arguments on purpose)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 REPEATS=${1:-3}
@@ -16,6 +19,10 @@ cmake --build build -j"$(nproc)" --target pdlee >/dev/null
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 median() { /usr/bin/python3 -c "import statistics,sys; print(statistics.median(float(x) for x in sys.argv[1:]))" "$@"; }
+best() { /usr/bin/python3 -c "import sys; print(min(float(x) for x in sys.argv[1:]))" "$@"; }
+speedup() {  # speedup STAT KEY: ns per bond-step, 1 thread over 2
+  /usr/bin/python3 -c "print(f'{$($1 ${ns[${2}1]})/$($1 ${ns[${2}2]}):.2f}')"
+}
 # name  R  H  steps  pdlee scenario
 cases=("3.5k 0.005 0.005 1000 scenarios/compat/lammps_peri_pmb.yaml"
        "26k 0.01 0.01 200 scenarios/compat/lammps_peri_pmb_26k.yaml"
@@ -23,12 +30,13 @@ cases=("3.5k 0.005 0.005 1000 scenarios/compat/lammps_peri_pmb.yaml"
 echo "| problem | threads / ranks | LAMMPS ns/bond-step | pdlee compat ns/bond-step | ratio | pdlee own ns/bond-step | ratio |"
 echo "|---|---|---|---|---|---|---|"
 scaling=()
+fastest=()
 for c in "${cases[@]}"; do
   read -r name R H N scen <<<"$c"
   declare -A ns=()
   # 1 and 2 threads alternate within each repeat, so that a slow spell of one core (common on a
   # shared machine) falls on both and the 2-against-1 ratios stay fair
-  for rep in $(seq "$REPEATS"); do
+  for _ in $(seq "$REPEATS"); do
     for threads in 1 2; do
       ( cd "$tmp" && OMP_NUM_THREADS=1 mpirun --allow-run-as-root --oversubscribe -np "$threads" \
           lmp -in "$OLDPWD/bench/lammps/in.peri.pmb.measured" -var R "$R" -var H "$H" -var N "$N" -log lmp.log >/dev/null )
@@ -46,13 +54,13 @@ for c in "${cases[@]}"; do
     done
   done
   for threads in 1 2; do
-    # shellcheck disable=SC2086
     l=$(median ${ns[lmp$threads]}); p=$(median ${ns[compat$threads]}); o=$(median ${ns[own$threads]})
     /usr/bin/python3 -c "print(f'| {\"$name\"} ({$N} steps) | $threads | {$l:.2f} | {$p:.2f} | {$l/$p:.1f}x | {$o:.2f} | {$l/$o:.1f}x |')"
   done
-  # shellcheck disable=SC2086
-  scaling+=("$name: LAMMPS $(/usr/bin/python3 -c "print(f'{$(median ${ns[lmp1]})/$(median ${ns[lmp2]}):.2f}')")x, compat $(/usr/bin/python3 -c "print(f'{$(median ${ns[compat1]})/$(median ${ns[compat2]}):.2f}')")x, own $(/usr/bin/python3 -c "print(f'{$(median ${ns[own1]})/$(median ${ns[own2]}):.2f}')")x")
+  scaling+=("$name: LAMMPS $(speedup median lmp)x, compat $(speedup median compat)x, own $(speedup median own)x;")
+  fastest+=("$name: LAMMPS $(speedup best lmp)x, compat $(speedup best compat)x, own $(speedup best own)x;")
   unset ns
 done
 echo
 echo "2 threads/ranks against 1 (ratio of the medians): ${scaling[*]}"
+echo "2 threads/ranks against 1 (ratio of the fastest of $REPEATS): ${fastest[*]}"

@@ -326,6 +326,22 @@ time: {{end: 1e-6}}
         const StencilEntry& e = b.stencil[b.bond_code[k] & ~kBondBroken];
         for (int d = 0; d < 3; ++d) ASSERT_NEAR(b.X[d][j] - b.X[d][i], e.xi[d], 1e-9 * b.spacing) << i << " " << k;
       }
+    // find_bond: each row's entries found where they are, the missing ones (surface rows) not at all
+    size_t missing = 0;
+    for (size_t i = 0; i < b.n; ++i) {
+      std::vector<char> in_row(b.stencil.size(), 0);
+      for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k) {
+        const uint16_t q = b.bond_code[k] & ~kBondBroken;
+        in_row[q] = 1;
+        ASSERT_EQ(b.find_bond(i, q), k) << i;
+      }
+      for (size_t q = 0; q < b.stencil.size(); ++q)
+        if (!in_row[q]) {
+          ++missing;
+          ASSERT_EQ(b.find_bond(i, static_cast<uint16_t>(q)), b.bond_offset[i + 1]) << i << " " << q;
+        }
+    }
+    EXPECT_GT(missing, 0u);
   }
   EXPECT_FALSE(build_body(test::scenario(layered_box("pd: {compression: plastic}"))).bond_j.empty()) << "the plastic law keeps them";
   EXPECT_FALSE(build_body(test::scenario(test::box_yaml(10, 7, 6, 1e-3, "gelcoat", "  periodic: [x, y]"))).bond_j.empty())

@@ -1,6 +1,7 @@
 #pragma once
 // The PD body: structure of arrays for particles, compressed (CSR) directed bond lists with a
 // lattice-stencil index per bond, and a material-pair table. Flat arrays only (GPU-ready).
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <limits>
@@ -103,6 +104,15 @@ struct PdBody {
     return cell_particle[static_cast<size_t>(static_cast<int64_t>(cell_of[i]) + stencil_step[bond_code[k] & ~kBondBroken])];
   }
   std::vector<uint16_t> bond_code;    // stencil index | kBondBroken; a row's codes ascend, each once (pd/contact.hpp relies on it)
+  // The directed bond of stencil entry q in i's row, or bond_offset[i + 1] if i has none: a full row
+  // holds entry q at position q, any other is searched (its codes ascend).
+  [[nodiscard]] uint32_t find_bond(size_t i, uint16_t q) const {
+    const uint32_t k0 = bond_offset[i], k1 = bond_offset[i + 1];
+    if (k1 - k0 == stencil.size()) return k0 + q;
+    const uint16_t* c = bond_code.data();
+    const uint16_t* k = std::partition_point(c + k0, c + k1, [q](uint16_t code) { return (code & ~kBondBroken) < q; });
+    return k != c + k1 && (*k & ~kBondBroken) == q ? static_cast<uint32_t>(k - c) : k1;
+  }
   std::vector<float> bond_scale;      // partial volume x surface correction
   bool per_bond_scale = false;        // false: bond_scale equals the stencil's volume factor
   std::vector<float> bond_plastic;    // plastic stretch (Compression::Plastic only)

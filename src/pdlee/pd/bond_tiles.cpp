@@ -171,10 +171,8 @@ uint64_t break_lanes(PdBody& b, const TileCtx& c, size_t e, size_t i0, unsigned 
     b.released_energy[i] += half;
     b.released_energy[j] += half;
     // (a row holds each stencil entry at most once: the code alone finds the bond)
-    for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k)
-      if ((b.bond_code[k] & ~kBondBroken) == q) b.bond_code[k] |= kBondBroken;
-    for (uint32_t k = b.bond_offset[j]; k < b.bond_offset[j + 1]; ++k)
-      if ((b.bond_code[k] & ~kBondBroken) == rq) b.bond_code[k] |= kBondBroken;
+    for (const auto& [at, code] : {std::pair<size_t, uint16_t>{i, q}, {j, rq}})
+      if (const uint32_t k = b.find_bond(at, code); k < b.bond_offset[at + 1]) b.bond_code[k] |= kBondBroken;
     en.mask = static_cast<uint8_t>(en.mask & ~(1u << t));
     // the contact list takes up the pairs whose repulsion this kernel gave (the others it has)
     if (c.pck && c.sd0[q] > 0) c.broken->emplace_back(static_cast<uint32_t>(i), static_cast<uint32_t>(j));
