@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "pdlee/core/parallel.hpp"
 #include "pdlee/dem/aim.hpp"
 #include "pdlee/dem/hertz_normal.hpp"
 #include "pdlee/geometry/regions.hpp"
@@ -190,7 +191,7 @@ void Simulation::compute_forces(double t, double moved) {
     clock = now;
   };
   double *fx = b.f[0].data(), *fy = b.f[1].data(), *fz = b.f[2].data();
-#pragma omp parallel for simd schedule(static)  // (the integrator's partition: each thread clears what it streams)
+#pragma omp parallel for simd schedule(static) if (parallel : b.n >= kParallelMinParticles)  // (the integrator's partition: each thread clears what it streams)
   for (size_t i = 0; i < b.n; ++i) fx[i] = fy[i] = fz[i] = 0.0;
   const BondedContact bonded = contact_.bonded();
   const BondedContact* by_kernel = contact_.bonded_by_kernel() ? &bonded : nullptr;
@@ -228,7 +229,7 @@ void Simulation::indenter_forces_at(double t) {
   for (size_t k = 0; k < sc_.indenters.size(); ++k) {
     const auto& in = sc_.indenters[k];
     const Vec3 c = in.center + t * in.velocity;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nblock > 1)
     for (size_t blk = 0; blk < nblock; ++blk) {
       std::array<double, 4> acc{0, 0, 0, 0};  // force on the body, energy
       for (size_t i = blk * kBlock; i < std::min(b.n, (blk + 1) * kBlock); ++i) {
