@@ -50,8 +50,9 @@ struct TileEntry {
 };
 // Tiles: runs of consecutive particles along the fastest lattice axis, cut into pieces of kTile;
 // chunks: consecutive tiles spanning at least the largest owned index offset, so a chunk writes only
-// to itself and the next one; chunk c has colour c % kColours, and the chunks of one colour run
-// together, colour after colour (deterministic for any number of threads).
+// to itself and the next one; chunk c has colour c % kColours, and a chunk of the second colour runs
+// once its two neighbours of the first are done (pd/bond_tiles.cpp, ChunkQueue: deterministic for
+// any number of threads).
 struct BondTiles {
   static constexpr size_t kColours = 2;
   bool built = false;
