@@ -3,18 +3,17 @@
 // the kTile consecutive particles of a tile. Along a lattice run the partners of one stencil offset
 // are consecutive, so their displacements and forces are loaded and stored contiguously; where
 // they are not (periodic wrap), they are gathered. Chunks of tiles, each run by one thread in tile
-// order, follow the even-before-odd order of ChunkQueue, so every particle sums its terms in the
-// same order for any number of threads.
+// order, follow the even-before-odd order of ChunkQueue (core/chunk_queue.hpp), so every particle
+// sums its terms in the same order for any number of threads.
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <limits>
-#include <memory>
 #include <omp.h>
 #if defined(__AVX512F__) && defined(__AVX512VL__)  // (the tile kernels use 256-bit masked forms too)
 #include <immintrin.h>
 #endif
 
+#include "pdlee/core/chunk_queue.hpp"
 #include "pdlee/core/parallel.hpp"
 #include "pdlee/pd/constants.hpp"
 #include "pdlee/pd/kernels.hpp"
@@ -132,54 +131,6 @@ void build_bond_tiles(PdBody& b) {
 }
 
 namespace {
-
-// The order in which the chunks run, without a barrier between the colours: chunk c writes only to
-// itself and chunk c + 1, so two even chunks never write to the same particle, nor two odd ones;
-// an odd chunk starts once both its even neighbours are done. Every particle thus gets the terms of
-// the even chunk before those of the odd one, in each chunk in tile order, for any number of
-// threads (the same sums as colour after colour), while a thread that is ahead, or on a faster
-// core, goes on to the next chunk that is ready instead of waiting for the slowest even chunk.
-class ChunkQueue {
- public:
-  explicit ChunkQueue(size_t nchunk) : order_(), done_(new std::atomic<uint8_t>[nchunk]), n_(nchunk) {
-    // evens in order, each odd chunk two places after its later neighbour (ready by then, mostly)
-    static_assert(BondTiles::kColours == 2, "even and odd chunks");
-    for (size_t c = 0; c < n_; ++c) done_[c].store(0, std::memory_order_relaxed);
-    for (size_t e = 0; e < n_ + 6; e += 2) {
-      if (e < n_) order_.push_back(static_cast<uint32_t>(e));
-      if (e >= 4 && e - 3 < n_) order_.push_back(static_cast<uint32_t>(e - 3));
-    }
-  }
-  // Each thread of the team: for (size_t c; (c = q.take()) < q.size(); q.done(c)) run chunk c.
-  // take() hands out the next chunk once it is ready; done(c) marks it run.
-  [[nodiscard]] size_t size() const { return n_; }
-  size_t take() {
-    const size_t p = next_.fetch_add(1, std::memory_order_relaxed);
-    if (p >= order_.size()) return n_;
-    const size_t c = order_[p];
-    if (c % 2) {
-      wait(c - 1);
-      if (c + 1 < n_) wait(c + 1);
-    }
-    return c;
-  }
-  void done(size_t c) { done_[c].store(1, std::memory_order_release); }
-
- private:
-  // (an even chunk never waits, and each comes earlier in the order than the odd ones after it:
-  // some thread is running it)
-  void wait(size_t c) const {
-    while (!done_[c].load(std::memory_order_acquire)) {
-#if defined(__x86_64__)
-      __builtin_ia32_pause();
-#endif
-    }
-  }
-  std::vector<uint32_t> order_;
-  std::unique_ptr<std::atomic<uint8_t>[]> done_;
-  size_t n_;
-  std::atomic<size_t> next_{0};
-};
 
 enum class Rule { Elastic, Capped, Lammps };
 
@@ -552,6 +503,7 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact) {
     if (b.per_bond_scale) return u ? tile_forces<R, true, true>(b, ctx, t) : tile_forces<R, true, false>(b, ctx, t);
     return u ? tile_forces<R, false, true>(b, ctx, t) : tile_forces<R, false, false>(b, ctx, t);
   };
+  static_assert(BondTiles::kColours == 2, "ChunkQueue orders even and odd chunks");
   ChunkQueue queue(nchunk);
 #pragma omp parallel num_threads(nthreads) reduction(+ : broken)
   {

@@ -1,0 +1,70 @@
+// ChunkQueue (core/chunk_queue.hpp): the order the tiled bond kernels rely on for sums that do not
+// depend on the number of threads. Chunk c writes to itself and c + 1, so an odd chunk must start
+// only after both its even neighbours are done, and no even chunk may start after an odd
+// neighbour has.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <atomic>
+#include <chrono>
+#include <random>
+#include <thread>
+
+#include "pdlee/core/chunk_queue.hpp"
+
+namespace pdlee {
+namespace {
+
+TEST(ChunkQueue, EveryChunkOnceEachOddOneAfterItsNeighbours) {
+  for (size_t n = 1; n <= 40; ++n) {
+    const ChunkQueue q(n);
+    ASSERT_EQ(q.order().size(), n);
+    std::vector<int> at(n, -1);
+    for (size_t p = 0; p < n; ++p) {
+      ASSERT_LT(q.order()[p], n);
+      ASSERT_EQ(at[q.order()[p]], -1) << "chunk " << q.order()[p] << " twice, n = " << n;
+      at[q.order()[p]] = static_cast<int>(p);
+    }
+    for (size_t c = 1; c < n; c += 2) {
+      EXPECT_LT(at[c - 1], at[c]) << "n = " << n;
+      if (c + 1 < n) {
+        EXPECT_LT(at[c + 1], at[c]) << "n = " << n;
+      }
+    }
+  }
+}
+
+// Three threads (more than this machine's cores), chunks of random length: every even chunk starts
+// before its odd neighbours, every odd one after both even neighbours have finished.
+TEST(ChunkQueue, ThreadsKeepTheEvenBeforeOddOrder) {
+  constexpr int kNotStarted = 0, kRunning = 1, kDone = 2;
+  for (size_t n : {1, 2, 5, 8, 21}) {
+    for (int rep = 0; rep < 20; ++rep) {
+      ChunkQueue q(n);
+      std::vector<std::atomic<int>> state(n);
+      for (auto& s : state) s.store(kNotStarted);
+      std::atomic<int> violations{0}, runs{0};
+#pragma omp parallel num_threads(3)
+      {
+        std::mt19937 rng(static_cast<unsigned>(1000 * rep + omp_get_thread_num()));
+        std::uniform_int_distribution<int> us(0, 200);
+        for (size_t c; (c = q.take()) < q.size(); q.done(c)) {
+          for (size_t m : {c - 1, c + 1}) {
+            if (m >= n) continue;  // (c - 1 wraps for c = 0)
+            const int s = state[m].load();
+            if (c % 2 ? s != kDone : s != kNotStarted) ++violations;
+          }
+          state[c].store(kRunning);
+          std::this_thread::sleep_for(std::chrono::microseconds(us(rng)));
+          state[c].store(kDone);
+          ++runs;
+        }
+      }
+      EXPECT_EQ(violations.load(), 0) << "n = " << n;
+      EXPECT_EQ(runs.load(), static_cast<int>(n));
+    }
+  }
+}
+
+}  // namespace
+}  // namespace pdlee
