@@ -4,8 +4,11 @@
 // materials, per-bond surface-correction factors, periodic wrap (gathered partners), short runs of
 // a curved shape, and bonds broken before the tiles are built.
 #include <gtest/gtest.h>
+#include <omp.h>
 
+#include <array>
 #include <cmath>
+#include <cstring>
 #include <random>
 
 #include "helpers.hpp"
@@ -316,6 +319,7 @@ time: {{end: 1e-6}}
 )", test::kLaminateMaterials);
   const std::string precracked = test::box_yaml(8, 8, 8, 1e-3, "gelcoat",
                                                 "  precracks: [{normal: x, at: 4 mm, min: [0, -1 mm, -1 mm], max: [0, 9 mm, 9 mm]}]");
+  size_t full_rows = 0;
   for (const std::string& yaml : {layered_box(""), cylinder, precracked}) {
     const PdBody b = build_body(test::scenario(yaml));
     ASSERT_TRUE(b.bond_j.empty()) << "the lattice gives the partners";
@@ -326,23 +330,32 @@ time: {{end: 1e-6}}
         const StencilEntry& e = b.stencil[b.bond_code[k] & ~kBondBroken];
         for (int d = 0; d < 3; ++d) ASSERT_NEAR(b.X[d][j] - b.X[d][i], e.xi[d], 1e-9 * b.spacing) << i << " " << k;
       }
-    // find_bond: each row's entries found where they are, the missing ones (surface rows) not at all
-    size_t missing = 0;
-    for (size_t i = 0; i < b.n; ++i) {
-      std::vector<char> in_row(b.stencil.size(), 0);
-      for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k) {
-        const uint16_t q = b.bond_code[k] & ~kBondBroken;
-        in_row[q] = 1;
-        ASSERT_EQ(b.find_bond(i, q), k) << i;
-      }
-      for (size_t q = 0; q < b.stencil.size(); ++q)
-        if (!in_row[q]) {
-          ++missing;
-          ASSERT_EQ(b.find_bond(i, static_cast<uint16_t>(q)), b.bond_offset[i + 1]) << i << " " << q;
+    // find_bond: each row's entries found where they are, the missing ones (surface rows) not at all,
+    // also with every third bond marked broken (the search must ignore the bit), full and partial rows
+    PdBody marked = b;
+    for (size_t k = 0; k < marked.bond_code.size(); k += 3) marked.bond_code[k] |= kBondBroken;
+    for (const PdBody* body : {&b, static_cast<const PdBody*>(&marked)}) {
+      const PdBody& p = *body;
+      size_t missing = 0, full = 0;
+      for (size_t i = 0; i < p.n; ++i) {
+        full += p.bond_offset[i + 1] - p.bond_offset[i] == p.stencil.size();
+        std::vector<char> in_row(p.stencil.size(), 0);
+        for (uint32_t k = p.bond_offset[i]; k < p.bond_offset[i + 1]; ++k) {
+          const uint16_t q = p.bond_code[k] & ~kBondBroken;
+          in_row[q] = 1;
+          ASSERT_EQ(p.find_bond(i, q), k) << i;
         }
+        for (size_t q = 0; q < p.stencil.size(); ++q)
+          if (!in_row[q]) {
+            ++missing;
+            ASSERT_EQ(p.find_bond(i, static_cast<uint16_t>(q)), p.bond_offset[i + 1]) << i << " " << q;
+          }
+      }
+      EXPECT_GT(missing, 0u);
+      full_rows += full;
     }
-    EXPECT_GT(missing, 0u);
   }
+  EXPECT_GT(full_rows, 0u) << "interior rows are full (find_bond's shortcut)";
   EXPECT_FALSE(build_body(test::scenario(layered_box("pd: {compression: plastic}"))).bond_j.empty()) << "the plastic law keeps them";
   EXPECT_FALSE(build_body(test::scenario(test::box_yaml(10, 7, 6, 1e-3, "gelcoat", "  periodic: [x, y]"))).bond_j.empty())
       << "a periodic body keeps them";
@@ -374,6 +387,96 @@ TEST(BondTiles, SimpleShearGivesTheShearComponentOnly) {
     for (size_t c = 0; c < 6; ++c) ASSERT_NEAR(s1[c * b.n + i], s2[c * b.n + i], 1e-12 * xy) << c << " of " << i;
   }
   EXPECT_GT(interior, 0u);
+}
+
+}  // namespace
+}  // namespace pdlee
+
+namespace pdlee {
+namespace {
+
+// The tiled kernels and observers give the same bits for 1, 2, 3 and 5 threads (ChunkQueue's
+// even-before-odd order, core/chunk_queue.hpp), on bodies long enough for 8 chunks (thin along y,
+// so that the largest index offset, three planes of the numbering, is short): three
+// materials with per-bond factors and the bonded repulsion, the LAMMPS rule (s0 and the smallest
+// stretch written at the partners), and a body periodic along the runs (gathered partners).
+TEST(BondTiles, ThreadCountsGiveTheSameBits) {
+  auto layered = [](const std::string& pd) {
+    return fmt::format(R"({}
+target:
+  shape: {{type: box, min: [0, 0, 0], max: [32 mm, 4 mm, 31 mm]}}
+  spacing: 1 mm
+  horizon: 3.0001 mm
+  layers: [{{material: gelcoat, thickness: 3 mm}}, {{material: csm, thickness: 3 mm}}, {{material: glass_epoxy, thickness: 25 mm}}]
+{}
+time: {{end: 1e-6}}
+)", test::kLaminateMaterials, pd);
+  };
+  struct Case {
+    std::string name, yaml;
+    int kernel;  // 0: capped law, 1: LAMMPS rule
+  };
+  const std::vector<Case> cases = {
+      {"layers, surface correction, bonded contact", layered("pd: {compression: capped, surface_correction: energy}"), 0},
+      {"LAMMPS rule, bonded contact", layered("pd: {failure: lammps, compression: elastic, contact_rule: lammps}"), 1},
+      {"periodic along the runs", test::box_yaml(32, 4, 31, 1e-3, "csm", "  periodic: [x]", "pd: {compression: capped}"), 0},
+  };
+  const int saved = omp_get_max_threads();
+  for (const Case& cs : cases) {
+    PdBody b0 = build_body(test::scenario(cs.yaml));
+    std::mt19937 rng(7);
+    break_some_bonds(b0, rng);
+    const double a = 1.2 * smallest_critical_stretch(b0) * b0.spacing;
+    ShortRangeContact contact(0.9 * b0.spacing, 0.49 * b0.spacing);
+    contact.set_bonded_by_kernel(true, b0.spacing);
+    const BondedContact bonded = contact.bonded();
+    std::vector<std::array<std::vector<double>, 3>> shakes(3);
+    for (auto& s : shakes) {
+      shake(b0, rng, a);
+      s = b0.u;
+    }
+    struct Out {
+      PdBody b;
+      std::vector<double> damage, s6, vm;
+      double energy = 0;
+      uint64_t broken = 0;
+    };
+    auto run = [&](int threads) {
+      omp_set_num_threads(threads);
+      Out o{b0, {}, {}, {}};
+      for (int step = 0; step < 3; ++step) {
+        o.b.u = shakes[step];
+        for (int d = 0; d < 3; ++d) std::fill(o.b.f[d].begin(), o.b.f[d].end(), 0.0);
+        o.broken += cs.kernel == 1 ? bond_forces_lammps(o.b, step > 0, &bonded) : bond_forces(o.b, Compression::Capped, &bonded);
+      }
+      o.energy = observe_bonds(o.b, Compression::Capped, o.damage, o.s6, o.vm);
+      return o;
+    };
+    const Out one = run(1);
+    ASSERT_GE(one.b.tiles.chunk_offset.size() - 1, 8u) << cs.name << ": several chunks";
+    EXPECT_GT(one.broken, 0u) << cs.name;
+    if (cs.name == "periodic along the runs") {
+      EXPECT_FALSE(one.b.tiles.gather_j.empty());
+    }
+    for (int threads : {2, 3, 5}) {
+      const Out o = run(threads);
+      auto same = [&](const std::vector<double>& x, const std::vector<double>& y, const char* what) {
+        ASSERT_EQ(x.size(), y.size());
+        EXPECT_EQ(std::memcmp(x.data(), y.data(), x.size() * sizeof(double)), 0) << cs.name << ", " << threads << " threads: " << what;
+      };
+      for (int d = 0; d < 3; ++d) same(o.b.f[d], one.b.f[d], "forces");
+      same(o.b.released_energy, one.b.released_energy, "released energy");
+      same(o.b.s0, one.b.s0, "s0");
+      same(o.damage, one.damage, "damage");
+      same(o.s6, one.s6, "stress");
+      same(o.vm, one.vm, "von Mises");
+      EXPECT_EQ(o.b.bond_code, one.b.bond_code) << cs.name << ", " << threads << " threads";
+      EXPECT_EQ(o.b.tiles.broken_log, one.b.tiles.broken_log) << cs.name;
+      EXPECT_EQ(o.energy, one.energy) << cs.name;
+      EXPECT_EQ(o.broken, one.broken) << cs.name;
+    }
+  }
+  omp_set_num_threads(saved);
 }
 
 }  // namespace

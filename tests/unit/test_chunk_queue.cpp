@@ -7,8 +7,10 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstring>
 #include <random>
 #include <thread>
+#include <vector>
 
 #include "pdlee/core/chunk_queue.hpp"
 
@@ -44,8 +46,10 @@ TEST(ChunkQueue, ThreadsKeepTheEvenBeforeOddOrder) {
       std::vector<std::atomic<int>> state(n);
       for (auto& s : state) s.store(kNotStarted);
       std::atomic<int> violations{0}, runs{0};
+      std::atomic<int> team{0};
 #pragma omp parallel num_threads(3)
       {
+        if (omp_get_thread_num() == 0) team = omp_get_num_threads();
         std::mt19937 rng(static_cast<unsigned>(1000 * rep + omp_get_thread_num()));
         std::uniform_int_distribution<int> us(0, 200);
         for (size_t c; (c = q.take()) < q.size(); q.done(c)) {
@@ -60,10 +64,39 @@ TEST(ChunkQueue, ThreadsKeepTheEvenBeforeOddOrder) {
           ++runs;
         }
       }
+      ASSERT_EQ(team.load(), 3) << "OpenMP gave fewer threads (OMP_THREAD_LIMIT?)";
       EXPECT_EQ(violations.load(), 0) << "n = " << n;
       EXPECT_EQ(runs.load(), static_cast<int>(n));
     }
   }
+}
+
+// What the kernels need: plain (non-atomic) sums into places of chunk c and c + 1 come out bit for bit
+// as on one thread, whatever the threads and timings (the terms differ in magnitude, so another
+// order of addition would show in the last bits).
+TEST(ChunkQueue, PlainSumsComeOutAsOnOneThread) {
+  constexpr size_t kPer = 64, kChunks = 17;
+  auto run = [&](int threads, unsigned seed) {
+    std::vector<double> sum(kPer * (kChunks + 1));
+    for (size_t k = 0; k < sum.size(); ++k) sum[k] = 0.1 + 1e-3 * double(k);  // (from 0, two terms commute)
+    ChunkQueue q(kChunks);
+#pragma omp parallel num_threads(threads)
+    {
+      std::mt19937 rng(seed + static_cast<unsigned>(omp_get_thread_num()));
+      std::uniform_int_distribution<int> us(0, 100);
+      for (size_t c; (c = q.take()) < q.size(); q.done(c)) {
+        std::this_thread::sleep_for(std::chrono::microseconds(us(rng)));
+        for (size_t k = 0; k < 2 * kPer; ++k) sum[c * kPer + k] += 1.0 / double(3 + 7 * c + k) + (c % 2 ? 1e8 : 0.0);
+      }
+    }
+    return sum;
+  };
+  const std::vector<double> one = run(1, 0);
+  for (int threads : {2, 3, 5})
+    for (unsigned seed = 1; seed <= 5; ++seed) {
+      const std::vector<double> s = run(threads, seed);
+      EXPECT_EQ(std::memcmp(s.data(), one.data(), one.size() * sizeof(double)), 0) << threads << " threads, seed " << seed;
+    }
 }
 
 }  // namespace

@@ -21,9 +21,9 @@ class ChunkQueue {
  public:
   explicit ChunkQueue(size_t nchunk) : done_(new std::atomic<uint8_t>[nchunk]), n_(nchunk) {
     for (size_t c = 0; c < n_; ++c) done_[c].store(0, std::memory_order_relaxed);
-    // The even chunks in order, each odd chunk c right after even chunk c + 3 (two places after its
-    // later neighbour c + 1, which is then mostly done). Each odd chunk comes after both its
-    // neighbours, so a thread never waits for a chunk that no thread has taken.
+    // The even chunks in order, each odd chunk c right after even chunk c + 3 (two or three places
+    // after its later neighbour c + 1, which is then mostly done). Each odd chunk comes after both
+    // its neighbours, so a thread never waits for a chunk that no thread has taken.
     order_.reserve(n_);
     for (size_t e = 0; e < n_ + 6; e += 2) {
       if (e < n_) order_.push_back(static_cast<uint32_t>(e));

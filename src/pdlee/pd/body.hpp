@@ -3,6 +3,7 @@
 // lattice-stencil index per bond, and a material-pair table. Flat arrays only (GPU-ready).
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -105,9 +106,11 @@ struct PdBody {
     return cell_particle[static_cast<size_t>(static_cast<int64_t>(cell_of[i]) + stencil_step[bond_code[k] & ~kBondBroken])];
   }
   std::vector<uint16_t> bond_code;    // stencil index | kBondBroken; a row's codes ascend, each once (pd/contact.hpp relies on it)
-  // The directed bond of stencil entry q in i's row, or bond_offset[i + 1] if i has none: a full row
-  // holds entry q at position q, any other is searched (its codes ascend).
+  // The directed bond of stencil entry q (an index into stencil, without kBondBroken) in i's row,
+  // broken or not, or bond_offset[i + 1] if i has none: a full row holds entry q at position q, any
+  // other is searched (its codes ascend).
   [[nodiscard]] uint32_t find_bond(size_t i, uint16_t q) const {
+    assert(q < stencil.size());
     const uint32_t k0 = bond_offset[i], k1 = bond_offset[i + 1];
     if (k1 - k0 == stencil.size()) return k0 + q;
     const uint16_t* c = bond_code.data();

@@ -6,6 +6,7 @@
 // order, follow the even-before-odd order of ChunkQueue (core/chunk_queue.hpp), so every particle
 // sums its terms in the same order for any number of threads.
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 #include <omp.h>
@@ -114,8 +115,9 @@ void build_bond_tiles(PdBody& b) {
   // Chunks of equal particle counts S >= max_offset + kTile: a boundary lands on the first tile at or
   // after k S, so every chunk holds at least S - (kTile - 1) > max_offset particles and a bond reaches
   // at most into the next chunk; the chunks of one colour (every other one) never write to the same
-  // particle. Their number is a multiple of 4 where the body allows (each colour splits evenly over
-  // two or four threads); it depends on the lattice only.
+  // particle (ChunkQueue). Their number depends on the lattice only; it is a multiple of 4 where the
+  // body allows (kept from the barrier schedule, where each colour split evenly over two or four
+  // threads; without the rounding, 5 / 10 / 20 chunks for the compat cylinders, no faster).
   size_t nchunk = n / (max_offset + kTile);
   nchunk = nchunk >= 4 ? nchunk / 4 * 4 : nchunk >= 2 ? nchunk / 2 * 2 : 1;
   T.chunk_offset.push_back(0);
@@ -172,8 +174,11 @@ uint64_t break_lanes(PdBody& b, const TileCtx& c, size_t e, size_t i0, unsigned 
     b.released_energy[i] += half;
     b.released_energy[j] += half;
     // (a row holds each stencil entry at most once: the code alone finds the bond)
-    for (const auto& [at, code] : {std::pair<size_t, uint16_t>{i, q}, {j, rq}})
-      if (const uint32_t k = b.find_bond(at, code); k < b.bond_offset[at + 1]) b.bond_code[k] |= kBondBroken;
+    for (const auto& [at, code] : {std::pair<size_t, uint16_t>{i, q}, {j, rq}}) {
+      const uint32_t k = b.find_bond(at, code);
+      assert(k < b.bond_offset[at + 1]);  // (the rows hold both copies of every bond)
+      if (k < b.bond_offset[at + 1]) b.bond_code[k] |= kBondBroken;
+    }
     en.mask = static_cast<uint8_t>(en.mask & ~(1u << t));
     // the contact list takes up the pairs whose repulsion this kernel gave (the others it has)
     if (c.pck && c.sd0[q] > 0) c.broken->emplace_back(static_cast<uint32_t>(i), static_cast<uint32_t>(j));
@@ -596,6 +601,7 @@ double observe_bonds(const PdBody& b, Compression law, std::vector<double>& dama
 #endif
   const auto& chunk = T.chunk_offset;
   const size_t nchunk = chunk.size() - 1;
+  static_assert(BondTiles::kColours == 2, "ChunkQueue orders even and odd chunks");
   ChunkQueue queue(nchunk);
 #pragma omp parallel
   for (size_t ch; (ch = queue.take()) < nchunk; queue.done(ch))

@@ -191,7 +191,8 @@ void Simulation::compute_forces(double t, double moved) {
     clock = now;
   };
   double *fx = b.f[0].data(), *fy = b.f[1].data(), *fz = b.f[2].data();
-#pragma omp parallel for simd schedule(static) if (parallel : b.n >= kParallelMinParticles)  // (the integrator's partition: each thread clears what it streams)
+  // (from kParallelMinParticles on, the integrator's partition: each thread clears what it streams)
+#pragma omp parallel for simd schedule(static) if (parallel : b.n >= kParallelMinParticles)
   for (size_t i = 0; i < b.n; ++i) fx[i] = fy[i] = fz[i] = 0.0;
   const BondedContact bonded = contact_.bonded();
   const BondedContact* by_kernel = contact_.bonded_by_kernel() ? &bonded : nullptr;
