@@ -509,12 +509,13 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact) {
     return u ? tile_forces<R, false, true>(b, ctx, t) : tile_forces<R, false, false>(b, ctx, t);
   };
   static_assert(BondTiles::kColours == 2, "ChunkQueue orders even and odd chunks");
-  ChunkQueue queue(nchunk);
+  ChunkQueue queue(nchunk, static_cast<size_t>(nthreads));
 #pragma omp parallel num_threads(nthreads) reduction(+ : broken)
   {
+    const size_t me = static_cast<size_t>(omp_get_thread_num());
     TileCtx mine = c;
-    mine.broken = &logs[omp_get_thread_num()];
-    for (size_t ch; (ch = queue.take()) < nchunk; queue.done(ch))
+    mine.broken = &logs[me];
+    for (size_t ch; (ch = queue.take(me)) < nchunk; queue.done(ch))
       for (size_t t = chunk[ch]; t < chunk[ch + 1]; ++t) broken += tile(mine, t);
   }
   auto& log = b.tiles.broken_log;
@@ -602,10 +603,14 @@ double observe_bonds(const PdBody& b, Compression law, std::vector<double>& dama
   const auto& chunk = T.chunk_offset;
   const size_t nchunk = chunk.size() - 1;
   static_assert(BondTiles::kColours == 2, "ChunkQueue orders even and odd chunks");
-  ChunkQueue queue(nchunk);
-#pragma omp parallel
-  for (size_t ch; (ch = queue.take()) < nchunk; queue.done(ch))
-    for (size_t t = chunk[ch]; t < chunk[ch + 1]; ++t) tile(t);
+  const int nthreads = omp_get_max_threads();
+  ChunkQueue queue(nchunk, static_cast<size_t>(nthreads));
+#pragma omp parallel num_threads(nthreads)
+  {
+    const size_t me = static_cast<size_t>(omp_get_thread_num());
+    for (size_t ch; (ch = queue.take(me)) < nchunk; queue.done(ch))
+      for (size_t t = chunk[ch]; t < chunk[ch + 1]; ++t) tile(t);
+  }
   const double energy = deterministic_sum(n, [&](size_t i) { return vm[i]; });
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < n; ++i) {

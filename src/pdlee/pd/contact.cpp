@@ -283,7 +283,7 @@ template <bool Periodic, bool Lammps>
 void ShortRangeContact::add_forces(PdBody& b) const {
   const double *X = b.X[0].data(), *Y = b.X[1].data(), *Z = b.X[2].data();
   const double *ux = b.u[0].data(), *uy = b.u[1].data(), *uz = b.u[2].data();
-#pragma omp parallel for schedule(static, 256)
+#pragma omp parallel for schedule(static)
   for (size_t i = 0; i < b.n; ++i) {
     if (offset_[i] == offset_[i + 1]) continue;  // (most rows, when the bond kernel has the bonded pairs)
     double ax = 0, ay = 0, az = 0;
