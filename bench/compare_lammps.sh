@@ -7,9 +7,10 @@
 # Each figure is the median of REPEATS runs of the whole run loop; ns per directed bond-step =
 # loop time / (directed bonds x steps). Prints a markdown table.
 #   bench/compare_lammps.sh [REPEATS]      default 3 (about 10 minutes); 1 for a quick look
-# Last lines: the 2-thread speed-up of each code (1 and 2 threads alternate within each repeat), from
+# Then: the 2-thread speed-up of each code (1 and 2 threads alternate within each repeat), from
 # the medians and from the fastest runs. On a shared VM interference only ever slows a run down, so
 # the fastest of the repeats is the code's own speed-up; the median is what a run typically sees.
+# Last: the peak RSS of the one-thread / one-rank runs (GNU time, median), side by side.
 # shellcheck disable=SC2086  # (the lists of numbers are split into arguments on purpose)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -31,25 +32,29 @@ echo "| problem | threads / ranks | LAMMPS ns/bond-step | pdlee compat ns/bond-s
 echo "|---|---|---|---|---|---|---|"
 scaling=()
 fastest=()
+memory=()
 for c in "${cases[@]}"; do
   read -r name R H N scen <<<"$c"
-  declare -A ns=()
+  declare -A ns=() rss=()
   # 1 and 2 threads alternate within each repeat, so that a slow spell of one core (common on a
   # shared machine) falls on both and the 2-against-1 ratios stay fair
   for _ in $(seq "$REPEATS"); do
     for threads in 1 2; do
-      ( cd "$tmp" && OMP_NUM_THREADS=1 mpirun --allow-run-as-root --oversubscribe -np "$threads" \
+      # (GNU time's peak RSS of mpirun is that of its largest descendant, the one rank at 1)
+      ( cd "$tmp" && OMP_NUM_THREADS=1 /usr/bin/time -f %M -o rss mpirun --allow-run-as-root --oversubscribe -np "$threads" \
           lmp -in "$OLDPWD/bench/lammps/in.peri.pmb.measured" -var R "$R" -var H "$H" -var N "$N" -log lmp.log >/dev/null )
+      rss[lmp$threads]+=" $(cat "$tmp/rss")"
       loop=$(awk '/^Loop time/{print $4}' "$tmp/lmp.log")
       bonds=$(awk '/total # of bonds/{print $NF}' "$tmp/lmp.log" | tail -1)
       ns[lmp$threads]+=" $(/usr/bin/python3 -c "print($loop * 1e9 / ($bonds * $N))")"
       for mode in compat own; do
         extra=()
         [[ $mode == own ]] && extra=(--set pd.failure=critical_stretch --set pd.contact_rule=uniform)
-        OMP_NUM_THREADS=$threads build/pdlee run "$scen" -o "$tmp/pd" -q --no-images --threads "$threads" \
+        OMP_NUM_THREADS=$threads /usr/bin/time -f %M -o "$tmp/rss" build/pdlee run "$scen" -o "$tmp/pd" -q --no-images --threads "$threads" \
             --set output.snapshots=false --set output.timeseries_interval=100000 "${extra[@]}" \
             --set "time.end=$(/usr/bin/python3 -c "print($N*1e-7)")"
         ns[$mode$threads]+=" $(/usr/bin/python3 -c "import json; s=json.load(open('$tmp/pd/summary.json')); print(s['timing']['ns_per_bond_step'])")"
+        rss[$mode$threads]+=" $(cat "$tmp/rss")"
       done
     done
   done
@@ -59,8 +64,13 @@ for c in "${cases[@]}"; do
   done
   scaling+=("$name: LAMMPS $(speedup median lmp)x, compat $(speedup median compat)x, own $(speedup median own)x;")
   fastest+=("$name: LAMMPS $(speedup best lmp)x, compat $(speedup best compat)x, own $(speedup best own)x;")
-  unset ns
+  memory+=("$(/usr/bin/python3 -c "l, p, o = $(median ${rss[lmp1]}), $(median ${rss[compat1]}), $(median ${rss[own1]}); print(f'| $name | {l/1024:.1f} MB | {p/1024:.1f} MB ({p/l:.3f}) | {o/1024:.1f} MB ({o/l:.3f}) |')")")
+  unset ns rss
 done
 echo
 echo "2 threads/ranks against 1 (ratio of the medians): ${scaling[*]}"
 echo "2 threads/ranks against 1 (ratio of the fastest of $REPEATS): ${fastest[*]}"
+echo
+echo "| problem | peak RSS, LAMMPS 1 rank | pdlee compat, 1 thread (of LAMMPS) | pdlee own, 1 thread (of LAMMPS) |"
+echo "|---|---|---|---|"
+printf '%s\n' "${memory[@]}"
