@@ -10,7 +10,8 @@
 # Then: the 2-thread speed-up of each code (1 and 2 threads alternate within each repeat), from
 # the medians and from the fastest runs. On a shared VM interference only ever slows a run down, so
 # the fastest of the repeats is the code's own speed-up; the median is what a run typically sees.
-# Last: the peak RSS of the one-thread / one-rank runs (GNU time, median), side by side.
+# Last: the peak RSS of the one-thread / one-rank runs (GNU time, median), side by side. Every run
+# goes to results/compare_lammps.csv, and bench/plot_compare.py draws results/compare_lammps.png.
 # shellcheck disable=SC2086  # (the lists of numbers are split into arguments on purpose)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -19,6 +20,9 @@ command -v lmp >/dev/null || { echo "LAMMPS not found: scripts/install-deps --wi
 cmake --build build -j"$(nproc)" --target pdlee >/dev/null
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
+mkdir -p results
+csv=results/compare_lammps.csv  # every run (the picture's data)
+echo "problem,code,threads,ns_per_bond_step,peak_rss_kb" >"$csv"
 median() { /usr/bin/python3 -c "import statistics,sys; print(statistics.median(float(x) for x in sys.argv[1:]))" "$@"; }
 best() { /usr/bin/python3 -c "import sys; print(min(float(x) for x in sys.argv[1:]))" "$@"; }
 speedup() {  # speedup STAT KEY: ns per bond-step, 1 thread over 2
@@ -47,6 +51,7 @@ for c in "${cases[@]}"; do
       loop=$(awk '/^Loop time/{print $4}' "$tmp/lmp.log")
       bonds=$(awk '/total # of bonds/{print $NF}' "$tmp/lmp.log" | tail -1)
       ns[lmp$threads]+=" $(/usr/bin/python3 -c "print($loop * 1e9 / ($bonds * $N))")"
+      echo "$name,lammps,$threads,${ns[lmp$threads]##* },$(cat "$tmp/rss")" >>"$csv"
       for mode in compat own; do
         extra=()
         [[ $mode == own ]] && extra=(--set pd.failure=critical_stretch --set pd.contact_rule=uniform)
@@ -55,6 +60,7 @@ for c in "${cases[@]}"; do
             --set "time.end=$(/usr/bin/python3 -c "print($N*1e-7)")"
         ns[$mode$threads]+=" $(/usr/bin/python3 -c "import json; s=json.load(open('$tmp/pd/summary.json')); print(s['timing']['ns_per_bond_step'])")"
         rss[$mode$threads]+=" $(cat "$tmp/rss")"
+        echo "$name,$mode,$threads,${ns[$mode$threads]##* },$(cat "$tmp/rss")" >>"$csv"
       done
     done
   done
@@ -74,3 +80,6 @@ echo
 echo "| problem | peak RSS, LAMMPS 1 rank | pdlee compat, 1 thread (of LAMMPS) | pdlee own, 1 thread (of LAMMPS) |"
 echo "|---|---|---|---|"
 printf '%s\n' "${memory[@]}"
+/usr/bin/python3 bench/plot_compare.py "$csv" results/compare_lammps.png
+echo
+echo "Every run: $csv; picture: results/compare_lammps.png"
