@@ -18,16 +18,19 @@
 namespace pdlee {
 namespace {
 
-std::string layered_box(const std::string& top = "") {
+// Three layers (3 mm gelcoat, 3 mm CSM, the rest glass/epoxy) in a box of nx x ny x nz cells of 1 mm.
+// top goes at the top level (pd: ...), target_extra inside `target:` (indent two spaces).
+std::string layered_box(const std::string& top = "", const std::string& target_extra = "", int nx = 11, int ny = 9, int nz = 10) {
   return fmt::format(R"({}
 target:
-  shape: {{type: box, min: [0, 0, 0], max: [11 mm, 9 mm, 10 mm]}}
+  shape: {{type: box, min: [0, 0, 0], max: [{} mm, {} mm, {} mm]}}
   spacing: 1 mm
   horizon: 3.0001 mm
-  layers: [{{material: gelcoat, thickness: 3 mm}}, {{material: csm, thickness: 3 mm}}, {{material: glass_epoxy, thickness: 4 mm}}]
+  layers: [{{material: gelcoat, thickness: 3 mm}}, {{material: csm, thickness: 3 mm}}, {{material: glass_epoxy, thickness: {} mm}}]
+{}
 {}
 time: {{end: 1e-6}}
-)", test::kLaminateMaterials, top);
+)", test::kLaminateMaterials, nx, ny, nz, nz - 6, target_extra, top);
 }
 
 double smallest_critical_stretch(const PdBody& b) {
@@ -239,16 +242,7 @@ TEST(BondTiles, ObserversMatchTheRows) {
   }
   // partners across a periodic wrap (gathered): one material, and three layers with the capped law
   // and per-bond factors (tiles across an interface gather the partners' materials too)
-  const std::string layered_periodic = fmt::format(R"({}
-target:
-  shape: {{type: box, min: [0, 0, 0], max: [11 mm, 9 mm, 10 mm]}}
-  spacing: 1 mm
-  horizon: 3.0001 mm
-  periodic: [x, y]
-  layers: [{{material: gelcoat, thickness: 3 mm}}, {{material: csm, thickness: 3 mm}}, {{material: glass_epoxy, thickness: 4 mm}}]
-pd: {{compression: capped, surface_correction: energy}}
-time: {{end: 1e-6}}
-)", test::kLaminateMaterials);
+  const std::string layered_periodic = layered_box("pd: {compression: capped, surface_correction: energy}", "  periodic: [x, y]");
   for (const auto& [yaml, law] : {std::pair{test::box_yaml(10, 7, 6, 1e-3, "gelcoat", "  periodic: [x, y]"), Compression::Elastic},
                                   std::pair{layered_periodic, Compression::Capped}}) {
     PdBody p = build_body(test::scenario(yaml));
@@ -401,24 +395,13 @@ namespace {
 // materials with per-bond factors and the bonded repulsion, the LAMMPS rule (s0 and the smallest
 // stretch written at the partners), and a body periodic along the runs (gathered partners).
 TEST(BondTiles, ThreadCountsGiveTheSameBits) {
-  auto layered = [](const std::string& pd) {
-    return fmt::format(R"({}
-target:
-  shape: {{type: box, min: [0, 0, 0], max: [32 mm, 4 mm, 31 mm]}}
-  spacing: 1 mm
-  horizon: 3.0001 mm
-  layers: [{{material: gelcoat, thickness: 3 mm}}, {{material: csm, thickness: 3 mm}}, {{material: glass_epoxy, thickness: 25 mm}}]
-{}
-time: {{end: 1e-6}}
-)", test::kLaminateMaterials, pd);
-  };
   struct Case {
     std::string name, yaml;
     int kernel;  // 0: capped law, 1: LAMMPS rule
   };
   const std::vector<Case> cases = {
-      {"layers, surface correction, bonded contact", layered("pd: {compression: capped, surface_correction: energy}"), 0},
-      {"LAMMPS rule, bonded contact", layered("pd: {failure: lammps, compression: elastic, contact_rule: lammps}"), 1},
+      {"layers, surface correction, bonded contact", layered_box("pd: {compression: capped, surface_correction: energy}", "", 32, 4, 31), 0},
+      {"LAMMPS rule, bonded contact", layered_box("pd: {failure: lammps, compression: elastic, contact_rule: lammps}", "", 32, 4, 31), 1},
       {"periodic along the runs", test::box_yaml(32, 4, 31, 1e-3, "csm", "  periodic: [x]", "pd: {compression: capped}"), 0},
   };
   const int saved = omp_get_max_threads();

@@ -209,8 +209,24 @@ inline void store_j(__mmask8 m, double* p, const TileEntry& en, __m256i idx, __m
   else _mm512_mask_storeu_pd(p + en.j, m, v);
 }
 
-// What the force and the observer kernels share per entry (their contexts, TileCtx and ObsCtx, name
-// the same fields): the partners' indices where gathered, and the lanes' bond vectors, Eq. 4 (the
+// What the force and the observer kernels share (their contexts, TileCtx and ObsCtx, name the same
+// fields). Per tile: its first particle, its lanes, their displacements and materials, and the pair
+// index of the first particle's material with itself.
+struct TileStart {
+  size_t i0;
+  __mmask8 lanes;
+  __m512d xi, yi, zi;
+  __m256i mi;
+  size_t p0;
+};
+template <class Ctx>
+inline TileStart tile_start(const BondTiles& T, const Ctx& c, size_t tile) {
+  const size_t i0 = T.tile_i0[tile];
+  const auto lanes = static_cast<__mmask8>((1u << T.tile_lanes[tile]) - 1u);
+  return {i0, lanes, _mm512_maskz_loadu_pd(lanes, c.ux + i0), _mm512_maskz_loadu_pd(lanes, c.uy + i0), _mm512_maskz_loadu_pd(lanes, c.uz + i0),
+          _mm256_maskz_loadu_epi32(lanes, c.mat + i0), size_t(c.mat[i0]) * c.nm + c.mat[i0]};
+}
+// Per entry: the partners' indices where gathered, and the lanes' bond vectors, Eq. 4 (the
 // reference vector plus the displacement difference).
 struct EntryBonds {
   __m256i idx;
@@ -242,13 +258,8 @@ inline __m256i entry_pairs(const Ctx& c, const TileEntry& en, __mmask8 m, __m256
 template <Rule R, bool PerBond, bool Uniform>
 uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
   const BondTiles& T = b.tiles;
-  const size_t i0 = T.tile_i0[tile];
-  const __mmask8 lanes = static_cast<__mmask8>((1u << T.tile_lanes[tile]) - 1u);
+  const auto [i0, lanes, xi, yi, zi, mi, p0] = tile_start(T, c, tile);
   const __m512d zero = _mm512_setzero_pd();
-  const __m512d xi = _mm512_maskz_loadu_pd(lanes, c.ux + i0), yi = _mm512_maskz_loadu_pd(lanes, c.uy + i0),
-                zi = _mm512_maskz_loadu_pd(lanes, c.uz + i0);
-  const __m256i mi = _mm256_maskz_loadu_epi32(lanes, c.mat + i0);
-  const size_t p0 = size_t(c.mat[i0]) * c.nm + c.mat[i0];
   const __m512d ccvv = _mm512_set1_pd(c.pcvv[p0]), csc = _mm512_set1_pd(c.psc[p0]), cys = _mm512_set1_pd(c.pys[p0]);
   __m512d s0i = zero, smin_i = _mm512_set1_pd(std::numeric_limits<double>::infinity());
   if constexpr (R == Rule::Lammps) s0i = _mm512_maskz_loadu_pd(lanes, c.s0 + i0);
@@ -406,13 +417,8 @@ struct ObsCtx {
 // memory, below), partners' in place.
 template <bool Capped, bool PerBond, bool Uniform>
 void tile_observe(const BondTiles& T, const ObsCtx& c, size_t tile) {
-  const size_t i0 = T.tile_i0[tile];
-  const __mmask8 lanes = static_cast<__mmask8>((1u << T.tile_lanes[tile]) - 1u);
-  const __m512d zero = _mm512_setzero_pd();
-  const __m512d xi = _mm512_maskz_loadu_pd(lanes, c.ux + i0), yi = _mm512_maskz_loadu_pd(lanes, c.uy + i0),
-                zi = _mm512_maskz_loadu_pd(lanes, c.uz + i0), vi = _mm512_maskz_loadu_pd(lanes, c.vol + i0);
-  const __m256i mi = _mm256_maskz_loadu_epi32(lanes, c.mat + i0);
-  const size_t p0 = size_t(c.mat[i0]) * c.nm + c.mat[i0];
+  const auto [i0, lanes, xi, yi, zi, mi, p0] = tile_start(T, c, tile);
+  const __m512d zero = _mm512_setzero_pd(), vi = _mm512_maskz_loadu_pd(lanes, c.vol + i0);
   const __m512d ccvv = _mm512_set1_pd(c.pcvv[p0]), cys = _mm512_set1_pd(c.pys[p0]), half = _mm512_set1_pd(0.5);
   __m512d a[7];
   for (auto& v : a) v = zero;
