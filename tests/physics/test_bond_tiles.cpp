@@ -397,12 +397,13 @@ namespace {
 TEST(BondTiles, ThreadCountsGiveTheSameBits) {
   struct Case {
     std::string name, yaml;
-    int kernel;  // 0: capped law, 1: LAMMPS rule
+    bool lammps;    // the LAMMPS rule, else the capped law
+    bool periodic;  // gathered partners expected
   };
   const std::vector<Case> cases = {
-      {"layers, surface correction, bonded contact", layered_box("pd: {compression: capped, surface_correction: energy}", "", 32, 4, 31), 0},
-      {"LAMMPS rule, bonded contact", layered_box("pd: {failure: lammps, compression: elastic, contact_rule: lammps}", "", 32, 4, 31), 1},
-      {"periodic along the runs", test::box_yaml(32, 4, 31, 1e-3, "csm", "  periodic: [x]", "pd: {compression: capped}"), 0},
+      {"layers, surface correction, bonded contact", layered_box("pd: {compression: capped, surface_correction: energy}", "", 32, 4, 31), false, false},
+      {"LAMMPS rule, bonded contact", layered_box("pd: {failure: lammps, compression: elastic, contact_rule: lammps}", "", 32, 4, 31), true, false},
+      {"periodic along the runs", test::box_yaml(32, 4, 31, 1e-3, "csm", "  periodic: [x]", "pd: {compression: capped}"), false, true},
   };
   const int saved = omp_get_max_threads();
   for (const Case& cs : cases) {
@@ -430,7 +431,7 @@ TEST(BondTiles, ThreadCountsGiveTheSameBits) {
       for (int step = 0; step < 3; ++step) {
         o.b.u = shakes[step];
         for (int d = 0; d < 3; ++d) std::fill(o.b.f[d].begin(), o.b.f[d].end(), 0.0);
-        o.broken += cs.kernel == 1 ? bond_forces_lammps(o.b, step > 0, &bonded) : bond_forces(o.b, Compression::Capped, &bonded);
+        o.broken += cs.lammps ? bond_forces_lammps(o.b, step > 0, &bonded) : bond_forces(o.b, Compression::Capped, &bonded);
       }
       o.energy = observe_bonds(o.b, Compression::Capped, o.damage, o.s6, o.vm);
       return o;
@@ -438,11 +439,15 @@ TEST(BondTiles, ThreadCountsGiveTheSameBits) {
     const Out one = run(1);
     ASSERT_GE(one.b.tiles.chunk_offset.size() - 1, 8u) << cs.name << ": several chunks";
     EXPECT_GT(one.broken, 0u) << cs.name;
-    if (cs.name == "periodic along the runs") {
+    if (cs.periodic) {
       EXPECT_FALSE(one.b.tiles.gather_j.empty());
     }
     for (int threads : {2, 3, 5}) {
       const Out o = run(threads);
+      int team = 0;
+#pragma omp parallel
+      if (omp_get_thread_num() == 0) team = omp_get_num_threads();
+      ASSERT_EQ(team, threads) << "OpenMP gave fewer threads (OMP_THREAD_LIMIT?)";
       auto same = [&](const std::vector<double>& x, const std::vector<double>& y, const char* what) {
         ASSERT_EQ(x.size(), y.size());
         EXPECT_EQ(std::memcmp(x.data(), y.data(), x.size() * sizeof(double)), 0) << cs.name << ", " << threads << " threads: " << what;

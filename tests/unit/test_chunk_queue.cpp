@@ -38,7 +38,7 @@ TEST(ChunkQueue, EveryThreadVisitsEveryChunkOnceEachOddOneAfterItsNeighbours) {
           }
         }
         // each thread starts in its own share of the chunks (near t n / threads)
-        EXPECT_LE(order[0] / 2, (t * n / threads) / 2 + 1) << "n = " << n << ", thread " << t;
+        EXPECT_EQ(order[0], 2 * ((t * n / threads) / 2)) << "n = " << n << ", thread " << t;
       }
     }
 }

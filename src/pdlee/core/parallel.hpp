@@ -7,12 +7,6 @@
 
 namespace pdlee {
 
-// Particles below which clearing the forces runs on one thread: starting a parallel region costs
-// about 2.5 us on this machine's two cores, more than clearing 3.5k particles (measured: the 3.5k
-// compat case). The kicks stay parallel at every size: on one thread they were no faster there,
-// since the other core wrote half the forces.
-constexpr size_t kParallelMinParticles = 16384;
-
 template <class F>
 double deterministic_sum(size_t n, F&& term) {
   constexpr size_t kBlock = 4096;

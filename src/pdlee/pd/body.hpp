@@ -51,11 +51,9 @@ struct TileEntry {
 };
 // Tiles: runs of consecutive particles along the fastest lattice axis, cut into pieces of kTile;
 // chunks: consecutive tiles spanning at least the largest owned index offset, so a chunk writes only
-// to itself and the next one; chunk c has colour c % kColours, and a chunk of the second colour runs
-// once its two neighbours of the first are done (pd/bond_tiles.cpp, ChunkQueue: deterministic for
-// any number of threads).
+// to itself and the next one; an odd chunk runs once its two even neighbours are done
+// (core/chunk_queue.hpp: deterministic for any number of threads).
 struct BondTiles {
-  static constexpr size_t kColours = 2;
   bool built = false;
   uint64_t generation = 0;             // counts the builds (the contact list rebuilds on a new one)
   std::vector<uint32_t> tile_i0;       // first particle of each tile
@@ -106,16 +104,20 @@ struct PdBody {
     return cell_particle[static_cast<size_t>(static_cast<int64_t>(cell_of[i]) + stencil_step[bond_code[k] & ~kBondBroken])];
   }
   std::vector<uint16_t> bond_code;    // stencil index | kBondBroken; a row's codes ascend, each once (pd/contact.hpp relies on it)
-  // The directed bond of stencil entry q (an index into stencil, without kBondBroken) in i's row,
-  // broken or not, or bond_offset[i + 1] if i has none: a full row holds entry q at position q, any
-  // other is searched (its codes ascend).
-  [[nodiscard]] uint32_t find_bond(size_t i, uint16_t q) const {
+  // The first directed bond of i's row whose stencil entry is q or later (q: an index into stencil,
+  // without kBondBroken; broken bonds count): a full row holds entry q at position q, any other is
+  // searched (its codes ascend).
+  [[nodiscard]] uint32_t first_bond_from(size_t i, uint16_t q) const {
     assert(q < stencil.size());
     const uint32_t k0 = bond_offset[i], k1 = bond_offset[i + 1];
     if (k1 - k0 == stencil.size()) return k0 + q;
     const uint16_t* c = bond_code.data();
-    const uint16_t* k = std::partition_point(c + k0, c + k1, [q](uint16_t code) { return (code & ~kBondBroken) < q; });
-    return k != c + k1 && (*k & ~kBondBroken) == q ? static_cast<uint32_t>(k - c) : k1;
+    return static_cast<uint32_t>(std::partition_point(c + k0, c + k1, [q](uint16_t code) { return (code & ~kBondBroken) < q; }) - c);
+  }
+  // The directed bond of stencil entry q in i's row, broken or not, or bond_offset[i + 1] if i has none.
+  [[nodiscard]] uint32_t find_bond(size_t i, uint16_t q) const {
+    const uint32_t k = first_bond_from(i, q), k1 = bond_offset[i + 1];
+    return k < k1 && (bond_code[k] & ~kBondBroken) == q ? k : k1;
   }
   std::vector<float> bond_scale;      // partial volume x surface correction
   bool per_bond_scale = false;        // false: bond_scale equals the stencil's volume factor

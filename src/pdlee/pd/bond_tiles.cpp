@@ -114,8 +114,8 @@ void build_bond_tiles(PdBody& b) {
   }
   // Chunks of equal particle counts S >= max_offset + kTile: a boundary lands on the first tile at or
   // after k S, so every chunk holds at least S - (kTile - 1) > max_offset particles and a bond reaches
-  // at most into the next chunk; the chunks of one colour (every other one) never write to the same
-  // particle (ChunkQueue). Their number depends on the lattice only; it is a multiple of 4 where the
+  // at most into the next chunk; every other chunk never writes to the same particle
+  // (ChunkQueue). Their number depends on the lattice only; it is a multiple of 4 where the
   // body allows (kept from the barrier schedule, where each colour split evenly over two or four
   // threads; without the rounding, 5 / 10 / 20 chunks for the compat cylinders, no faster).
   size_t nchunk = n / (max_offset + kTile);
@@ -514,7 +514,6 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact) {
     if (b.per_bond_scale) return u ? tile_forces<R, true, true>(b, ctx, t) : tile_forces<R, true, false>(b, ctx, t);
     return u ? tile_forces<R, false, true>(b, ctx, t) : tile_forces<R, false, false>(b, ctx, t);
   };
-  static_assert(BondTiles::kColours == 2, "ChunkQueue orders even and odd chunks");
   ChunkQueue queue(nchunk, static_cast<size_t>(nthreads));
 #pragma omp parallel num_threads(nthreads) reduction(+ : broken)
   {
@@ -608,7 +607,6 @@ double observe_bonds(const PdBody& b, Compression law, std::vector<double>& dama
 #endif
   const auto& chunk = T.chunk_offset;
   const size_t nchunk = chunk.size() - 1;
-  static_assert(BondTiles::kColours == 2, "ChunkQueue orders even and odd chunks");
   const int nthreads = omp_get_max_threads();
   ChunkQueue queue(nchunk, static_cast<size_t>(nthreads));
 #pragma omp parallel num_threads(nthreads)

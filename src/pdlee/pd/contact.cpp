@@ -35,15 +35,14 @@ void ShortRangeContact::build(const PdBody& b) {
   drift_ = 0;
   broken_since_build_.clear();
   tiles_generation_ = b.tiles.generation;
-  if (bonded_by_kernel_ && near_flag_.size() != b.stencil.size()) {  // (first build, or another body)
-    near_.clear();
-    near_flag_.assign(b.stencil.size(), 0);
-    for (size_t q = 0; q < b.stencil.size(); ++q)
-      if (b.stencil[q].r0 <= bonded_reach_) {
-        near_.push_back(static_cast<uint16_t>(q));
-        near_flag_[q] = 1;
-      }
-  }
+  // the stencil entries within the bonded reach, from this body's stencil (O(stencil), per build)
+  near_.clear();
+  near_flag_.assign(b.stencil.size(), 0);
+  for (size_t q = 0; bonded_by_kernel_ && q < b.stencil.size(); ++q)
+    if (b.stencil[q].r0 <= bonded_reach_) {
+      near_.push_back(static_cast<uint16_t>(q));
+      near_flag_[q] = 1;
+    }
   const size_t n = b.n;
   const double cut = distance_ + skin_, cut2 = cut * cut;
   // The current positions, wrapped into a periodic box, and their bounding box. (Scratch arrays
@@ -283,6 +282,9 @@ template <bool Periodic, bool Lammps>
 void ShortRangeContact::add_forces(PdBody& b) const {
   const double *X = b.X[0].data(), *Y = b.X[1].data(), *Z = b.X[2].data();
   const double *ux = b.u[0].data(), *uy = b.u[1].data(), *uz = b.u[2].data();
+  // (the integrator's static partition, so each thread reads the positions its core holds; blocks
+  // of 256 dealt out in turn, which would share out rows clustered at a crack better, were slower
+  // in both the fragmenting 3.5k case and the blade impact: 0.115 against 0.104 s, 0.235 against 0.146 s)
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < b.n; ++i) {
     if (offset_[i] == offset_[i + 1]) continue;  // (most rows, when the bond kernel has the bonded pairs)

@@ -37,9 +37,7 @@ class ShortRangeContact {
   void set_bonded_by_kernel(bool on, double spacing) {
     bonded_by_kernel_ = on;
     bonded_reach_ = 1.75 * spacing;  // the nearest 26 neighbours (|n| <= sqrt 3)
-    near_.clear();  // (the reach may have changed)
-    near_flag_.clear();
-    offset_.clear();  // rebuild
+    offset_.clear();  // rebuild (with the near-bond tables of this reach)
   }
   [[nodiscard]] bool bonded_by_kernel() const { return bonded_by_kernel_; }
   [[nodiscard]] double bonded_reach() const { return bonded_reach_; }
@@ -72,16 +70,15 @@ class ShortRangeContact {
       return;
     }
     // a row lists its bonds in stencil order: the near ones lie between the first and last near entry
-    const uint16_t lo = near_.front(), hi = near_.back();
-    auto k = static_cast<uint32_t>(std::partition_point(code + k0, code + k1, [&](uint16_t c) { return (c & ~kBondBroken) < lo; }) - code);
-    for (; k < k1 && (code[k] & ~kBondBroken) <= hi; ++k)
+    const uint16_t hi = near_.back();
+    for (uint32_t k = b.first_bond_from(i, near_.front()); k < k1 && (code[k] & ~kBondBroken) <= hi; ++k)
       if (!(code[k] & kBondBroken) && near_flag_[code[k]]) f(k);
   }
   double distance_ = 0, skin_ = 0;  // distance_: the largest contact distance of any pair
   bool lammps_ = false, bonded_by_kernel_ = false;
   double bonded_reach_ = 0;
   std::vector<uint16_t> near_;      // stencil entries within the bonded reach, ascending
-  std::vector<uint8_t> near_flag_;  // per stencil entry: 1 if within it (both set by the first build)
+  std::vector<uint8_t> near_flag_;  // per stencil entry: 1 if within it (both set by each build)
   uint64_t tiles_generation_ = 0;  // b.tiles.generation at the last build
   // the pairs whose bond broke since the last build (bonded_by_kernel), i < j, sorted
   std::vector<std::pair<uint32_t, uint32_t>> broken_since_build_;

@@ -7,7 +7,6 @@
 #include <cmath>
 #include <numbers>
 
-#include "pdlee/core/parallel.hpp"
 #include "pdlee/dem/aim.hpp"
 #include "pdlee/dem/hertz_normal.hpp"
 #include "pdlee/geometry/regions.hpp"
@@ -191,8 +190,12 @@ void Simulation::compute_forces(double t, double moved) {
     clock = now;
   };
   double *fx = b.f[0].data(), *fy = b.f[1].data(), *fz = b.f[2].data();
-  // (from kParallelMinParticles on, the integrator's partition: each thread clears what it streams)
-#pragma omp parallel for simd schedule(static) if (parallel : b.n >= kParallelMinParticles)
+  // Below kParallelMin particles on one thread: starting a parallel region costs about 2.5 us on
+  // this machine's two cores, more than clearing 3.5k particles (the kicks stay parallel: on one
+  // thread they were no faster there, since the other core wrote half the forces). From it on, the
+  // integrator's partition: each thread clears what it streams.
+  constexpr size_t kParallelMin = 16384;
+#pragma omp parallel for simd schedule(static) if (parallel : b.n >= kParallelMin)
   for (size_t i = 0; i < b.n; ++i) fx[i] = fy[i] = fz[i] = 0.0;
   const BondedContact bonded = contact_.bonded();
   const BondedContact* by_kernel = contact_.bonded_by_kernel() ? &bonded : nullptr;
