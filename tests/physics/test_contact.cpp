@@ -187,6 +187,41 @@ TEST(Contact, CandidateListMissesNoPairAndTheSkinChangesNothing) {
   EXPECT_NEAR(ShortRangeContact::lattice_skin(1.35), std::sqrt(3.0) - 0.02 - 1.35, 1e-15);  // LAMMPS: 18
 }
 
+// The list is rebuilt when two particles may have come closer by the skin: a body that moves as a
+// whole (here: every particle 0.06 spacings a step along x, with a little noise, and one half
+// pushed on into the other) needs no rebuild for its common motion, and the repulsion still equals
+// the brute-force sum at every step.
+TEST(Contact, CommonMotionNeedsNoRebuild) {
+  PdBody b = build_body(test::scenario(test::box_yaml(6, 4, 4, 1e-3, "gelcoat", "", "pd: {contact_distance: 0.9}", "1.5001 dx")));
+  const double d0 = 0.9 * b.spacing, skin = ShortRangeContact::lattice_skin(0.9) * b.spacing;
+  ShortRangeContact c(d0, skin);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> N(0.0, 0.002 * b.spacing);
+  double largest = 0;  // the largest displacement since the start
+  size_t touching = 0;
+  for (int step = 0; step < 40; ++step) {
+    for (size_t i = 0; i < b.n; ++i) {
+      b.u[0][i] += 0.06 * b.spacing + N(rng) + (b.X[0][i] > 0.5 * (b.X[0].front() + b.X[0].back()) ? -0.015 * b.spacing : 0.0);
+      b.u[1][i] += N(rng);
+      b.u[2][i] += N(rng);
+      largest = std::max(largest, std::hypot(b.u[0][i], b.u[1][i], b.u[2][i]));
+    }
+    PdBody p = b;
+    for (int d = 0; d < 3; ++d) std::fill(p.f[d].begin(), p.f[d].end(), 0.0);
+    c.compute(p);
+    const auto ref = brute_force_repulsion(b, d0);
+    for (int d = 0; d < 3; ++d) ASSERT_EQ(p.f[d], ref[d]) << "step " << step;
+    for (double v : ref[0]) touching += v != 0;
+  }
+  EXPECT_GT(touching, 100u) << "the push brings pairs into contact";
+  // A rebuild at every half skin of displacement would have taken about 10 (2.4 spacings in all);
+  // the pairs' relative motion, 0.6 spacings plus noise, takes the first build and two or three.
+  EXPECT_GT(largest, 4.5 * skin);
+  EXPECT_GE(c.rebuilds(), 2u);
+  EXPECT_LE(c.rebuilds(), 4u);
+  std::printf("common motion: %zu list builds in 40 steps (largest displacement %.2f skins)\n", c.rebuilds(), largest / skin);
+}
+
 // A pair of particles flung a metre away (the grid then covers the middle of the body, the far ones
 // clamped into its boundary cells) still repels, exactly as the brute-force sum says.
 TEST(Contact, FarFlungFragmentsStillCollide) {

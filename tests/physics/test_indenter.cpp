@@ -64,3 +64,54 @@ time: {{end: 20 us}}
               sim.external_work(), (e.total() - sim.external_work()) / sim.external_work(), py / impulse - 1);
   EXPECT_NEAR((e.total() - sim.external_work()) / sim.external_work(), 0.0, 0.01);
 }
+
+TEST(Indenter, NearListGivesTheFullScansForces) {
+  // The indenter sums only over the particles near it, rescanning the body when it or they may have
+  // moved a spacing. An indenter ploughing fast and obliquely through a block (many rescans, and
+  // particles flung ahead of it): at every step its force and energy equal the sums over all
+  // particles of the body's state (a particle left out would change them by its whole share).
+  auto yaml = fmt::format(R"({}
+target:
+  shape: {{type: box, min: [-3 mm, -3 mm, -3 mm], max: [3 mm, 0, 3 mm]}}
+  spacing: 0.5 mm
+  lattice_origin: [0, 0, 0]
+  material: glass_epoxy
+indenters:
+  - {{center: [-2 mm, 1.2 mm, 0.5 mm], velocity: [400 m/s, -300 m/s, 0], radius: 1.5 mm, stiffness: 1e17}}
+pd: {{compression: elastic}}
+time: {{end: 10 us}}
+)", test::kLaminateMaterials);
+  Scenario sc = test::scenario(yaml);
+  Simulation sim(sc);
+  const PdBody& b = sim.body();
+  const auto& in = sc.indenters[0];
+  long touching = 0;
+  for (long s = 0; s < sim.time_step().steps; ++s) {
+    sim.step();
+    const Vec3 c = in.center + sim.system().time * in.velocity;
+    Vec3 on_body;
+    double energy = 0;
+    for (size_t i = 0; i < b.n; ++i) {
+      const Vec3 d = b.position(i) - c;
+      const double r = norm(d);
+      if (r >= in.radius || r == 0) continue;
+      const double gap = in.radius - r;
+      on_body += (in.stiffness * gap * gap * b.volume[i] / r) * d;
+      energy += in.stiffness * gap * gap * gap / 3.0 * b.volume[i];
+    }
+    const Vec3 f = sim.indenter_forces()[0];
+    const double scale = norm(on_body);
+    if (scale == 0) {
+      EXPECT_EQ(norm(f), 0.0) << "step " << s;
+      continue;
+    }
+    ++touching;
+    EXPECT_LT(norm(f + on_body) / scale, 1e-12) << "step " << s;
+    EXPECT_NEAR(sim.indenter_energy() / energy, 1.0, 1e-12) << "step " << s;
+  }
+  EXPECT_GT(touching, 20);
+  // the list was rebuilt many times, and yet far fewer times than there were steps
+  EXPECT_GT(sim.indenter_scans(), 5u);
+  EXPECT_LT(sim.indenter_scans(), static_cast<size_t>(sim.time_step().steps) / 2);
+  std::printf("indenter near list: %zu scans in %ld steps, %ld touching\n", sim.indenter_scans(), sim.time_step().steps, touching);
+}

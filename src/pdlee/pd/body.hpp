@@ -114,6 +114,16 @@ struct PdBody {
     const uint16_t* c = bond_code.data();
     return static_cast<uint32_t>(std::partition_point(c + k0, c + k1, [q](uint16_t code) { return (code & ~kBondBroken) < q; }) - c);
   }
+  // The particles [first, second) that thread t of a team of nthreads takes in the per-particle
+  // loops (integrator, contact pass): those of the bond-kernel chunks the thread starts with
+  // (ChunkQueue), so that a core streams the data its own chunks have just used; an even split
+  // without tiles, or with fewer chunks than threads.
+  [[nodiscard]] std::pair<size_t, size_t> thread_share(size_t t, size_t nthreads) const {
+    const size_t nchunk = tiles.built ? tiles.chunk_offset.size() - 1 : 0;
+    if (nchunk < nthreads) return {n * t / nthreads, n * (t + 1) / nthreads};
+    auto start = [&](size_t c) -> size_t { return c >= nchunk ? n : tiles.tile_i0[tiles.chunk_offset[c]]; };
+    return {start(t * nchunk / nthreads), start((t + 1) * nchunk / nthreads)};
+  }
   // The directed bond of stencil entry q in i's row, broken or not, or bond_offset[i + 1] if i has none.
   [[nodiscard]] uint32_t find_bond(size_t i, uint16_t q) const {
     const uint32_t k = first_bond_from(i, q), k1 = bond_offset[i + 1];

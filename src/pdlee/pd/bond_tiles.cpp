@@ -112,20 +112,31 @@ void build_bond_tiles(PdBody& b) {
     }
     T.entry_offset[tile + 1] = static_cast<uint32_t>(T.entry.size());
   }
-  // Chunks of equal particle counts S >= max_offset + kTile: a boundary lands on the first tile at or
-  // after k S, so every chunk holds at least S - (kTile - 1) > max_offset particles and a bond reaches
-  // at most into the next chunk; every other chunk never writes to the same particle
-  // (ChunkQueue). Their number depends on the lattice only; it is a multiple of 4 where the
-  // body allows (kept from the barrier schedule, where each colour split evenly over two or four
-  // threads; without the rounding, 5 / 10 / 20 chunks for the compat cylinders, no faster).
-  size_t nchunk = n / (max_offset + kTile);
+  // Chunks of about equal work (tile entries: one vector operation each), each at least
+  // L - (kTile - 1) > max_offset particles long, so that a bond reaches at most into the next chunk
+  // and every other chunk never writes to the same particle (ChunkQueue). Equal particle counts
+  // left the last chunk, whose forward bonds leave the body, light, and the thread running it idle
+  // (3.5k cylinder: 45.8k, 45.1k, 43.7k, 33.4k bonds). Their number depends on the lattice only; it
+  // is a multiple of 4 where the body allows (kept from the barrier schedule, where each colour split
+  // evenly over two or four threads; without the rounding, 5 / 10 / 20 chunks for the compat
+  // cylinders, no faster).
+  const size_t L = max_offset + kTile;
+  size_t nchunk = n / L;
   nchunk = nchunk >= 4 ? nchunk / 4 * 4 : nchunk >= 2 ? nchunk / 2 * 2 : 1;
+  std::vector<size_t> work(nt + 1, 0);  // work of the tiles before each tile
+  for (size_t tile = 0; tile < nt; ++tile) work[tile + 1] = work[tile] + (T.entry_offset[tile + 1] - T.entry_offset[tile]) + 1;
   T.chunk_offset.push_back(0);
-  for (size_t tile = 0, k = 1; tile < nt && k < nchunk; ++tile)
-    if (T.tile_i0[tile] >= k * (n / nchunk)) {
-      T.chunk_offset.push_back(static_cast<uint32_t>(tile));
-      ++k;
-    }
+  for (size_t k = 1, tile = 0; k < nchunk; ++k) {
+    // Boundary k: the first tile from which the work before it reaches k / nchunk of the whole,
+    // kept within [previous + L - (kTile - 1), n - (nchunk - k) L]. That range is at least
+    // kTile - 1 particles wide (the previous boundary was at most n - (nchunk - k + 1) L), so it
+    // holds a tile start, and the chunks after it still have room.
+    const size_t lo = T.tile_i0[T.chunk_offset.back()] + L - (kTile - 1), hi = n - (nchunk - k) * L;
+    while (tile < nt && (work[tile] * nchunk < k * work[nt] || T.tile_i0[tile] < lo)) ++tile;
+    while (tile > 0 && (tile == nt || T.tile_i0[tile] > hi)) --tile;
+    assert(T.tile_i0[tile] >= lo && T.tile_i0[tile] <= hi);
+    T.chunk_offset.push_back(static_cast<uint32_t>(tile));
+  }
   T.chunk_offset.push_back(static_cast<uint32_t>(nt));
   T.built = true;
   T.generation = b.tiles.generation + 1;

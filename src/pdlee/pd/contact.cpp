@@ -20,14 +20,23 @@ double ShortRangeContact::lattice_skin(double dc) {
   return std::max(0.3, shell - 0.02 - dc);
 }
 
-double ShortRangeContact::max_displacement(const PdBody& b) const {
+double ShortRangeContact::relative_displacement(const PdBody& b) const {
+  // Two bounds on |d_i - d_j| for the displacements d since the build: twice the largest |d|, and
+  // the diagonal of the box that holds every d (each component of d_i - d_j lies within the box's
+  // extent along it). The second is the smaller when the body moves mostly one way (a fragment
+  // flying off, material pushed ahead of an indenter).
+  if (b.n == 0) return 0;
   double m2 = 0;
-#pragma omp parallel for schedule(static) reduction(max : m2)
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+#pragma omp parallel for schedule(static) reduction(max : m2) reduction(min : lo[:3]) reduction(max : hi[:3])
   for (size_t i = 0; i < b.n; ++i) {
     const double dx = b.u[0][i] - u_at_build_[0][i], dy = b.u[1][i] - u_at_build_[1][i], dz = b.u[2][i] - u_at_build_[2][i];
     m2 = std::max(m2, dx * dx + dy * dy + dz * dz);
+    lo[0] = std::min(lo[0], dx); lo[1] = std::min(lo[1], dy); lo[2] = std::min(lo[2], dz);
+    hi[0] = std::max(hi[0], dx); hi[1] = std::max(hi[1], dy); hi[2] = std::max(hi[2], dz);
   }
-  return std::sqrt(m2);
+  const double ex = hi[0] - lo[0], ey = hi[1] - lo[1], ez = hi[2] - lo[2];
+  return std::min(2.0 * std::sqrt(m2), std::sqrt(ex * ex + ey * ey + ez * ez));
 }
 
 void ShortRangeContact::build(const PdBody& b) {
@@ -45,104 +54,24 @@ void ShortRangeContact::build(const PdBody& b) {
     }
   const size_t n = b.n;
   const double cut = distance_ + skin_, cut2 = cut * cut;
-  // The current positions, wrapped into a periodic box, and their bounding box. (Scratch arrays
-  // are kept between builds: fresh large allocations would fault their pages in every time.)
+  // (Scratch arrays are kept between builds: fresh large allocations would fault their pages in
+  // every time.)
   auto& x = scratch_.x;
-  Vec3 lo, hi;
+  auto& xs = scratch_.xs;
   for (int d = 0; d < 3; ++d) {
     x[d].resize(n);
-    const double L = b.dims[d] * b.spacing, o = b.origin[d] - 0.5 * b.spacing;
-    const bool wrap = b.periodic[d];
-#pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < n; ++i) {
-      const double p = b.X[d][i] + b.u[d][i];
-      x[d][i] = wrap ? o + std::fmod(std::fmod(p - o, L) + L, L) : p;
-    }
+    xs[d].resize(n);
+    u_at_build_[d].resize(n);
   }
-  for (int d = 0; d < 3; ++d) {
-    double l = 1e300, h = -1e300;
-#pragma omp parallel for schedule(static) reduction(min : l) reduction(max : h)
-    for (size_t i = 0; i < n; ++i) {
-      l = std::min(l, x[d][i]);
-      h = std::max(h, x[d][i]);
-    }
-    lo[d] = l;
-    hi[d] = h;
-  }
-  std::array<int, 3> nc;
-  std::array<double, 3> width;
-  // Fragments flown far would make the grid of the whole box huge: then the grid covers the middle
-  // 99% of the particles on each open axis, and the others are clamped into its boundary cells.
-  // That misses no pair (clamping never moves two particles' cells further apart), it only puts
-  // the far ones into fuller cells.
-  double cells = 1;
-  for (int d = 0; d < 3; ++d) cells *= b.periodic[d] ? 1.0 : std::floor((hi[d] - lo[d]) / cut) + 1;
-  if (cells > 8.0 * double(n) + 4096) {
-    std::vector<double> c;
-    for (int d = 0; d < 3; ++d) {
-      if (b.periodic[d]) continue;
-      c.assign(x[d].begin(), x[d].end());
-      const size_t a = n / 200, z = n - 1 - n / 200;
-      std::nth_element(c.begin(), c.begin() + static_cast<std::ptrdiff_t>(a), c.end());
-      lo[d] = c[a];
-      std::nth_element(c.begin(), c.begin() + static_cast<std::ptrdiff_t>(z), c.end());
-      hi[d] = c[z];
-    }
-  }
-  for (int d = 0; d < 3; ++d) {
-    if (b.periodic[d]) {
-      lo[d] = b.origin[d] - 0.5 * b.spacing;
-      hi[d] = lo[d] + b.dims[d] * b.spacing;
-      nc[d] = static_cast<int>(std::clamp(std::floor((hi[d] - lo[d]) / cut), 1.0, double(1 << 20)));
-      width[d] = (hi[d] - lo[d]) / nc[d];
-    } else {
-      nc[d] = static_cast<int>(std::clamp(std::floor((hi[d] - lo[d]) / cut) + 1, 1.0, double(1 << 20)));  // (clamped before the cast)
-      width[d] = cut;
-    }
-  }
-  // and if the middle is still too wide, wider cells (at least `cut` wide, so still every pair)
-  const double limit = 8.0 * double(n) + 4096, ncells = double(nc[0]) * nc[1] * nc[2];
-  if (ncells > limit) {
-    const double f = std::cbrt(ncells / limit);
-    for (int d = 0; d < 3; ++d) {
-      if (b.periodic[d]) continue;
-      width[d] = cut * f;
-      nc[d] = static_cast<int>(std::clamp(std::floor((hi[d] - lo[d]) / width[d]) + 1, 1.0, double(1 << 20)));
-    }
-  }
-  // (clamped in double: a far outlier's cell index could overflow an int)
-  auto cell_of = [&](size_t i, int d) { return static_cast<int>(std::clamp(std::floor((x[d][i] - lo[d]) / width[d]), 0.0, double(nc[d] - 1))); };
-  // Counting sort into cells; the positions are copied in cell order so that a cell's candidates
-  // are read contiguously.
-  const size_t ncell = size_t(nc[0]) * nc[1] * nc[2];
   auto& head = scratch_.head;
   auto& order = scratch_.order;
   auto& cc = scratch_.cell;
   auto& cid = scratch_.cell_id;
-  head.assign(ncell + 1, 0);
   order.resize(n);
   cc.resize(n);
   cid.resize(n);
-#pragma omp parallel for schedule(static)
-  for (size_t i = 0; i < n; ++i) {
-    cc[i] = {cell_of(i, 0), cell_of(i, 1), cell_of(i, 2)};
-    cid[i] = (size_t(cc[i][2]) * nc[1] + cc[i][1]) * nc[0] + cc[i][0];
-  }
-  for (size_t i = 0; i < n; ++i) ++head[cid[i] + 1];
-  for (size_t c = 0; c < ncell; ++c) head[c + 1] += head[c];
-  {
-    auto& fill = scratch_.fill;
-    fill.assign(head.begin(), head.end() - 1);
-    for (size_t i = 0; i < n; ++i) order[fill[cid[i]]++] = static_cast<uint32_t>(i);
-  }
-  auto& xs = scratch_.xs;
-  for (int d = 0; d < 3; ++d) xs[d].resize(n);
-#pragma omp parallel for schedule(static)
-  for (size_t p = 0; p < n; ++p)
-    for (int d = 0; d < 3; ++d) xs[d][p] = x[d][order[p]];
-  // One pass: each thread fills the rows of its block of particles into its own buffer; the
-  // buffers are then joined in particle order (the list does not depend on the threads).
-  offset_.assign(n + 1, 0);
+  offset_.resize(n + 1);
+  offset_[0] = 0;
   const int nthreads = omp_get_max_threads();
   auto& buf = scratch_.rows;
   buf.resize(std::max<size_t>(buf.size(), nthreads));
@@ -150,102 +79,194 @@ void ShortRangeContact::build(const PdBody& b) {
   stamps.resize(std::max<size_t>(stamps.size(), nthreads));
   auto& cands = scratch_.candidates;
   cands.resize(std::max<size_t>(cands.size(), nthreads));
-  std::vector<size_t> first(nthreads, n);
+  auto& blocks = scratch_.blocks;
+  blocks.resize(std::max<size_t>(blocks.size(), nthreads));
+  // Rows are found in blocks of particles handed out as threads come free (the rows' costs vary
+  // along the body: fragments, surfaces); each thread keeps its blocks' rows, which are then copied
+  // into place in particle order (the list does not depend on the threads).
+  constexpr size_t kBlock = 128;
+  const size_t nblock = (n + kBlock - 1) / kBlock;
   // Periodic axes with fewer than three cells reach one cell twice: those lists are deduplicated.
   const bool periodic = b.periodic[0] || b.periodic[1] || b.periodic[2];
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+  std::array<int, 3> nc{1, 1, 1};
+  std::array<double, 3> width{1, 1, 1};
+  size_t ncell = 1;
+  // One parallel region: on a small body each region's start costs as much as one of its loops.
 #pragma omp parallel num_threads(nthreads)
   {
+    // The current positions, wrapped into a periodic box, and their bounding box.
+#pragma omp for schedule(static) reduction(min : lo[:3]) reduction(max : hi[:3])
+    for (size_t i = 0; i < n; ++i)
+      for (int d = 0; d < 3; ++d) {
+        const double p = b.X[d][i] + b.u[d][i];
+        const double L = b.dims[d] * b.spacing, o = b.origin[d] - 0.5 * b.spacing;
+        const double w = b.periodic[d] ? o + std::fmod(std::fmod(p - o, L) + L, L) : p;
+        x[d][i] = w;
+        lo[d] = std::min(lo[d], w);
+        hi[d] = std::max(hi[d], w);
+      }
+#pragma omp single
+    {
+      // Fragments flown far would make the grid of the whole box huge: then the grid covers the
+      // middle 99% of the particles on each open axis, and the others are clamped into its boundary
+      // cells. That misses no pair (clamping never moves two particles' cells further apart), it
+      // only puts the far ones into fuller cells.
+      double cells = 1;
+      for (int d = 0; d < 3; ++d) cells *= b.periodic[d] ? 1.0 : std::floor((hi[d] - lo[d]) / cut) + 1;
+      if (cells > 8.0 * double(n) + 4096) {
+        std::vector<double> c;
+        for (int d = 0; d < 3; ++d) {
+          if (b.periodic[d]) continue;
+          c.assign(x[d].begin(), x[d].end());
+          const size_t a = n / 200, z = n - 1 - n / 200;
+          std::nth_element(c.begin(), c.begin() + static_cast<std::ptrdiff_t>(a), c.end());
+          lo[d] = c[a];
+          std::nth_element(c.begin(), c.begin() + static_cast<std::ptrdiff_t>(z), c.end());
+          hi[d] = c[z];
+        }
+      }
+      for (int d = 0; d < 3; ++d) {
+        if (b.periodic[d]) {
+          lo[d] = b.origin[d] - 0.5 * b.spacing;
+          hi[d] = lo[d] + b.dims[d] * b.spacing;
+          nc[d] = static_cast<int>(std::clamp(std::floor((hi[d] - lo[d]) / cut), 1.0, double(1 << 20)));
+          width[d] = (hi[d] - lo[d]) / nc[d];
+        } else {
+          nc[d] = static_cast<int>(std::clamp(std::floor((hi[d] - lo[d]) / cut) + 1, 1.0, double(1 << 20)));  // (clamped before the cast)
+          width[d] = cut;
+        }
+      }
+      // and if the middle is still too wide, wider cells (at least `cut` wide, so still every pair)
+      const double limit = 8.0 * double(n) + 4096, ncells = double(nc[0]) * nc[1] * nc[2];
+      if (ncells > limit) {
+        const double f = std::cbrt(ncells / limit);
+        for (int d = 0; d < 3; ++d) {
+          if (b.periodic[d]) continue;
+          width[d] = cut * f;
+          nc[d] = static_cast<int>(std::clamp(std::floor((hi[d] - lo[d]) / width[d]) + 1, 1.0, double(1 << 20)));
+        }
+      }
+      ncell = size_t(nc[0]) * nc[1] * nc[2];
+      head.assign(ncell + 1, 0);
+    }
+    // (clamped in double: a far outlier's cell index could overflow an int)
+    auto cell_of = [&](size_t i, int d) { return static_cast<int>(std::clamp(std::floor((x[d][i] - lo[d]) / width[d]), 0.0, double(nc[d] - 1))); };
+#pragma omp for schedule(static)
+    for (size_t i = 0; i < n; ++i) {
+      cc[i] = {cell_of(i, 0), cell_of(i, 1), cell_of(i, 2)};
+      cid[i] = (size_t(cc[i][2]) * nc[1] + cc[i][1]) * nc[0] + cc[i][0];
+    }
+    // Counting sort into cells (on one thread: a pass over n indices); the positions are then copied
+    // in cell order so that a cell's candidates are read contiguously.
+#pragma omp single
+    {
+      for (size_t i = 0; i < n; ++i) ++head[cid[i] + 1];
+      for (size_t c = 0; c < ncell; ++c) head[c + 1] += head[c];
+      auto& fill = scratch_.fill;
+      fill.assign(head.begin(), head.end() - 1);
+      for (size_t i = 0; i < n; ++i) order[fill[cid[i]]++] = static_cast<uint32_t>(i);
+    }
+#pragma omp for schedule(static)
+    for (size_t p = 0; p < n; ++p)
+      for (int d = 0; d < 3; ++d) {
+        xs[d][p] = x[d][order[p]];
+        u_at_build_[d][p] = b.u[d][p];  // (the displacements the next rebuild test measures from)
+      }
     const int tid = omp_get_thread_num();
     std::vector<uint32_t>& out = buf[tid];
     out.clear();
+    std::vector<std::pair<uint32_t, uint32_t>>& mine = blocks[tid];  // (block, its first row in out)
+    mine.clear();
     // bonded_by_kernel: stamp[j] == i marks i's intact bond partners, which the list leaves out
     std::vector<uint32_t>& stamp = stamps[tid];
     if (bonded_by_kernel_) stamp.assign(n, UINT32_MAX);
     std::vector<uint32_t>& cand = cands[tid];
-    size_t ranges[2 * 27], mine = n;  // (the first row of this thread: written once, not per row, to share no cache line)
+    size_t ranges[2 * 27];
 #pragma omp for schedule(static) nowait
-    for (size_t i = 0; i < n; ++i) {
-      mine = std::min(mine, i);
-      // The candidates as ranges of the cell-ordered arrays: without periodic axes the three cells
-      // along x of each (y, z) neighbour are consecutive, so one range each.
-      size_t nr = 0;
-      if (!periodic) {
-        const int x0 = std::max(cc[i][0] - 1, 0), x1 = std::min(cc[i][0] + 1, nc[0] - 1);
-        for (int z = std::max(cc[i][2] - 1, 0); z <= std::min(cc[i][2] + 1, nc[2] - 1); ++z)
-          for (int y = std::max(cc[i][1] - 1, 0); y <= std::min(cc[i][1] + 1, nc[1] - 1); ++y) {
-            const size_t row = (size_t(z) * nc[1] + y) * nc[0];
-            ranges[nr++] = head[row + x0];
-            ranges[nr++] = head[row + x1 + 1];
-          }
-      } else {
-        for (int dz = -1; dz <= 1; ++dz)
-          for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
-              int q[3] = {cc[i][0] + dx, cc[i][1] + dy, cc[i][2] + dz};
-              bool ok = true;
-              for (int d = 0; d < 3 && ok; ++d) {
-                if (q[d] >= 0 && q[d] < nc[d]) continue;
-                if (!b.periodic[d]) ok = false;
-                else q[d] = (q[d] + nc[d]) % nc[d];
-              }
-              if (!ok) continue;
-              const size_t c = (size_t(q[2]) * nc[1] + q[1]) * nc[0] + q[0];
-              bool seen = false;
-              for (size_t a = 0; a < nr && !seen; a += 2) seen = ranges[a] == head[c] && ranges[a + 1] == head[c + 1];
-              if (!seen && head[c] < head[c + 1]) {
-                ranges[nr++] = head[c];
-                ranges[nr++] = head[c + 1];
-              }
+    for (size_t blk = 0; blk < nblock; ++blk) {
+      mine.emplace_back(static_cast<uint32_t>(blk), static_cast<uint32_t>(out.size()));
+      for (size_t i = blk * kBlock; i < std::min(n, (blk + 1) * kBlock); ++i) {
+        // The candidates as ranges of the cell-ordered arrays: without periodic axes the three cells
+        // along x of each (y, z) neighbour are consecutive, so one range each.
+        size_t nr = 0;
+        if (!periodic) {
+          const int x0 = std::max(cc[i][0] - 1, 0), x1 = std::min(cc[i][0] + 1, nc[0] - 1);
+          for (int z = std::max(cc[i][2] - 1, 0); z <= std::min(cc[i][2] + 1, nc[2] - 1); ++z)
+            for (int y = std::max(cc[i][1] - 1, 0); y <= std::min(cc[i][1] + 1, nc[1] - 1); ++y) {
+              const size_t row = (size_t(z) * nc[1] + y) * nc[0];
+              ranges[nr++] = head[row + x0];
+              ranges[nr++] = head[row + x1 + 1];
             }
-      }
-      if (bonded_by_kernel_) {
-        for_each_near_bond(b, i, [&](uint32_t k) { stamp[b.partner(i, k)] = static_cast<uint32_t>(i); });
-      }
-      // the candidates within the cut-off, without branches (most pass or fail unpredictably), then
-      // those that are not i's intact near bonds
-      size_t room = 8;  // (the vector path stores 8 at a time)
-      for (size_t a = 0; a < nr; a += 2) room += ranges[a + 1] - ranges[a];
-      if (cand.size() < room) cand.resize(2 * room);
-      uint32_t* cd = cand.data();
-      size_t nc_in = 0;
-      const double xi = x[0][i], yi = x[1][i], zi = x[2][i];
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-      if (!periodic) {
-        // 8 candidates at a time; the indices of those within the cut-off compressed in a register
-        const __m512d vx = _mm512_set1_pd(xi), vy = _mm512_set1_pd(yi), vz = _mm512_set1_pd(zi), vc = _mm512_set1_pd(cut2);
-        for (size_t a = 0; a < nr; a += 2)
-          for (size_t p = ranges[a]; p < ranges[a + 1]; p += 8) {
-            const size_t left = ranges[a + 1] - p;
-            const __mmask8 m = left >= 8 ? __mmask8(0xFF) : static_cast<__mmask8>((1u << left) - 1);
-            const __m512d dx = _mm512_sub_pd(_mm512_maskz_loadu_pd(m, &xs[0][p]), vx);
-            const __m512d dy = _mm512_sub_pd(_mm512_maskz_loadu_pd(m, &xs[1][p]), vy);
-            const __m512d dz = _mm512_sub_pd(_mm512_maskz_loadu_pd(m, &xs[2][p]), vz);
-            const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
-            const __mmask8 in = _mm512_mask_cmp_pd_mask(m, r2, vc, _CMP_LE_OQ);
-            const __m256i idx = _mm256_maskz_loadu_epi32(m, &order[p]);
-            _mm256_storeu_si256(reinterpret_cast<__m256i*>(cd + nc_in), _mm256_maskz_compress_epi32(in, idx));
-            nc_in += static_cast<size_t>(__builtin_popcount(in));
-          }
-      } else
-#endif
-      for (size_t a = 0; a < nr; a += 2)
-        for (size_t p = ranges[a]; p < ranges[a + 1]; ++p) {
-          double ddx = xs[0][p] - xi, ddy = xs[1][p] - yi, ddz = xs[2][p] - zi;
-          if (periodic) minimum_image(b, ddx, ddy, ddz);
-          cd[nc_in] = order[p];
-          nc_in += (ddx * ddx + ddy * ddy + ddz * ddz <= cut2);
+        } else {
+          for (int dz = -1; dz <= 1; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+              for (int dx = -1; dx <= 1; ++dx) {
+                int q[3] = {cc[i][0] + dx, cc[i][1] + dy, cc[i][2] + dz};
+                bool ok = true;
+                for (int d = 0; d < 3 && ok; ++d) {
+                  if (q[d] >= 0 && q[d] < nc[d]) continue;
+                  if (!b.periodic[d]) ok = false;
+                  else q[d] = (q[d] + nc[d]) % nc[d];
+                }
+                if (!ok) continue;
+                const size_t c = (size_t(q[2]) * nc[1] + q[1]) * nc[0] + q[0];
+                bool seen = false;
+                for (size_t a = 0; a < nr && !seen; a += 2) seen = ranges[a] == head[c] && ranges[a + 1] == head[c + 1];
+                if (!seen && head[c] < head[c + 1]) {
+                  ranges[nr++] = head[c];
+                  ranges[nr++] = head[c + 1];
+                }
+              }
         }
-      const size_t row_start = out.size();
-      for (size_t m = 0; m < nc_in; ++m)
-        if (cd[m] != i && !(bonded_by_kernel_ && stamp[cd[m]] == i)) out.push_back(cd[m]);
-      // rows in index order, so the sums do not depend on the skin (short rows: insertion sort); with
-      // bonded_by_kernel the pairs broken since the build are added after the rows, so there the
-      // last bits depend on when the list was built (not on the threads)
-      for (size_t a = row_start + 1; a < out.size(); ++a)
-        for (size_t c = a; c > row_start && out[c - 1] > out[c]; --c) std::swap(out[c - 1], out[c]);
-      offset_[i + 1] = static_cast<uint32_t>(out.size() - row_start);
+        if (bonded_by_kernel_) {
+          for_each_near_bond(b, i, [&](uint32_t k) { stamp[b.partner(i, k)] = static_cast<uint32_t>(i); });
+        }
+        // the candidates within the cut-off, without branches (most pass or fail unpredictably), then
+        // those that are not i's intact near bonds
+        size_t room = 8;  // (the vector path stores 8 at a time)
+        for (size_t a = 0; a < nr; a += 2) room += ranges[a + 1] - ranges[a];
+        if (cand.size() < room) cand.resize(2 * room);
+        uint32_t* cd = cand.data();
+        size_t nc_in = 0;
+        const double xi = x[0][i], yi = x[1][i], zi = x[2][i];
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+        if (!periodic) {
+          // 8 candidates at a time; the indices of those within the cut-off compressed in a register
+          const __m512d vx = _mm512_set1_pd(xi), vy = _mm512_set1_pd(yi), vz = _mm512_set1_pd(zi), vc = _mm512_set1_pd(cut2);
+          for (size_t a = 0; a < nr; a += 2)
+            for (size_t p = ranges[a]; p < ranges[a + 1]; p += 8) {
+              const size_t left = ranges[a + 1] - p;
+              const __mmask8 m = left >= 8 ? __mmask8(0xFF) : static_cast<__mmask8>((1u << left) - 1);
+              const __m512d dx = _mm512_sub_pd(_mm512_maskz_loadu_pd(m, &xs[0][p]), vx);
+              const __m512d dy = _mm512_sub_pd(_mm512_maskz_loadu_pd(m, &xs[1][p]), vy);
+              const __m512d dz = _mm512_sub_pd(_mm512_maskz_loadu_pd(m, &xs[2][p]), vz);
+              const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
+              const __mmask8 in = _mm512_mask_cmp_pd_mask(m, r2, vc, _CMP_LE_OQ);
+              const __m256i idx = _mm256_maskz_loadu_epi32(m, &order[p]);
+              _mm256_storeu_si256(reinterpret_cast<__m256i*>(cd + nc_in), _mm256_maskz_compress_epi32(in, idx));
+              nc_in += static_cast<size_t>(__builtin_popcount(in));
+            }
+        } else
+#endif
+        for (size_t a = 0; a < nr; a += 2)
+          for (size_t p = ranges[a]; p < ranges[a + 1]; ++p) {
+            double ddx = xs[0][p] - xi, ddy = xs[1][p] - yi, ddz = xs[2][p] - zi;
+            if (periodic) minimum_image(b, ddx, ddy, ddz);
+            cd[nc_in] = order[p];
+            nc_in += (ddx * ddx + ddy * ddy + ddz * ddz <= cut2);
+          }
+        const size_t row_start = out.size();
+        for (size_t m = 0; m < nc_in; ++m)
+          if (cd[m] != i && !(bonded_by_kernel_ && stamp[cd[m]] == i)) out.push_back(cd[m]);
+        // rows in index order, so the sums do not depend on the skin (short rows: insertion sort); with
+        // bonded_by_kernel the pairs broken since the build are added after the rows, so there the
+        // last bits depend on when the list was built (not on the threads)
+        for (size_t a = row_start + 1; a < out.size(); ++a)
+          for (size_t c = a; c > row_start && out[c - 1] > out[c]; --c) std::swap(out[c - 1], out[c]);
+        offset_[i + 1] = static_cast<uint32_t>(out.size() - row_start);
+      }
     }
-    first[tid] = mine;
 #pragma omp barrier
     // join the rows in particle order
 #pragma omp single
@@ -254,19 +275,16 @@ void ShortRangeContact::build(const PdBody& b) {
       nbr_.resize(offset_[n]);
       if (lammps_) dist_.resize(offset_[n]);
     }
-    if (!out.empty()) std::copy(out.begin(), out.end(), nbr_.begin() + offset_[first[tid]]);
-#pragma omp barrier
+    for (size_t k = 0; k < mine.size(); ++k) {
+      const size_t i0 = size_t(mine[k].first) * kBlock, len = offset_[std::min(n, i0 + kBlock)] - offset_[i0];
+      std::copy_n(out.begin() + mine[k].second, len, nbr_.begin() + offset_[i0]);
+    }
     // LAMMPS rule: the contact distance of each pair, from the reference positions, once per build
     if (lammps_) {
+#pragma omp barrier
 #pragma omp for schedule(static)
       for (size_t i = 0; i < n; ++i)
         for (uint32_t p = offset_[i]; p < offset_[i + 1]; ++p) dist_[p] = pair_distance(b, i, nbr_[p]);
-    }
-    for (int d = 0; d < 3; ++d) {
-#pragma omp single
-      u_at_build_[d].resize(n);
-#pragma omp for schedule(static)
-      for (size_t i = 0; i < n; ++i) u_at_build_[d][i] = b.u[d][i];
     }
   }
 }
@@ -282,30 +300,34 @@ template <bool Periodic, bool Lammps>
 void ShortRangeContact::add_forces(PdBody& b) const {
   const double *X = b.X[0].data(), *Y = b.X[1].data(), *Z = b.X[2].data();
   const double *ux = b.u[0].data(), *uy = b.u[1].data(), *uz = b.u[2].data();
-  // (the integrator's static partition, so each thread reads the positions its core holds; blocks
-  // of 256 dealt out in turn, which would share out rows clustered at a crack better, were slower
-  // in both the fragmenting 3.5k case and the blade impact: 0.115 against 0.104 s, 0.235 against 0.146 s)
-#pragma omp parallel for schedule(static)
-  for (size_t i = 0; i < b.n; ++i) {
-    if (offset_[i] == offset_[i + 1]) continue;  // (most rows, when the bond kernel has the bonded pairs)
-    double ax = 0, ay = 0, az = 0;
-    const double xi = X[i] + ux[i], yi = Y[i] + uy[i], zi = Z[i] + uz[i];
-    for (uint32_t p = offset_[i]; p < offset_[i + 1]; ++p) {
-      const uint32_t j = nbr_[p];
-      double dx = (X[j] + ux[j]) - xi, dy = (Y[j] + uy[j]) - yi, dz = (Z[j] + uz[j]) - zi;
-      if constexpr (Periodic) minimum_image(b, dx, dy, dz);
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      const double d0 = Lammps ? dist_[p] : distance_;  // uniform rule: one distance, not stored
-      if (r2 >= d0 * d0 || r2 == 0) continue;
-      const double r = std::sqrt(r2);
-      const double fm = -stiffness(b, i, j) * (d0 - r) / r;
-      ax += fm * dx;
-      ay += fm * dy;
-      az += fm * dz;
+  // (the integrator's partition, PdBody::thread_share, so each thread reads the positions its core
+  // holds; blocks of 256 dealt out in turn, which would share out rows clustered at a crack better,
+  // were slower in both the fragmenting 3.5k case and the blade impact: 0.115 against 0.104 s,
+  // 0.235 against 0.146 s)
+#pragma omp parallel
+  {
+    const auto [lo, hi] = b.thread_share(static_cast<size_t>(omp_get_thread_num()), static_cast<size_t>(omp_get_num_threads()));
+    for (size_t i = lo; i < hi; ++i) {
+      if (offset_[i] == offset_[i + 1]) continue;  // (most rows, when the bond kernel has the bonded pairs)
+      double ax = 0, ay = 0, az = 0;
+      const double xi = X[i] + ux[i], yi = Y[i] + uy[i], zi = Z[i] + uz[i];
+      for (uint32_t p = offset_[i]; p < offset_[i + 1]; ++p) {
+        const uint32_t j = nbr_[p];
+        double dx = (X[j] + ux[j]) - xi, dy = (Y[j] + uy[j]) - yi, dz = (Z[j] + uz[j]) - zi;
+        if constexpr (Periodic) minimum_image(b, dx, dy, dz);
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        const double d0 = Lammps ? dist_[p] : distance_;  // uniform rule: one distance, not stored
+        if (r2 >= d0 * d0 || r2 == 0) continue;
+        const double r = std::sqrt(r2);
+        const double fm = -stiffness(b, i, j) * (d0 - r) / r;
+        ax += fm * dx;
+        ay += fm * dy;
+        az += fm * dz;
+      }
+      b.f[0][i] += ax;
+      b.f[1][i] += ay;
+      b.f[2][i] += az;
     }
-    b.f[0][i] += ax;
-    b.f[1][i] += ay;
-    b.f[2][i] += az;
   }
   // bonds broken since the build: both ends, in pair order (few)
   for (const auto& [i, j] : broken_since_build_) {
@@ -329,20 +351,21 @@ double ShortRangeContact::pair_force(const PdBody& b, uint32_t i, uint32_t j, do
 }
 
 void ShortRangeContact::compute(PdBody& b, double moved) {
-  // Rebuild when some particle has moved half the skin since the last build. `drift_` bounds that
-  // displacement from the callers' per-step bounds, so the exact pass over the particles runs only
-  // when the bound passes half the skin (the same rebuild steps as checking every step).
-  const double half = 0.5 * skin_;
+  // Rebuild when two particles may have moved closer by the skin since the last build: a pair left
+  // out (farther than distance + skin then) may be in contact only after that. `drift_` bounds the
+  // largest change |d_i - d_j| from the callers' per-step bounds (each step adds at most twice the
+  // step's largest displacement), so the exact pass over the particles runs only when the bound
+  // passes the skin (the same rebuild steps as checking every step).
   bool built = false;
   // (new tiles: bonds may have been broken outside the kernels, which the list must see)
   if (offset_.size() != b.n + 1 || (bonded_by_kernel_ && b.tiles.generation != tiles_generation_)) {
     build(b);
     built = true;
   } else {
-    drift_ = moved >= 0 ? drift_ + moved : half + 1;  // unknown: check
-    if (drift_ > half) {
-      drift_ = max_displacement(b);
-      if (drift_ > half) {
+    drift_ = moved >= 0 ? drift_ + 2.0 * moved : skin_ + 1;  // unknown: check
+    if (drift_ > skin_) {
+      drift_ = relative_displacement(b);
+      if (drift_ > skin_) {
         build(b);
         built = true;
       }

@@ -54,8 +54,8 @@ class ShortRangeContact {
   void build(const PdBody& b);
 
  private:
-  // The largest displacement of any particle since the last build.
-  [[nodiscard]] double max_displacement(const PdBody& b) const;
+  // A bound on the largest |d_i - d_j| of the displacements d since the last build.
+  [[nodiscard]] double relative_displacement(const PdBody& b) const;
   template <bool Periodic, bool Lammps>
   void add_forces(PdBody& b) const;
   // f(k) for each intact bond k of i within the bonded reach (after the first build)
@@ -96,9 +96,10 @@ class ShortRangeContact {
     std::vector<std::array<int, 3>> cell;
     std::vector<size_t> cell_id;
     std::vector<std::vector<uint32_t>> rows, stamps, candidates;
+    std::vector<std::vector<std::pair<uint32_t, uint32_t>>> blocks;
   } scratch_;
   std::array<std::vector<double>, 3> u_at_build_;
-  double drift_ = 0;  // a bound on max_displacement
+  double drift_ = 0;  // a bound on relative_displacement
   size_t rebuilds_ = 0;
 };
 

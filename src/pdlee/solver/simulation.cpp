@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "pdlee/dem/aim.hpp"
@@ -208,7 +209,7 @@ void Simulation::compute_forces(double t, double moved) {
   lap(phases_.bonds);
   contact_.compute(b, moved);
   lap(phases_.short_range_contact);
-  if (!sc_.indenters.empty()) indenter_forces_at(t);
+  if (!sc_.indenters.empty()) indenter_forces_at(t, moved);
   lap(phases_.indenters);
   if (!sys_.spheres.empty()) {
     for (auto& sp : sys_.spheres) sp.force = sp.torque = Vec3{};
@@ -219,44 +220,76 @@ void Simulation::compute_forces(double t, double moved) {
   lap(phases_.spheres);
 }
 
-void Simulation::indenter_forces_at(double t) {
+void Simulation::indenter_forces_at(double t, double moved) {
   // fix indent's sphere: force density K (R - r)^2 along the outward radius for r < R, i.e. the
-  // force K (R - r)^2 V_i; potential K (R - r)^3 / 3 V_i. The scan over the particles runs in fixed
+  // force K (R - r)^2 V_i; potential K (R - r)^3 / 3 V_i. The sums over the particles run in fixed
   // blocks whose partial sums are added in order (the same result for any number of threads).
   PdBody& b = sys_.body;
-  indenter_force_.assign(sc_.indenters.size(), Vec3{});
+  const size_t nk = sc_.indenters.size();
+  indenter_force_.assign(nk, Vec3{});
   indenter_energy_ = 0;
   indenter_power_ = 0;
   constexpr size_t kBlock = 4096;
   const size_t nblock = (b.n + kBlock - 1) / kBlock;
-  std::vector<std::array<double, 4>> part(nblock);
-  for (size_t k = 0; k < sc_.indenters.size(); ++k) {
-    const auto& in = sc_.indenters[k];
-    const Vec3 c = in.center + t * in.velocity;
+  // Only the particles near an indenter can touch it: a particle within R of the centre now was
+  // within R + skin of the centre at the last scan while it and the centre have moved less than the
+  // skin together since. The scan over all particles then runs every skin / (largest speed x dt)
+  // steps, not every step; the sums are those of the full scan (the particles left out add nothing).
+  const double skin = b.spacing;
+  indenter_drift_ = moved >= 0 ? indenter_drift_ + moved : std::numeric_limits<double>::infinity();
+  bool scan = indenter_near_.size() != nk;
+  std::vector<Vec3> centers(nk);
+  for (size_t k = 0; k < nk; ++k) {
+    centers[k] = sc_.indenters[k].center + t * sc_.indenters[k].velocity;
+    scan = scan || indenter_drift_ + norm(centers[k] - indenter_near_center_[k]) >= skin;
+  }
+  if (scan) {
+    indenter_near_.assign(nk, {});
+    indenter_near_center_ = centers;
+    indenter_drift_ = 0;
+    ++indenter_scans_;
+    std::vector<std::vector<uint32_t>> found(nblock);
+    for (size_t k = 0; k < nk; ++k) {
+      const double reach = sc_.indenters[k].radius + skin, reach2 = reach * reach;
+      const Vec3 c = centers[k];
 #pragma omp parallel for schedule(static) if (nblock > 1)
-    for (size_t blk = 0; blk < nblock; ++blk) {
-      std::array<double, 4> acc{0, 0, 0, 0};  // force on the body, energy
-      for (size_t i = blk * kBlock; i < std::min(b.n, (blk + 1) * kBlock); ++i) {
-        const Vec3 d = b.position(i) - c;
-        const double r2 = dot(d, d);
-        if (r2 >= in.radius * in.radius) continue;
-        const double r = std::sqrt(r2);
-        if (r == 0) continue;
-        const double gap = in.radius - r;
-        const double fm = in.stiffness * gap * gap * b.volume[i] / r;
-        for (int a = 0; a < 3; ++a) {
-          b.f[a][i] += fm * d[a];
-          acc[a] += fm * d[a];
+      for (size_t blk = 0; blk < nblock; ++blk) {
+        found[blk].clear();
+        for (size_t i = blk * kBlock; i < std::min(b.n, (blk + 1) * kBlock); ++i) {
+          const Vec3 d = b.position(i) - c;
+          if (dot(d, d) < reach2) found[blk].push_back(static_cast<uint32_t>(i));
         }
-        acc[3] += in.stiffness * gap * gap * gap / 3.0 * b.volume[i];
       }
-      part[blk] = acc;
+      for (const auto& f : found) indenter_near_[k].insert(indenter_near_[k].end(), f.begin(), f.end());
     }
+  }
+  for (size_t k = 0; k < nk; ++k) {
+    const auto& in = sc_.indenters[k];
+    const Vec3 c = centers[k];
+    std::array<double, 4> acc{0, 0, 0, 0};  // force on the body, energy: of the current block
     Vec3 on_body;
-    for (const auto& p : part) {
-      on_body += Vec3{p[0], p[1], p[2]};
-      indenter_energy_ += p[3];
+    size_t blk = 0;
+    auto close_block = [&] {
+      on_body += Vec3{acc[0], acc[1], acc[2]};
+      indenter_energy_ += acc[3];
+      acc = {0, 0, 0, 0};
+    };
+    for (const uint32_t i : indenter_near_[k]) {
+      for (; blk < i / kBlock; ++blk) close_block();
+      const Vec3 d = b.position(i) - c;
+      const double r2 = dot(d, d);
+      if (r2 >= in.radius * in.radius) continue;
+      const double r = std::sqrt(r2);
+      if (r == 0) continue;
+      const double gap = in.radius - r;
+      const double fm = in.stiffness * gap * gap * b.volume[i] / r;
+      for (int a = 0; a < 3; ++a) {
+        b.f[a][i] += fm * d[a];
+        acc[a] += fm * d[a];
+      }
+      acc[3] += in.stiffness * gap * gap * gap / 3.0 * b.volume[i];
     }
+    for (; blk < nblock; ++blk) close_block();
     indenter_force_[k] = -1.0 * on_body;
     indenter_power_ += dot(on_body, in.velocity);
   }
@@ -264,16 +297,16 @@ void Simulation::indenter_forces_at(double t) {
 
 namespace {
 
-// Half kick v += h f / m, then (dt > 0) drift u += dt v; returns the largest |dt v|^2 (0 without
-// drift). Flat restrict pointers, so that the loop vectorises (through the body's arrays GCC
-// cannot rule out aliasing).
-double kick_arrays(size_t n, double h, double dt, const double* __restrict mass, const double* __restrict fx, const double* __restrict fy,
-                   const double* __restrict fz, double* __restrict vx, double* __restrict vy, double* __restrict vz,
-                   double* __restrict ux, double* __restrict uy, double* __restrict uz) {
+// Half kick v += h f / m, then (dt > 0) drift u += dt v, for particles [lo, hi); returns the largest
+// |dt v|^2 (0 without drift). Flat restrict pointers, so that the loop vectorises (through the
+// body's arrays GCC cannot rule out aliasing).
+double kick_range(size_t lo, size_t hi, double h, double dt, const double* __restrict mass, const double* __restrict fx,
+                  const double* __restrict fy, const double* __restrict fz, double* __restrict vx, double* __restrict vy,
+                  double* __restrict vz, double* __restrict ux, double* __restrict uy, double* __restrict uz) {
   double moved2 = 0;
   if (dt > 0) {
-#pragma omp parallel for simd schedule(static) reduction(max : moved2)
-    for (size_t i = 0; i < n; ++i) {
+#pragma omp simd reduction(max : moved2)
+    for (size_t i = lo; i < hi; ++i) {
       const double im = h / mass[i];
       const double ax = vx[i] + im * fx[i], ay = vy[i] + im * fy[i], az = vz[i] + im * fz[i];
       vx[i] = ax;
@@ -285,8 +318,8 @@ double kick_arrays(size_t n, double h, double dt, const double* __restrict mass,
       moved2 = std::max(moved2, (dt * ax) * (dt * ax) + (dt * ay) * (dt * ay) + (dt * az) * (dt * az));
     }
   } else {
-#pragma omp parallel for simd schedule(static)
-    for (size_t i = 0; i < n; ++i) {
+#pragma omp simd
+    for (size_t i = lo; i < hi; ++i) {
       const double im = h / mass[i];
       vx[i] += im * fx[i];
       vy[i] += im * fy[i];
@@ -296,9 +329,16 @@ double kick_arrays(size_t n, double h, double dt, const double* __restrict mass,
   return moved2;
 }
 
+// (each thread kicks its share: the particles of the bond chunks it runs first)
 double kick(PdBody& b, double h, double dt) {
-  return kick_arrays(b.n, h, dt, b.mass.data(), b.f[0].data(), b.f[1].data(), b.f[2].data(), b.v[0].data(), b.v[1].data(), b.v[2].data(),
-                     b.u[0].data(), b.u[1].data(), b.u[2].data());
+  double moved2 = 0;
+#pragma omp parallel reduction(max : moved2)
+  {
+    const auto [lo, hi] = b.thread_share(static_cast<size_t>(omp_get_thread_num()), static_cast<size_t>(omp_get_num_threads()));
+    moved2 = kick_range(lo, hi, h, dt, b.mass.data(), b.f[0].data(), b.f[1].data(), b.f[2].data(), b.v[0].data(), b.v[1].data(),
+                        b.v[2].data(), b.u[0].data(), b.u[1].data(), b.u[2].data());
+  }
+  return moved2;
 }
 
 }  // namespace

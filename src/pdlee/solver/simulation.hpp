@@ -54,6 +54,8 @@ class Simulation {
   // Force the body exerts on indenter k (N), and the indenters' potential energy (J), at the last force call.
   [[nodiscard]] const std::vector<Vec3>& indenter_forces() const { return indenter_force_; }
   [[nodiscard]] double indenter_energy() const { return indenter_energy_; }
+  // How often the indenters' near lists were rebuilt by a scan over all particles.
+  [[nodiscard]] size_t indenter_scans() const { return indenter_scans_; }
   Energies energies() const;
   Energies energies(double known_bond_energy) const;  // when an observer already summed the bonds
   [[nodiscard]] double external_work() const { return external_work_; }
@@ -77,7 +79,7 @@ class Simulation {
   void setup();
   // moved: a bound on how far any particle moved since the last call (negative: unknown)
   void compute_forces(double t, double moved = -1);
-  void indenter_forces_at(double t);
+  void indenter_forces_at(double t, double moved);
   const Scenario& sc_;
   System sys_;
   ShortRangeContact contact_;
@@ -96,6 +98,12 @@ class Simulation {
   double external_work_ = 0;
   std::vector<Vec3> indenter_force_;
   double indenter_energy_ = 0, indenter_power_ = 0;
+  // Per indenter, the particles that were within its radius + skin of indenter_near_center_ at the
+  // last scan, ascending; indenter_drift_ bounds how far any particle has moved since.
+  std::vector<std::vector<uint32_t>> indenter_near_;
+  std::vector<Vec3> indenter_near_center_;
+  double indenter_drift_ = 0;
+  size_t indenter_scans_ = 0;
   uint64_t broken_total_ = 0;
   PhaseTimes phases_;
   bool bonds_exist_ = false;  // pd.failure: lammps: false during the set-up force call
