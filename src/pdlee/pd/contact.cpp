@@ -297,46 +297,36 @@ double ShortRangeContact::pair_distance(const PdBody& b, size_t i, size_t j) con
 }
 
 template <bool Periodic, bool Lammps>
-void ShortRangeContact::add_forces(PdBody& b) const {
+void ShortRangeContact::add_rows(PdBody& b, size_t lo, size_t hi) const {
   const double *X = b.X[0].data(), *Y = b.X[1].data(), *Z = b.X[2].data();
   const double *ux = b.u[0].data(), *uy = b.u[1].data(), *uz = b.u[2].data();
-  // (the integrator's partition, PdBody::thread_share, so each thread reads the positions its core
-  // holds; blocks of 256 dealt out in turn, which would share out rows clustered at a crack better,
-  // were slower in both the fragmenting 3.5k case and the blade impact: 0.115 against 0.104 s,
-  // 0.235 against 0.146 s)
-#pragma omp parallel
-  {
-    const auto [lo, hi] = b.thread_share(static_cast<size_t>(omp_get_thread_num()), static_cast<size_t>(omp_get_num_threads()));
-    for (size_t i = lo; i < hi; ++i) {
-      if (offset_[i] == offset_[i + 1]) continue;  // (most rows, when the bond kernel has the bonded pairs)
-      double ax = 0, ay = 0, az = 0;
-      const double xi = X[i] + ux[i], yi = Y[i] + uy[i], zi = Z[i] + uz[i];
-      for (uint32_t p = offset_[i]; p < offset_[i + 1]; ++p) {
-        const uint32_t j = nbr_[p];
-        double dx = (X[j] + ux[j]) - xi, dy = (Y[j] + uy[j]) - yi, dz = (Z[j] + uz[j]) - zi;
-        if constexpr (Periodic) minimum_image(b, dx, dy, dz);
-        const double r2 = dx * dx + dy * dy + dz * dz;
-        const double d0 = Lammps ? dist_[p] : distance_;  // uniform rule: one distance, not stored
-        if (r2 >= d0 * d0 || r2 == 0) continue;
-        const double r = std::sqrt(r2);
-        const double fm = -stiffness(b, i, j) * (d0 - r) / r;
-        ax += fm * dx;
-        ay += fm * dy;
-        az += fm * dz;
-      }
-      b.f[0][i] += ax;
-      b.f[1][i] += ay;
-      b.f[2][i] += az;
+  for (size_t i = lo; i < hi; ++i) {
+    if (offset_[i] == offset_[i + 1]) continue;  // (most rows, when the bond kernel has the bonded pairs)
+    double ax = 0, ay = 0, az = 0;
+    const double xi = X[i] + ux[i], yi = Y[i] + uy[i], zi = Z[i] + uz[i];
+    for (uint32_t p = offset_[i]; p < offset_[i + 1]; ++p) {
+      const uint32_t j = nbr_[p];
+      double dx = (X[j] + ux[j]) - xi, dy = (Y[j] + uy[j]) - yi, dz = (Z[j] + uz[j]) - zi;
+      if constexpr (Periodic) minimum_image(b, dx, dy, dz);
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      const double d0 = Lammps ? dist_[p] : distance_;  // uniform rule: one distance, not stored
+      if (r2 >= d0 * d0 || r2 == 0) continue;
+      const double r = std::sqrt(r2);
+      const double fm = -stiffness(b, i, j) * (d0 - r) / r;
+      ax += fm * dx;
+      ay += fm * dy;
+      az += fm * dz;
     }
+    b.f[0][i] += ax;
+    b.f[1][i] += ay;
+    b.f[2][i] += az;
   }
-  // bonds broken since the build: both ends, in pair order (few)
-  for (const auto& [i, j] : broken_since_build_) {
-    double dx, dy, dz;
-    const double fm = pair_force(b, i, j, Lammps ? pair_distance(b, i, j) : distance_, dx, dy, dz);
-    if (fm == 0) continue;
-    b.f[0][i] += fm * dx; b.f[1][i] += fm * dy; b.f[2][i] += fm * dz;
-    b.f[0][j] -= fm * dx; b.f[1][j] -= fm * dy; b.f[2][j] -= fm * dz;
-  }
+}
+
+void ShortRangeContact::add_rows(PdBody& b, size_t lo, size_t hi) const {
+  const bool periodic = b.periodic[0] || b.periodic[1] || b.periodic[2];
+  if (lammps_) periodic ? add_rows<true, true>(b, lo, hi) : add_rows<false, true>(b, lo, hi);
+  else periodic ? add_rows<true, false>(b, lo, hi) : add_rows<false, false>(b, lo, hi);
 }
 
 double ShortRangeContact::pair_force(const PdBody& b, uint32_t i, uint32_t j, double d0, double& dx, double& dy, double& dz) const {
@@ -350,38 +340,58 @@ double ShortRangeContact::pair_force(const PdBody& b, uint32_t i, uint32_t j, do
   return -stiffness(b, i, j) * (d0 - r) / r;
 }
 
-void ShortRangeContact::compute(PdBody& b, double moved) {
-  // Rebuild when two particles may have moved closer by the skin since the last build: a pair left
+void ShortRangeContact::prepare(PdBody& b, double moved) {
+  // Rebuild when two particles may have come closer by the skin since the last build: a pair left
   // out (farther than distance + skin then) may be in contact only after that. `drift_` bounds the
   // largest change |d_i - d_j| from the callers' per-step bounds (each step adds at most twice the
   // step's largest displacement), so the exact pass over the particles runs only when the bound
   // passes the skin (the same rebuild steps as checking every step).
-  bool built = false;
   // (new tiles: bonds may have been broken outside the kernels, which the list must see)
-  if (offset_.size() != b.n + 1 || (bonded_by_kernel_ && b.tiles.generation != tiles_generation_)) {
-    build(b);
-    built = true;
-  } else {
+  bool rebuild = offset_.size() != b.n + 1 || (bonded_by_kernel_ && b.tiles.generation != tiles_generation_);
+  if (!rebuild) {
     drift_ = moved >= 0 ? drift_ + 2.0 * moved : skin_ + 1;  // unknown: check
     if (drift_ > skin_) {
       drift_ = relative_displacement(b);
-      if (drift_ > skin_) {
-        build(b);
-        built = true;
-      }
+      rebuild = drift_ > skin_;
     }
   }
-  if (bonded_by_kernel_ && !built && !b.tiles.broken_log.empty()) {
+  if (rebuild) {
+    build(b);
+    // (bonds a kernel broke before this call, still in its log: the new list has them as pairs)
+    b.tiles.broken_log.clear();
+  }
+}
+
+void ShortRangeContact::finish(PdBody& b) {
+  if (bonded_by_kernel_ && !b.tiles.broken_log.empty()) {
     // the kernel's bonds broken in this step leave it: the list takes the pairs until the next build
-    // (a build now has them already)
     const size_t old = broken_since_build_.size();
     broken_since_build_.insert(broken_since_build_.end(), b.tiles.broken_log.begin(), b.tiles.broken_log.end());
     std::inplace_merge(broken_since_build_.begin(), broken_since_build_.begin() + static_cast<std::ptrdiff_t>(old), broken_since_build_.end());
   }
   b.tiles.broken_log.clear();
-  const bool periodic = b.periodic[0] || b.periodic[1] || b.periodic[2];
-  if (lammps_) periodic ? add_forces<true, true>(b) : add_forces<false, true>(b);
-  else periodic ? add_forces<true, false>(b) : add_forces<false, false>(b);
+  // bonds broken since the build: both ends, in pair order (few)
+  for (const auto& [i, j] : broken_since_build_) {
+    double dx, dy, dz;
+    const double fm = pair_force(b, i, j, lammps_ ? pair_distance(b, i, j) : distance_, dx, dy, dz);
+    if (fm == 0) continue;
+    b.f[0][i] += fm * dx; b.f[1][i] += fm * dy; b.f[2][i] += fm * dz;
+    b.f[0][j] -= fm * dx; b.f[1][j] -= fm * dy; b.f[2][j] -= fm * dz;
+  }
+}
+
+void ShortRangeContact::compute(PdBody& b, double moved) {
+  prepare(b, moved);
+  // (the integrator's partition, PdBody::thread_share, so each thread reads the positions its core
+  // holds; blocks of 256 dealt out in turn, which would share out rows clustered at a crack better,
+  // were slower in both the fragmenting 3.5k case and the blade impact: 0.115 against 0.104 s,
+  // 0.235 against 0.146 s)
+#pragma omp parallel
+  {
+    const auto [lo, hi] = b.thread_share(static_cast<size_t>(omp_get_thread_num()), static_cast<size_t>(omp_get_num_threads()));
+    add_rows(b, lo, hi);
+  }
+  finish(b);
 }
 
 double ShortRangeContact::energy(const PdBody& b) const {

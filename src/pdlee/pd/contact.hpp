@@ -46,7 +46,17 @@ class ShortRangeContact {
 
   // Adds the repulsion to b.f; rebuilds the list when needed. moved: a bound on how far any particle
   // has moved since the previous call (the integrator knows it for free), or negative if unknown.
+  // compute = prepare, add_rows over all particles, finish; the bond kernel may run the rows inside
+  // its chunks (ChunkWork, pd/kernels.hpp) between prepare and finish instead.
   void compute(PdBody& b, double moved = -1);
+  // Rebuilds the list when needed (it reads positions only, so it may come before this step's bond
+  // kernel).
+  void prepare(PdBody& b, double moved = -1);
+  // The repulsion of the listed pairs on the particles [lo, hi) (each row adds to f[i] only).
+  void add_rows(PdBody& b, size_t lo, size_t hi) const;
+  // After the bond kernel: takes up the bonds it broke, and adds the repulsion of every pair broken
+  // since the build (at both ends).
+  void finish(PdBody& b);
   [[nodiscard]] double energy(const PdBody& b) const;
   [[nodiscard]] size_t rebuilds() const { return rebuilds_; }
   [[nodiscard]] size_t candidate_pairs() const { return nbr_.size(); }
@@ -57,7 +67,7 @@ class ShortRangeContact {
   // A bound on the largest |d_i - d_j| of the displacements d since the last build.
   [[nodiscard]] double relative_displacement(const PdBody& b) const;
   template <bool Periodic, bool Lammps>
-  void add_forces(PdBody& b) const;
+  void add_rows(PdBody& b, size_t lo, size_t hi) const;
   // f(k) for each intact bond k of i within the bonded reach (after the first build)
   template <class F>
   void for_each_near_bond(const PdBody& b, size_t i, F&& f) const {

@@ -182,7 +182,7 @@ bool Simulation::contact_near() const {
   return sphere_contact_.min_gap() <= 3.0 * (2.0 * vs + std::sqrt(vp2)) * dt_free_;
 }
 
-void Simulation::compute_forces(double t, double moved) {
+void Simulation::compute_forces(double t, double moved, bool cleared) {
   PdBody& b = sys_.body;
   double clock = omp_get_wtime();
   auto lap = [&clock](double& phase) {
@@ -190,24 +190,30 @@ void Simulation::compute_forces(double t, double moved) {
     phase += now - clock;
     clock = now;
   };
-  double *fx = b.f[0].data(), *fy = b.f[1].data(), *fz = b.f[2].data();
-  // Below kParallelMin particles on one thread: starting a parallel region costs about 2.5 us on
-  // this machine's two cores, more than clearing 3.5k particles (the kicks stay parallel: on one
-  // thread they were no faster there, since the other core wrote half the forces). From it on, the
-  // integrator's partition: each thread clears what it streams.
-  constexpr size_t kParallelMin = 16384;
-#pragma omp parallel for simd schedule(static) if (parallel : b.n >= kParallelMin)
-  for (size_t i = 0; i < b.n; ++i) fx[i] = fy[i] = fz[i] = 0.0;
+  if (!cleared)
+    for (int d = 0; d < 3; ++d) std::fill(b.f[d].begin(), b.f[d].end(), 0.0);
   const BondedContact bonded = contact_.bonded();
   const BondedContact* by_kernel = contact_.bonded_by_kernel() ? &bonded : nullptr;
+  // The short-range contact: the list (rebuilt when needed) before the bond kernel, which runs its
+  // rows chunk by chunk (ChunkWork); the pairs broken since the build after it. (The tiles first:
+  // the list must see the bonds that a rebuild of the tiles finds broken.)
+  if (sc_.pd.compression != Compression::Plastic && !b.tiles.built) build_bond_tiles(b);
+  lap(phases_.bonds);
+  contact_.prepare(b, moved);
+  lap(phases_.short_range_contact);
+  const ChunkWork rows{[](void* c, size_t i0, size_t i1) {
+                         auto* s = static_cast<Simulation*>(c);
+                         s->contact_.add_rows(s->sys_.body, i0, i1);
+                       },
+                       this};
   if (sc_.pd.failure == Failure::Lammps) {
     // LAMMPS builds the bonds after its set-up force call: that call leaves s0 at +inf.
-    broken_total_ += bond_forces_lammps(b, /*update_s0=*/bonds_exist_, by_kernel);
+    broken_total_ += bond_forces_lammps(b, /*update_s0=*/bonds_exist_, by_kernel, rows);
     bonds_exist_ = true;
   } else
-    broken_total_ += bond_forces(b, sc_.pd.compression, by_kernel);
-  lap(phases_.bonds);
-  contact_.compute(b, moved);
+    broken_total_ += bond_forces(b, sc_.pd.compression, by_kernel, rows);
+  lap(phases_.bonds);  // (with the contact list's rows)
+  contact_.finish(b);
   lap(phases_.short_range_contact);
   if (!sc_.indenters.empty()) indenter_forces_at(t, moved);
   lap(phases_.indenters);
@@ -297,11 +303,12 @@ void Simulation::indenter_forces_at(double t, double moved) {
 
 namespace {
 
-// Half kick v += h f / m, then (dt > 0) drift u += dt v, for particles [lo, hi); returns the largest
-// |dt v|^2 (0 without drift). Flat restrict pointers, so that the loop vectorises (through the
+// Half kick v += h f / m, then (dt > 0) drift u += dt v and f = 0 (for the force call that follows:
+// each thread clears what it has just read), for particles [lo, hi); returns the largest |dt v|^2
+// (0 without drift). Flat restrict pointers, so that the loop vectorises (through the
 // body's arrays GCC cannot rule out aliasing).
-double kick_range(size_t lo, size_t hi, double h, double dt, const double* __restrict mass, const double* __restrict fx,
-                  const double* __restrict fy, const double* __restrict fz, double* __restrict vx, double* __restrict vy,
+double kick_range(size_t lo, size_t hi, double h, double dt, const double* __restrict mass, double* __restrict fx,
+                  double* __restrict fy, double* __restrict fz, double* __restrict vx, double* __restrict vy,
                   double* __restrict vz, double* __restrict ux, double* __restrict uy, double* __restrict uz) {
   double moved2 = 0;
   if (dt > 0) {
@@ -312,6 +319,7 @@ double kick_range(size_t lo, size_t hi, double h, double dt, const double* __res
       vx[i] = ax;
       vy[i] = ay;
       vz[i] = az;
+      fx[i] = fy[i] = fz[i] = 0.0;
       ux[i] += dt * ax;
       uy[i] += dt * ay;
       uz[i] += dt * az;
@@ -367,12 +375,17 @@ void Simulation::step(double t_end) {
     sp.omega += (h / sp.inertia) * sp.torque;
     sp.x += dt * sp.v;
   }
-  // the largest displacement of this step, squared (for the contact list)
+  // The driven particles' reaction force does work on the body (booked): the first half of the
+  // step, with the old force (before the kick clears it).
+  double work = 0;
+  for (size_t k = 0; k < driven_.size(); ++k)
+    for (int d = 0; d < 3; ++d)
+      if (driven_mask_[k][d]) work -= b.f[d][driven_[k]] * driven_v_[k][d] * h;
+  // the largest displacement of this step, squared (for the contact list); the forces are now 0
   double moved2 = kick(b, h, dt);
   // Constraints: clamped particles stay at rest at their reference place; driven ones move at
-  // their prescribed velocity from t = 0. The reaction force does work on the body (booked).
+  // their prescribed velocity from t = 0.
   const double t1 = sys_.time + dt;
-  double work = 0;
   for (uint32_t i : clamped_)
     for (int d = 0; d < 3; ++d) { b.u[d][i] = 0; b.v[d][i] = 0; }
   for (size_t k = 0; k < driven_.size(); ++k) {
@@ -380,7 +393,6 @@ void Simulation::step(double t_end) {
     double m2 = 0;
     for (int d = 0; d < 3; ++d) {
       if (driven_mask_[k][d]) {  // (a free component is integrated like any particle)
-        work -= b.f[d][i] * driven_v_[k][d] * h;  // first half of the step, with the old force
         b.u[d][i] = driven_v_[k][d] * t1;
         b.v[d][i] = driven_v_[k][d];
       }
@@ -390,7 +402,7 @@ void Simulation::step(double t_end) {
   }
   const double power_before = indenter_power_;
   phases_.integrate += omp_get_wtime() - start;
-  compute_forces(t1, std::sqrt(moved2));
+  compute_forces(t1, std::sqrt(moved2), /*cleared=*/true);
   const double resume = omp_get_wtime();
   work += 0.5 * dt * (power_before + indenter_power_);  // the moving indenters push on the body
   kick(b, h, 0.0);

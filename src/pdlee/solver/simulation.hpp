@@ -77,8 +77,9 @@ class Simulation {
 
  private:
   void setup();
-  // moved: a bound on how far any particle moved since the last call (negative: unknown)
-  void compute_forces(double t, double moved = -1);
+  // moved: a bound on how far any particle moved since the last call (negative: unknown);
+  // cleared: the caller has set the body's forces to zero already (the first half kick does)
+  void compute_forces(double t, double moved = -1, bool cleared = false);
   void indenter_forces_at(double t, double moved);
   const Scenario& sc_;
   System sys_;
