@@ -150,10 +150,10 @@ std::array<std::vector<double>, 3> brute_force_repulsion(const PdBody& b, double
 
 }  // namespace
 
-// The candidate list is rebuilt only when some particle has moved half the skin: through 60 steps of
-// random motion (fragments crossing cells, particles piling up), the repulsion equals the brute-force
-// sum over all pairs exactly, for the default skin and a smaller one, in an open and a small
-// periodic box (two cells per axis: the cell scan must not count a neighbour twice).
+// The candidate list is rebuilt only when two particles may have come closer by the skin: through
+// 60 steps of random motion (fragments crossing cells, particles piling up), the repulsion equals
+// the brute-force sum over all pairs exactly, for the default skin and a smaller one, in an open
+// and a small periodic box (two cells per axis: the cell scan must not count a neighbour twice).
 TEST(Contact, CandidateListMissesNoPairAndTheSkinChangesNothing) {
   for (const char* extra : {"", "  periodic: [x, y, z]"}) {
     PdBody b = build_body(test::scenario(test::box_yaml(4, 4, 4, 1e-3, "gelcoat", extra, "pd: {contact_distance: 0.9}", "1.5001 dx")));

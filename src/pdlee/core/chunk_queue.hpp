@@ -30,6 +30,12 @@ class ChunkQueue {
     for (size_t t = 0; t < walk_.size(); ++t) walk_[t] = visiting_order(t * n_ / walk_.size());
   }
   [[nodiscard]] size_t size() const { return n_; }
+  [[nodiscard]] size_t threads() const { return walk_.size(); }
+  // Every chunk free again, every thread at the start of its walk (between parallel regions).
+  void reset() {
+    for (size_t c = 0; c < n_; ++c) state_[c].store(kFree, std::memory_order_relaxed);
+    for (auto& p : pos_) p.p = 0;
+  }
   // The chunks in the order thread t visits them.
   [[nodiscard]] const std::vector<uint32_t>& order(size_t t) const { return walk_[t]; }
   // The next chunk for thread t, once it may run; size() when none is left.

@@ -6,10 +6,12 @@
 #include <cassert>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "pdlee/core/chunk_queue.hpp"
 #include "pdlee/pd/constants.hpp"
 #include "pdlee/scenario/scenario.hpp"
 
@@ -67,6 +69,19 @@ struct BondTiles {
   std::vector<uint16_t> reverse;       // stencil index of -n for each stencil entry
   // The bonds the last kernel call broke, (i, j) with i < j, sorted (the contact list takes them up).
   std::vector<std::pair<uint32_t, uint32_t>> broken_log;
+  // What a kernel call sets up, kept for the next (fresh allocations every step cost a few
+  // microseconds on a small body); contents rebuilt by every call, not copied with the body.
+  struct Scratch {
+    std::vector<double> tab, soa;
+    std::vector<std::vector<std::pair<uint32_t, uint32_t>>> logs;
+    std::unique_ptr<ChunkQueue> queue;
+    Scratch() = default;
+    Scratch(const Scratch&) {}
+    Scratch& operator=(const Scratch&) { return *this; }
+    Scratch(Scratch&&) = default;
+    Scratch& operator=(Scratch&&) = default;
+    ~Scratch() = default;
+  } scratch;
 };
 
 struct PdBody {

@@ -494,7 +494,9 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact, ChunkWo
   if (!b.tiles.built) build_bond_tiles(b);
   const size_t nm = b.nmat, np = nm * nm;
   const double V2 = b.volume.empty() ? 0.0 : b.volume[0] * b.volume[0];  // one cell volume on the lattice
-  std::vector<double> tab(5 * np);
+  auto& scratch = b.tiles.scratch;
+  std::vector<double>& tab = scratch.tab;
+  tab.resize(5 * np);
   for (size_t p = 0; p < np; ++p) {
     tab[p] = b.pair[p].c * V2;
     tab[np + p] = b.pair[p].critical_stretch;
@@ -503,14 +505,17 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact, ChunkWo
     tab[4 * np + p] = b.pair[p].contact_k * V2;
   }
   const size_t ns = b.stencil.size();
-  std::vector<double> soa = stencil_columns(b, 1);  // + the bonded pairs' contact distance
+  std::vector<double>& soa = scratch.soa;
+  stencil_columns(b, 1, soa);  // + the bonded pairs' contact distance
   for (size_t q = 0; q < ns; ++q) {
     const double r0 = b.stencil[q].r0;
     // (beyond the reach, d0 = 0: never touching here, the contact list has such pairs)
     if (contact && r0 <= contact->reach) soa[6 * ns + q] = contact->lammps ? std::min(0.9 * r0, contact->distance) : contact->distance;
   }
   const int nthreads = omp_get_max_threads();
-  std::vector<std::vector<std::pair<uint32_t, uint32_t>>> logs(nthreads);
+  auto& logs = scratch.logs;
+  logs.resize(static_cast<size_t>(nthreads));
+  for (auto& l : logs) l.clear();
   TileCtx c{b.u[0].data(), b.u[1].data(), b.u[2].data(), b.f[0].data(), b.f[1].data(), b.f[2].data(), b.material32.data(),
             static_cast<int>(nm), tab.data(), tab.data() + np, tab.data() + 2 * np, tab.data() + 3 * np, soa.data(),
             soa.data() + ns, soa.data() + 2 * ns, soa.data() + 3 * ns, soa.data() + 4 * ns, soa.data() + 5 * ns,
@@ -525,7 +530,11 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact, ChunkWo
     if (b.per_bond_scale) return u ? tile_forces<R, true, true>(b, ctx, t) : tile_forces<R, true, false>(b, ctx, t);
     return u ? tile_forces<R, false, true>(b, ctx, t) : tile_forces<R, false, false>(b, ctx, t);
   };
-  ChunkQueue queue(nchunk, static_cast<size_t>(nthreads));
+  if (!scratch.queue || scratch.queue->size() != nchunk || scratch.queue->threads() != static_cast<size_t>(nthreads))
+    scratch.queue = std::make_unique<ChunkQueue>(nchunk, static_cast<size_t>(nthreads));
+  else
+    scratch.queue->reset();
+  ChunkQueue& queue = *scratch.queue;
 #pragma omp parallel num_threads(nthreads) reduction(+ : broken)
   {
     const size_t me = static_cast<size_t>(omp_get_thread_num());

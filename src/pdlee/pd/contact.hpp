@@ -1,8 +1,8 @@
 #pragma once
 // Short-range repulsion between any two PD particles closer than the contact distance, bonded or
 // not (so crushed material under Eq. 6's cap cannot pass through itself, and fragments collide).
-// Candidate pairs come from a cell list with a skin; the list is rebuilt only when some particle
-// has moved more than half the skin since the last build. With bonded_by_kernel, the pairs joined
+// Candidate pairs come from a cell list with a skin; the list is rebuilt only when two particles
+// may have come closer by more than the skin since the last build. With bonded_by_kernel, the pairs joined
 // by an intact bond are the tiled bond kernel's (pd/kernels.hpp, BondedContact): the list leaves
 // them out, and takes up the bonds the kernel breaks (b.tiles.broken_log) until the next build.
 #include <algorithm>

@@ -222,14 +222,19 @@ uint64_t dispatch(PdBody& b) {
 }  // namespace
 
 std::vector<double> stencil_columns(const PdBody& b, size_t extra) {
+  std::vector<double> soa;
+  stencil_columns(b, extra, soa);
+  return soa;
+}
+
+void stencil_columns(const PdBody& b, size_t extra, std::vector<double>& soa) {
   const size_t ns = b.stencil.size();
-  std::vector<double> soa((6 + extra) * ns, 0.0);
+  soa.assign((6 + extra) * ns, 0.0);
   for (size_t q = 0; q < ns; ++q) {
     const auto& e = b.stencil[q];
     soa[q] = e.xi[0]; soa[ns + q] = e.xi[1]; soa[2 * ns + q] = e.xi[2];
     soa[3 * ns + q] = e.r0; soa[4 * ns + q] = e.inv_r0; soa[5 * ns + q] = e.volume_factor;
   }
-  return soa;
 }
 
 uint64_t bond_forces_lammps_directed(PdBody& b, bool update_s0) {

@@ -48,6 +48,7 @@ uint64_t bond_forces_lammps_directed(PdBody& b, bool update_s0);
 // The stencil as columns (xi_x, xi_y, xi_z, |xi|, 1/|xi|, volume factor; ns each) plus `extra`
 // zeroed columns: the kernels read plain doubles per stencil index.
 std::vector<double> stencil_columns(const PdBody& b, size_t extra = 0);
+void stencil_columns(const PdBody& b, size_t extra, std::vector<double>& into);
 
 // Derives b.tiles from the bond rows (done by the kernels on first use).
 void build_bond_tiles(PdBody& b);
