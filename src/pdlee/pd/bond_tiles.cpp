@@ -490,7 +490,7 @@ void tile_observe(const BondTiles& T, const ObsCtx& c, size_t tile) {
 #endif
 
 template <Rule R>
-uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact, ChunkWork extra) {
+uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact, ChunkWork rows, ChunkWork then) {
   if (!b.tiles.built) build_bond_tiles(b);
   const size_t nm = b.nmat, np = nm * nm;
   const double V2 = b.volume.empty() ? 0.0 : b.volume[0] * b.volume[0];  // one cell volume on the lattice
@@ -541,8 +541,13 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact, ChunkWo
     TileCtx mine = c;
     mine.broken = &logs[me];
     for (size_t ch; (ch = queue.take(me)) < nchunk; queue.done(ch)) {
-      if (extra.run) extra.run(extra.ctx, b.tiles.tile_i0[chunk[ch]], ch + 1 < nchunk ? b.tiles.tile_i0[chunk[ch + 1]] : b.n);
+      if (rows.run) rows.run(rows.ctx, b.tiles.tile_i0[chunk[ch]], ch + 1 < nchunk ? b.tiles.tile_i0[chunk[ch + 1]] : b.n);
       for (size_t t = chunk[ch]; t < chunk[ch + 1]; ++t) broken += tile(mine, t);
+    }
+    if (then.run) {
+#pragma omp barrier
+      const auto [lo, hi] = b.thread_share(me, static_cast<size_t>(omp_get_num_threads()));
+      then.run(then.ctx, lo, hi);
     }
   }
   auto& log = b.tiles.broken_log;
@@ -650,17 +655,18 @@ double observe_bonds(const PdBody& b, Compression law, std::vector<double>& dama
   return energy;
 }
 
-uint64_t bond_forces(PdBody& b, Compression law, const BondedContact* contact, ChunkWork extra) {
+uint64_t bond_forces(PdBody& b, Compression law, const BondedContact* contact, ChunkWork rows, ChunkWork then) {
   switch (law) {
-    case Compression::Elastic: return run_tiles<Rule::Elastic>(b, true, contact, extra);
-    case Compression::Capped: return run_tiles<Rule::Capped>(b, true, contact, extra);
+    case Compression::Elastic: return run_tiles<Rule::Elastic>(b, true, contact, rows, then);
+    case Compression::Capped: return run_tiles<Rule::Capped>(b, true, contact, rows, then);
     case Compression::Plastic: {  // per-bond plastic history: the directed rows
       const uint64_t broken = bond_forces_directed(b, law);
-      if (extra.run) {
+      if (rows.run || then.run) {
 #pragma omp parallel
         {
           const auto [lo, hi] = b.thread_share(static_cast<size_t>(omp_get_thread_num()), static_cast<size_t>(omp_get_num_threads()));
-          extra.run(extra.ctx, lo, hi);
+          if (rows.run) rows.run(rows.ctx, lo, hi);
+          if (then.run) then.run(then.ctx, lo, hi);  // (the same share: it reads only what this thread wrote)
         }
       }
       return broken;
@@ -669,8 +675,8 @@ uint64_t bond_forces(PdBody& b, Compression law, const BondedContact* contact, C
   return 0;
 }
 
-uint64_t bond_forces_lammps(PdBody& b, bool update_s0, const BondedContact* contact, ChunkWork extra) {
-  return run_tiles<Rule::Lammps>(b, update_s0, contact, extra);
+uint64_t bond_forces_lammps(PdBody& b, bool update_s0, const BondedContact* contact, ChunkWork rows, ChunkWork then) {
+  return run_tiles<Rule::Lammps>(b, update_s0, contact, rows, then);
 }
 
 }  // namespace pdlee

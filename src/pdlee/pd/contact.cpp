@@ -362,7 +362,7 @@ void ShortRangeContact::prepare(PdBody& b, double moved) {
   }
 }
 
-void ShortRangeContact::finish(PdBody& b) {
+void ShortRangeContact::take_broken(PdBody& b) {
   if (bonded_by_kernel_ && !b.tiles.broken_log.empty()) {
     // the kernel's bonds broken in this step leave it: the list takes the pairs until the next build
     const size_t old = broken_since_build_.size();
@@ -370,6 +370,9 @@ void ShortRangeContact::finish(PdBody& b) {
     std::inplace_merge(broken_since_build_.begin(), broken_since_build_.begin() + static_cast<std::ptrdiff_t>(old), broken_since_build_.end());
   }
   b.tiles.broken_log.clear();
+}
+
+void ShortRangeContact::add_broken_pairs(PdBody& b) const {
   // bonds broken since the build: both ends, in pair order (few)
   for (const auto& [i, j] : broken_since_build_) {
     double dx, dy, dz;
@@ -391,7 +394,8 @@ void ShortRangeContact::compute(PdBody& b, double moved) {
     const auto [lo, hi] = b.thread_share(static_cast<size_t>(omp_get_thread_num()), static_cast<size_t>(omp_get_num_threads()));
     add_rows(b, lo, hi);
   }
-  finish(b);
+  take_broken(b);
+  add_broken_pairs(b);
 }
 
 double ShortRangeContact::energy(const PdBody& b) const {

@@ -46,17 +46,19 @@ class ShortRangeContact {
 
   // Adds the repulsion to b.f; rebuilds the list when needed. moved: a bound on how far any particle
   // has moved since the previous call (the integrator knows it for free), or negative if unknown.
-  // compute = prepare, add_rows over all particles, finish; the bond kernel may run the rows inside
-  // its chunks (ChunkWork, pd/kernels.hpp) between prepare and finish instead.
+  // compute = prepare, add_rows over all particles, take_broken, add_broken_pairs. The integrator
+  // runs them apart: prepare and add_broken_pairs before its bond kernel, which runs the rows inside
+  // its chunks (ChunkWork, pd/kernels.hpp), and take_broken after it.
   void compute(PdBody& b, double moved = -1);
   // Rebuilds the list when needed (it reads positions only, so it may come before this step's bond
   // kernel).
   void prepare(PdBody& b, double moved = -1);
   // The repulsion of the listed pairs on the particles [lo, hi) (each row adds to f[i] only).
   void add_rows(PdBody& b, size_t lo, size_t hi) const;
-  // After the bond kernel: takes up the bonds it broke, and adds the repulsion of every pair broken
-  // since the build (at both ends).
-  void finish(PdBody& b);
+  // After a bond kernel: takes up the bonds it broke (b.tiles.broken_log) until the next build.
+  void take_broken(PdBody& b);
+  // The repulsion of every pair whose bond broke since the build, at both ends.
+  void add_broken_pairs(PdBody& b) const;
   [[nodiscard]] double energy(const PdBody& b) const;
   [[nodiscard]] size_t rebuilds() const { return rebuilds_; }
   [[nodiscard]] size_t candidate_pairs() const { return nbr_.size(); }

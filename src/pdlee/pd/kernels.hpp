@@ -21,23 +21,26 @@ struct BondedContact {
   double reach = 0;
 };
 
-// Work on particles [i0, i1) that adds to their forces only (the contact list's rows), run by the
-// bond kernels for every particle once: by the tiled kernels at the start of each chunk, on the
-// chunk's particles (a chunk writes only to itself and the next one, so this keeps the order of
-// every particle's terms fixed for any number of threads), so that it reads the positions the
-// chunk then uses and needs no parallel region of its own; after the rows otherwise.
+// Work on particles [i0, i1) that a bond kernel runs inside its parallel region, for every particle
+// once, so that it needs no region of its own. `rows` adds to the forces of [i0, i1) only (the
+// contact list's rows): the tiled kernels run it at the start of each chunk, on the chunk's
+// particles (a chunk writes only to itself and the next one, so the order of every particle's terms
+// stays fixed for any number of threads), where it reads the positions the chunk then uses.
+// `then` runs once every force is in (the second half kick), on each thread's share
+// (PdBody::thread_share).
 struct ChunkWork {
   void (*run)(void* ctx, size_t i0, size_t i1) = nullptr;
   void* ctx = nullptr;
 };
 
-uint64_t bond_forces(PdBody& b, Compression law, const BondedContact* contact = nullptr, ChunkWork extra = {});
+uint64_t bond_forces(PdBody& b, Compression law, const BondedContact* contact = nullptr, ChunkWork rows = {}, ChunkWork then = {});
 
 // LAMMPS peri/pmb (pd.failure: lammps, elastic bonds): every intact bond acts first, then breaks if
 // s > min(s0_i, s0_j) of the previous step; afterwards s0_i = s00 - alpha * (smallest stretch of the
 // bonds intact at the start of the step), +inf without bonds. update_s0 = false on the set-up call,
 // where LAMMPS has no bonds yet (so no bond can fail on the first step).
-uint64_t bond_forces_lammps(PdBody& b, bool update_s0, const BondedContact* contact = nullptr, ChunkWork extra = {});
+uint64_t bond_forces_lammps(PdBody& b, bool update_s0, const BondedContact* contact = nullptr, ChunkWork rows = {},
+                            ChunkWork then = {});
 
 // The same two laws computed per directed bond, row by row (each bond twice, once from each end):
 // the reference the tiled kernels (pd/bond_tiles.cpp) are tested against, and the path of the

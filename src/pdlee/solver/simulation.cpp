@@ -182,7 +182,23 @@ bool Simulation::contact_near() const {
   return sphere_contact_.min_gap() <= 3.0 * (2.0 * vs + std::sqrt(vp2)) * dt_free_;
 }
 
-void Simulation::compute_forces(double t, double moved, bool cleared) {
+namespace {
+double kick_range(size_t lo, size_t hi, double h, double dt, const double* __restrict mass, double* __restrict fx,
+                  double* __restrict fy, double* __restrict fz, double* __restrict vx, double* __restrict vy,
+                  double* __restrict vz, double* __restrict ux, double* __restrict uy, double* __restrict uz);
+struct HalfKick {
+  PdBody* b;
+  double h;
+  static void run(void* ctx, size_t lo, size_t hi) {
+    const auto* k = static_cast<const HalfKick*>(ctx);
+    PdBody& b = *k->b;
+    kick_range(lo, hi, k->h, 0.0, b.mass.data(), b.f[0].data(), b.f[1].data(), b.f[2].data(), b.v[0].data(), b.v[1].data(),
+               b.v[2].data(), b.u[0].data(), b.u[1].data(), b.u[2].data());
+  }
+};
+}  // namespace
+
+void Simulation::compute_forces(double t, double moved, bool cleared, double then_kick) {
   PdBody& b = sys_.body;
   double clock = omp_get_wtime();
   auto lap = [&clock](double& phase) {
@@ -194,26 +210,17 @@ void Simulation::compute_forces(double t, double moved, bool cleared) {
     for (int d = 0; d < 3; ++d) std::fill(b.f[d].begin(), b.f[d].end(), 0.0);
   const BondedContact bonded = contact_.bonded();
   const BondedContact* by_kernel = contact_.bonded_by_kernel() ? &bonded : nullptr;
-  // The short-range contact: the list (rebuilt when needed) before the bond kernel, which runs its
-  // rows chunk by chunk (ChunkWork); the pairs broken since the build after it. (The tiles first:
-  // the list must see the bonds that a rebuild of the tiles finds broken.)
+  // The forces that touch few particles come first (they depend on positions and velocities only),
+  // so that the bond kernel's parallel region can end with the second half kick: the short-range
+  // contact's list (rebuilt when needed; the tiles first, since the list must see the bonds that a
+  // rebuild of the tiles finds broken) and its pairs broken since the build, the indenters, the
+  // grains. The kernel runs the list's rows chunk by chunk (ChunkWork); the bonds it breaks join
+  // the list's broken pairs from the next step on (a bond breaks in tension, where such a pair
+  // does not touch).
   if (sc_.pd.compression != Compression::Plastic && !b.tiles.built) build_bond_tiles(b);
   lap(phases_.bonds);
   contact_.prepare(b, moved);
-  lap(phases_.short_range_contact);
-  const ChunkWork rows{[](void* c, size_t i0, size_t i1) {
-                         auto* s = static_cast<Simulation*>(c);
-                         s->contact_.add_rows(s->sys_.body, i0, i1);
-                       },
-                       this};
-  if (sc_.pd.failure == Failure::Lammps) {
-    // LAMMPS builds the bonds after its set-up force call: that call leaves s0 at +inf.
-    broken_total_ += bond_forces_lammps(b, /*update_s0=*/bonds_exist_, by_kernel, rows);
-    bonds_exist_ = true;
-  } else
-    broken_total_ += bond_forces(b, sc_.pd.compression, by_kernel, rows);
-  lap(phases_.bonds);  // (with the contact list's rows)
-  contact_.finish(b);
+  contact_.add_broken_pairs(b);
   lap(phases_.short_range_contact);
   if (!sc_.indenters.empty()) indenter_forces_at(t, moved);
   lap(phases_.indenters);
@@ -224,6 +231,22 @@ void Simulation::compute_forces(double t, double moved, bool cleared) {
     for (const auto& [i, f] : sphere_contact_.particle_forces()) max_contact_force_[i] = std::max(max_contact_force_[i], norm(f));
   }
   lap(phases_.spheres);
+  const ChunkWork rows{[](void* c, size_t i0, size_t i1) {
+                         auto* s = static_cast<Simulation*>(c);
+                         s->contact_.add_rows(s->sys_.body, i0, i1);
+                       },
+                       this};
+  HalfKick kick{&b, then_kick};
+  const ChunkWork then = then_kick > 0 ? ChunkWork{&HalfKick::run, &kick} : ChunkWork{};
+  if (sc_.pd.failure == Failure::Lammps) {
+    // LAMMPS builds the bonds after its set-up force call: that call leaves s0 at +inf.
+    broken_total_ += bond_forces_lammps(b, /*update_s0=*/bonds_exist_, by_kernel, rows, then);
+    bonds_exist_ = true;
+  } else
+    broken_total_ += bond_forces(b, sc_.pd.compression, by_kernel, rows, then);
+  lap(phases_.bonds);  // (with the contact list's rows and the second half kick)
+  contact_.take_broken(b);
+  lap(phases_.short_range_contact);
 }
 
 void Simulation::indenter_forces_at(double t, double moved) {
@@ -402,10 +425,9 @@ void Simulation::step(double t_end) {
   }
   const double power_before = indenter_power_;
   phases_.integrate += omp_get_wtime() - start;
-  compute_forces(t1, std::sqrt(moved2), /*cleared=*/true);
+  compute_forces(t1, std::sqrt(moved2), /*cleared=*/true, /*then_kick=*/h);  // (with the second half kick)
   const double resume = omp_get_wtime();
   work += 0.5 * dt * (power_before + indenter_power_);  // the moving indenters push on the body
-  kick(b, h, 0.0);
   for (auto& sp : sys_.spheres) {
     sp.v += (h / sp.mass) * sp.force;
     sp.omega += (h / sp.inertia) * sp.torque;
