@@ -7,6 +7,7 @@
 # Each figure is the median of REPEATS runs of the whole run loop; ns per directed bond-step =
 # loop time / (directed bonds x steps). Prints a markdown table.
 #   bench/compare_lammps.sh [REPEATS]      default 3 (about 10 minutes); 1 for a quick look
+#   CASES="3.5k" bench/compare_lammps.sh 7  only the sizes named (3.5k, 26k, 105k)
 # Then: the 2-thread speed-up of each code (1 and 2 threads alternate within each repeat), from
 # the medians and from the fastest runs. On a shared VM interference only ever slows a run down, so
 # the fastest of the repeats is the code's own speed-up; the median is what a run typically sees.
@@ -16,6 +17,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 REPEATS=${1:-3}
+CASES=${CASES:-3.5k 26k 105k}  # e.g. CASES=3.5k bench/compare_lammps.sh 7: one size, more repeats
 command -v lmp >/dev/null || { echo "LAMMPS not found: scripts/install-deps --with-lammps"; exit 1; }
 cmake --build build -j"$(nproc)" --target pdlee >/dev/null
 tmp=$(mktemp -d)
@@ -39,6 +41,7 @@ fastest=()
 memory=()
 for c in "${cases[@]}"; do
   read -r name R H N scen <<<"$c"
+  [[ " $CASES " == *" $name "* ]] || continue
   declare -A ns=() rss=()
   # 1 and 2 threads alternate within each repeat, so that a slow spell of one core (common on a
   # shared machine) falls on both and the 2-against-1 ratios stay fair

@@ -467,5 +467,72 @@ TEST(BondTiles, ThreadCountsGiveTheSameBits) {
   omp_set_num_threads(saved);
 }
 
+// The kernel's ChunkWork: `rows` runs on every particle once (the contact list's rows, inside the
+// chunks), `then` on every particle once after every force is in (the second half kick). Their
+// terms add to the kernel's as a separate pass would (to rounding), and the result has the same
+// bits for any number of threads.
+TEST(BondTiles, ChunkWorkRunsOnceOnEveryParticle) {
+  PdBody b0 = build_body(test::scenario(layered_box("pd: {compression: capped}", "", 32, 4, 31)));
+  std::mt19937 rng(3);
+  break_some_bonds(b0, rng);
+  shake(b0, rng, 1.2 * smallest_critical_stretch(b0) * b0.spacing);
+  build_bond_tiles(b0);
+  ASSERT_GE(b0.tiles.chunk_offset.size() - 1, 8u) << "several chunks";
+  struct Work {
+    PdBody* b;
+    std::vector<int> rows, then;
+    std::vector<double> seen;  // f_x + f_y + f_z when `then` ran
+  };
+  auto term = [](size_t i) { return 1e-3 * double(i % 7); };
+  auto run = [&](int threads, bool with_work) {
+    omp_set_num_threads(threads);
+    PdBody b = b0;
+    Work w{&b, std::vector<int>(b.n, 0), std::vector<int>(b.n, 0), std::vector<double>(b.n, 0.0)};
+    const ChunkWork rows{[](void* c, size_t i0, size_t i1) {
+                           auto* k = static_cast<Work*>(c);
+                           for (size_t i = i0; i < i1; ++i) {
+                             ++k->rows[i];
+                             k->b->f[0][i] += 1e-3 * double(i % 7);
+                           }
+                         },
+                         &w};
+    const ChunkWork then{[](void* c, size_t i0, size_t i1) {
+                           auto* k = static_cast<Work*>(c);
+                           for (size_t i = i0; i < i1; ++i) {
+                             ++k->then[i];
+                             k->seen[i] = k->b->f[0][i] + k->b->f[1][i] + k->b->f[2][i];
+                           }
+                         },
+                         &w};
+    for (int d = 0; d < 3; ++d) std::fill(b.f[d].begin(), b.f[d].end(), 0.0);
+    if (with_work) bond_forces(b, Compression::Capped, nullptr, rows, then);
+    else bond_forces(b, Compression::Capped);
+    return std::make_pair(b.f, w);
+  };
+  const int saved = omp_get_max_threads();
+  const auto plain = run(1, false).first;
+  const auto [one, w1] = run(1, true);
+  double scale = 0, err = 0;
+  for (size_t i = 0; i < b0.n; ++i) {
+    EXPECT_EQ(w1.rows[i], 1) << "particle " << i;
+    EXPECT_EQ(w1.then[i], 1) << "particle " << i;
+    EXPECT_EQ(w1.seen[i], one[0][i] + one[1][i] + one[2][i]) << "`then` saw the final forces, particle " << i;
+    for (int d = 0; d < 3; ++d) {
+      const double expect = plain[d][i] + (d == 0 ? term(i) : 0.0);
+      scale = std::max(scale, std::abs(expect));
+      err = std::max(err, std::abs(one[d][i] - expect));
+    }
+  }
+  EXPECT_LT(err, 1e-12 * scale);
+  for (int threads : {2, 3, 5}) {
+    const auto [f, w] = run(threads, true);
+    for (int d = 0; d < 3; ++d) EXPECT_EQ(std::memcmp(f[d].data(), one[d].data(), f[d].size() * sizeof(double)), 0) << threads << " threads";
+    EXPECT_EQ(w.rows, w1.rows);
+    EXPECT_EQ(w.then, w1.then);
+    EXPECT_EQ(w.seen, w1.seen) << threads << " threads";
+  }
+  omp_set_num_threads(saved);
+}
+
 }  // namespace
 }  // namespace pdlee

@@ -81,9 +81,10 @@ void ShortRangeContact::build(const PdBody& b) {
   cands.resize(std::max<size_t>(cands.size(), nthreads));
   auto& blocks = scratch_.blocks;
   blocks.resize(std::max<size_t>(blocks.size(), nthreads));
-  // Rows are found in blocks of particles handed out as threads come free (the rows' costs vary
-  // along the body: fragments, surfaces); each thread keeps its blocks' rows, which are then copied
-  // into place in particle order (the list does not depend on the threads).
+  // Rows are found in blocks of particles, each thread its consecutive blocks (a dynamic hand-out,
+  // which would even out rows of uneven cost, was slower: a thread then reads the cells of the
+  // other core's particles); each thread keeps its blocks' rows, which are then copied into place
+  // in particle order (the list does not depend on the threads).
   constexpr size_t kBlock = 128;
   const size_t nblock = (n + kBlock - 1) / kBlock;
   // Periodic axes with fewer than three cells reach one cell twice: those lists are deduplicated.
@@ -157,8 +158,10 @@ void ShortRangeContact::build(const PdBody& b) {
       cc[i] = {cell_of(i, 0), cell_of(i, 1), cell_of(i, 2)};
       cid[i] = (size_t(cc[i][2]) * nc[1] + cc[i][1]) * nc[0] + cc[i][0];
     }
-    // Counting sort into cells (on one thread: a pass over n indices); the positions are then copied
-    // in cell order so that a cell's candidates are read contiguously.
+    // Counting sort into cells (on one thread: a pass over n indices; a parallel one, with per-thread
+    // counts and a scan over the cells, needs three more barriers and was no faster at 3.5k on two
+    // threads); the positions are then copied in cell order so that a cell's candidates are read
+    // contiguously.
 #pragma omp single
     {
       for (size_t i = 0; i < n; ++i) ++head[cid[i] + 1];
