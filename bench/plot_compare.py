@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Plots bench/compare_lammps.sh's runs: ns per directed bond-step of LAMMPS, pdlee's LAMMPS-
 compatible mode and pdlee's own mode at 1 and 2 threads/ranks (medians, with each run as a dot),
-each code's 2-against-1 speed-up with the issue's targets, and the peak RSS of the one-thread runs.
+each code's 2-against-1 speed-up (medians as bars, the fastest runs as diamonds) with the issue's
+targets, and the peak RSS of the one-thread runs.
 
     bench/plot_compare.py RUNS.csv OUT.png
 
@@ -68,13 +69,19 @@ def main(path, out):
                 xs.append(pi + (ci - 1) * 0.25)
                 ys.append(med[(p, code, 1)] / med[(p, code, 2)])
         ax[1].bar(xs, ys, 0.25, color=colour, label=label)
+        # the fastest runs' ratio: on a shared machine interference only slows a run down
+        fast = [min(v[0] for v in runs[(p, code, 1)]) / min(v[0] for v in runs[(p, code, 2)])
+                for p in problems if (p, code, 1) in runs and (p, code, 2) in runs]
+        ax[1].scatter(xs, fast, marker="D", s=22, color="white", edgecolors="k", zorder=3,
+                      label="fastest runs" if ci == 0 else None)
     ax[1].axhline(2.0, color="k", lw=0.8, ls=":")
     for pi, p in enumerate(problems):
         target = 1.6 if pi == 0 else 1.8
         ax[1].plot([pi - 0.45, pi + 0.45], [target, target], color="k", lw=1.2)
     ax[1].set_xticks(range(len(problems)), problems)
-    ax[1].set_ylim(1.0, 2.2)
-    ax[1].set_ylabel("speed-up, 2 threads/ranks against 1 (medians)")
+    ax[1].set_ylim(1.0, max([2.2] + [b.get_height() + 0.1 for b in ax[1].patches]))
+    ax[1].set_ylabel("speed-up, 2 threads/ranks against 1 (bars: medians)")
+    ax[1].legend(fontsize=7, loc="lower right")
     ax[1].set_title("Two cores (black: issue 5 targets)")
     ax[1].grid(axis="y", alpha=0.3)
     # peak RSS of the one-thread runs
