@@ -215,8 +215,9 @@ void Simulation::compute_forces(double t, double moved, bool cleared, double the
   // contact's list (rebuilt when needed; the tiles first, since the list must see the bonds that a
   // rebuild of the tiles finds broken) and its pairs broken since the build, the indenters, the
   // grains. The kernel runs the list's rows chunk by chunk (ChunkWork); the bonds it breaks join
-  // the list's broken pairs from the next step on (a bond breaks in tension, where such a pair
-  // does not touch).
+  // the list's broken pairs from the next step on: a bond breaks stretched, far from touching (past
+  // a positive critical stretch; under the LAMMPS rule s0 < 0 only where all the particle's bonds
+  // were stretched the step before, and touching needs a stretch below -0.1).
   if (sc_.pd.compression != Compression::Plastic && !b.tiles.built) build_bond_tiles(b);
   lap(phases_.bonds);
   contact_.prepare(b, moved);
