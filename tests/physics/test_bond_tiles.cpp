@@ -482,8 +482,8 @@ TEST(BondTiles, ChunkWorkRunsOnceOnEveryParticle) {
     PdBody* b;
     std::vector<int> rows, then;
     std::vector<double> seen;  // f_x + f_y + f_z when `then` ran
+    static double term(size_t i) { return 1e-3 * double(i % 7); }  // what `rows` adds to f_x
   };
-  auto term = [](size_t i) { return 1e-3 * double(i % 7); };
   auto run = [&](int threads, bool with_work) {
     omp_set_num_threads(threads);
     PdBody b = b0;
@@ -492,7 +492,7 @@ TEST(BondTiles, ChunkWorkRunsOnceOnEveryParticle) {
                            auto* k = static_cast<Work*>(c);
                            for (size_t i = i0; i < i1; ++i) {
                              ++k->rows[i];
-                             k->b->f[0][i] += 1e-3 * double(i % 7);
+                             k->b->f[0][i] += Work::term(i);
                            }
                          },
                          &w};
@@ -518,7 +518,7 @@ TEST(BondTiles, ChunkWorkRunsOnceOnEveryParticle) {
     EXPECT_EQ(w1.then[i], 1) << "particle " << i;
     EXPECT_EQ(w1.seen[i], one[0][i] + one[1][i] + one[2][i]) << "`then` saw the final forces, particle " << i;
     for (int d = 0; d < 3; ++d) {
-      const double expect = plain[d][i] + (d == 0 ? term(i) : 0.0);
+      const double expect = plain[d][i] + (d == 0 ? Work::term(i) : 0.0);
       scale = std::max(scale, std::abs(expect));
       err = std::max(err, std::abs(one[d][i] - expect));
     }

@@ -6,6 +6,24 @@
 
 using namespace pdlee;
 
+namespace {
+// A glass/epoxy block 6 mm wide, from `bottom` up to y = 0, on a 0.5 mm lattice (elastic bonds),
+// and one indenter of R = 1.5 mm, K = 1e17 starting at `center` with `velocity`.
+std::string indented_block(const char* bottom, const char* center, const char* velocity, const char* end) {
+  return fmt::format(R"({}
+target:
+  shape: {{type: box, min: [-3 mm, {}, -3 mm], max: [3 mm, 0, 3 mm]}}
+  spacing: 0.5 mm
+  lattice_origin: [0, 0, 0]
+  material: glass_epoxy
+indenters:
+  - {{center: {}, velocity: {}, radius: 1.5 mm, stiffness: 1e17}}
+pd: {{compression: elastic}}
+time: {{end: {}}}
+)", test::kLaminateMaterials, bottom, center, velocity, end);
+}
+}  // namespace
+
 TEST(Indenter, ForceOnOneParticleIsKTimesGapSquaredTimesVolume) {
   // one particle (a 1 mm cell at the origin), indenter centre 0.3 mm above it, R = 0.5 mm
   auto yaml = fmt::format(R"({}
@@ -32,18 +50,7 @@ TEST(Indenter, MovingIndenterEnergyBalanceAndMomentum) {
   // A 6 mm block struck by a 1.5 mm indenter moving at -20 m/s: the work the indenter does equals
   // the change of the body's energy (kinetic + bonds + springs), and the body's momentum equals the
   // impulse of the indenter force.
-  auto yaml = fmt::format(R"({}
-target:
-  shape: {{type: box, min: [-3 mm, -6 mm, -3 mm], max: [3 mm, 0, 3 mm]}}
-  spacing: 0.5 mm
-  lattice_origin: [0, 0, 0]
-  material: glass_epoxy
-indenters:
-  - {{center: [0, 1.55 mm, 0], velocity: [0, -20 m/s, 0], radius: 1.5 mm, stiffness: 1e17}}
-pd: {{compression: elastic}}
-time: {{end: 20 us}}
-)", test::kLaminateMaterials);
-  Scenario sc = test::scenario(yaml);
+  Scenario sc = test::scenario(indented_block("-6 mm", "[0, 1.55 mm, 0]", "[0, -20 m/s, 0]", "20 us"));
   Simulation sim(sc);
   const PdBody& b = sim.body();
   double impulse = 0, fprev = 0, peak = 0;
@@ -70,18 +77,7 @@ TEST(Indenter, NearListGivesTheFullScansForces) {
   // moved a spacing. An indenter ploughing fast and obliquely through a block (many rescans, and
   // particles flung ahead of it): at every step its force and energy equal the sums over all
   // particles of the body's state (a particle left out would change them by its whole share).
-  auto yaml = fmt::format(R"({}
-target:
-  shape: {{type: box, min: [-3 mm, -3 mm, -3 mm], max: [3 mm, 0, 3 mm]}}
-  spacing: 0.5 mm
-  lattice_origin: [0, 0, 0]
-  material: glass_epoxy
-indenters:
-  - {{center: [-2 mm, 1.2 mm, 0.5 mm], velocity: [400 m/s, -300 m/s, 0], radius: 1.5 mm, stiffness: 1e17}}
-pd: {{compression: elastic}}
-time: {{end: 10 us}}
-)", test::kLaminateMaterials);
-  Scenario sc = test::scenario(yaml);
+  Scenario sc = test::scenario(indented_block("-3 mm", "[-2 mm, 1.2 mm, 0.5 mm]", "[400 m/s, -300 m/s, 0]", "10 us"));
   Simulation sim(sc);
   const PdBody& b = sim.body();
   const auto& in = sc.indenters[0];

@@ -136,8 +136,11 @@ struct PdBody {
   [[nodiscard]] std::pair<size_t, size_t> thread_share(size_t t, size_t nthreads) const {
     const size_t nchunk = tiles.built ? tiles.chunk_offset.size() - 1 : 0;
     if (nchunk < nthreads) return {n * t / nthreads, n * (t + 1) / nthreads};
-    auto start = [&](size_t c) -> size_t { return c >= nchunk ? n : tiles.tile_i0[tiles.chunk_offset[c]]; };
-    return {start(t * nchunk / nthreads), start((t + 1) * nchunk / nthreads)};
+    return {chunk_begin(t * nchunk / nthreads), chunk_begin((t + 1) * nchunk / nthreads)};
+  }
+  // The first particle of bond-kernel chunk c (n for c = the number of chunks).
+  [[nodiscard]] size_t chunk_begin(size_t c) const {
+    return c + 1 >= tiles.chunk_offset.size() ? n : tiles.tile_i0[tiles.chunk_offset[c]];
   }
   // The directed bond of stencil entry q in i's row, broken or not, or bond_offset[i + 1] if i has none.
   [[nodiscard]] uint32_t find_bond(size_t i, uint16_t q) const {

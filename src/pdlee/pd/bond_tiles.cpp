@@ -541,7 +541,7 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact, ChunkWo
     TileCtx mine = c;
     mine.broken = &logs[me];
     for (size_t ch; (ch = queue.take(me)) < nchunk; queue.done(ch)) {
-      if (rows.run) rows.run(rows.ctx, b.tiles.tile_i0[chunk[ch]], ch + 1 < nchunk ? b.tiles.tile_i0[chunk[ch + 1]] : b.n);
+      if (rows.run) rows.run(rows.ctx, b.chunk_begin(ch), b.chunk_begin(ch + 1));
       for (size_t t = chunk[ch]; t < chunk[ch + 1]; ++t) broken += tile(mine, t);
     }
     if (then.run) {

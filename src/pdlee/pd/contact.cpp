@@ -79,14 +79,10 @@ void ShortRangeContact::build(const PdBody& b) {
   stamps.resize(std::max<size_t>(stamps.size(), nthreads));
   auto& cands = scratch_.candidates;
   cands.resize(std::max<size_t>(cands.size(), nthreads));
-  auto& blocks = scratch_.blocks;
-  blocks.resize(std::max<size_t>(blocks.size(), nthreads));
-  // Rows are found in blocks of particles, each thread its consecutive blocks (a dynamic hand-out,
-  // which would even out rows of uneven cost, was slower: a thread then reads the cells of the
-  // other core's particles); each thread keeps its blocks' rows, which are then copied into place
-  // in particle order (the list does not depend on the threads).
-  constexpr size_t kBlock = 128;
-  const size_t nblock = (n + kBlock - 1) / kBlock;
+  // Each thread finds the rows of its consecutive particles into its own buffer, which is then
+  // copied into place in particle order (the list does not depend on the threads). (Blocks handed
+  // out as threads come free, which would even out rows of uneven cost, were slower: a thread then
+  // reads the cells of the other core's particles.)
   // Periodic axes with fewer than three cells reach one cell twice: those lists are deduplicated.
   const bool periodic = b.periodic[0] || b.periodic[1] || b.periodic[2];
   double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
@@ -179,96 +175,92 @@ void ShortRangeContact::build(const PdBody& b) {
     const int tid = omp_get_thread_num();
     std::vector<uint32_t>& out = buf[tid];
     out.clear();
-    std::vector<std::pair<uint32_t, uint32_t>>& mine = blocks[tid];  // (block, its first row in out)
-    mine.clear();
     // bonded_by_kernel: stamp[j] == i marks i's intact bond partners, which the list leaves out
     std::vector<uint32_t>& stamp = stamps[tid];
     if (bonded_by_kernel_) stamp.assign(n, UINT32_MAX);
     std::vector<uint32_t>& cand = cands[tid];
-    size_t ranges[2 * 27];
+    size_t ranges[2 * 27], mine = n;  // mine: this thread's first row
 #pragma omp for schedule(static) nowait
-    for (size_t blk = 0; blk < nblock; ++blk) {
-      mine.emplace_back(static_cast<uint32_t>(blk), static_cast<uint32_t>(out.size()));
-      for (size_t i = blk * kBlock; i < std::min(n, (blk + 1) * kBlock); ++i) {
-        // The candidates as ranges of the cell-ordered arrays: without periodic axes the three cells
-        // along x of each (y, z) neighbour are consecutive, so one range each.
-        size_t nr = 0;
-        if (!periodic) {
-          const int x0 = std::max(cc[i][0] - 1, 0), x1 = std::min(cc[i][0] + 1, nc[0] - 1);
-          for (int z = std::max(cc[i][2] - 1, 0); z <= std::min(cc[i][2] + 1, nc[2] - 1); ++z)
-            for (int y = std::max(cc[i][1] - 1, 0); y <= std::min(cc[i][1] + 1, nc[1] - 1); ++y) {
-              const size_t row = (size_t(z) * nc[1] + y) * nc[0];
-              ranges[nr++] = head[row + x0];
-              ranges[nr++] = head[row + x1 + 1];
-            }
-        } else {
-          for (int dz = -1; dz <= 1; ++dz)
-            for (int dy = -1; dy <= 1; ++dy)
-              for (int dx = -1; dx <= 1; ++dx) {
-                int q[3] = {cc[i][0] + dx, cc[i][1] + dy, cc[i][2] + dz};
-                bool ok = true;
-                for (int d = 0; d < 3 && ok; ++d) {
-                  if (q[d] >= 0 && q[d] < nc[d]) continue;
-                  if (!b.periodic[d]) ok = false;
-                  else q[d] = (q[d] + nc[d]) % nc[d];
-                }
-                if (!ok) continue;
-                const size_t c = (size_t(q[2]) * nc[1] + q[1]) * nc[0] + q[0];
-                bool seen = false;
-                for (size_t a = 0; a < nr && !seen; a += 2) seen = ranges[a] == head[c] && ranges[a + 1] == head[c + 1];
-                if (!seen && head[c] < head[c + 1]) {
-                  ranges[nr++] = head[c];
-                  ranges[nr++] = head[c + 1];
-                }
-              }
-        }
-        if (bonded_by_kernel_) {
-          for_each_near_bond(b, i, [&](uint32_t k) { stamp[b.partner(i, k)] = static_cast<uint32_t>(i); });
-        }
-        // the candidates within the cut-off, without branches (most pass or fail unpredictably), then
-        // those that are not i's intact near bonds
-        size_t room = 8;  // (the vector path stores 8 at a time)
-        for (size_t a = 0; a < nr; a += 2) room += ranges[a + 1] - ranges[a];
-        if (cand.size() < room) cand.resize(2 * room);
-        uint32_t* cd = cand.data();
-        size_t nc_in = 0;
-        const double xi = x[0][i], yi = x[1][i], zi = x[2][i];
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-        if (!periodic) {
-          // 8 candidates at a time; the indices of those within the cut-off compressed in a register
-          const __m512d vx = _mm512_set1_pd(xi), vy = _mm512_set1_pd(yi), vz = _mm512_set1_pd(zi), vc = _mm512_set1_pd(cut2);
-          for (size_t a = 0; a < nr; a += 2)
-            for (size_t p = ranges[a]; p < ranges[a + 1]; p += 8) {
-              const size_t left = ranges[a + 1] - p;
-              const __mmask8 m = left >= 8 ? __mmask8(0xFF) : static_cast<__mmask8>((1u << left) - 1);
-              const __m512d dx = _mm512_sub_pd(_mm512_maskz_loadu_pd(m, &xs[0][p]), vx);
-              const __m512d dy = _mm512_sub_pd(_mm512_maskz_loadu_pd(m, &xs[1][p]), vy);
-              const __m512d dz = _mm512_sub_pd(_mm512_maskz_loadu_pd(m, &xs[2][p]), vz);
-              const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
-              const __mmask8 in = _mm512_mask_cmp_pd_mask(m, r2, vc, _CMP_LE_OQ);
-              const __m256i idx = _mm256_maskz_loadu_epi32(m, &order[p]);
-              _mm256_storeu_si256(reinterpret_cast<__m256i*>(cd + nc_in), _mm256_maskz_compress_epi32(in, idx));
-              nc_in += static_cast<size_t>(__builtin_popcount(in));
-            }
-        } else
-#endif
-        for (size_t a = 0; a < nr; a += 2)
-          for (size_t p = ranges[a]; p < ranges[a + 1]; ++p) {
-            double ddx = xs[0][p] - xi, ddy = xs[1][p] - yi, ddz = xs[2][p] - zi;
-            if (periodic) minimum_image(b, ddx, ddy, ddz);
-            cd[nc_in] = order[p];
-            nc_in += (ddx * ddx + ddy * ddy + ddz * ddz <= cut2);
+    for (size_t i = 0; i < n; ++i) {
+      mine = std::min(mine, i);
+      // The candidates as ranges of the cell-ordered arrays: without periodic axes the three cells
+      // along x of each (y, z) neighbour are consecutive, so one range each.
+      size_t nr = 0;
+      if (!periodic) {
+        const int x0 = std::max(cc[i][0] - 1, 0), x1 = std::min(cc[i][0] + 1, nc[0] - 1);
+        for (int z = std::max(cc[i][2] - 1, 0); z <= std::min(cc[i][2] + 1, nc[2] - 1); ++z)
+          for (int y = std::max(cc[i][1] - 1, 0); y <= std::min(cc[i][1] + 1, nc[1] - 1); ++y) {
+            const size_t row = (size_t(z) * nc[1] + y) * nc[0];
+            ranges[nr++] = head[row + x0];
+            ranges[nr++] = head[row + x1 + 1];
           }
-        const size_t row_start = out.size();
-        for (size_t m = 0; m < nc_in; ++m)
-          if (cd[m] != i && !(bonded_by_kernel_ && stamp[cd[m]] == i)) out.push_back(cd[m]);
-        // rows in index order, so the sums do not depend on the skin (short rows: insertion sort); with
-        // bonded_by_kernel the pairs broken since the build are added after the rows, so there the
-        // last bits depend on when the list was built (not on the threads)
-        for (size_t a = row_start + 1; a < out.size(); ++a)
-          for (size_t c = a; c > row_start && out[c - 1] > out[c]; --c) std::swap(out[c - 1], out[c]);
-        offset_[i + 1] = static_cast<uint32_t>(out.size() - row_start);
+      } else {
+        for (int dz = -1; dz <= 1; ++dz)
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              int q[3] = {cc[i][0] + dx, cc[i][1] + dy, cc[i][2] + dz};
+              bool ok = true;
+              for (int d = 0; d < 3 && ok; ++d) {
+                if (q[d] >= 0 && q[d] < nc[d]) continue;
+                if (!b.periodic[d]) ok = false;
+                else q[d] = (q[d] + nc[d]) % nc[d];
+              }
+              if (!ok) continue;
+              const size_t c = (size_t(q[2]) * nc[1] + q[1]) * nc[0] + q[0];
+              bool seen = false;
+              for (size_t a = 0; a < nr && !seen; a += 2) seen = ranges[a] == head[c] && ranges[a + 1] == head[c + 1];
+              if (!seen && head[c] < head[c + 1]) {
+                ranges[nr++] = head[c];
+                ranges[nr++] = head[c + 1];
+              }
+            }
       }
+      if (bonded_by_kernel_) {
+        for_each_near_bond(b, i, [&](uint32_t k) { stamp[b.partner(i, k)] = static_cast<uint32_t>(i); });
+      }
+      // the candidates within the cut-off, without branches (most pass or fail unpredictably), then
+      // those that are not i's intact near bonds
+      size_t room = 8;  // (the vector path stores 8 at a time)
+      for (size_t a = 0; a < nr; a += 2) room += ranges[a + 1] - ranges[a];
+      if (cand.size() < room) cand.resize(2 * room);
+      uint32_t* cd = cand.data();
+      size_t nc_in = 0;
+      const double xi = x[0][i], yi = x[1][i], zi = x[2][i];
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+      if (!periodic) {
+        // 8 candidates at a time; the indices of those within the cut-off compressed in a register
+        const __m512d vx = _mm512_set1_pd(xi), vy = _mm512_set1_pd(yi), vz = _mm512_set1_pd(zi), vc = _mm512_set1_pd(cut2);
+        for (size_t a = 0; a < nr; a += 2)
+          for (size_t p = ranges[a]; p < ranges[a + 1]; p += 8) {
+            const size_t left = ranges[a + 1] - p;
+            const __mmask8 m = left >= 8 ? __mmask8(0xFF) : static_cast<__mmask8>((1u << left) - 1);
+            const __m512d dx = _mm512_sub_pd(_mm512_maskz_loadu_pd(m, &xs[0][p]), vx);
+            const __m512d dy = _mm512_sub_pd(_mm512_maskz_loadu_pd(m, &xs[1][p]), vy);
+            const __m512d dz = _mm512_sub_pd(_mm512_maskz_loadu_pd(m, &xs[2][p]), vz);
+            const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
+            const __mmask8 in = _mm512_mask_cmp_pd_mask(m, r2, vc, _CMP_LE_OQ);
+            const __m256i idx = _mm256_maskz_loadu_epi32(m, &order[p]);
+            _mm256_storeu_si256(reinterpret_cast<__m256i*>(cd + nc_in), _mm256_maskz_compress_epi32(in, idx));
+            nc_in += static_cast<size_t>(__builtin_popcount(in));
+          }
+      } else
+#endif
+      for (size_t a = 0; a < nr; a += 2)
+        for (size_t p = ranges[a]; p < ranges[a + 1]; ++p) {
+          double ddx = xs[0][p] - xi, ddy = xs[1][p] - yi, ddz = xs[2][p] - zi;
+          if (periodic) minimum_image(b, ddx, ddy, ddz);
+          cd[nc_in] = order[p];
+          nc_in += (ddx * ddx + ddy * ddy + ddz * ddz <= cut2);
+        }
+      const size_t row_start = out.size();
+      for (size_t m = 0; m < nc_in; ++m)
+        if (cd[m] != i && !(bonded_by_kernel_ && stamp[cd[m]] == i)) out.push_back(cd[m]);
+      // rows in index order, so the sums do not depend on the skin (short rows: insertion sort); with
+      // bonded_by_kernel the pairs broken since the build are added after the rows, so there the
+      // last bits depend on when the list was built (not on the threads)
+      for (size_t a = row_start + 1; a < out.size(); ++a)
+        for (size_t c = a; c > row_start && out[c - 1] > out[c]; --c) std::swap(out[c - 1], out[c]);
+      offset_[i + 1] = static_cast<uint32_t>(out.size() - row_start);
     }
 #pragma omp barrier
     // join the rows in particle order
@@ -278,10 +270,7 @@ void ShortRangeContact::build(const PdBody& b) {
       nbr_.resize(offset_[n]);
       if (lammps_) dist_.resize(offset_[n]);
     }
-    for (size_t k = 0; k < mine.size(); ++k) {
-      const size_t i0 = size_t(mine[k].first) * kBlock, len = offset_[std::min(n, i0 + kBlock)] - offset_[i0];
-      std::copy_n(out.begin() + mine[k].second, len, nbr_.begin() + offset_[i0]);
-    }
+    if (!out.empty()) std::copy(out.begin(), out.end(), nbr_.begin() + offset_[mine]);
     // LAMMPS rule: the contact distance of each pair, from the reference positions, once per build
     if (lammps_) {
 #pragma omp barrier
@@ -349,7 +338,9 @@ void ShortRangeContact::prepare(PdBody& b, double moved) {
   // largest change |d_i - d_j| from the callers' per-step bounds (each step adds at most twice the
   // step's largest displacement), so the exact pass over the particles runs only when the bound
   // passes the skin (the same rebuild steps as checking every step).
-  // (new tiles: bonds may have been broken outside the kernels, which the list must see)
+  // (new tiles: bonds may have been broken outside the kernels, which the list must see; the
+  // tiles are built first, so that the kernel's first call does not make a new list necessary)
+  if (bonded_by_kernel_ && !b.tiles.built) build_bond_tiles(b);
   bool rebuild = offset_.size() != b.n + 1 || (bonded_by_kernel_ && b.tiles.generation != tiles_generation_);
   if (!rebuild) {
     drift_ = moved >= 0 ? drift_ + 2.0 * moved : skin_ + 1;  // unknown: check

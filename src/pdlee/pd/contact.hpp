@@ -51,7 +51,7 @@ class ShortRangeContact {
   // its chunks (ChunkWork, pd/kernels.hpp), and take_broken after it.
   void compute(PdBody& b, double moved = -1);
   // Rebuilds the list when needed (it reads positions only, so it may come before this step's bond
-  // kernel).
+  // kernel; with bonded_by_kernel it builds the body's tiles if they are not yet).
   void prepare(PdBody& b, double moved = -1);
   // The repulsion of the listed pairs on the particles [lo, hi) (each row adds to f[i] only).
   void add_rows(PdBody& b, size_t lo, size_t hi) const;
@@ -108,7 +108,6 @@ class ShortRangeContact {
     std::vector<std::array<int, 3>> cell;
     std::vector<size_t> cell_id;
     std::vector<std::vector<uint32_t>> rows, stamps, candidates;
-    std::vector<std::vector<std::pair<uint32_t, uint32_t>>> blocks;
   } scratch_;
   std::array<std::vector<double>, 3> u_at_build_;
   double drift_ = 0;  // a bound on relative_displacement

@@ -183,149 +183,6 @@ bool Simulation::contact_near() const {
 }
 
 namespace {
-double kick_range(size_t lo, size_t hi, double h, double dt, const double* __restrict mass, double* __restrict fx,
-                  double* __restrict fy, double* __restrict fz, double* __restrict vx, double* __restrict vy,
-                  double* __restrict vz, double* __restrict ux, double* __restrict uy, double* __restrict uz);
-struct HalfKick {
-  PdBody* b;
-  double h;
-  static void run(void* ctx, size_t lo, size_t hi) {
-    const auto* k = static_cast<const HalfKick*>(ctx);
-    PdBody& b = *k->b;
-    kick_range(lo, hi, k->h, 0.0, b.mass.data(), b.f[0].data(), b.f[1].data(), b.f[2].data(), b.v[0].data(), b.v[1].data(),
-               b.v[2].data(), b.u[0].data(), b.u[1].data(), b.u[2].data());
-  }
-};
-}  // namespace
-
-void Simulation::compute_forces(double t, double moved, bool cleared, double then_kick) {
-  PdBody& b = sys_.body;
-  double clock = omp_get_wtime();
-  auto lap = [&clock](double& phase) {
-    const double now = omp_get_wtime();
-    phase += now - clock;
-    clock = now;
-  };
-  if (!cleared)
-    for (int d = 0; d < 3; ++d) std::fill(b.f[d].begin(), b.f[d].end(), 0.0);
-  const BondedContact bonded = contact_.bonded();
-  const BondedContact* by_kernel = contact_.bonded_by_kernel() ? &bonded : nullptr;
-  // The forces that touch few particles come first (they depend on positions and velocities only),
-  // so that the bond kernel's parallel region can end with the second half kick: the short-range
-  // contact's list (rebuilt when needed; the tiles first, since the list must see the bonds that a
-  // rebuild of the tiles finds broken) and its pairs broken since the build, the indenters, the
-  // grains. The kernel runs the list's rows chunk by chunk (ChunkWork); the bonds it breaks join
-  // the list's broken pairs from the next step on: a bond breaks stretched, far from touching (past
-  // a positive critical stretch; under the LAMMPS rule s0 < 0 only where all the particle's bonds
-  // were stretched the step before, and touching needs a stretch below -0.1).
-  if (sc_.pd.compression != Compression::Plastic && !b.tiles.built) build_bond_tiles(b);
-  lap(phases_.bonds);
-  contact_.prepare(b, moved);
-  contact_.add_broken_pairs(b);
-  lap(phases_.short_range_contact);
-  if (!sc_.indenters.empty()) indenter_forces_at(t, moved);
-  lap(phases_.indenters);
-  if (!sys_.spheres.empty()) {
-    for (auto& sp : sys_.spheres) sp.force = sp.torque = Vec3{};
-    sphere_contact_.compute(b, sys_.spheres, ts_.dt, moved);
-    if (max_contact_force_.size() != b.n) max_contact_force_.assign(b.n, 0.0);
-    for (const auto& [i, f] : sphere_contact_.particle_forces()) max_contact_force_[i] = std::max(max_contact_force_[i], norm(f));
-  }
-  lap(phases_.spheres);
-  const ChunkWork rows{[](void* c, size_t i0, size_t i1) {
-                         auto* s = static_cast<Simulation*>(c);
-                         s->contact_.add_rows(s->sys_.body, i0, i1);
-                       },
-                       this};
-  HalfKick kick{&b, then_kick};
-  const ChunkWork then = then_kick > 0 ? ChunkWork{&HalfKick::run, &kick} : ChunkWork{};
-  if (sc_.pd.failure == Failure::Lammps) {
-    // LAMMPS builds the bonds after its set-up force call: that call leaves s0 at +inf.
-    broken_total_ += bond_forces_lammps(b, /*update_s0=*/bonds_exist_, by_kernel, rows, then);
-    bonds_exist_ = true;
-  } else
-    broken_total_ += bond_forces(b, sc_.pd.compression, by_kernel, rows, then);
-  lap(phases_.bonds);  // (with the contact list's rows and the second half kick)
-  contact_.take_broken(b);
-  lap(phases_.short_range_contact);
-}
-
-void Simulation::indenter_forces_at(double t, double moved) {
-  // fix indent's sphere: force density K (R - r)^2 along the outward radius for r < R, i.e. the
-  // force K (R - r)^2 V_i; potential K (R - r)^3 / 3 V_i. The sums over the particles run in fixed
-  // blocks whose partial sums are added in order (the same result for any number of threads).
-  PdBody& b = sys_.body;
-  const size_t nk = sc_.indenters.size();
-  indenter_force_.assign(nk, Vec3{});
-  indenter_energy_ = 0;
-  indenter_power_ = 0;
-  constexpr size_t kBlock = 4096;
-  const size_t nblock = (b.n + kBlock - 1) / kBlock;
-  // Only the particles near an indenter can touch it: a particle within R of the centre now was
-  // within R + skin of the centre at the last scan while it and the centre have moved less than the
-  // skin together since. The scan over all particles then runs every skin / (largest speed x dt)
-  // steps, not every step; the sums are those of the full scan (the particles left out add nothing).
-  const double skin = b.spacing;
-  indenter_drift_ = moved >= 0 ? indenter_drift_ + moved : std::numeric_limits<double>::infinity();
-  bool scan = indenter_near_.size() != nk;
-  std::vector<Vec3> centers(nk);
-  for (size_t k = 0; k < nk; ++k) {
-    centers[k] = sc_.indenters[k].center + t * sc_.indenters[k].velocity;
-    scan = scan || indenter_drift_ + norm(centers[k] - indenter_near_center_[k]) >= skin;
-  }
-  if (scan) {
-    indenter_near_.assign(nk, {});
-    indenter_near_center_ = centers;
-    indenter_drift_ = 0;
-    ++indenter_scans_;
-    std::vector<std::vector<uint32_t>> found(nblock);
-    for (size_t k = 0; k < nk; ++k) {
-      const double reach = sc_.indenters[k].radius + skin, reach2 = reach * reach;
-      const Vec3 c = centers[k];
-#pragma omp parallel for schedule(static) if (nblock > 1)
-      for (size_t blk = 0; blk < nblock; ++blk) {
-        found[blk].clear();
-        for (size_t i = blk * kBlock; i < std::min(b.n, (blk + 1) * kBlock); ++i) {
-          const Vec3 d = b.position(i) - c;
-          if (dot(d, d) < reach2) found[blk].push_back(static_cast<uint32_t>(i));
-        }
-      }
-      for (const auto& f : found) indenter_near_[k].insert(indenter_near_[k].end(), f.begin(), f.end());
-    }
-  }
-  for (size_t k = 0; k < nk; ++k) {
-    const auto& in = sc_.indenters[k];
-    const Vec3 c = centers[k];
-    std::array<double, 4> acc{0, 0, 0, 0};  // force on the body, energy: of the current block
-    Vec3 on_body;
-    size_t blk = 0;
-    auto close_block = [&] {
-      on_body += Vec3{acc[0], acc[1], acc[2]};
-      indenter_energy_ += acc[3];
-      acc = {0, 0, 0, 0};
-    };
-    for (const uint32_t i : indenter_near_[k]) {
-      for (; blk < i / kBlock; ++blk) close_block();
-      const Vec3 d = b.position(i) - c;
-      const double r2 = dot(d, d);
-      if (r2 >= in.radius * in.radius) continue;
-      const double r = std::sqrt(r2);
-      if (r == 0) continue;
-      const double gap = in.radius - r;
-      const double fm = in.stiffness * gap * gap * b.volume[i] / r;
-      for (int a = 0; a < 3; ++a) {
-        b.f[a][i] += fm * d[a];
-        acc[a] += fm * d[a];
-      }
-      acc[3] += in.stiffness * gap * gap * gap / 3.0 * b.volume[i];
-    }
-    for (; blk < nblock; ++blk) close_block();
-    indenter_force_[k] = -1.0 * on_body;
-    indenter_power_ += dot(on_body, in.velocity);
-  }
-}
-
-namespace {
 
 // Half kick v += h f / m, then (dt > 0) drift u += dt v and f = 0 (for the force call that follows:
 // each thread clears what it has just read), for particles [lo, hi); returns the largest |dt v|^2
@@ -373,7 +230,129 @@ double kick(PdBody& b, double h, double dt) {
   return moved2;
 }
 
+// The second half kick as the bond kernel's closing work (ChunkWork).
+struct HalfKick {
+  PdBody* b;
+  double h;
+  static void run(void* ctx, size_t lo, size_t hi) {
+    const auto* k = static_cast<const HalfKick*>(ctx);
+    PdBody& b = *k->b;
+    kick_range(lo, hi, k->h, 0.0, b.mass.data(), b.f[0].data(), b.f[1].data(), b.f[2].data(), b.v[0].data(), b.v[1].data(),
+               b.v[2].data(), b.u[0].data(), b.u[1].data(), b.u[2].data());
+  }
+};
+
 }  // namespace
+
+void Simulation::compute_forces(double t, double moved, double then_kick) {
+  PdBody& b = sys_.body;
+  double clock = omp_get_wtime();
+  auto lap = [&clock](double& phase) {
+    const double now = omp_get_wtime();
+    phase += now - clock;
+    clock = now;
+  };
+  if (then_kick == 0)  // (in a step the first half kick has cleared them)
+    for (int d = 0; d < 3; ++d) std::fill(b.f[d].begin(), b.f[d].end(), 0.0);
+  const BondedContact bonded = contact_.bonded();
+  const BondedContact* by_kernel = contact_.bonded_by_kernel() ? &bonded : nullptr;
+  // The forces that touch few particles come first (they depend on positions and velocities only),
+  // so that the bond kernel's parallel region can end with the second half kick: the short-range
+  // contact's list (rebuilt when needed) and its pairs broken since the build, the indenters, the
+  // grains. The kernel runs the list's rows chunk by chunk (ChunkWork); the bonds it breaks join
+  // the list's broken pairs from the next step on: a bond breaks stretched, far from touching (past
+  // a positive critical stretch; under the LAMMPS rule s0 < 0 only where all the particle's bonds
+  // were stretched the step before, and touching needs a stretch below -0.1).
+  contact_.prepare(b, moved);
+  contact_.add_broken_pairs(b);
+  lap(phases_.short_range_contact);
+  if (!sc_.indenters.empty()) indenter_forces_at(t, moved);
+  lap(phases_.indenters);
+  if (!sys_.spheres.empty()) {
+    for (auto& sp : sys_.spheres) sp.force = sp.torque = Vec3{};
+    sphere_contact_.compute(b, sys_.spheres, ts_.dt, moved);
+    if (max_contact_force_.size() != b.n) max_contact_force_.assign(b.n, 0.0);
+    for (const auto& [i, f] : sphere_contact_.particle_forces()) max_contact_force_[i] = std::max(max_contact_force_[i], norm(f));
+  }
+  lap(phases_.spheres);
+  const ChunkWork rows{[](void* c, size_t i0, size_t i1) {
+                         auto* s = static_cast<Simulation*>(c);
+                         s->contact_.add_rows(s->sys_.body, i0, i1);
+                       },
+                       this};
+  HalfKick kick{&b, then_kick};
+  const ChunkWork then = then_kick > 0 ? ChunkWork{&HalfKick::run, &kick} : ChunkWork{};
+  if (sc_.pd.failure == Failure::Lammps) {
+    // LAMMPS builds the bonds after its set-up force call: that call leaves s0 at +inf.
+    broken_total_ += bond_forces_lammps(b, /*update_s0=*/bonds_exist_, by_kernel, rows, then);
+    bonds_exist_ = true;
+  } else
+    broken_total_ += bond_forces(b, sc_.pd.compression, by_kernel, rows, then);
+  lap(phases_.bonds);  // (with the contact list's rows and the second half kick)
+  contact_.take_broken(b);
+  lap(phases_.short_range_contact);
+}
+
+void Simulation::indenter_forces_at(double t, double moved) {
+  // fix indent's sphere: force density K (R - r)^2 along the outward radius for r < R, i.e. the
+  // force K (R - r)^2 V_i; potential K (R - r)^3 / 3 V_i.
+  PdBody& b = sys_.body;
+  const size_t nk = sc_.indenters.size();
+  indenter_force_.assign(nk, Vec3{});
+  indenter_energy_ = 0;
+  indenter_power_ = 0;
+  // Only the particles near an indenter can touch it: a particle within R of the centre now was
+  // within R + skin of the centre at the last scan while it and the centre have moved less than the
+  // skin together since. The scan over all particles then runs every skin / (largest speed x dt)
+  // steps, not every step; the sums run over the near list in index order, on one thread (the
+  // particles left out add nothing).
+  const double skin = b.spacing;
+  auto center = [&](size_t k) { return sc_.indenters[k].center + t * sc_.indenters[k].velocity; };
+  indenter_drift_ = moved >= 0 ? indenter_drift_ + moved : std::numeric_limits<double>::infinity();
+  bool scan = indenter_near_.size() != nk;
+  for (size_t k = 0; k < nk && !scan; ++k) scan = indenter_drift_ + norm(center(k) - indenter_near_center_[k]) >= skin;
+  if (scan) {
+    indenter_near_.assign(nk, {});
+    indenter_near_center_.resize(nk);
+    indenter_drift_ = 0;
+    ++indenter_scans_;
+    constexpr size_t kBlock = 4096;  // (the scan in fixed blocks, joined in order)
+    const size_t nblock = (b.n + kBlock - 1) / kBlock;
+    std::vector<std::vector<uint32_t>> found(nblock);
+    for (size_t k = 0; k < nk; ++k) {
+      const double reach = sc_.indenters[k].radius + skin, reach2 = reach * reach;
+      const Vec3 c = indenter_near_center_[k] = center(k);
+#pragma omp parallel for schedule(static) if (nblock > 1)
+      for (size_t blk = 0; blk < nblock; ++blk) {
+        found[blk].clear();
+        for (size_t i = blk * kBlock; i < std::min(b.n, (blk + 1) * kBlock); ++i) {
+          const Vec3 d = b.position(i) - c;
+          if (dot(d, d) < reach2) found[blk].push_back(static_cast<uint32_t>(i));
+        }
+      }
+      for (const auto& f : found) indenter_near_[k].insert(indenter_near_[k].end(), f.begin(), f.end());
+    }
+  }
+  for (size_t k = 0; k < nk; ++k) {
+    const auto& in = sc_.indenters[k];
+    const Vec3 c = center(k);
+    Vec3 on_body;
+    for (const uint32_t i : indenter_near_[k]) {
+      const Vec3 d = b.position(i) - c;
+      const double r2 = dot(d, d);
+      if (r2 >= in.radius * in.radius) continue;
+      const double r = std::sqrt(r2);
+      if (r == 0) continue;
+      const double gap = in.radius - r;
+      const Vec3 f = (in.stiffness * gap * gap * b.volume[i] / r) * d;
+      for (int a = 0; a < 3; ++a) b.f[a][i] += f[a];
+      on_body += f;
+      indenter_energy_ += in.stiffness * gap * gap * gap / 3.0 * b.volume[i];
+    }
+    indenter_force_[k] = -1.0 * on_body;
+    indenter_power_ += dot(on_body, in.velocity);
+  }
+}
 
 void Simulation::step(double t_end) {
   PdBody& b = sys_.body;
@@ -426,7 +405,7 @@ void Simulation::step(double t_end) {
   }
   const double power_before = indenter_power_;
   phases_.integrate += omp_get_wtime() - start;
-  compute_forces(t1, std::sqrt(moved2), /*cleared=*/true, /*then_kick=*/h);  // (with the second half kick)
+  compute_forces(t1, std::sqrt(moved2), /*then_kick=*/h);  // (with the second half kick)
   const double resume = omp_get_wtime();
   work += 0.5 * dt * (power_before + indenter_power_);  // the moving indenters push on the body
   for (auto& sp : sys_.spheres) {

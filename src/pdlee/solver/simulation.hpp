@@ -78,9 +78,9 @@ class Simulation {
  private:
   void setup();
   // moved: a bound on how far any particle moved since the last call (negative: unknown);
-  // cleared: the caller has set the body's forces to zero already (the first half kick does);
-  // then_kick > 0: ends with the half kick v += then_kick f / m (in the bond kernel's region)
-  void compute_forces(double t, double moved = -1, bool cleared = false, double then_kick = 0);
+  // then_kick > 0: called by a step, whose first half kick has cleared the forces; ends with the
+  // second half kick v += then_kick f / m (in the bond kernel's region)
+  void compute_forces(double t, double moved = -1, double then_kick = 0);
   void indenter_forces_at(double t, double moved);
   const Scenario& sc_;
   System sys_;
