@@ -222,6 +222,56 @@ TEST(Contact, CommonMotionNeedsNoRebuild) {
   std::printf("common motion: %zu list builds in 40 steps (largest displacement %.2f skins)\n", c.rebuilds(), largest / skin);
 }
 
+// A few particles flying far (a fragment, the material at an indenter's front) meet nothing new,
+// and the list is not rebuilt for them: the movers' neighbourhoods are searched instead. On an
+// 8 x 4 x 4 block at rest (a little noise), A and C fly off one end and B off the other, two
+// spacings and more (the rule "two may have come closer by the skin" alone would rebuild every
+// 2.5 steps); then A and C meet out in the open (movers far from their cells), and B comes back
+// beside its old place, to particles it did not list. Each meeting rebuilds the list, and the
+// repulsion equals the brute-force sum at every step.
+TEST(Contact, FastMoversRebuildOnlyWhenTheyMeetNewParticles) {
+  PdBody b = build_body(test::scenario(test::box_yaml(8, 4, 4, 1e-3, "gelcoat", "", "pd: {contact_distance: 0.9}", "1.5001 dx")));
+  const double dx = b.spacing, d0 = 0.9 * dx;
+  ShortRangeContact c(d0, ShortRangeContact::lattice_skin(0.9) * dx);
+  auto at = [&](double x, double y, double z) {
+    for (size_t i = 0; i < b.n; ++i)
+      if (std::hypot(b.X[0][i] - b.X[0][0] - x * dx, b.X[1][i] - b.X[1][0] - y * dx, b.X[2][i] - b.X[2][0] - z * dx) < 1e-3 * dx) return i;
+    ADD_FAILURE() << "no particle at " << x << " " << y << " " << z;
+    return size_t(0);
+  };
+  const size_t A = at(0, 0, 0), B = at(7, 0, 0), C = at(0, 3, 3);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> N(0.0, 0.001 * dx);
+  size_t touching_movers = 0, rebuilds_flying = 0;
+  for (int step = 0; step < 82; ++step) {
+    std::array<Vec3, 3> v{};  // A, B, C this step, in spacings
+    if (step < 30) v = {Vec3{-0.1, 0, 0}, Vec3{0.1, 0, 0}, Vec3{-0.1, 0, 0}};
+    else if (step < 60) v = {Vec3{0, 0.1, 0}, Vec3{0, 0.1, 0}, Vec3{0, 0, step < 52 ? -0.1 : 0.0}};
+    else v = {Vec3{}, Vec3{-0.1, 0, 0}, Vec3{}};
+    double moved = 0;
+    for (size_t i = 0; i < b.n; ++i) {
+      Vec3 d{N(rng), N(rng), N(rng)};
+      for (int k = 0; k < 3; ++k)
+        if (i == std::array{A, B, C}[k]) d = dx * v[k];
+      for (int a = 0; a < 3; ++a) b.u[a][i] += d[a];
+      moved = std::max(moved, norm(d));
+    }
+    PdBody p = b;
+    for (int d = 0; d < 3; ++d) std::fill(p.f[d].begin(), p.f[d].end(), 0.0);
+    c.compute(p, moved);
+    const auto ref = brute_force_repulsion(b, d0);
+    for (int d = 0; d < 3; ++d) ASSERT_EQ(p.f[d], ref[d]) << "step " << step;
+    for (size_t i : {A, B, C}) touching_movers += ref[0][i] != 0 || ref[1][i] != 0 || ref[2][i] != 0;
+    if (step == 29) rebuilds_flying = c.rebuilds();
+  }
+  EXPECT_GT(touching_movers, 5u) << "A meets C, B meets the block";
+  EXPECT_EQ(rebuilds_flying, 1u) << "flying off: the first build only";
+  EXPECT_GE(c.rebuilds(), 3u) << "and one for each meeting";
+  EXPECT_LE(c.rebuilds(), 4u);
+  EXPECT_GT(c.mover_checks(), 20u);
+  std::printf("fast movers: %zu list builds, %zu scans, %zu mover checks in 82 steps\n", c.rebuilds(), c.displacement_scans(), c.mover_checks());
+}
+
 // A pair of particles flung a metre away (the grid then covers the middle of the body, the far ones
 // clamped into its boundary cells) still repels, exactly as the brute-force sum says.
 TEST(Contact, FarFlungFragmentsStillCollide) {

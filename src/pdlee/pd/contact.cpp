@@ -20,28 +20,92 @@ double ShortRangeContact::lattice_skin(double dc) {
   return std::max(0.3, shell - 0.02 - dc);
 }
 
-double ShortRangeContact::relative_displacement(const PdBody& b) const {
+double ShortRangeContact::scan_displacements(const PdBody& b) {
   // Two bounds on |d_i - d_j| for the displacements d since the build: twice the largest |d|, and
   // the diagonal of the box that holds every d (each component of d_i - d_j lies within the box's
   // extent along it). The second is the smaller when the body moves mostly one way (a fragment
   // flying off, material pushed ahead of an indenter).
+  ++scans_;
+  movers_.clear();
+  mover_drift_ = 0;
+  movers_valid_ = false;
+  gap_ = -1;
   if (b.n == 0) return 0;
   double m2 = 0;
   double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
-#pragma omp parallel for schedule(static) reduction(max : m2) reduction(min : lo[:3]) reduction(max : hi[:3])
-  for (size_t i = 0; i < b.n; ++i) {
-    const double dx = b.u[0][i] - u_at_build_[0][i], dy = b.u[1][i] - u_at_build_[1][i], dz = b.u[2][i] - u_at_build_[2][i];
-    m2 = std::max(m2, dx * dx + dy * dy + dz * dz);
-    lo[0] = std::min(lo[0], dx); lo[1] = std::min(lo[1], dy); lo[2] = std::min(lo[2], dz);
-    hi[0] = std::max(hi[0], dx); hi[1] = std::max(hi[1], dy); hi[2] = std::max(hi[2], dz);
+  const double th2 = 0.0625 * skin_ * skin_;  // movers: |d| > skin / 4
+  const size_t limit = mover_limit(b.n);
+  auto& found = scratch_.movers;
+  found.resize(std::max<size_t>(found.size(), omp_get_max_threads()));
+#pragma omp parallel reduction(max : m2) reduction(min : lo[:3]) reduction(max : hi[:3])
+  {
+    // (static blocks in thread order: the threads' finds joined in order are ascending)
+    std::vector<uint32_t>& mine = found[omp_get_thread_num()];
+    mine.clear();
+#pragma omp for schedule(static) nowait
+    for (size_t i = 0; i < b.n; ++i) {
+      const double dx = b.u[0][i] - u_at_build_[0][i], dy = b.u[1][i] - u_at_build_[1][i], dz = b.u[2][i] - u_at_build_[2][i];
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      m2 = std::max(m2, r2);
+      if (r2 > th2 && mine.size() <= limit) mine.push_back(static_cast<uint32_t>(i));
+      lo[0] = std::min(lo[0], dx); lo[1] = std::min(lo[1], dy); lo[2] = std::min(lo[2], dz);
+      hi[0] = std::max(hi[0], dx); hi[1] = std::max(hi[1], dy); hi[2] = std::max(hi[2], dz);
+    }
+  }
+  size_t count = 0;
+  for (int t = 0; t < omp_get_max_threads(); ++t) count += found[t].size();
+  if (count <= limit) {
+    for (int t = 0; t < omp_get_max_threads(); ++t) movers_.insert(movers_.end(), found[t].begin(), found[t].end());
+    movers_valid_ = true;
   }
   const double ex = hi[0] - lo[0], ey = hi[1] - lo[1], ez = hi[2] - lo[2];
   return std::min(2.0 * std::sqrt(m2), std::sqrt(ex * ex + ey * ey + ez * ez));
 }
 
+size_t ShortRangeContact::cell_ranges(const PdBody& b, const std::array<int, 3>& cc, size_t* ranges) const {
+  // Without periodic axes the three cells along x of each (y, z) neighbour are consecutive in the
+  // cell order, so one range each. Periodic axes with fewer than three cells reach one cell twice:
+  // those ranges are left out the second time.
+  const auto& nc = grid_n_;
+  const auto& head = scratch_.head;
+  size_t nr = 0;
+  if (!(b.periodic[0] || b.periodic[1] || b.periodic[2])) {
+    const int x0 = std::max(cc[0] - 1, 0), x1 = std::min(cc[0] + 1, nc[0] - 1);
+    for (int z = std::max(cc[2] - 1, 0); z <= std::min(cc[2] + 1, nc[2] - 1); ++z)
+      for (int y = std::max(cc[1] - 1, 0); y <= std::min(cc[1] + 1, nc[1] - 1); ++y) {
+        const size_t row = (size_t(z) * nc[1] + y) * nc[0];
+        ranges[nr++] = head[row + x0];
+        ranges[nr++] = head[row + x1 + 1];
+      }
+    return nr;
+  }
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        int q[3] = {cc[0] + dx, cc[1] + dy, cc[2] + dz};
+        bool ok = true;
+        for (int d = 0; d < 3 && ok; ++d) {
+          if (q[d] >= 0 && q[d] < nc[d]) continue;
+          if (!b.periodic[d]) ok = false;
+          else q[d] = (q[d] + nc[d]) % nc[d];
+        }
+        if (!ok) continue;
+        const size_t c = (size_t(q[2]) * nc[1] + q[1]) * nc[0] + q[0];
+        bool seen = false;
+        for (size_t a = 0; a < nr && !seen; a += 2) seen = ranges[a] == head[c] && ranges[a + 1] == head[c + 1];
+        if (!seen && head[c] < head[c + 1]) {
+          ranges[nr++] = head[c];
+          ranges[nr++] = head[c + 1];
+        }
+      }
+  return nr;
+}
+
 void ShortRangeContact::build(const PdBody& b) {
   ++rebuilds_;
   drift_ = 0;
+  movers_.clear();
+  movers_valid_ = false;
   broken_since_build_.clear();
   tiles_generation_ = b.tiles.generation;
   // the stencil entries within the bonded reach, from this body's stencil (O(stencil), per build)
@@ -83,11 +147,10 @@ void ShortRangeContact::build(const PdBody& b) {
   // copied into place in particle order (the list does not depend on the threads). (Blocks handed
   // out as threads come free, which would even out rows of uneven cost, were slower: a thread then
   // reads the cells of the other core's particles.)
-  // Periodic axes with fewer than three cells reach one cell twice: those lists are deduplicated.
   const bool periodic = b.periodic[0] || b.periodic[1] || b.periodic[2];
   double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
-  std::array<int, 3> nc{1, 1, 1};
-  std::array<double, 3> width{1, 1, 1};
+  auto& nc = grid_n_;
+  auto& width = grid_width_;
   size_t ncell = 1;
   // One parallel region: on a small body each region's start costs as much as one of its loops.
 #pragma omp parallel num_threads(nthreads)
@@ -96,9 +159,7 @@ void ShortRangeContact::build(const PdBody& b) {
 #pragma omp for schedule(static) reduction(min : lo[:3]) reduction(max : hi[:3])
     for (size_t i = 0; i < n; ++i)
       for (int d = 0; d < 3; ++d) {
-        const double p = b.X[d][i] + b.u[d][i];
-        const double L = b.dims[d] * b.spacing, o = b.origin[d] - 0.5 * b.spacing;
-        const double w = b.periodic[d] ? o + std::fmod(std::fmod(p - o, L) + L, L) : p;
+        const double w = wrapped(b, d, b.X[d][i] + b.u[d][i]);
         x[d][i] = w;
         lo[d] = std::min(lo[d], w);
         hi[d] = std::max(hi[d], w);
@@ -146,12 +207,11 @@ void ShortRangeContact::build(const PdBody& b) {
       }
       ncell = size_t(nc[0]) * nc[1] * nc[2];
       head.assign(ncell + 1, 0);
+      for (int d = 0; d < 3; ++d) grid_lo_[d] = lo[d];
     }
-    // (clamped in double: a far outlier's cell index could overflow an int)
-    auto cell_of = [&](size_t i, int d) { return static_cast<int>(std::clamp(std::floor((x[d][i] - lo[d]) / width[d]), 0.0, double(nc[d] - 1))); };
 #pragma omp for schedule(static)
     for (size_t i = 0; i < n; ++i) {
-      cc[i] = {cell_of(i, 0), cell_of(i, 1), cell_of(i, 2)};
+      cc[i] = {cell_of(x[0][i], 0), cell_of(x[1][i], 1), cell_of(x[2][i], 2)};
       cid[i] = (size_t(cc[i][2]) * nc[1] + cc[i][1]) * nc[0] + cc[i][0];
     }
     // Counting sort into cells (on one thread: a pass over n indices; a parallel one, with per-thread
@@ -183,38 +243,7 @@ void ShortRangeContact::build(const PdBody& b) {
 #pragma omp for schedule(static) nowait
     for (size_t i = 0; i < n; ++i) {
       mine = std::min(mine, i);
-      // The candidates as ranges of the cell-ordered arrays: without periodic axes the three cells
-      // along x of each (y, z) neighbour are consecutive, so one range each.
-      size_t nr = 0;
-      if (!periodic) {
-        const int x0 = std::max(cc[i][0] - 1, 0), x1 = std::min(cc[i][0] + 1, nc[0] - 1);
-        for (int z = std::max(cc[i][2] - 1, 0); z <= std::min(cc[i][2] + 1, nc[2] - 1); ++z)
-          for (int y = std::max(cc[i][1] - 1, 0); y <= std::min(cc[i][1] + 1, nc[1] - 1); ++y) {
-            const size_t row = (size_t(z) * nc[1] + y) * nc[0];
-            ranges[nr++] = head[row + x0];
-            ranges[nr++] = head[row + x1 + 1];
-          }
-      } else {
-        for (int dz = -1; dz <= 1; ++dz)
-          for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
-              int q[3] = {cc[i][0] + dx, cc[i][1] + dy, cc[i][2] + dz};
-              bool ok = true;
-              for (int d = 0; d < 3 && ok; ++d) {
-                if (q[d] >= 0 && q[d] < nc[d]) continue;
-                if (!b.periodic[d]) ok = false;
-                else q[d] = (q[d] + nc[d]) % nc[d];
-              }
-              if (!ok) continue;
-              const size_t c = (size_t(q[2]) * nc[1] + q[1]) * nc[0] + q[0];
-              bool seen = false;
-              for (size_t a = 0; a < nr && !seen; a += 2) seen = ranges[a] == head[c] && ranges[a + 1] == head[c + 1];
-              if (!seen && head[c] < head[c + 1]) {
-                ranges[nr++] = head[c];
-                ranges[nr++] = head[c + 1];
-              }
-            }
-      }
+      const size_t nr = cell_ranges(b, cc[i], ranges);  // the candidates, as ranges of the cell-ordered arrays
       if (bonded_by_kernel_) {
         for_each_near_bond(b, i, [&](uint32_t k) { stamp[b.partner(i, k)] = static_cast<uint32_t>(i); });
       }
@@ -337,16 +366,40 @@ void ShortRangeContact::prepare(PdBody& b, double moved) {
   // out (farther than distance + skin then) may be in contact only after that. `drift_` bounds the
   // largest change |d_i - d_j| from the callers' per-step bounds (each step adds at most twice the
   // step's largest displacement), so the exact pass over the particles runs only when the bound
-  // passes the skin (the same rebuild steps as checking every step).
+  // passes the skin.
+  // Past that, the few particles that move far (a fragment flying off, the material at an
+  // indenter's front) would bring a rebuild every few steps, although they meet no new particle.
+  // So a pass also lists the movers, displaced more than skin / 4 since the build. Until the steps'
+  // displacements since that pass add up to skin / 4, every other particle stays within skin / 2
+  // of its place at the build, so two of them cannot have come closer by the skin; the movers'
+  // neighbourhoods are searched at every step (cells of the build, and mover against mover), and
+  // the list is rebuilt when a mover comes within the contact distance of a particle it does not
+  // list. Too many movers (mover_limit): rebuild.
   // (new tiles: bonds may have been broken outside the kernels, which the list must see; the
   // tiles are built first, so that the kernel's first call does not make a new list necessary)
   if (bonded_by_kernel_ && !b.tiles.built) build_bond_tiles(b);
   bool rebuild = offset_.size() != b.n + 1 || (bonded_by_kernel_ && b.tiles.generation != tiles_generation_);
   if (!rebuild) {
-    drift_ = moved >= 0 ? drift_ + 2.0 * moved : skin_ + 1;  // unknown: check
+    if (moved >= 0) {
+      drift_ += 2.0 * moved;
+      mover_drift_ += moved;
+      gap_drift_ += moved;
+    } else {  // unknown: check
+      drift_ = skin_ + 1;
+      movers_valid_ = false;
+    }
     if (drift_ > skin_) {
-      drift_ = relative_displacement(b);
-      rebuild = drift_ > skin_;
+      if (!movers_valid_ || mover_drift_ > 0.25 * skin_) drift_ = scan_displacements(b);
+      // (a mover and an unlisted particle at gap_ from each other at the last check: each has moved
+      // gap_drift_ at most since, so they come closer by 2 gap_drift_ at most)
+      if (drift_ > skin_ && (!movers_valid_ || gap_ < 0 || 2.0 * gap_drift_ > gap_)) {
+        if (movers_valid_) {
+          ++mover_checks_;
+          gap_ = mover_gap(b);
+          gap_drift_ = 0;
+        }
+        rebuild = !movers_valid_ || gap_ < 0;
+      }
     }
   }
   if (rebuild) {
@@ -354,6 +407,46 @@ void ShortRangeContact::prepare(PdBody& b, double moved) {
     // (bonds a kernel broke before this call, still in its log: the new list has them as pairs)
     b.tiles.broken_log.clear();
   }
+}
+
+bool ShortRangeContact::listed(const PdBody& b, uint32_t i, uint32_t j) const {
+  if (std::binary_search(nbr_.begin() + offset_[i], nbr_.begin() + offset_[i + 1], j)) return true;  // (rows ascend)
+  if (std::binary_search(broken_since_build_.begin(), broken_since_build_.end(), std::pair{std::min(i, j), std::max(i, j)})) return true;
+  if (near_.empty()) return false;
+  double dx = b.X[0][j] - b.X[0][i], dy = b.X[1][j] - b.X[1][i], dz = b.X[2][j] - b.X[2][i];
+  minimum_image(b, dx, dy, dz);
+  if (dx * dx + dy * dy + dz * dz > bonded_reach_ * bonded_reach_) return false;  // (not a near bond)
+  bool bonded = false;
+  for_each_near_bond(b, i, [&](uint32_t k) { bonded = bonded || b.partner(i, k) == j; });
+  return bonded;
+}
+
+double ShortRangeContact::mover_gap(const PdBody& b) const {
+  // A particle that is not a mover lies within skin / 2 of its place at the build; one that lies
+  // within distance + skin / 2 of a mover's present place lay, at the build, in one of the cells
+  // around the mover's cell (cells are at least distance + skin wide). The others are farther.
+  const double cap = 0.5 * skin_, reach2 = (distance_ + cap) * (distance_ + cap);  // (the largest of the pairs' distances)
+  double gap = cap;
+  auto test = [&](uint32_t i, uint32_t j) {
+    double dx = (b.X[0][j] + b.u[0][j]) - (b.X[0][i] + b.u[0][i]);
+    double dy = (b.X[1][j] + b.u[1][j]) - (b.X[1][i] + b.u[1][i]);
+    double dz = (b.X[2][j] + b.u[2][j]) - (b.X[2][i] + b.u[2][i]);
+    minimum_image(b, dx, dy, dz);
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    if (r2 < reach2 && !listed(b, i, j)) gap = std::min(gap, std::sqrt(r2) - distance_);
+  };
+  size_t ranges[2 * 27];
+  for (size_t a = 0; a < movers_.size() && gap >= 0; ++a) {
+    const uint32_t i = movers_[a];
+    std::array<int, 3> c{};
+    for (int d = 0; d < 3; ++d) c[d] = cell_of(wrapped(b, d, b.X[d][i] + b.u[d][i]), d);
+    const size_t nr = cell_ranges(b, c, ranges);
+    for (size_t r = 0; r < nr; r += 2)
+      for (size_t p = ranges[r]; p < ranges[r + 1]; ++p)
+        if (scratch_.order[p] != i) test(i, scratch_.order[p]);
+    for (size_t m = a + 1; m < movers_.size(); ++m) test(i, movers_[m]);  // (movers may be far from their cells)
+  }
+  return gap;
 }
 
 void ShortRangeContact::take_broken(PdBody& b) {

@@ -6,6 +6,8 @@
 // by an intact bond are the tiled bond kernel's (pd/kernels.hpp, BondedContact): the list leaves
 // them out, and takes up the bonds the kernel breaks (b.tiles.broken_log) until the next build.
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -61,13 +63,35 @@ class ShortRangeContact {
   void add_broken_pairs(PdBody& b) const;
   [[nodiscard]] double energy(const PdBody& b) const;
   [[nodiscard]] size_t rebuilds() const { return rebuilds_; }
+  // passes over all particles' displacements, and steps whose movers were checked (see prepare)
+  [[nodiscard]] size_t displacement_scans() const { return scans_; }
+  [[nodiscard]] size_t mover_checks() const { return mover_checks_; }
   [[nodiscard]] size_t candidate_pairs() const { return nbr_.size(); }
   [[nodiscard]] double distance() const { return distance_; }
   void build(const PdBody& b);
 
  private:
-  // A bound on the largest |d_i - d_j| of the displacements d since the last build.
-  [[nodiscard]] double relative_displacement(const PdBody& b) const;
+  // A bound on the largest |d_i - d_j| of the displacements d since the last build; also finds the
+  // movers (|d_i| > skin / 4, ascending), which are valid if no more than mover_limit().
+  double scan_displacements(const PdBody& b);
+  [[nodiscard]] size_t mover_limit(size_t n) const { return std::clamp<size_t>(n / 32, 16, 256); }
+  // The smallest gap r - distance between a mover and a particle it does not list (not in its row,
+  // not an intact near-bond partner (bonded_by_kernel), not a broken pair), at most skin / 2;
+  // negative: they touch, and the list must be rebuilt.
+  [[nodiscard]] double mover_gap(const PdBody& b) const;
+  [[nodiscard]] bool listed(const PdBody& b, uint32_t i, uint32_t j) const;
+  // The candidate ranges of the cell-ordered arrays for a particle in cell c (the cells around it);
+  // returns their number x 2 (begin, end pairs).
+  size_t cell_ranges(const PdBody& b, const std::array<int, 3>& c, size_t* ranges) const;
+  [[nodiscard]] double wrapped(const PdBody& b, int d, double p) const {
+    if (!b.periodic[d]) return p;
+    const double L = b.dims[d] * b.spacing, o = b.origin[d] - 0.5 * b.spacing;
+    return o + std::fmod(std::fmod(p - o, L) + L, L);
+  }
+  // (clamped in double: a far outlier's cell index could overflow an int)
+  [[nodiscard]] int cell_of(double w, int d) const {
+    return static_cast<int>(std::clamp(std::floor((w - grid_lo_[d]) / grid_width_[d]), 0.0, double(grid_n_[d] - 1)));
+  }
   template <bool Periodic, bool Lammps>
   void add_rows(PdBody& b, size_t lo, size_t hi) const;
   // f(k) for each intact bond k of i within the bonded reach (after the first build)
@@ -107,10 +131,20 @@ class ShortRangeContact {
     std::vector<uint32_t> head, order, fill;
     std::vector<std::array<int, 3>> cell;
     std::vector<size_t> cell_id;
-    std::vector<std::vector<uint32_t>> rows, stamps, candidates;
+    std::vector<std::vector<uint32_t>> rows, stamps, candidates, movers;
   } scratch_;
   std::array<std::vector<double>, 3> u_at_build_;
-  double drift_ = 0;  // a bound on relative_displacement
+  double drift_ = 0;  // a bound on the largest |d_i - d_j| since the build
+  // The cell grid of the last build (its cells at least distance + skin wide).
+  std::array<double, 3> grid_lo_{}, grid_width_{1, 1, 1};
+  std::array<int, 3> grid_n_{1, 1, 1};
+  // The movers of the last scan, and the sum of the steps' largest displacements since it.
+  std::vector<uint32_t> movers_;
+  bool movers_valid_ = false;
+  double mover_drift_ = 0;
+  // mover_gap at the last check (negative: none since the scan), and the steps' displacements since
+  double gap_ = -1, gap_drift_ = 0;
+  size_t scans_ = 0, mover_checks_ = 0;
   size_t rebuilds_ = 0;
 };
 

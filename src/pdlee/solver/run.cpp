@@ -387,6 +387,8 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   t["loop_s"] = loop_s;
   t["threads"] = omp_get_max_threads();
   t["contact_list_builds"] = sim.contact().rebuilds();
+  t["contact_list_scans"] = sim.contact().displacement_scans();
+  t["contact_mover_checks"] = sim.contact().mover_checks();
   const auto& ph = sim.phase_times();  // the parts of loop_s (plus the time-step choice)
   t["phases_s"] = {{"bonds", ph.bonds}, {"short_range_contact", ph.short_range_contact}, {"indenters", ph.indenters},
                    {"spheres", ph.spheres}, {"integrate", ph.integrate}};
