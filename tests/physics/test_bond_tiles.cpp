@@ -270,6 +270,36 @@ TEST(BondTiles, ObserversMatchTheRows) {
   }
 }
 
+// The observers also sum the repulsion energy of the crushed pairs joined by an intact near bond
+// (which the tiled force kernels apply): the same as the contact list's own sum over those pairs,
+// for both contact rules, on a layered body squeezed by 15% along x (nearest pairs along x then
+// touch) and shaken, open and periodic (gathered partners, tiles across interfaces).
+TEST(BondTiles, ObserversSumTheCrushedBondedPairsRepulsion) {
+  for (const char* extra : {"", "  periodic: [y]"}) {
+    PdBody b = build_body(test::scenario(layered_box("pd: {compression: capped}", extra)));
+    std::mt19937 rng(3);
+    shake(b, rng, 0.03 * b.spacing);
+    for (size_t i = 0; i < b.n; ++i) b.u[0][i] -= 0.15 * (b.X[0][i] - b.X[0][0]);
+    bond_forces(b, Compression::Capped);  // (builds the tiles)
+    ASSERT_TRUE(b.tiles.built);
+    const double dx = b.spacing, skin = ShortRangeContact::lattice_skin(0.9) * dx;
+    for (ShortRangeContact c : {ShortRangeContact(0.9 * dx, skin), ShortRangeContact::lammps(dx, skin)}) {
+      c.set_bonded_by_kernel(true, dx);
+      PdBody p = b;
+      c.compute(p);  // (builds the list)
+      const double want = c.energy(b) - c.energy(b, false);
+      const BondedContact bonded = c.bonded();
+      double got = -1;
+      std::vector<double> d, s6, vm;
+      observe_bonds(b, Compression::Capped, d, s6, vm, &bonded, &got);
+      EXPECT_GT(want, 0.0) << "bonded pairs touch";
+      EXPECT_NEAR(got, want, 1e-12 * want) << (extra[0] ? "periodic" : "open") << ", distance " << c.distance();
+      observe_bonds(b, Compression::Capped, d, s6, vm, nullptr, &got);
+      EXPECT_EQ(got, 0.0) << "without bonded contact";
+    }
+  }
+}
+
 // At rest every bond has s = 0 exactly: no bond energy, no stress, no damage (what a user reads
 // off the first output row), for every material pair and each law, tiled and from the rows (the
 // plastic law's observers, and bond_energy), before and after the tiles are built.

@@ -1,6 +1,7 @@
 #include "pdlee/analysis/metrics.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "pdlee/core/parallel.hpp"
 
@@ -8,7 +9,10 @@ namespace pdlee {
 
 double compute_fields(const Simulation& sim, Fields& f) {
   const PdBody& b = sim.body();
-  const double bond = observe_bonds(b, sim.scenario().pd.compression, f.damage, f.stress6, f.von_mises);
+  const BondedContact bonded = sim.contact().bonded();
+  f.bonded_contact_energy = std::numeric_limits<double>::quiet_NaN();
+  const double bond = observe_bonds(b, sim.scenario().pd.compression, f.damage, f.stress6, f.von_mises,
+                                    sim.contact().bonded_by_kernel() ? &bonded : nullptr, &f.bonded_contact_energy);
   f.displacement_magnitude.resize(b.n);
   f.force_magnitude.resize(b.n);
 #pragma omp parallel for schedule(static)
@@ -26,7 +30,7 @@ Sample take_sample(const Simulation& sim, double threshold, Fields& f) {
   s.time = sim.system().time;
   s.step = sim.system().step;
   s.dt = sim.time_step().dt;
-  s.energy = sim.energies(bond);
+  s.energy = sim.energies(bond, f.bonded_contact_energy);
   s.external_work = sim.external_work();
   s.broken_bonds = broken_bond_count(b);
   for (size_t i = 0; i < b.n; ++i) {

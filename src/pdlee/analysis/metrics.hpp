@@ -9,6 +9,7 @@ namespace pdlee {
 
 struct Fields {
   std::vector<double> damage, stress6, von_mises, displacement_magnitude, force_magnitude;  // stress6: component c of particle i at c n + i
+  double bonded_contact_energy = 0;  // the crushed bonded pairs' repulsion (observe_bonds; NaN: not summed)
 };
 
 struct Sample {

@@ -420,6 +420,9 @@ struct ObsCtx {
   const float* scale;
   const uint32_t* gj;
   double* col[8];
+  const double* pck = nullptr;  // nm x nm: contact stiffness x V^2; null: no bonded contact
+  const double* sd0 = nullptr;  // per stencil entry: contact distance of the pair (0 beyond the reach)
+  double* contact = nullptr;    // per particle: repulsion energy of its crushed bonded pairs (owned here)
 };
 
 #if defined(__AVX512F__) && defined(__AVX512VL__)
@@ -431,7 +434,7 @@ void tile_observe(const BondTiles& T, const ObsCtx& c, size_t tile) {
   const auto [i0, lanes, xi, yi, zi, mi, p0] = tile_start(T, c, tile);
   const __m512d zero = _mm512_setzero_pd(), vi = _mm512_maskz_loadu_pd(lanes, c.vol + i0);
   const __m512d ccvv = _mm512_set1_pd(c.pcvv[p0]), cys = _mm512_set1_pd(c.pys[p0]), half = _mm512_set1_pd(0.5);
-  __m512d a[7];
+  __m512d a[7], ac = zero;  // ac: the crushed bonded pairs' repulsion energy
   for (auto& v : a) v = zero;
   for (uint32_t e = T.entry_offset[tile]; e < T.entry_offset[tile + 1]; ++e) {
     const TileEntry& en = T.entry[e];
@@ -443,6 +446,19 @@ void tile_observe(const BondTiles& T, const ObsCtx& c, size_t tile) {
     // (a correctly rounded root, not rsqrt14: at rest r is then exactly r0, so the energy and stress
     // of an undeformed body are exactly 0; idle lanes get 1, not 1/0)
     const __m512d r = _mm512_sqrt_pd(_mm512_mask_mov_pd(_mm512_set1_pd(1.0), m, d2));
+    if (c.pck && c.sd0[q] > 0) {
+      // 1/2 k (d0 - r)^2 below d0 (the repulsion tile_forces applies), at the owning end
+      const __m512d d0 = _mm512_set1_pd(c.sd0[q]);
+      const __mmask8 touch = _mm512_mask_cmp_pd_mask(m, r, d0, _CMP_LT_OQ);
+      if (touch) {
+        __m512d k;
+        if (Uniform) k = _mm512_set1_pd(c.pck[p0]);
+        else if (en.flags & TileEntry::kOnePair) k = _mm512_set1_pd(c.pck[entry_pair(c, en, m, i0)]);
+        else k = _mm512_mask_i32gather_pd(zero, m, entry_pairs(c, en, m, idx, mi), c.pck, 8);
+        const __m512d gap = _mm512_sub_pd(d0, r);
+        ac = _mm512_mask_add_pd(ac, touch, ac, _mm512_mul_pd(_mm512_mul_pd(half, k), _mm512_mul_pd(gap, gap)));
+      }
+    }
     const __m512d y = _mm512_div_pd(_mm512_set1_pd(1.0), r);
     const __m512d s = _mm512_mul_pd(_mm512_sub_pd(r, _mm512_set1_pd(c.sr0[q])), _mm512_set1_pd(c.sinv[q]));
     __m512d cvv = ccvv, ys = cys;
@@ -486,6 +502,7 @@ void tile_observe(const BondTiles& T, const ObsCtx& c, size_t tile) {
     double* col = c.col[k] + i0;
     _mm512_mask_storeu_pd(col, lanes, _mm512_add_pd(_mm512_maskz_loadu_pd(lanes, col), a[k]));
   }
+  if (c.contact) _mm512_mask_storeu_pd(c.contact + i0, lanes, _mm512_add_pd(_mm512_maskz_loadu_pd(lanes, c.contact + i0), ac));
 }
 #endif
 
@@ -569,9 +586,13 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact, ChunkWo
 
 }  // namespace
 
-double observe_bonds(const PdBody& b, Compression law, std::vector<double>& damage, std::vector<double>& s6, std::vector<double>& vm) {
+double observe_bonds(const PdBody& b, Compression law, std::vector<double>& damage, std::vector<double>& s6, std::vector<double>& vm,
+                     const BondedContact* contact, double* contact_energy) {
   // (the plastic law keeps its history in the rows; before the first force call there are no tiles)
-  if (law == Compression::Plastic || !b.tiles.built) return observe_bonds_directed(b, law, damage, s6, vm);
+  if (law == Compression::Plastic || !b.tiles.built) {
+    if (contact_energy) *contact_energy = std::numeric_limits<double>::quiet_NaN();  // (not summed here)
+    return observe_bonds_directed(b, law, damage, s6, vm);
+  }
   const size_t n = b.n;
   const BondTiles& T = b.tiles;
   // per particle, in 8 columns of n: the six virial components sum_j (x_j - x_i) (x) f_ij (in s6,
@@ -583,17 +604,34 @@ double observe_bonds(const PdBody& b, Compression law, std::vector<double>& dama
   double* col[8] = {s6.data(), s6.data() + n, s6.data() + 2 * n, s6.data() + 3 * n, s6.data() + 4 * n, s6.data() + 5 * n, vm.data(), damage.data()};
   const double V2 = b.volume.empty() ? 0.0 : b.volume[0] * b.volume[0];
   const bool capped = law == Compression::Capped;
-#if defined(__AVX512F__) && defined(__AVX512VL__)
   const size_t nm = b.nmat, np = nm * nm, ns = b.stencil.size();
-  std::vector<double> tab(2 * np);
+  std::vector<double> tab(3 * np);
   for (size_t p = 0; p < np; ++p) {
     tab[p] = b.pair[p].c * V2;
     tab[np + p] = b.pair[p].yield_stretch;
+    tab[2 * np + p] = b.pair[p].contact_k * V2;
   }
+  // The crushed bonded pairs' repulsion (the tiled force kernels apply it, BondedContact): their
+  // energy per owning particle, summed like the bond energy.
+  std::vector<double> sd0, pair_contact;
+  if (contact && contact_energy) {
+    sd0.assign(ns, 0.0);
+    for (size_t q = 0; q < ns; ++q) {
+      const double r0 = b.stencil[q].r0;
+      if (r0 <= contact->reach) sd0[q] = contact->lammps ? std::min(0.9 * r0, contact->distance) : contact->distance;
+    }
+    pair_contact.assign(n, 0.0);
+  }
+#if defined(__AVX512F__) && defined(__AVX512VL__)
   const std::vector<double> soa = stencil_columns(b);
-  const ObsCtx c{b.u[0].data(), b.u[1].data(), b.u[2].data(), b.volume.data(), b.material32.data(), static_cast<int>(nm),
-                 tab.data(), tab.data() + np, soa.data(), soa.data() + ns, soa.data() + 2 * ns, soa.data() + 3 * ns,
-                 soa.data() + 4 * ns, soa.data() + 5 * ns, T.scale.data(), T.gather_j.data(), {col[0], col[1], col[2], col[3], col[4], col[5], col[6], col[7]}};
+  ObsCtx c{b.u[0].data(), b.u[1].data(), b.u[2].data(), b.volume.data(), b.material32.data(), static_cast<int>(nm),
+           tab.data(), tab.data() + np, soa.data(), soa.data() + ns, soa.data() + 2 * ns, soa.data() + 3 * ns,
+           soa.data() + 4 * ns, soa.data() + 5 * ns, T.scale.data(), T.gather_j.data(), {col[0], col[1], col[2], col[3], col[4], col[5], col[6], col[7]}};
+  if (!pair_contact.empty()) {
+    c.pck = tab.data() + 2 * np;
+    c.sd0 = sd0.data();
+    c.contact = pair_contact.data();
+  }
   auto tile = [&](size_t t) {
     const bool u = T.tile_uniform[t];
     if (capped) {
@@ -620,6 +658,8 @@ double observe_bonds(const PdBody& b, Compression law, std::vector<double>& dama
     }
     col[7][i] += b.volume[j];
     col[7][j] += b.volume[i];
+    if (!pair_contact.empty() && r < sd0[q])  // a crushed bonded pair's repulsion energy, at the owner
+      pair_contact[i] += 0.5 * tab[2 * np + size_t(b.material[i]) * nm + b.material[j]] * (sd0[q] - r) * (sd0[q] - r);
   };
   auto tile = [&](size_t tl) {
     for (uint32_t e = T.entry_offset[tl]; e < T.entry_offset[tl + 1]; ++e) {
@@ -643,6 +683,7 @@ double observe_bonds(const PdBody& b, Compression law, std::vector<double>& dama
       for (size_t t = chunk[ch]; t < chunk[ch + 1]; ++t) tile(t);
   }
   const double energy = deterministic_sum(n, [&](size_t i) { return vm[i]; });
+  if (contact_energy) *contact_energy = pair_contact.empty() ? 0.0 : deterministic_sum(n, [&](size_t i) { return pair_contact[i]; });
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < n; ++i) {
     damage[i] = b.family_volume[i] == 0 ? 0.0 : 1.0 - damage[i] / b.family_volume[i];  // Eq. 7; never bonded: 0

@@ -485,7 +485,7 @@ void ShortRangeContact::compute(PdBody& b, double moved) {
   add_broken_pairs(b);
 }
 
-double ShortRangeContact::energy(const PdBody& b) const {
+double ShortRangeContact::energy(const PdBody& b, bool bonded_pairs) const {
   if (offset_.size() != b.n + 1) return 0;
   auto pair_energy = [&](size_t i, size_t j, double d0) {  // 1/2 k (d0 - r)^2 below d0
     const Vec3 d = b.position(j) - b.position(i);
@@ -499,7 +499,7 @@ double ShortRangeContact::energy(const PdBody& b) const {
     double ei = 0;
     for (uint32_t p = offset_[i]; p < offset_[i + 1]; ++p)
       ei += 0.5 * pair_energy(i, nbr_[p], lammps_ ? dist_[p] : distance_);  // half at each end
-    if (bonded_by_kernel_)  // the intact bonded pairs whose repulsion the bond kernel applies
+    if (bonded_by_kernel_ && bonded_pairs)  // the intact bonded pairs whose repulsion the bond kernel applies
       for_each_near_bond(b, i, [&](uint32_t k) {
         const double r0 = b.stencil[b.bond_code[k]].r0;
         ei += 0.5 * pair_energy(i, b.partner(i, k), lammps_ ? std::min(0.9 * r0, distance_) : distance_);

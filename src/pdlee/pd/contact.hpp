@@ -61,7 +61,9 @@ class ShortRangeContact {
   void take_broken(PdBody& b);
   // The repulsion of every pair whose bond broke since the build, at both ends.
   void add_broken_pairs(PdBody& b) const;
-  [[nodiscard]] double energy(const PdBody& b) const;
+  // The repulsion energy: the listed pairs, the broken pairs and (bonded_pairs) the intact bonded
+  // pairs the bond kernel repels (observe_bonds sums those faster, on its tiles).
+  [[nodiscard]] double energy(const PdBody& b, bool bonded_pairs = true) const;
   [[nodiscard]] size_t rebuilds() const { return rebuilds_; }
   // passes over all particles' displacements, and steps whose movers were checked (see prepare)
   [[nodiscard]] size_t displacement_scans() const { return scans_; }

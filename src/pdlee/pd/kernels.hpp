@@ -78,9 +78,11 @@ uint64_t broken_bond_count(const PdBody& b);
 // sigma_i = 1/(2 V_i) sum_j (x_j - x_i) (x) f_ij (6 components: xx yy zz xy yz xz, component c of
 // particle i at stress6[c n + i]) and von Mises; returns the bond energy.
 // Each bond once, on the tiles built by the force kernels (the plastic law, or a body whose forces
-// were never computed: the rows).
+// were never computed: the rows). With contact and contact_energy: also the repulsion energy of the
+// crushed pairs joined by an intact bond within contact->reach (which the tiled force kernels
+// apply), into *contact_energy; NaN where the rows were used (then ShortRangeContact::energy has it).
 double observe_bonds(const PdBody& b, Compression law, std::vector<double>& damage, std::vector<double>& stress6,
-                     std::vector<double>& von_mises);
+                     std::vector<double>& von_mises, const BondedContact* contact = nullptr, double* contact_energy = nullptr);
 // The same row by row, each bond from both ends: the reference.
 double observe_bonds_directed(const PdBody& b, Compression law, std::vector<double>& damage, std::vector<double>& stress6,
                               std::vector<double>& von_mises);

@@ -432,12 +432,12 @@ void Simulation::step(double t_end) {
 
 Energies Simulation::energies() const { return energies(bond_energy(sys_.body, sc_.pd.compression)); }
 
-Energies Simulation::energies(double known_bond_energy) const {
+Energies Simulation::energies(double known_bond_energy, double known_bonded_contact) const {
   Energies e;
   const PdBody& b = sys_.body;
   e.kinetic = kinetic_energy(b);
   e.bond = known_bond_energy;
-  e.contact = contact_.energy(b);
+  e.contact = std::isnan(known_bonded_contact) ? contact_.energy(b) : contact_.energy(b, false) + known_bonded_contact;
   double rel = 0, pl = 0;
   for (size_t i = 0; i < b.n; ++i) { rel += b.released_energy[i]; pl += b.plastic_work[i]; }
   e.released = rel;

@@ -57,7 +57,9 @@ class Simulation {
   // How often the indenters' near lists were rebuilt by a scan over all particles.
   [[nodiscard]] size_t indenter_scans() const { return indenter_scans_; }
   Energies energies() const;
-  Energies energies(double known_bond_energy) const;  // when an observer already summed the bonds
+  // when an observer already summed the bonds (and, unless NaN, the crushed bonded pairs'
+  // repulsion energy, observe_bonds)
+  Energies energies(double known_bond_energy, double known_bonded_contact = std::numeric_limits<double>::quiet_NaN()) const;
   [[nodiscard]] double external_work() const { return external_work_; }
 
   System& system() { return sys_; }
