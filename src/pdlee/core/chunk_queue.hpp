@@ -1,11 +1,13 @@
 #pragma once
 // The order in which a team of threads runs chunks of work where chunk c writes only to itself and
-// chunk c + 1 (the tiled bond kernels, pd/bond_tiles.cpp): two even chunks never write to the same
-// place, nor two odd ones, and an odd chunk starts once both its even neighbours are done. Every
-// place thus gets the writes of the even chunk before those of the odd one, whatever the number of
-// threads (the same order as all even chunks, a barrier, then all odd ones), while a thread that is
-// ahead, or on a faster core, goes on to the next chunk that is ready instead of waiting at a
-// barrier for the slowest even chunk.
+// the next `span` chunks (the tiled bond kernels, pd/bond_tiles.cpp). Chunk c has colour
+// c mod (span + 1): two chunks closer than span + 1 have different colours, and the one of lower
+// colour runs first (a chunk starts once its lower-coloured neighbours within span are done), while
+// chunks of one colour never write to the same place. Every place thus gets its writes in the
+// order of their chunks' colours, whatever the number of threads (the same order as all chunks of
+// colour 0, a barrier, then colour 1, ...), while a thread that is ahead, or on a faster core, goes
+// on to the next chunk that is ready instead of waiting at a barrier. With span 1: the even chunks,
+// then the odd ones once both their even neighbours are done.
 //
 // Thread t of T starts at chunk t n / T and walks on, wrapping round, taking each chunk no thread has
 // taken yet: the threads mostly run the same share of the body step after step (the share that the
@@ -24,13 +26,14 @@ namespace pdlee {
 
 class ChunkQueue {
  public:
-  ChunkQueue(size_t nchunk, size_t nthreads)
-      : state_(new std::atomic<uint8_t>[nchunk]), n_(nchunk), walk_(nthreads < 1 ? 1 : nthreads), pos_(walk_.size()) {
+  ChunkQueue(size_t nchunk, size_t nthreads, size_t span = 1)
+      : state_(new std::atomic<uint8_t>[nchunk]), n_(nchunk), span_(span < 1 ? 1 : span), walk_(nthreads < 1 ? 1 : nthreads), pos_(walk_.size()) {
     for (size_t c = 0; c < n_; ++c) state_[c].store(kFree, std::memory_order_relaxed);
     for (size_t t = 0; t < walk_.size(); ++t) walk_[t] = visiting_order(t * n_ / walk_.size());
   }
   [[nodiscard]] size_t size() const { return n_; }
   [[nodiscard]] size_t threads() const { return walk_.size(); }
+  [[nodiscard]] size_t span() const { return span_; }
   // Every chunk free again, every thread at the start of its walk (between parallel regions).
   void reset() {
     for (size_t c = 0; c < n_; ++c) state_[c].store(kFree, std::memory_order_relaxed);
@@ -45,10 +48,7 @@ class ChunkQueue {
       const size_t c = w[p++];
       uint8_t expected = kFree;
       if (!state_[c].compare_exchange_strong(expected, kTaken, std::memory_order_relaxed)) continue;  // another thread's
-      if (c % 2) {
-        wait(c - 1);
-        if (c + 1 < n_) wait(c + 1);
-      }
+      for_each_before(c, [&](size_t b) { wait(b); });
       return c;
     }
     return n_;
@@ -58,25 +58,34 @@ class ChunkQueue {
 
  private:
   static constexpr uint8_t kFree = 0, kTaken = 1, kDone = 2;
-  // The even chunks from `start` on, wrapping round, and after each the odd chunks whose two even
-  // neighbours have both been visited. A thread thus reaches an odd chunk only after both its
-  // neighbours, which it has taken itself or found taken: it never waits for a chunk no one runs.
+  // Chunk c's colour is c mod (span + 1); chunks closer than span + 1 have different colours, and the
+  // lower colour runs first: f(b) for each chunk b that must be done before c starts.
+  template <class F>
+  void for_each_before(size_t c, F&& f) const {
+    const size_t colour = c % (span_ + 1);
+    for (size_t b = c >= span_ ? c - span_ : 0; b <= c + span_ && b < n_; ++b)
+      if (b % (span_ + 1) < colour) f(b);
+  }
+  // From `start` on, wrapping round, each time the first chunk not yet visited whose earlier
+  // neighbours (for_each_before) have all been visited. A thread thus reaches a chunk only after
+  // those, which it has taken itself or found taken: it never waits for a chunk no one runs.
   [[nodiscard]] std::vector<uint32_t> visiting_order(size_t start) const {
     std::vector<uint32_t> w;
     w.reserve(n_);
-    std::vector<char> seen(n_ + 1, 0);
-    seen[n_] = 1;  // (past the end: the last odd chunk has one neighbour)
-    const size_t evens = (n_ + 1) / 2, first = start / 2;
-    auto odd_ready = [&](size_t c) { return c < n_ && !seen[c] && seen[c - 1] && seen[c + 1]; };
-    for (size_t k = 0; k < evens; ++k) {
-      const size_t e = 2 * ((first + k) % evens);
-      w.push_back(static_cast<uint32_t>(e));
-      seen[e] = 1;
-      for (const size_t c : {e - 1, e + 1})  // (e - 1 wraps for e = 0: then not < n)
-        if (odd_ready(c)) {
-          w.push_back(static_cast<uint32_t>(c));
-          seen[c] = 1;
-        }
+    std::vector<char> seen(n_, 0);
+    size_t first = 0;  // (every chunk before start + first is visited: a scan skips at most about span^2)
+    while (w.size() < n_) {
+      while (seen[(start + first) % n_]) ++first;
+      for (size_t k = first; k < n_; ++k) {
+        const size_t c = (start + k) % n_;
+        if (seen[c]) continue;
+        bool ready = true;
+        for_each_before(c, [&](size_t b) { ready = ready && seen[b]; });
+        if (!ready) continue;
+        w.push_back(static_cast<uint32_t>(c));
+        seen[c] = 1;
+        break;
+      }
     }
     return w;
   }
@@ -96,7 +105,7 @@ class ChunkQueue {
     size_t p = 0;
   };
   std::unique_ptr<std::atomic<uint8_t>[]> state_;
-  size_t n_;
+  size_t n_, span_;
   std::vector<std::vector<uint32_t>> walk_;
   std::vector<Pos> pos_;
 };

@@ -52,9 +52,9 @@ struct TileEntry {
   [[nodiscard]] bool gathered() const { return flags & kGathered; }
 };
 // Tiles: runs of consecutive particles along the fastest lattice axis, cut into pieces of kTile;
-// chunks: consecutive tiles spanning at least the largest owned index offset, so a chunk writes only
-// to itself and the next one; an odd chunk runs once its two even neighbours are done
-// (core/chunk_queue.hpp: deterministic for any number of threads).
+// chunks: consecutive tiles, any chunk_span of them spanning more than the largest owned index
+// offset, so a chunk writes only to itself and the next chunk_span; chunks closer than that run one
+// after the other in a fixed order (core/chunk_queue.hpp: deterministic for any number of threads).
 struct BondTiles {
   bool built = false;
   uint64_t generation = 0;             // counts the builds (the contact list rebuilds on a new one)
@@ -66,6 +66,7 @@ struct BondTiles {
   std::vector<uint32_t> gather_j;      // kTile per gathered entry
   std::vector<float> scale;            // kTile per entry, with per-bond factors only
   std::vector<uint32_t> chunk_offset;  // chunks + 1, in tiles
+  size_t chunk_span = 1;               // a chunk writes to itself and the next chunk_span (ChunkQueue's span)
   std::vector<uint16_t> reverse;       // stencil index of -n for each stencil entry
   // The bonds the last kernel call broke, (i, j) with i < j, sorted (the contact list takes them up).
   std::vector<std::pair<uint32_t, uint32_t>> broken_log;
@@ -162,7 +163,7 @@ struct PdBody {
 
   // LAMMPS peri/pmb failure rule (pd.failure: lammps): per-particle critical stretch s0, and the
   // alpha of each material; s0 starts at +inf (no bond can fail on the first step)
-  std::vector<double> s0, s0_next, alpha;
+  std::vector<double> s0, s0_next, alpha;  // s0_next: +inf between force calls (the kernels' scratch)
 
   // material pairs
   int nmat = 0;

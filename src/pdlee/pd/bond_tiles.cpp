@@ -3,8 +3,8 @@
 // the kTile consecutive particles of a tile. Along a lattice run the partners of one stencil offset
 // are consecutive, so their displacements and forces are loaded and stored contiguously; where
 // they are not (periodic wrap), they are gathered. Chunks of tiles, each run by one thread in tile
-// order, follow the even-before-odd order of ChunkQueue (core/chunk_queue.hpp), so every particle
-// sums its terms in the same order for any number of threads.
+// order, follow the colour order of ChunkQueue (core/chunk_queue.hpp), so every particle sums its
+// terms in the same order for any number of threads.
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -113,25 +113,31 @@ void build_bond_tiles(PdBody& b) {
     T.entry_offset[tile + 1] = static_cast<uint32_t>(T.entry.size());
   }
   // Chunks of about equal work (tile entries: one vector operation each), each at least
-  // L - (kTile - 1) > max_offset particles long, so that a bond reaches at most into the next chunk
-  // and every other chunk never writes to the same particle (ChunkQueue). Equal particle counts
+  // (max_offset + 1) / span particles long, so that a bond reaches at most `span` chunks on and
+  // chunks closer than span + 1 never run at once (ChunkQueue's colours). Equal particle counts
   // left the last chunk, whose forward bonds leave the body, light, and the thread running it idle
-  // (3.5k cylinder: 45.8k, 45.1k, 43.7k, 33.4k bonds). Their number depends on the lattice only; it
-  // is a multiple of 4 where the body allows (kept from the barrier schedule, where each colour split
-  // evenly over two or four threads; without the rounding, 5 / 10 / 20 chunks for the compat
-  // cylinders, no faster).
-  const size_t L = max_offset + kTile;
+  // (3.5k cylinder: 45.8k, 45.1k, 43.7k, 33.4k bonds). Span 1 gives bodies of fewer than 16 times
+  // the largest offset too few chunks for the threads to even out uneven cores (this VM's two often
+  // differ by 40%: with 4 chunks each thread runs half): those take span 2, twice as many chunks
+  // (3.5k own mode on two threads, alternating, while one core was slower: 0.198-0.211 s against
+  // 0.220-0.239 s; compat 0.248-0.264 against 0.296-0.307; as fast when the cores were even, 1%
+  // slower on one thread). With span 1 the count is a multiple of 4 where the body allows (kept
+  // from the barrier schedule; without the rounding, 5 / 10 / 20 chunks for the compat cylinders,
+  // no faster). The chunks depend on the lattice only, so the sums do not depend on the threads.
+  const size_t span = n / (max_offset + kTile) < 16 ? 2 : 1;
+  const size_t Lmin = (max_offset + span) / span, L = Lmin + kTile - 1;  // (Lmin = ceil((max_offset + 1) / span))
   size_t nchunk = n / L;
-  nchunk = nchunk >= 4 ? nchunk / 4 * 4 : nchunk >= 2 ? nchunk / 2 * 2 : 1;
+  if (span == 1) nchunk = nchunk >= 4 ? nchunk / 4 * 4 : nchunk >= 2 ? nchunk / 2 * 2 : 1;
+  T.chunk_span = span;
   std::vector<size_t> work(nt + 1, 0);  // work of the tiles before each tile
   for (size_t tile = 0; tile < nt; ++tile) work[tile + 1] = work[tile] + (T.entry_offset[tile + 1] - T.entry_offset[tile]) + 1;
   T.chunk_offset.push_back(0);
   for (size_t k = 1, tile = 0; k < nchunk; ++k) {
     // Boundary k: the first tile from which the work before it reaches k / nchunk of the whole,
-    // kept within [previous + L - (kTile - 1), n - (nchunk - k) L]. That range is at least
+    // kept within [previous + Lmin, n - (nchunk - k) L], L = Lmin + kTile - 1. That range is at least
     // kTile - 1 particles wide (the previous boundary was at most n - (nchunk - k + 1) L), so it
     // holds a tile start, and the chunks after it still have room.
-    const size_t lo = T.tile_i0[T.chunk_offset.back()] + L - (kTile - 1), hi = n - (nchunk - k) * L;
+    const size_t lo = T.tile_i0[T.chunk_offset.back()] + Lmin, hi = n - (nchunk - k) * L;
     while (tile < nt && (work[tile] * nchunk < k * work[nt] || T.tile_i0[tile] < lo)) ++tile;
     while (tile > 0 && (tile == nt || T.tile_i0[tile] > hi)) --tile;
     assert(T.tile_i0[tile] >= lo && T.tile_i0[tile] <= hi);
@@ -538,7 +544,6 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact, ChunkWo
             soa.data() + ns, soa.data() + 2 * ns, soa.data() + 3 * ns, soa.data() + 4 * ns, soa.data() + 5 * ns,
             b.tiles.scale.data(), b.tiles.gather_j.data(), b.s0.data(), b.s0_next.data(), V2, update,
             contact ? tab.data() + 4 * np : nullptr, soa.data() + 6 * ns, nullptr};
-  if (R == Rule::Lammps && update) std::fill(b.s0_next.begin(), b.s0_next.end(), std::numeric_limits<double>::infinity());
   const auto& chunk = b.tiles.chunk_offset;
   const size_t nchunk = chunk.size() - 1;
   uint64_t broken = 0;
@@ -547,8 +552,9 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact, ChunkWo
     if (b.per_bond_scale) return u ? tile_forces<R, true, true>(b, ctx, t) : tile_forces<R, true, false>(b, ctx, t);
     return u ? tile_forces<R, false, true>(b, ctx, t) : tile_forces<R, false, false>(b, ctx, t);
   };
-  if (!scratch.queue || scratch.queue->size() != nchunk || scratch.queue->threads() != static_cast<size_t>(nthreads))
-    scratch.queue = std::make_unique<ChunkQueue>(nchunk, static_cast<size_t>(nthreads));
+  if (!scratch.queue || scratch.queue->size() != nchunk || scratch.queue->threads() != static_cast<size_t>(nthreads) ||
+      scratch.queue->span() != b.tiles.chunk_span)
+    scratch.queue = std::make_unique<ChunkQueue>(nchunk, static_cast<size_t>(nthreads), b.tiles.chunk_span);
   else
     scratch.queue->reset();
   ChunkQueue& queue = *scratch.queue;
@@ -561,26 +567,27 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact, ChunkWo
       if (rows.run) rows.run(rows.ctx, b.chunk_begin(ch), b.chunk_begin(ch + 1));
       for (size_t t = chunk[ch]; t < chunk[ch + 1]; ++t) broken += tile(mine, t);
     }
-    if (then.run) {
+    if (then.run || (R == Rule::Lammps && update)) {
 #pragma omp barrier
       const auto [lo, hi] = b.thread_share(me, static_cast<size_t>(omp_get_num_threads()));
-      then.run(then.ctx, lo, hi);
+      if constexpr (R == Rule::Lammps) {
+        // s0 = s00 - alpha * (smallest stretch of the bonds intact at the start of the step), +inf
+        // without; s0_next, where the tiles took the smallest stretches, is +inf again for the next call
+        if (update)
+          for (size_t i = lo; i < hi; ++i) {
+            const int mi = b.material[i];
+            const double sm = b.s0_next[i];
+            b.s0[i] = sm < std::numeric_limits<double>::infinity() ? b.pair[mi * nm + mi].critical_stretch - b.alpha[mi] * sm : sm;
+            b.s0_next[i] = std::numeric_limits<double>::infinity();
+          }
+      }
+      if (then.run) then.run(then.ctx, lo, hi);
     }
   }
   auto& log = b.tiles.broken_log;
   log.clear();
   for (const auto& l : logs) log.insert(log.end(), l.begin(), l.end());
   std::sort(log.begin(), log.end());  // (which thread broke which bond does not show)
-  if (R == Rule::Lammps && update) {
-    // s0 = s00 - alpha * (smallest stretch of the bonds intact at the start of the step); +inf without
-#pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < b.n; ++i) {
-      const int mi = b.material[i];
-      const double sm = b.s0_next[i];
-      b.s0_next[i] = sm < std::numeric_limits<double>::infinity() ? b.pair[mi * nm + mi].critical_stretch - b.alpha[mi] * sm : sm;
-    }
-    std::swap(b.s0, b.s0_next);
-  }
   return broken;
 }
 
@@ -675,7 +682,7 @@ double observe_bonds(const PdBody& b, Compression law, std::vector<double>& dama
   const auto& chunk = T.chunk_offset;
   const size_t nchunk = chunk.size() - 1;
   const int nthreads = omp_get_max_threads();
-  ChunkQueue queue(nchunk, static_cast<size_t>(nthreads));
+  ChunkQueue queue(nchunk, static_cast<size_t>(nthreads), T.chunk_span);
 #pragma omp parallel num_threads(nthreads)
   {
     const size_t me = static_cast<size_t>(omp_get_thread_num());

@@ -267,6 +267,7 @@ uint64_t bond_forces_lammps_directed(PdBody& b, bool update_s0) {
     b.s0_next[i] = any ? s00 - b.alpha[b.material[i]] * smin : std::numeric_limits<double>::infinity();
   }
   if (update_s0) std::swap(b.s0, b.s0_next);
+  std::fill(b.s0_next.begin(), b.s0_next.end(), std::numeric_limits<double>::infinity());  // (as the tiled kernel leaves it)
   return broken;
 }
 
