@@ -562,11 +562,15 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact, ChunkWo
   {
     const size_t me = static_cast<size_t>(omp_get_thread_num());
     TileCtx mine = c;
-    mine.broken = &logs[me];
+    // (the log in a local while the chunks run: as elements of one vector the threads' logs share
+    // their headers' cache line)
+    std::vector<std::pair<uint32_t, uint32_t>> log = std::move(logs[me]);
+    mine.broken = &log;
     for (size_t ch; (ch = queue.take(me)) < nchunk; queue.done(ch)) {
       if (rows.run) rows.run(rows.ctx, b.chunk_begin(ch), b.chunk_begin(ch + 1));
       for (size_t t = chunk[ch]; t < chunk[ch + 1]; ++t) broken += tile(mine, t);
     }
+    logs[me] = std::move(log);
     if (then.run || (R == Rule::Lammps && update)) {
 #pragma omp barrier
       const auto [lo, hi] = b.thread_share(me, static_cast<size_t>(omp_get_num_threads()));

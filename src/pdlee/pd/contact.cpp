@@ -40,7 +40,7 @@ double ShortRangeContact::scan_displacements(const PdBody& b) {
 #pragma omp parallel reduction(max : m2) reduction(min : lo[:3]) reduction(max : hi[:3])
   {
     // (static blocks in thread order: the threads' finds joined in order are ascending)
-    std::vector<uint32_t>& mine = found[omp_get_thread_num()];
+    std::vector<uint32_t> mine = std::move(found[omp_get_thread_num()]);  // (a local: see build)
     mine.clear();
 #pragma omp for schedule(static) nowait
     for (size_t i = 0; i < b.n; ++i) {
@@ -51,6 +51,7 @@ double ShortRangeContact::scan_displacements(const PdBody& b) {
       lo[0] = std::min(lo[0], dx); lo[1] = std::min(lo[1], dy); lo[2] = std::min(lo[2], dz);
       hi[0] = std::max(hi[0], dx); hi[1] = std::max(hi[1], dy); hi[2] = std::max(hi[2], dz);
     }
+    found[omp_get_thread_num()] = std::move(mine);
   }
   size_t count = 0;
   for (int t = 0; t < omp_get_max_threads(); ++t) count += found[t].size();
@@ -233,12 +234,14 @@ void ShortRangeContact::build(const PdBody& b) {
         u_at_build_[d][p] = b.u[d][p];  // (the displacements the next rebuild test measures from)
       }
     const int tid = omp_get_thread_num();
-    std::vector<uint32_t>& out = buf[tid];
+    // (each thread's buffers are moved into locals for the loop and back after it: as elements of one
+    // vector their headers share a cache line, which every push_back then took from the other core)
+    std::vector<uint32_t> out = std::move(buf[tid]);
     out.clear();
     // bonded_by_kernel: stamp[j] == i marks i's intact bond partners, which the list leaves out
-    std::vector<uint32_t>& stamp = stamps[tid];
+    std::vector<uint32_t> stamp = std::move(stamps[tid]);
     if (bonded_by_kernel_) stamp.assign(n, UINT32_MAX);
-    std::vector<uint32_t>& cand = cands[tid];
+    std::vector<uint32_t> cand = std::move(cands[tid]);
     size_t ranges[2 * 27], mine = n;  // mine: this thread's first row
 #pragma omp for schedule(static) nowait
     for (size_t i = 0; i < n; ++i) {
@@ -300,6 +303,9 @@ void ShortRangeContact::build(const PdBody& b) {
       if (lammps_) dist_.resize(offset_[n]);
     }
     if (!out.empty()) std::copy(out.begin(), out.end(), nbr_.begin() + offset_[mine]);
+    buf[tid] = std::move(out);
+    stamps[tid] = std::move(stamp);
+    cands[tid] = std::move(cand);
     // LAMMPS rule: the contact distance of each pair, from the reference positions, once per build
     if (lammps_) {
 #pragma omp barrier
