@@ -465,9 +465,11 @@ void ShortRangeContact::take_broken(PdBody& b) {
   b.tiles.broken_log.clear();
 }
 
-void ShortRangeContact::add_broken_pairs(PdBody& b) const {
+void ShortRangeContact::add_broken_pairs(PdBody& b, size_t lo, size_t hi) const {
   // bonds broken since the build: both ends, in pair order (few)
-  for (const auto& [i, j] : broken_since_build_) {
+  const auto first = std::lower_bound(broken_since_build_.begin(), broken_since_build_.end(), std::pair{static_cast<uint32_t>(lo), uint32_t(0)});
+  for (auto it = first; it != broken_since_build_.end() && it->first < hi; ++it) {
+    const auto [i, j] = *it;
     double dx, dy, dz;
     const double fm = pair_force(b, i, j, lammps_ ? pair_distance(b, i, j) : distance_, dx, dy, dz);
     if (fm == 0) continue;

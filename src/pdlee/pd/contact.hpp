@@ -49,8 +49,8 @@ class ShortRangeContact {
   // Adds the repulsion to b.f; rebuilds the list when needed. moved: a bound on how far any particle
   // has moved since the previous call (the integrator knows it for free), or negative if unknown.
   // compute = prepare, add_rows over all particles, take_broken, add_broken_pairs. The integrator
-  // runs them apart: prepare and add_broken_pairs before its bond kernel, which runs the rows inside
-  // its chunks (ChunkWork, pd/kernels.hpp), and take_broken after it.
+  // runs them apart: prepare before its bond kernel, which runs the rows and the broken pairs inside
+  // its chunks (ChunkWork, pd/kernels.hpp: add_chunk_rows), and take_broken after it.
   void compute(PdBody& b, double moved = -1);
   // Rebuilds the list when needed (it reads positions only, so it may come before this step's bond
   // kernel; with bonded_by_kernel it builds the body's tiles if they are not yet).
@@ -60,7 +60,14 @@ class ShortRangeContact {
   // After a bond kernel: takes up the bonds it broke (b.tiles.broken_log) until the next build.
   void take_broken(PdBody& b);
   // The repulsion of every pair whose bond broke since the build, at both ends.
-  void add_broken_pairs(PdBody& b) const;
+  void add_broken_pairs(PdBody& b) const { add_broken_pairs(b, 0, b.n); }
+  // Inside a tiled bond kernel's chunk [lo, hi): its rows, then the broken pairs (i, j) with i in
+  // [lo, hi), at both ends (j - i is at most the largest bond offset, so j lies where the chunk's
+  // tiles write too).
+  void add_chunk_rows(PdBody& b, size_t lo, size_t hi) const {
+    add_rows(b, lo, hi);
+    add_broken_pairs(b, lo, hi);
+  }
   // The repulsion energy: the listed pairs, the broken pairs and (bonded_pairs) the intact bonded
   // pairs the bond kernel repels (observe_bonds sums those faster, on its tiles).
   [[nodiscard]] double energy(const PdBody& b, bool bonded_pairs = true) const;
@@ -96,6 +103,7 @@ class ShortRangeContact {
   }
   template <bool Periodic, bool Lammps>
   void add_rows(PdBody& b, size_t lo, size_t hi) const;
+  void add_broken_pairs(PdBody& b, size_t lo, size_t hi) const;  // (pairs (i, j) with i in [lo, hi))
   // f(k) for each intact bond k of i within the bonded reach (after the first build)
   template <class F>
   void for_each_near_bond(const PdBody& b, size_t i, F&& f) const {

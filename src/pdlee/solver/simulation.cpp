@@ -258,13 +258,13 @@ void Simulation::compute_forces(double t, double moved, double then_kick) {
   const BondedContact* by_kernel = contact_.bonded_by_kernel() ? &bonded : nullptr;
   // The forces that touch few particles come first (they depend on positions and velocities only),
   // so that the bond kernel's parallel region can end with the second half kick: the short-range
-  // contact's list (rebuilt when needed) and its pairs broken since the build, the indenters, the
-  // grains. The kernel runs the list's rows chunk by chunk (ChunkWork); the bonds it breaks join
-  // the list's broken pairs from the next step on: a bond breaks stretched, far from touching (past
-  // a positive critical stretch; under the LAMMPS rule s0 < 0 only where all the particle's bonds
-  // were stretched the step before, and touching needs a stretch below -0.1).
+  // contact's list (rebuilt when needed), the indenters, the grains. The kernel runs the list's rows
+  // and its pairs broken since the build chunk by chunk (ChunkWork; without tiles there are no
+  // such pairs: only the tiled kernel's breaks join them); the bonds it breaks join the broken
+  // pairs from the next step on: a bond breaks stretched, far from touching (past a positive
+  // critical stretch; under the LAMMPS rule s0 < 0 only where all the particle's bonds were
+  // stretched the step before, and touching needs a stretch below -0.1).
   contact_.prepare(b, moved);
-  contact_.add_broken_pairs(b);
   lap(phases_.short_range_contact);
   if (!sc_.indenters.empty()) indenter_forces_at(t, moved);
   lap(phases_.indenters);
@@ -277,7 +277,8 @@ void Simulation::compute_forces(double t, double moved, double then_kick) {
   lap(phases_.spheres);
   const ChunkWork rows{[](void* c, size_t i0, size_t i1) {
                          auto* s = static_cast<Simulation*>(c);
-                         s->contact_.add_rows(s->sys_.body, i0, i1);
+                         if (s->contact_.bonded_by_kernel()) s->contact_.add_chunk_rows(s->sys_.body, i0, i1);
+                         else s->contact_.add_rows(s->sys_.body, i0, i1);  // (the rows' kernel runs it on thread shares)
                        },
                        this};
   HalfKick kick{&b, then_kick};
