@@ -83,7 +83,7 @@ class ShortRangeContact {
   // A bound on the largest |d_i - d_j| of the displacements d since the last build; also finds the
   // movers (|d_i| > skin / 4, ascending), which are valid if no more than mover_limit().
   double scan_displacements(const PdBody& b);
-  [[nodiscard]] size_t mover_limit(size_t n) const { return std::clamp<size_t>(n / 32, 16, 256); }
+  [[nodiscard]] size_t mover_limit(size_t n) const { return std::clamp<size_t>(n / 16, 16, 512); }
   // The smallest gap r - distance between a mover and a particle it does not list (not in its row,
   // not an intact near-bond partner (bonded_by_kernel), not a broken pair), at most skin / 2;
   // negative: they touch, and the list must be rebuilt.
