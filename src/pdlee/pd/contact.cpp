@@ -37,6 +37,7 @@ double ShortRangeContact::scan_displacements(const PdBody& b) {
   const size_t limit = mover_limit(b.n);
   auto& found = scratch_.movers;
   found.resize(std::max<size_t>(found.size(), omp_get_max_threads()));
+  for (auto& f : found) f.clear();  // (a smaller team leaves the others' buffers as they are)
 #pragma omp parallel reduction(max : m2) reduction(min : lo[:3]) reduction(max : hi[:3])
   {
     // (static blocks in thread order: the threads' finds joined in order are ascending)
