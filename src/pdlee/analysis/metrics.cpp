@@ -1,7 +1,6 @@
 #include "pdlee/analysis/metrics.hpp"
 
 #include <cmath>
-#include <limits>
 
 #include "pdlee/core/parallel.hpp"
 
@@ -10,7 +9,6 @@ namespace pdlee {
 double compute_fields(const Simulation& sim, Fields& f) {
   const PdBody& b = sim.body();
   const BondedContact bonded = sim.contact().bonded();
-  f.bonded_contact_energy = std::numeric_limits<double>::quiet_NaN();
   const double bond = observe_bonds(b, sim.scenario().pd.compression, f.damage, f.stress6, f.von_mises,
                                     sim.contact().bonded_by_kernel() ? &bonded : nullptr, &f.bonded_contact_energy);
   f.displacement_magnitude.resize(b.n);

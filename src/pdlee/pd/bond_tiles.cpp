@@ -530,11 +530,8 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact, ChunkWo
   const size_t ns = b.stencil.size();
   std::vector<double>& soa = scratch.soa;
   stencil_columns(b, 1, soa);  // + the bonded pairs' contact distance
-  for (size_t q = 0; q < ns; ++q) {
-    const double r0 = b.stencil[q].r0;
-    // (beyond the reach, d0 = 0: never touching here, the contact list has such pairs)
-    if (contact && r0 <= contact->reach) soa[6 * ns + q] = contact->lammps ? std::min(0.9 * r0, contact->distance) : contact->distance;
-  }
+  if (contact)
+    for (size_t q = 0; q < ns; ++q) soa[6 * ns + q] = contact->of(b.stencil[q].r0);
   const int nthreads = omp_get_max_threads();
   auto& logs = scratch.logs;
   logs.resize(static_cast<size_t>(nthreads));
@@ -626,11 +623,8 @@ double observe_bonds(const PdBody& b, Compression law, std::vector<double>& dama
   // energy per owning particle, summed like the bond energy.
   std::vector<double> sd0, pair_contact;
   if (contact && contact_energy) {
-    sd0.assign(ns, 0.0);
-    for (size_t q = 0; q < ns; ++q) {
-      const double r0 = b.stencil[q].r0;
-      if (r0 <= contact->reach) sd0[q] = contact->lammps ? std::min(0.9 * r0, contact->distance) : contact->distance;
-    }
+    sd0.resize(ns);
+    for (size_t q = 0; q < ns; ++q) sd0[q] = contact->of(b.stencil[q].r0);
     pair_contact.assign(n, 0.0);
   }
 #if defined(__AVX512F__) && defined(__AVX512VL__)

@@ -55,9 +55,9 @@ double ShortRangeContact::scan_displacements(const PdBody& b) {
     found[omp_get_thread_num()] = std::move(mine);
   }
   size_t count = 0;
-  for (int t = 0; t < omp_get_max_threads(); ++t) count += found[t].size();
+  for (const auto& f : found) count += f.size();
   if (count <= limit) {
-    for (int t = 0; t < omp_get_max_threads(); ++t) movers_.insert(movers_.end(), found[t].begin(), found[t].end());
+    for (const auto& f : found) movers_.insert(movers_.end(), f.begin(), f.end());
     movers_valid_ = true;
   }
   const double ex = hi[0] - lo[0], ey = hi[1] - lo[1], ez = hi[2] - lo[2];
@@ -321,7 +321,15 @@ double ShortRangeContact::pair_distance(const PdBody& b, size_t i, size_t j) con
   if (!lammps_) return distance_;
   double dx = b.X[0][j] - b.X[0][i], dy = b.X[1][j] - b.X[1][i], dz = b.X[2][j] - b.X[2][i];
   minimum_image(b, dx, dy, dz);
-  return std::min(0.9 * std::sqrt(dx * dx + dy * dy + dz * dz), distance_);
+  return pair_contact_distance(std::sqrt(dx * dx + dy * dy + dz * dz), distance_, true);
+}
+
+double ShortRangeContact::separation(const PdBody& b, uint32_t i, uint32_t j, double& dx, double& dy, double& dz) {
+  dx = (b.X[0][j] + b.u[0][j]) - (b.X[0][i] + b.u[0][i]);
+  dy = (b.X[1][j] + b.u[1][j]) - (b.X[1][i] + b.u[1][i]);
+  dz = (b.X[2][j] + b.u[2][j]) - (b.X[2][i] + b.u[2][i]);
+  minimum_image(b, dx, dy, dz);
+  return dx * dx + dy * dy + dz * dz;
 }
 
 template <bool Periodic, bool Lammps>
@@ -358,11 +366,7 @@ void ShortRangeContact::add_rows(PdBody& b, size_t lo, size_t hi) const {
 }
 
 double ShortRangeContact::pair_force(const PdBody& b, uint32_t i, uint32_t j, double d0, double& dx, double& dy, double& dz) const {
-  dx = (b.X[0][j] + b.u[0][j]) - (b.X[0][i] + b.u[0][i]);
-  dy = (b.X[1][j] + b.u[1][j]) - (b.X[1][i] + b.u[1][i]);
-  dz = (b.X[2][j] + b.u[2][j]) - (b.X[2][i] + b.u[2][i]);
-  minimum_image(b, dx, dy, dz);
-  const double r2 = dx * dx + dy * dy + dz * dz;
+  const double r2 = separation(b, i, j, dx, dy, dz);
   if (r2 >= d0 * d0 || r2 == 0) return 0.0;
   const double r = std::sqrt(r2);
   return -stiffness(b, i, j) * (d0 - r) / r;
@@ -379,9 +383,10 @@ void ShortRangeContact::prepare(PdBody& b, double moved) {
   // So a pass also lists the movers, displaced more than skin / 4 since the build. Until the steps'
   // displacements since that pass add up to skin / 4, every other particle stays within skin / 2
   // of its place at the build, so two of them cannot have come closer by the skin; the movers'
-  // neighbourhoods are searched at every step (cells of the build, and mover against mover), and
-  // the list is rebuilt when a mover comes within the contact distance of a particle it does not
-  // list. Too many movers (mover_limit): rebuild.
+  // neighbourhoods are searched (cells of the build, and mover against mover) for the smallest gap
+  // to a particle they do not list, and again once the steps since could have closed it; the list
+  // is rebuilt when a mover comes within the contact distance of such a particle, or when there are
+  // too many movers (mover_limit).
   // (new tiles: bonds may have been broken outside the kernels, which the list must see; the
   // tiles are built first, so that the kernel's first call does not make a new list necessary)
   if (bonded_by_kernel_ && !b.tiles.built) build_bond_tiles(b);
@@ -435,11 +440,8 @@ double ShortRangeContact::mover_gap(const PdBody& b) const {
   const double cap = 0.5 * skin_, reach2 = (distance_ + cap) * (distance_ + cap);  // (the largest of the pairs' distances)
   double gap = cap;
   auto test = [&](uint32_t i, uint32_t j) {
-    double dx = (b.X[0][j] + b.u[0][j]) - (b.X[0][i] + b.u[0][i]);
-    double dy = (b.X[1][j] + b.u[1][j]) - (b.X[1][i] + b.u[1][i]);
-    double dz = (b.X[2][j] + b.u[2][j]) - (b.X[2][i] + b.u[2][i]);
-    minimum_image(b, dx, dy, dz);
-    const double r2 = dx * dx + dy * dy + dz * dz;
+    double dx, dy, dz;
+    const double r2 = separation(b, i, j, dx, dy, dz);
     if (r2 < reach2 && !listed(b, i, j)) gap = std::min(gap, std::sqrt(r2) - distance_);
   };
   size_t ranges[2 * 27];
@@ -472,7 +474,7 @@ void ShortRangeContact::add_broken_pairs(PdBody& b, size_t lo, size_t hi) const 
   for (auto it = first; it != broken_since_build_.end() && it->first < hi; ++it) {
     const auto [i, j] = *it;
     double dx, dy, dz;
-    const double fm = pair_force(b, i, j, lammps_ ? pair_distance(b, i, j) : distance_, dx, dy, dz);
+    const double fm = pair_force(b, i, j, pair_distance(b, i, j), dx, dy, dz);
     if (fm == 0) continue;
     b.f[0][i] += fm * dx; b.f[1][i] += fm * dy; b.f[2][i] += fm * dz;
     b.f[0][j] -= fm * dx; b.f[1][j] -= fm * dy; b.f[2][j] -= fm * dz;
@@ -496,26 +498,24 @@ void ShortRangeContact::compute(PdBody& b, double moved) {
 
 double ShortRangeContact::energy(const PdBody& b, bool bonded_pairs) const {
   if (offset_.size() != b.n + 1) return 0;
-  auto pair_energy = [&](size_t i, size_t j, double d0) {  // 1/2 k (d0 - r)^2 below d0
-    const Vec3 d = b.position(j) - b.position(i);
-    double dx = d.x, dy = d.y, dz = d.z;
-    minimum_image(b, dx, dy, dz);
-    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+  auto pair_energy = [&](uint32_t i, uint32_t j, double d0) {  // 1/2 k (d0 - r)^2 below d0
+    double dx, dy, dz;
+    const double r = std::sqrt(separation(b, i, j, dx, dy, dz));
     if (r >= d0) return 0.0;
     return 0.5 * stiffness(b, i, j) * (d0 - r) * (d0 - r);
   };
+  const BondedContact bonded_contact = bonded();
   double e = deterministic_sum(b.n, [&](size_t i) {
     double ei = 0;
     for (uint32_t p = offset_[i]; p < offset_[i + 1]; ++p)
-      ei += 0.5 * pair_energy(i, nbr_[p], lammps_ ? dist_[p] : distance_);  // half at each end
+      ei += 0.5 * pair_energy(static_cast<uint32_t>(i), nbr_[p], lammps_ ? dist_[p] : distance_);  // half at each end
     if (bonded_by_kernel_ && bonded_pairs)  // the intact bonded pairs whose repulsion the bond kernel applies
       for_each_near_bond(b, i, [&](uint32_t k) {
-        const double r0 = b.stencil[b.bond_code[k]].r0;
-        ei += 0.5 * pair_energy(i, b.partner(i, k), lammps_ ? std::min(0.9 * r0, distance_) : distance_);
+        ei += 0.5 * pair_energy(static_cast<uint32_t>(i), b.partner(i, k), bonded_contact.of(b.stencil[b.bond_code[k]].r0));
       });
     return ei;
   });
-  for (const auto& [i, j] : broken_since_build_) e += pair_energy(i, j, lammps_ ? pair_distance(b, i, j) : distance_);
+  for (const auto& [i, j] : broken_since_build_) e += pair_energy(i, j, pair_distance(b, i, j));
   return e;
 }
 

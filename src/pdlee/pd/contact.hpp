@@ -83,7 +83,7 @@ class ShortRangeContact {
   // A bound on the largest |d_i - d_j| of the displacements d since the last build; also finds the
   // movers (|d_i| > skin / 4, ascending), which are valid if no more than mover_limit().
   double scan_displacements(const PdBody& b);
-  [[nodiscard]] size_t mover_limit(size_t n) const { return std::clamp<size_t>(n / 16, 16, 512); }
+  [[nodiscard]] static size_t mover_limit(size_t n) { return std::clamp<size_t>(n / 16, 16, 512); }
   // The smallest gap r - distance between a mover and a particle it does not list (not in its row,
   // not an intact near-bond partner (bonded_by_kernel), not a broken pair), at most skin / 2;
   // negative: they touch, and the list must be rebuilt.
@@ -92,7 +92,7 @@ class ShortRangeContact {
   // The candidate ranges of the cell-ordered arrays for a particle in cell c (the cells around it);
   // returns their number x 2 (begin, end pairs).
   size_t cell_ranges(const PdBody& b, const std::array<int, 3>& c, size_t* ranges) const;
-  [[nodiscard]] double wrapped(const PdBody& b, int d, double p) const {
+  [[nodiscard]] static double wrapped(const PdBody& b, int d, double p) {
     if (!b.periodic[d]) return p;
     const double L = b.dims[d] * b.spacing, o = b.origin[d] - 0.5 * b.spacing;
     return o + std::fmod(std::fmod(p - o, L) + L, L);
@@ -132,6 +132,8 @@ class ShortRangeContact {
   static double stiffness(const PdBody& b, size_t i, size_t j) {
     return b.params(b.material[i], b.material[j]).contact_k * b.volume[i] * b.volume[j];
   }
+  // The present separation x_j - x_i (minimum image) into dx, dy, dz; returns its square.
+  static double separation(const PdBody& b, uint32_t i, uint32_t j, double& dx, double& dy, double& dz);
   [[nodiscard]] double pair_force(const PdBody& b, uint32_t i, uint32_t j, double d0, double& dx, double& dy, double& dz) const;
   double pair_distance(const PdBody& b, size_t i, size_t j) const;
   std::vector<uint32_t> offset_, nbr_;

@@ -1,5 +1,6 @@
 #pragma once
 // Loops over bonds and pairs; each adds into the force arrays of the body.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -15,10 +16,16 @@ namespace pdlee {
 // instead of the contact list: k (d0 - r) for r < d0, k = contact_k V_i V_j, d0 = distance, or
 // min(0.9 |xi|, distance) under the LAMMPS rule. The contact list (pd/contact.hpp) then leaves such
 // pairs out.
+// A pair's contact distance: `distance`, or under the LAMMPS rule min(0.9 r0, distance), r0 its
+// reference length (LAMMPS's peri styles).
+inline double pair_contact_distance(double r0, double distance, bool lammps) { return lammps ? std::min(0.9 * r0, distance) : distance; }
 struct BondedContact {
   double distance = 0;
   bool lammps = false;
   double reach = 0;
+  // d0 of a bonded pair of reference length r0; 0 beyond the reach (never touching in the kernel:
+  // the contact list has such pairs)
+  [[nodiscard]] double of(double r0) const { return r0 <= reach ? pair_contact_distance(r0, distance, lammps) : 0.0; }
 };
 
 // Work on particles [i0, i1) that a bond kernel runs inside its parallel region, for every particle

@@ -277,8 +277,9 @@ void Simulation::compute_forces(double t, double moved, double then_kick) {
   lap(phases_.spheres);
   const ChunkWork rows{[](void* c, size_t i0, size_t i1) {
                          auto* s = static_cast<Simulation*>(c);
-                         if (s->contact_.bonded_by_kernel()) s->contact_.add_chunk_rows(s->sys_.body, i0, i1);
-                         else s->contact_.add_rows(s->sys_.body, i0, i1);  // (the rows' kernel runs it on thread shares)
+                         // (broken pairs, which write to both ends, exist only with the tiled kernel's
+                         // bonded contact; the rows' kernel, which runs this on thread shares, has none)
+                         s->contact_.add_chunk_rows(s->sys_.body, i0, i1);
                        },
                        this};
   HalfKick kick{&b, then_kick};
