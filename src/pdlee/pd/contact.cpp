@@ -324,13 +324,6 @@ double ShortRangeContact::pair_distance(const PdBody& b, size_t i, size_t j) con
   return pair_contact_distance(std::sqrt(dx * dx + dy * dy + dz * dz), distance_, true);
 }
 
-double ShortRangeContact::separation(const PdBody& b, uint32_t i, uint32_t j, double& dx, double& dy, double& dz) {
-  dx = (b.X[0][j] + b.u[0][j]) - (b.X[0][i] + b.u[0][i]);
-  dy = (b.X[1][j] + b.u[1][j]) - (b.X[1][i] + b.u[1][i]);
-  dz = (b.X[2][j] + b.u[2][j]) - (b.X[2][i] + b.u[2][i]);
-  minimum_image(b, dx, dy, dz);
-  return dx * dx + dy * dy + dz * dz;
-}
 
 template <bool Periodic, bool Lammps>
 void ShortRangeContact::add_rows(PdBody& b, size_t lo, size_t hi) const {

@@ -133,7 +133,13 @@ class ShortRangeContact {
     return b.params(b.material[i], b.material[j]).contact_k * b.volume[i] * b.volume[j];
   }
   // The present separation x_j - x_i (minimum image) into dx, dy, dz; returns its square.
-  static double separation(const PdBody& b, uint32_t i, uint32_t j, double& dx, double& dy, double& dz);
+  static double separation(const PdBody& b, uint32_t i, uint32_t j, double& dx, double& dy, double& dz) {
+    dx = (b.X[0][j] + b.u[0][j]) - (b.X[0][i] + b.u[0][i]);
+    dy = (b.X[1][j] + b.u[1][j]) - (b.X[1][i] + b.u[1][i]);
+    dz = (b.X[2][j] + b.u[2][j]) - (b.X[2][i] + b.u[2][i]);
+    minimum_image(b, dx, dy, dz);
+    return dx * dx + dy * dy + dz * dz;
+  }
   [[nodiscard]] double pair_force(const PdBody& b, uint32_t i, uint32_t j, double d0, double& dx, double& dy, double& dz) const;
   double pair_distance(const PdBody& b, size_t i, size_t j) const;
   std::vector<uint32_t> offset_, nbr_;
