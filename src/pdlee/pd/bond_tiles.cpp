@@ -18,7 +18,7 @@
 #include "pdlee/core/parallel.hpp"
 #include "pdlee/pd/constants.hpp"
 #include "pdlee/pd/kernels.hpp"
-#include "pdlee/pd/pmb_bond.hpp"
+#include "pdlee/pd/bond_law.hpp"
 
 namespace pdlee {
 
@@ -151,8 +151,6 @@ void build_bond_tiles(PdBody& b) {
 
 namespace {
 
-enum class Rule { Elastic, Capped, Lammps };
-
 // What a tile kernel reads: flat pointers, so that the compiler sees no aliasing through the body.
 struct TileCtx {
   const double *ux, *uy, *uz;
@@ -174,7 +172,8 @@ struct TileCtx {
 
 // Breaks the bonds of entry e in lanes `lanes` (stretches s[t]): both directed copies in the rows,
 // the entry's mask, half of the released energy at each end. Rare: scalar.
-uint64_t break_lanes(PdBody& b, const TileCtx& c, size_t e, size_t i0, unsigned lanes, const double* s, Rule rule) {
+template <class Law>
+uint64_t break_lanes(PdBody& b, const TileCtx& c, size_t e, size_t i0, unsigned lanes, const double* s) {
   TileEntry& en = b.tiles.entry[e];
   const uint16_t q = en.q, rq = b.tiles.reverse[q];
   const StencilEntry& st = b.stencil[q];
@@ -184,10 +183,7 @@ uint64_t break_lanes(PdBody& b, const TileCtx& c, size_t e, size_t i0, unsigned 
     const size_t i = i0 + t, j = en.gathered() ? c.gj[kTile * en.j + t] : en.j + t;
     const size_t p = size_t(c.mat[i]) * c.nm + c.mat[j];
     const double w = b.per_bond_scale ? static_cast<double>(c.scale[kTile * e + t]) : st.volume_factor;
-    // Own rule: the bond releases what it held at the critical stretch, 1/2 c s_c^2 (what Eq. 5
-    // calibrates against G_c; a step's overshoot was never exerted). LAMMPS: 1/2 c s^2 at its s.
-    const double sb = rule == Rule::Lammps ? s[t] : c.psc[p];
-    const double half = 0.25 * c.pc[p] * sb * sb * st.r0 * w * c.V2;
+    const double half = half_released_energy(c.pc[p], Law::released_stretch(s[t], c.psc[p]), st.r0, w, c.V2);
     b.released_energy[i] += half;
     b.released_energy[j] += half;
     // (a row holds each stencil entry at most once: the code alone finds the bond)
@@ -272,14 +268,15 @@ inline __m256i entry_pairs(const Ctx& c, const TileEntry& en, __mmask8 m, __m256
   return _mm256_add_epi32(_mm256_mullo_epi32(mi, _mm256_set1_epi32(c.nm)), mj);
 }
 
-template <Rule R, bool PerBond, bool Uniform>
+template <class Law, bool PerBond, bool Uniform>
 uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
+  constexpr bool lammps = !Law::breaks_before_acting;
   const BondTiles& T = b.tiles;
   const auto [i0, lanes, xi, yi, zi, mi, p0] = tile_start(T, c, tile);
   const __m512d zero = _mm512_setzero_pd();
   const __m512d ccvv = _mm512_set1_pd(c.pcvv[p0]), csc = _mm512_set1_pd(c.psc[p0]), cys = _mm512_set1_pd(c.pys[p0]);
   __m512d s0i = zero, smin_i = _mm512_set1_pd(std::numeric_limits<double>::infinity());
-  if constexpr (R == Rule::Lammps) s0i = _mm512_maskz_loadu_pd(lanes, c.s0 + i0);
+  if constexpr (lammps) s0i = _mm512_maskz_loadu_pd(lanes, c.s0 + i0);
   __m512d ax = zero, ay = zero, az = zero;
   uint64_t broken = 0;
   for (uint32_t e = T.entry_offset[tile]; e < T.entry_offset[tile + 1]; ++e) {
@@ -299,7 +296,7 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
       pi = entry_pairs(c, en, m, idx, mi);
       cvv = _mm512_mask_i32gather_pd(zero, m, pi, c.pcvv, 8);
       sc = _mm512_mask_i32gather_pd(zero, m, pi, c.psc, 8);
-      if constexpr (R == Rule::Capped) ys = _mm512_mask_i32gather_pd(zero, m, pi, c.pys, 8);
+      if constexpr (Law::uses_yield) ys = _mm512_mask_i32gather_pd(zero, m, pi, c.pys, 8);
     } else if constexpr (!Uniform) {
       pair = entry_pair(c, en, m, i0);
       cvv = _mm512_set1_pd(c.pcvv[pair]);
@@ -308,30 +305,29 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
     }
     const __m512d w = PerBond ? _mm512_cvtps_pd(_mm256_loadu_ps(c.scale + kTile * e)) : _mm512_set1_pd(c.sfac[q]);
     __mmask8 act = m, brk = 0;
-    __m512d sf = s;
-    if constexpr (R == Rule::Lammps) {
-      // every intact bond acts this step; it breaks afterwards if s > min(s0_i, s0_j)
+    if constexpr (lammps) {
+      // every intact bond acts this step; it breaks afterwards (LammpsBond::breaks)
       smin_i = _mm512_mask_min_pd(smin_i, m, smin_i, s);
       if (c.update) {
         const __m512d sminj = load_j(m, c.smin, en, idx);
         store_j(m, c.smin, en, idx, _mm512_min_pd(sminj, s));
-        brk = _mm512_mask_cmp_pd_mask(m, s, _mm512_min_pd(s0i, load_j(m, c.s0, en, idx)), _CMP_GT_OQ);
+        brk = m & Law::breaks(Lanes(s), Lanes(s0i), Lanes(load_j(m, c.s0, en, idx)));
       }
     } else {
-      brk = _mm512_mask_cmp_pd_mask(m, s, sc, _CMP_GT_OQ);  // breaks before it acts
+      brk = m & Law::breaks(Lanes(s), Lanes(sc));  // breaks before it acts
       act = static_cast<__mmask8>(m & ~brk);
-      if constexpr (R == Rule::Capped) sf = _mm512_max_pd(s, ys);  // Eq. 6
     }
+    const __m512d sf = Law::force_stretch(Lanes(s), Lanes(ys)).v;  // Eq. 6
     // Eq. 2: f = c s (xi + eta) / r, times V^2 and the volume factor
-    __m512d fm = _mm512_maskz_mul_pd(act, _mm512_mul_pd(cvv, _mm512_mul_pd(sf, w)), y);
+    __m512d fm = _mm512_maskz_mul_pd(act, bond_force_magnitude(Lanes(cvv), Lanes(sf), Lanes(w)).v, y);
     if (c.pck) {
-      // short-range repulsion of a crushed bonded pair, k (d0 - r) (pd/contact.hpp)
+      // short-range repulsion of a crushed bonded pair (pd/contact.hpp)
       const __m512d d0 = _mm512_set1_pd(c.sd0[q]), r = _mm512_mul_pd(d2, y);
       // (not a bond that breaks now: the contact list takes that pair from this step on)
       const __mmask8 touch = _mm512_mask_cmp_pd_mask(static_cast<__mmask8>(m & ~brk), r, d0, _CMP_LT_OQ);
       if (touch) {
         const __m512d k = one_pair ? _mm512_set1_pd(c.pck[pair]) : _mm512_mask_i32gather_pd(zero, m, pi, c.pck, 8);
-        fm = _mm512_mask_sub_pd(fm, touch, fm, _mm512_mul_pd(_mm512_mul_pd(k, _mm512_sub_pd(d0, r)), y));
+        fm = _mm512_mask_sub_pd(fm, touch, fm, _mm512_mul_pd(LinearRepulsion::force_magnitude(Lanes(k), Lanes(d0), Lanes(r)).v, y));
         act = static_cast<__mmask8>(act | touch);
       }
     }
@@ -345,13 +341,13 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
     if (brk) {
       double sv[kTile];
       _mm512_storeu_pd(sv, s);
-      broken += break_lanes(b, c, e, i0, brk, sv, R);
+      broken += break_lanes<Law>(b, c, e, i0, brk, sv);
     }
   }
   _mm512_mask_storeu_pd(c.fx + i0, lanes, _mm512_add_pd(_mm512_maskz_loadu_pd(lanes, c.fx + i0), ax));
   _mm512_mask_storeu_pd(c.fy + i0, lanes, _mm512_add_pd(_mm512_maskz_loadu_pd(lanes, c.fy + i0), ay));
   _mm512_mask_storeu_pd(c.fz + i0, lanes, _mm512_add_pd(_mm512_maskz_loadu_pd(lanes, c.fz + i0), az));
-  if constexpr (R == Rule::Lammps)
+  if constexpr (lammps)
     if (c.update) _mm512_mask_storeu_pd(c.smin + i0, lanes, _mm512_min_pd(_mm512_maskz_loadu_pd(lanes, c.smin + i0), smin_i));
   return broken;
 }
@@ -359,8 +355,9 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
 #else
 
 // Portable lanes: the same operations, one lane at a time (sqrt and division instead of rsqrt14).
-template <Rule R, bool PerBond, bool Uniform>
+template <class Law, bool PerBond, bool Uniform>
 uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
+  constexpr bool lammps = !Law::breaks_before_acting;
   const BondTiles& T = b.tiles;
   const size_t i0 = T.tile_i0[tile], L = T.tile_lanes[tile];
   double ax[kTile] = {}, ay[kTile] = {}, az[kTile] = {}, smin_i[kTile];
@@ -382,32 +379,33 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
       sv[t] = s;
       const size_t p = size_t(c.mat[i]) * c.nm + c.mat[j];
       const double w = PerBond ? static_cast<double>(c.scale[kTile * e + t]) : c.sfac[q];
-      double sf = s;
       bool acts = true;
-      if constexpr (R == Rule::Lammps) {
+      if constexpr (lammps) {
         smin_i[t] = std::min(smin_i[t], s);
         if (c.update) {
           c.smin[j] = std::min(c.smin[j], s);
-          if (s > std::min(c.s0[i], c.s0[j])) brk |= 1u << t;
+          if (Law::breaks(s, c.s0[i], c.s0[j])) brk |= 1u << t;
         }
-      } else {
-        if (s > c.psc[p]) { brk |= 1u << t; acts = false; }
-        if constexpr (R == Rule::Capped) sf = std::max(s, c.pys[p]);  // Eq. 6
+      } else if (Law::breaks(s, c.psc[p])) {
+        brk |= 1u << t;
+        acts = false;
       }
-      double fm = acts ? c.pcvv[p] * sf * w / r : 0.0;  // Eq. 2
+      const double sf = Law::force_stretch(s, Law::uses_yield ? c.pys[p] : 0.0);  // Eq. 6
+      double fm = acts ? bond_force_magnitude(c.pcvv[p], sf, w) / r : 0.0;  // Eq. 2
       if (c.pck && r < c.sd0[q] && !((brk >> t) & 1u)) {
-        fm -= c.pck[p] * (c.sd0[q] - r) / r;  // short-range repulsion of a crushed bonded pair (not one breaking now)
+        // short-range repulsion of a crushed bonded pair (not one breaking now)
+        fm -= LinearRepulsion::force_magnitude(c.pck[p], c.sd0[q], r) / r;
         acts = true;
       }
       if (!acts) continue;
       ax[t] += fm * dx; ay[t] += fm * dy; az[t] += fm * dz;
       c.fx[j] -= fm * dx; c.fy[j] -= fm * dy; c.fz[j] -= fm * dz;
     }
-    if (brk) broken += break_lanes(b, c, e, i0, brk, sv, R);
+    if (brk) broken += break_lanes<Law>(b, c, e, i0, brk, sv);
   }
   for (size_t t = 0; t < L; ++t) {
     c.fx[i0 + t] += ax[t]; c.fy[i0 + t] += ay[t]; c.fz[i0 + t] += az[t];
-    if (R == Rule::Lammps && c.update) c.smin[i0 + t] = std::min(c.smin[i0 + t], smin_i[t]);
+    if (lammps && c.update) c.smin[i0 + t] = std::min(c.smin[i0 + t], smin_i[t]);
   }
   return broken;
 }
@@ -435,11 +433,11 @@ struct ObsCtx {
 // One tile's bonds, each once: the same tensor and half the energy at both ends (Eq. 7 counts the
 // intact partners' volume). Vectorised like tile_forces; own sums in registers (the volume in
 // memory, below), partners' in place.
-template <bool Capped, bool PerBond, bool Uniform>
+template <class Law, bool PerBond, bool Uniform>
 void tile_observe(const BondTiles& T, const ObsCtx& c, size_t tile) {
   const auto [i0, lanes, xi, yi, zi, mi, p0] = tile_start(T, c, tile);
   const __m512d zero = _mm512_setzero_pd(), vi = _mm512_maskz_loadu_pd(lanes, c.vol + i0);
-  const __m512d ccvv = _mm512_set1_pd(c.pcvv[p0]), cys = _mm512_set1_pd(c.pys[p0]), half = _mm512_set1_pd(0.5);
+  const __m512d ccvv = _mm512_set1_pd(c.pcvv[p0]), cys = _mm512_set1_pd(c.pys[p0]);
   __m512d a[7], ac = zero;  // ac: the crushed bonded pairs' repulsion energy
   for (auto& v : a) v = zero;
   for (uint32_t e = T.entry_offset[tile]; e < T.entry_offset[tile + 1]; ++e) {
@@ -461,8 +459,7 @@ void tile_observe(const BondTiles& T, const ObsCtx& c, size_t tile) {
         if (Uniform) k = _mm512_set1_pd(c.pck[p0]);
         else if (en.flags & TileEntry::kOnePair) k = _mm512_set1_pd(c.pck[entry_pair(c, en, m, i0)]);
         else k = _mm512_mask_i32gather_pd(zero, m, entry_pairs(c, en, m, idx, mi), c.pck, 8);
-        const __m512d gap = _mm512_sub_pd(d0, r);
-        ac = _mm512_mask_add_pd(ac, touch, ac, _mm512_mul_pd(_mm512_mul_pd(half, k), _mm512_mul_pd(gap, gap)));
+        ac = _mm512_mask_add_pd(ac, touch, ac, LinearRepulsion::energy(Lanes(k), Lanes(d0), Lanes(r)).v);
       }
     }
     const __m512d y = _mm512_div_pd(_mm512_set1_pd(1.0), r);
@@ -476,22 +473,16 @@ void tile_observe(const BondTiles& T, const ObsCtx& c, size_t tile) {
       } else {
         const __m256i pi = entry_pairs(c, en, m, idx, mi);
         cvv = _mm512_mask_i32gather_pd(zero, m, pi, c.pcvv, 8);
-        if constexpr (Capped) ys = _mm512_mask_i32gather_pd(zero, m, pi, c.pys, 8);
+        if constexpr (Law::uses_yield) ys = _mm512_mask_i32gather_pd(zero, m, pi, c.pys, 8);
       }
     }
     const __m512d w = PerBond ? _mm512_cvtps_pd(_mm256_loadu_ps(c.scale + kTile * e)) : _mm512_set1_pd(c.sfac[q]);
-    const __m512d cvvw = _mm512_mul_pd(cvv, w);
-    __m512d sf = s, g = _mm512_mul_pd(half, _mm512_mul_pd(s, s));  // energy / c
-    if constexpr (Capped) {
-      sf = _mm512_max_pd(s, ys);  // Eq. 6; below the yield stretch the energy grows linearly
-      const __mmask8 below = _mm512_cmp_pd_mask(s, ys, _CMP_LT_OQ);
-      g = _mm512_mask_mov_pd(g, below, _mm512_mul_pd(ys, _mm512_fmadd_pd(half, ys, _mm512_sub_pd(s, ys))));
-    }
-    const __m512d fm = _mm512_maskz_mul_pd(m, _mm512_mul_pd(cvvw, sf), y);  // Eq. 2, |f| / r
+    const Lanes sf = Law::force_stretch(Lanes(s), Lanes(ys)), g = Law::energy(Lanes(s), Lanes(ys));  // Eq. 6
+    const __m512d fm = _mm512_maskz_mul_pd(m, bond_force_magnitude(Lanes(cvv), sf, Lanes(w)).v, y);  // Eq. 2, |f| / r
     const __m512d fx = _mm512_mul_pd(fm, dx), fy = _mm512_mul_pd(fm, dy), fz = _mm512_mul_pd(fm, dz);
     const __m512d t[8] = {_mm512_mul_pd(dx, fx), _mm512_mul_pd(dy, fy), _mm512_mul_pd(dz, fz), _mm512_mul_pd(dx, fy),
                           _mm512_mul_pd(dy, fz), _mm512_mul_pd(dx, fz),
-                          _mm512_maskz_mul_pd(m, _mm512_mul_pd(half, _mm512_set1_pd(c.sr0[q])), _mm512_mul_pd(cvvw, g)),
+                          _mm512_maskz_mov_pd(m, half_bond_energy(Lanes(cvv), Lanes(w), g, Lanes(c.sr0[q])).v),
                           load_j(m, c.vol, en, idx)};
     for (int k = 0; k < 7; ++k) {
       a[k] = _mm512_add_pd(a[k], t[k]);
@@ -512,7 +503,7 @@ void tile_observe(const BondTiles& T, const ObsCtx& c, size_t tile) {
 }
 #endif
 
-template <Rule R>
+template <class Law>
 uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact, ChunkWork rows, ChunkWork then) {
   if (!b.tiles.built) build_bond_tiles(b);
   const size_t nm = b.nmat, np = nm * nm;
@@ -546,8 +537,8 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact, ChunkWo
   uint64_t broken = 0;
   auto tile = [&](const TileCtx& ctx, size_t t) -> uint64_t {
     const bool u = b.tiles.tile_uniform[t];
-    if (b.per_bond_scale) return u ? tile_forces<R, true, true>(b, ctx, t) : tile_forces<R, true, false>(b, ctx, t);
-    return u ? tile_forces<R, false, true>(b, ctx, t) : tile_forces<R, false, false>(b, ctx, t);
+    if (b.per_bond_scale) return u ? tile_forces<Law, true, true>(b, ctx, t) : tile_forces<Law, true, false>(b, ctx, t);
+    return u ? tile_forces<Law, false, true>(b, ctx, t) : tile_forces<Law, false, false>(b, ctx, t);
   };
   if (!scratch.queue || scratch.queue->size() != nchunk || scratch.queue->threads() != static_cast<size_t>(nthreads) ||
       scratch.queue->span() != b.tiles.chunk_span)
@@ -568,17 +559,19 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact, ChunkWo
       for (size_t t = chunk[ch]; t < chunk[ch + 1]; ++t) broken += tile(mine, t);
     }
     logs[me] = std::move(log);
-    if (then.run || (R == Rule::Lammps && update)) {
+    constexpr bool lammps = !Law::breaks_before_acting;
+    if (then.run || (lammps && update)) {
 #pragma omp barrier
       const auto [lo, hi] = b.thread_share(me, static_cast<size_t>(omp_get_num_threads()));
-      if constexpr (R == Rule::Lammps) {
+      if constexpr (lammps) {
         // s0 = s00 - alpha * (smallest stretch of the bonds intact at the start of the step), +inf
         // without; s0_next, where the tiles took the smallest stretches, is +inf again for the next call
         if (update)
           for (size_t i = lo; i < hi; ++i) {
             const int mi = b.material[i];
             const double sm = b.s0_next[i];
-            b.s0[i] = sm < std::numeric_limits<double>::infinity() ? b.pair[mi * nm + mi].critical_stretch - b.alpha[mi] * sm : sm;
+            const double s00 = b.pair[mi * nm + mi].critical_stretch;
+            b.s0[i] = sm < std::numeric_limits<double>::infinity() ? LammpsBond::next_s0(s00, b.alpha[mi], sm) : sm;
             b.s0_next[i] = std::numeric_limits<double>::infinity();
           }
       }
@@ -592,15 +585,10 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact, ChunkWo
   return broken;
 }
 
-}  // namespace
 
-double observe_bonds(const PdBody& b, Compression law, std::vector<double>& damage, std::vector<double>& s6, std::vector<double>& vm,
+template <class Law>
+double observe_tiles(const PdBody& b, std::vector<double>& damage, std::vector<double>& s6, std::vector<double>& vm,
                      const BondedContact* contact, double* contact_energy) {
-  // (the plastic law keeps its history in the rows; before the first force call there are no tiles)
-  if (law == Compression::Plastic || !b.tiles.built) {
-    if (contact_energy) *contact_energy = std::numeric_limits<double>::quiet_NaN();  // (not summed here)
-    return observe_bonds_directed(b, law, damage, s6, vm);
-  }
   const size_t n = b.n;
   const BondTiles& T = b.tiles;
   // per particle, in 8 columns of n: the six virial components sum_j (x_j - x_i) (x) f_ij (in s6,
@@ -611,7 +599,6 @@ double observe_bonds(const PdBody& b, Compression law, std::vector<double>& dama
   damage.assign(n, 0.0);
   double* col[8] = {s6.data(), s6.data() + n, s6.data() + 2 * n, s6.data() + 3 * n, s6.data() + 4 * n, s6.data() + 5 * n, vm.data(), damage.data()};
   const double V2 = b.volume.empty() ? 0.0 : b.volume[0] * b.volume[0];
-  const bool capped = law == Compression::Capped;
   const size_t nm = b.nmat, np = nm * nm, ns = b.stencil.size();
   std::vector<double> tab(3 * np);
   for (size_t p = 0; p < np; ++p) {
@@ -639,12 +626,8 @@ double observe_bonds(const PdBody& b, Compression law, std::vector<double>& dama
   }
   auto tile = [&](size_t t) {
     const bool u = T.tile_uniform[t];
-    if (capped) {
-      if (b.per_bond_scale) return u ? tile_observe<true, true, true>(T, c, t) : tile_observe<true, true, false>(T, c, t);
-      return u ? tile_observe<true, false, true>(T, c, t) : tile_observe<true, false, false>(T, c, t);
-    }
-    if (b.per_bond_scale) return u ? tile_observe<false, true, true>(T, c, t) : tile_observe<false, true, false>(T, c, t);
-    return u ? tile_observe<false, false, true>(T, c, t) : tile_observe<false, false, false>(T, c, t);
+    if (b.per_bond_scale) return u ? tile_observe<Law, true, true>(T, c, t) : tile_observe<Law, true, false>(T, c, t);
+    return u ? tile_observe<Law, false, true>(T, c, t) : tile_observe<Law, false, false>(T, c, t);
   };
 #else
   auto bond = [&](size_t i, size_t j, size_t q, double w) {
@@ -653,10 +636,10 @@ double observe_bonds(const PdBody& b, Compression law, std::vector<double>& dama
     const double r = std::sqrt(length2(dx, dy, dz));  // (make_stencil's rounding: s = 0 at rest)
     const double s = (r - e.r0) * e.inv_r0;
     const BondParams& p = b.params(b.material[i], b.material[j]);
-    const double sf = capped ? PmbBond::capped_stretch(s, p) : s;
-    const double energy = capped ? PmbBond::capped_energy(s, p) : 0.5 * p.c * s * s;
-    const double vv = w * V2, fm = p.c * sf * vv / r;
-    const double t[7] = {dx * fm * dx, dy * fm * dy, dz * fm * dz, dx * fm * dy, dy * fm * dz, dx * fm * dz, 0.5 * energy * e.r0 * vv};
+    const double cvv = p.c * V2, g = Law::energy(s, p.yield_stretch);
+    const double fm = bond_force_magnitude(cvv, Law::force_stretch(s, p.yield_stretch), w) / r;  // Eq. 2, 6
+    const double t[7] = {dx * fm * dx, dy * fm * dy, dz * fm * dz, dx * fm * dy, dy * fm * dz, dx * fm * dz,
+                         half_bond_energy(cvv, w, g, e.r0)};
     for (int k = 0; k < 7; ++k) {
       col[k][i] += t[k];
       col[k][j] += t[k];
@@ -664,7 +647,7 @@ double observe_bonds(const PdBody& b, Compression law, std::vector<double>& dama
     col[7][i] += b.volume[j];
     col[7][j] += b.volume[i];
     if (!pair_contact.empty() && r < sd0[q])  // a crushed bonded pair's repulsion energy, at the owner
-      pair_contact[i] += 0.5 * tab[2 * np + size_t(b.material[i]) * nm + b.material[j]] * (sd0[q] - r) * (sd0[q] - r);
+      pair_contact[i] += LinearRepulsion::energy(tab[2 * np + size_t(b.material[i]) * nm + b.material[j]], sd0[q], r);
   };
   auto tile = [&](size_t tl) {
     for (uint32_t e = T.entry_offset[tl]; e < T.entry_offset[tl + 1]; ++e) {
@@ -701,28 +684,44 @@ double observe_bonds(const PdBody& b, Compression law, std::vector<double>& dama
   return energy;
 }
 
+}  // namespace
+
+double observe_bonds(const PdBody& b, Compression law, std::vector<double>& damage, std::vector<double>& s6,
+                     std::vector<double>& vm, const BondedContact* contact, double* contact_energy) {
+  return with_bond_law(law, [&](auto l) {
+    using Law = decltype(l);
+    // (a law with per-bond history keeps it in the rows; before the first force call there are no tiles)
+    if (Law::plastic_history || !b.tiles.built) {
+      if (contact_energy) *contact_energy = std::numeric_limits<double>::quiet_NaN();  // (not summed here)
+      return observe_bonds_directed(b, law, damage, s6, vm);
+    }
+    return observe_tiles<Law>(b, damage, s6, vm, contact, contact_energy);
+  });
+}
+
 uint64_t bond_forces(PdBody& b, Compression law, const BondedContact* contact, ChunkWork rows, ChunkWork then) {
-  switch (law) {
-    case Compression::Elastic: return run_tiles<Rule::Elastic>(b, true, contact, rows, then);
-    case Compression::Capped: return run_tiles<Rule::Capped>(b, true, contact, rows, then);
-    case Compression::Plastic: {  // per-bond plastic history: the directed rows
+  return with_bond_law(law, [&](auto l) -> uint64_t {
+    using Law = decltype(l);
+    if constexpr (!Law::plastic_history) {
+      return run_tiles<Law>(b, true, contact, rows, then);
+    } else {  // per-bond history: the directed rows
       const uint64_t broken = bond_forces_directed(b, law);
       if (rows.run || then.run) {
 #pragma omp parallel
         {
-          const auto [lo, hi] = b.thread_share(static_cast<size_t>(omp_get_thread_num()), static_cast<size_t>(omp_get_num_threads()));
+          const auto [lo, hi] = b.thread_share(static_cast<size_t>(omp_get_thread_num()),
+                                               static_cast<size_t>(omp_get_num_threads()));
           if (rows.run) rows.run(rows.ctx, lo, hi);
           if (then.run) then.run(then.ctx, lo, hi);  // (the same share: it reads only what this thread wrote)
         }
       }
       return broken;
     }
-  }
-  return 0;
+  });
 }
 
 uint64_t bond_forces_lammps(PdBody& b, bool update_s0, const BondedContact* contact, ChunkWork rows, ChunkWork then) {
-  return run_tiles<Rule::Lammps>(b, update_s0, contact, rows, then);
+  return run_tiles<LammpsBond>(b, update_s0, contact, rows, then);
 }
 
 }  // namespace pdlee

@@ -9,6 +9,7 @@
 #endif
 
 #include "pdlee/core/parallel.hpp"
+#include "pdlee/pd/bond_law.hpp"
 #include "pdlee/pd/kernels.hpp"
 
 namespace pdlee {
@@ -341,7 +342,7 @@ void ShortRangeContact::add_rows(PdBody& b, size_t lo, size_t hi) const {
       const double d0 = Lammps ? dist_[p] : distance_;  // uniform rule: one distance, not stored
       if (r2 >= d0 * d0 || r2 == 0) continue;
       const double r = std::sqrt(r2);
-      const double fm = -stiffness(b, i, j) * (d0 - r) / r;
+      const double fm = -LinearRepulsion::force_magnitude(stiffness(b, i, j), d0, r) / r;
       ax += fm * dx;
       ay += fm * dy;
       az += fm * dz;
@@ -362,7 +363,7 @@ double ShortRangeContact::pair_force(const PdBody& b, uint32_t i, uint32_t j, do
   const double r2 = separation(b, i, j, dx, dy, dz);
   if (r2 >= d0 * d0 || r2 == 0) return 0.0;
   const double r = std::sqrt(r2);
-  return -stiffness(b, i, j) * (d0 - r) / r;
+  return -LinearRepulsion::force_magnitude(stiffness(b, i, j), d0, r) / r;
 }
 
 void ShortRangeContact::prepare(PdBody& b, double moved) {
@@ -495,7 +496,7 @@ double ShortRangeContact::energy(const PdBody& b, bool bonded_pairs) const {
     double dx, dy, dz;
     const double r = std::sqrt(separation(b, i, j, dx, dy, dz));
     if (r >= d0) return 0.0;
-    return 0.5 * stiffness(b, i, j) * (d0 - r) * (d0 - r);
+    return LinearRepulsion::energy(stiffness(b, i, j), d0, r);
   };
   const BondedContact bonded_contact = bonded();
   double e = deterministic_sum(b.n, [&](size_t i) {

@@ -5,7 +5,7 @@
 
 #include "pdlee/core/parallel.hpp"
 #include "pdlee/pd/constants.hpp"
-#include "pdlee/pd/pmb_bond.hpp"
+#include "pdlee/pd/bond_law.hpp"
 
 namespace pdlee {
 
@@ -40,7 +40,7 @@ struct KernelParams {
 // Returns 1 if some intact bond exceeds its critical stretch (handled by the caller).
 // Full: the row holds the whole stencil in order (interior particles), so the stencil tables are
 // read contiguously instead of gathered.
-template <Compression Law, bool Multi, bool PerBond, bool Full>
+template <class Law, bool Multi, bool PerBond, bool Full>
 inline int intact_bonds_force(size_t k0, size_t k1, double uxi, double uyi, double uzi, const double* __restrict ux,
                               const double* __restrict uy, const double* __restrict uz, const uint32_t* __restrict bj,
                               const uint16_t* __restrict code, const float* __restrict scale, const int32_t* __restrict mat,
@@ -69,12 +69,11 @@ inline int intact_bonds_force(size_t k0, size_t k1, double uxi, double uyi, doub
     const double scrit = Multi ? psc[mat[j]] : sc0;
     const double w = PerBond ? static_cast<double>(scale[k]) : sfac[q];
     const bool intact = (cd & kBondBroken) == 0;
-    const bool breaks = s > scrit;
+    const bool breaks = Law::breaks(s, scrit);
     breaking |= (intact & breaks);
-    double sf = s;
-    if constexpr (Law == Compression::Capped) sf = std::max(s, Multi ? pys[mat[j]] : ys0);  // Eq. 6
+    const double sf = Law::force_stretch(s, Law::uses_yield ? (Multi ? pys[mat[j]] : ys0) : 0.0);  // Eq. 6
     // Eq. 2: f = c s n, times V_i V_j and the partial-volume/surface factor.
-    const double fm = (intact & !breaks) ? cvv * sf * w / r : 0.0;
+    const double fm = (intact & !breaks) ? bond_force_magnitude(cvv, sf, w) / r : 0.0;
     ax += fm * dx;
     ay += fm * dy;
     az += fm * dz;
@@ -88,7 +87,7 @@ inline int intact_bonds_force(size_t k0, size_t k1, double uxi, double uyi, doub
 // One loop for all compression laws and body kinds; the variants are template parameters, so no
 // branch per bond beyond the compiled-in ones. Multi: more than one material (pair-table lookup
 // per bond). PerBond: per-bond factors (surface correction) instead of the stencil's.
-template <Compression Law, bool Multi, bool PerBond>
+template <class Law, bool Multi, bool PerBond>
 uint64_t bond_forces_impl(PdBody& b) {
   const size_t n = b.n;
   // This row kernel gathers the partners per bond: where the lattice gives them (PdBody::partner),
@@ -145,14 +144,12 @@ uint64_t bond_forces_impl(PdBody& b) {
     const KernelParams* __restrict row = pairs + (Multi ? mat[i] * nm : 0);
     double ax = 0, ay = 0, az = 0;
     const uint32_t k0 = off[i], k1 = off[i + 1];
-    // Irreversible break: the bond releases the energy it held at the critical stretch, 1/2 c s_c^2
-    // (what Eq. 5 calibrates against G_c), half booked at each end. A step can carry s past s_c;
-    // the bond never exerted the force of that overshoot, so it is not booked.
-    auto released_at_break = [&](const KernelParams& p, const StencilEntry& e, uint32_t k) {
+    // Irreversible break, half the released energy booked at each end (the law's released_stretch).
+    auto released_at_break = [&](const KernelParams& p, const StencilEntry& e, uint32_t k, double s) {
       const double w = PerBond ? static_cast<double>(scale[k]) : e.volume_factor;
-      return 0.25 * p.c * p.critical_stretch * p.critical_stretch * e.r0 * w * V2;
+      return half_released_energy(p.c, Law::released_stretch(s, p.critical_stretch), e.r0, w, V2);
     };
-    if constexpr (Law != Compression::Plastic) {
+    if constexpr (!Law::plastic_history) {
       // Branch-free pass (vectorises with gathers): broken or breaking bonds contribute nothing;
       // bonds that break now are handled in the scalar pass below, which is rare.
       const size_t ro = Multi ? size_t(mat[i]) * nm : 0;
@@ -174,9 +171,9 @@ uint64_t bond_forces_impl(PdBody& b) {
         double released = 0;
         for_intact_bonds(b, i, [&](uint32_t k, uint32_t j, const StencilEntry& e, double s, double, double, double, double) {
           const KernelParams& p = Multi ? row[mat[j]] : row[0];
-          if (!(s > p.critical_stretch)) return;
+          if (!Law::breaks(s, p.critical_stretch)) return;
           code[k] |= kBondBroken;
-          released += released_at_break(p, e, k);
+          released += released_at_break(p, e, k, s);
           ++broken;
         });
         b.released_energy[i] += released;
@@ -186,18 +183,16 @@ uint64_t bond_forces_impl(PdBody& b) {
       for_intact_bonds(b, i, [&](uint32_t k, uint32_t j, const StencilEntry& e, double s, double r, double dx, double dy, double dz) {
         const KernelParams& p = Multi ? row[mat[j]] : row[0];
         const double w = PerBond ? static_cast<double>(scale[k]) : e.volume_factor;
-        if (s - plastic[k] > p.critical_stretch) {
-          // The bond fails on its elastic stretch: a plastic set does not make it stronger.
+        if (Law::breaks(s - plastic[k], p.critical_stretch)) {
           code[k] |= kBondBroken;
-          released += released_at_break(p, e, k);
+          released += released_at_break(p, e, k, s - plastic[k]);
           ++broken;
           return;
         }
         double diss = 0;
-        const BondParams bp{p.c, p.critical_stretch, p.yield_stretch, 0};
-        const double sf = PmbBond::plastic_stretch(s, plastic[k], bp, diss);  // elastic part, Eq. 6 with a set
+        const double se = Law::yield(s, plastic[k], p.yield_stretch, p.c, diss);  // elastic part, Eq. 6 with a set
         dissipated += 0.5 * diss * e.r0 * w * V2;
-        const double fm = p.cvv * sf * w / r;
+        const double fm = bond_force_magnitude(p.cvv, Law::force_stretch(se, p.yield_stretch), w) / r;
         ax += fm * dx;
         ay += fm * dy;
         az += fm * dz;
@@ -212,7 +207,7 @@ uint64_t bond_forces_impl(PdBody& b) {
   return broken;
 }
 
-template <Compression Law>
+template <class Law>
 uint64_t dispatch(PdBody& b) {
   const bool multi = b.nmat > 1;
   if (b.per_bond_scale) return multi ? bond_forces_impl<Law, true, true>(b) : bond_forces_impl<Law, false, true>(b);
@@ -246,16 +241,16 @@ uint64_t bond_forces_lammps_directed(PdBody& b, bool update_s0) {
     double ax = 0, ay = 0, az = 0, released = 0, smin = std::numeric_limits<double>::infinity();
     bool any = false;
     for_intact_bonds(b, i, [&](uint32_t k, uint32_t j, const StencilEntry& e, double s, double r, double dx, double dy, double dz) {
-      const double w = b.bond_factor(k);
-      const double fm = row[b.material[j]].c * V2 * s * w / r;  // Eq. 2, acting before the check
+      const double w = b.bond_factor(k), c = row[b.material[j]].c;
+      const double fm = bond_force_magnitude(c * V2, LammpsBond::force_stretch(s, 0.0), w) / r;  // Eq. 2, acting first
       ax += fm * dx;
       ay += fm * dy;
       az += fm * dz;
       any = true;
       smin = std::min(smin, s);
-      if (s > std::min(b.s0[i], b.s0[j])) {
+      if (LammpsBond::breaks(s, b.s0[i], b.s0[j])) {
         b.bond_code[k] |= kBondBroken;
-        released += 0.25 * row[b.material[j]].c * s * s * e.r0 * w * V2;  // half of 1/2 c s^2 |xi| V V
+        released += half_released_energy(c, LammpsBond::released_stretch(s, 0.0), e.r0, w, V2);
         ++broken;
       }
     });
@@ -264,7 +259,7 @@ uint64_t bond_forces_lammps_directed(PdBody& b, bool update_s0) {
     b.f[2][i] += az;
     b.released_energy[i] += released;
     const double s00 = row[b.material[i]].critical_stretch;
-    b.s0_next[i] = any ? s00 - b.alpha[b.material[i]] * smin : std::numeric_limits<double>::infinity();
+    b.s0_next[i] = any ? LammpsBond::next_s0(s00, b.alpha[b.material[i]], smin) : std::numeric_limits<double>::infinity();
   }
   if (update_s0) std::swap(b.s0, b.s0_next);
   std::fill(b.s0_next.begin(), b.s0_next.end(), std::numeric_limits<double>::infinity());  // (as the tiled kernel leaves it)
@@ -272,12 +267,7 @@ uint64_t bond_forces_lammps_directed(PdBody& b, bool update_s0) {
 }
 
 uint64_t bond_forces_directed(PdBody& b, Compression law) {
-  switch (law) {
-    case Compression::Elastic: return dispatch<Compression::Elastic>(b);
-    case Compression::Capped: return dispatch<Compression::Capped>(b);
-    case Compression::Plastic: return dispatch<Compression::Plastic>(b);
-  }
-  return 0;
+  return with_bond_law(law, [&](auto l) { return dispatch<decltype(l)>(b); });
 }
 
 double kinetic_energy(const PdBody& b) {
@@ -287,24 +277,22 @@ double kinetic_energy(const PdBody& b) {
 }
 
 
-// The law's force stretch and energy (int f ds per unit |xi| V_i V_j nu) of bond k at stretch s.
-inline double law_force_stretch(Compression law, const BondParams& p, double s, const PdBody& b, uint32_t k) {
-  if (law == Compression::Capped) return PmbBond::capped_stretch(s, p);
-  if (law == Compression::Plastic) return s - b.bond_plastic[k];
+// The stretch bond k of i acts with under the law: its elastic part s - s_p where the law keeps a set.
+template <class Law>
+inline double acting_stretch(const PdBody& b, uint32_t k, double s) {
+  if constexpr (Law::plastic_history) return s - b.bond_plastic[k];
   return s;
-}
-inline double law_energy(Compression law, const BondParams& p, double s, const PdBody& b, uint32_t k) {
-  if (law == Compression::Capped) return PmbBond::capped_energy(s, p);
-  const double el = law == Compression::Plastic ? s - b.bond_plastic[k] : s;
-  return 0.5 * p.c * el * el;
 }
 
 // Energy of i's half of each of its intact bonds under the law.
-double particle_bond_energy(const PdBody& b, size_t i, Compression law) {
+template <class Law>
+double particle_bond_energy(const PdBody& b, size_t i) {
   double en = 0;
   const BondParams* row = &b.pair[b.material[i] * b.nmat];
   for_intact_bonds(b, i, [&](uint32_t k, uint32_t j, const StencilEntry& e, double s, double, double, double, double) {
-    en += 0.5 * law_energy(law, row[b.material[j]], s, b, k) * e.r0 * b.bond_factor(k) * b.volume[i] * b.volume[j];
+    const BondParams& p = row[b.material[j]];
+    const double g = Law::energy(acting_stretch<Law>(b, k, s), p.yield_stretch);
+    en += half_bond_energy(p.c * b.volume[i] * b.volume[j], b.bond_factor(k), g, e.r0);
   });
   return en;
 }
@@ -318,7 +306,9 @@ double particle_damage(const PdBody& b, size_t i) {
 }
 
 double bond_energy(const PdBody& b, Compression law) {
-  return deterministic_sum(b.n, [&](size_t i) { return particle_bond_energy(b, i, law); });
+  return with_bond_law(law, [&](auto l) {
+    return deterministic_sum(b.n, [&](size_t i) { return particle_bond_energy<decltype(l)>(b, i); });
+  });
 }
 
 void compute_damage(const PdBody& b, std::vector<double>& damage) {
@@ -334,8 +324,10 @@ uint64_t broken_bond_count(const PdBody& b) {
   return c;
 }
 
-double observe_bonds_directed(const PdBody& b, Compression law, std::vector<double>& damage, std::vector<double>& s6,
-                              std::vector<double>& vm) {
+namespace {
+
+template <class Law>
+double observe_directed(const PdBody& b, std::vector<double>& damage, std::vector<double>& s6, std::vector<double>& vm) {
   damage.resize(b.n);
   s6.assign(6 * b.n, 0.0);
   vm.assign(b.n, 0.0);
@@ -346,10 +338,10 @@ double observe_bonds_directed(const PdBody& b, Compression law, std::vector<doub
     const BondParams* row = &b.pair[b.material[i] * b.nmat];
     for_intact_bonds(b, i, [&](uint32_t k, uint32_t j, const StencilEntry& e, double s, double r, double dx, double dy, double dz) {
       const BondParams& p = row[b.material[j]];
-      const double vv = b.bond_factor(k) * b.volume[i] * b.volume[j];
+      const double cvv = p.c * b.volume[i] * b.volume[j], w = b.bond_factor(k), sa = acting_stretch<Law>(b, k, s);
       intact += b.volume[j];
-      en += 0.5 * law_energy(law, p, s, b, k) * e.r0 * vv;
-      const double fm = p.c * law_force_stretch(law, p, s, b, k) * vv / r;
+      en += half_bond_energy(cvv, w, Law::energy(sa, p.yield_stretch), e.r0);
+      const double fm = bond_force_magnitude(cvv, Law::force_stretch(sa, p.yield_stretch), w) / r;
       const double f[3] = {fm * dx, fm * dy, fm * dz};
       t[0] += dx * f[0]; t[1] += dy * f[1]; t[2] += dz * f[2];
       t[3] += dx * f[1]; t[4] += dy * f[2]; t[5] += dx * f[2];
@@ -363,6 +355,13 @@ double observe_bonds_directed(const PdBody& b, Compression law, std::vector<doub
     vm[i] = von_mises(q);
   }
   return deterministic_sum(b.n, [&](size_t i) { return energy[i]; });
+}
+
+}  // namespace
+
+double observe_bonds_directed(const PdBody& b, Compression law, std::vector<double>& damage, std::vector<double>& s6,
+                              std::vector<double>& vm) {
+  return with_bond_law(law, [&](auto l) { return observe_directed<decltype(l)>(b, damage, s6, vm); });
 }
 
 
