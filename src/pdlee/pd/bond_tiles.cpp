@@ -115,15 +115,12 @@ void build_bond_tiles(PdBody& b) {
   // Chunks of about equal work (tile entries: one vector operation each), each at least
   // (max_offset + 1) / span particles long, so that a bond reaches at most `span` chunks on and
   // chunks closer than span + 1 never run at once (ChunkQueue's colours). Equal particle counts
-  // left the last chunk, whose forward bonds leave the body, light, and the thread running it idle
-  // (3.5k cylinder: 45.8k, 45.1k, 43.7k, 33.4k bonds). Span 1 gives bodies of fewer than 16 times
-  // the largest offset too few chunks for the threads to even out uneven cores (this VM's two often
-  // differ by 40%: with 4 chunks each thread runs half): those take span 2, twice as many chunks
-  // (3.5k own mode on two threads, alternating, while one core was slower: 0.198-0.211 s against
-  // 0.220-0.239 s; compat 0.248-0.264 against 0.296-0.307; as fast when the cores were even, 1%
-  // slower on one thread). With span 1 the count is a multiple of 4 where the body allows (kept
-  // from the barrier schedule; without the rounding, 5 / 10 / 20 chunks for the compat cylinders,
-  // no faster). The chunks depend on the lattice only, so the sums do not depend on the threads.
+  // left the last chunk, whose forward bonds leave the body, light, and the thread running it idle.
+  // Span 1 gives bodies of fewer than 16 times the largest offset too few chunks for the threads to
+  // even out uneven cores (with 4 chunks each thread runs half): those take span 2, twice as many
+  // chunks. With span 1 the count is a multiple of 4 where the body allows (kept from the barrier
+  // schedule). Measurements of each choice: docs/performance.md ("The bond kernel's chunks"). The
+  // chunks depend on the lattice only, so the sums do not depend on the threads.
   const size_t span = n / (max_offset + kTile) < 16 ? 2 : 1;
   const size_t Lmin = (max_offset + span) / span, L = Lmin + kTile - 1;  // (Lmin = ceil((max_offset + 1) / span))
   size_t nchunk = n / L;

@@ -148,8 +148,8 @@ void ShortRangeContact::build(const PdBody& b) {
   cands.resize(std::max<size_t>(cands.size(), nthreads));
   // Each thread finds the rows of its consecutive particles into its own buffer, which is then
   // copied into place in particle order (the list does not depend on the threads). (Blocks handed
-  // out as threads come free, which would even out rows of uneven cost, were slower: a thread then
-  // reads the cells of the other core's particles.)
+  // out as threads come free were slower: a thread then reads the cells of the other core's
+  // particles; docs/performance.md.)
   const bool periodic = b.periodic[0] || b.periodic[1] || b.periodic[2];
   double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
   auto& nc = grid_n_;
@@ -217,10 +217,9 @@ void ShortRangeContact::build(const PdBody& b) {
       cc[i] = {cell_of(x[0][i], 0), cell_of(x[1][i], 1), cell_of(x[2][i], 2)};
       cid[i] = (size_t(cc[i][2]) * nc[1] + cc[i][1]) * nc[0] + cc[i][0];
     }
-    // Counting sort into cells (on one thread: a pass over n indices; a parallel one, with per-thread
-    // counts and a scan over the cells, needs three more barriers and was no faster at 3.5k on two
-    // threads); the positions are then copied in cell order so that a cell's candidates are read
-    // contiguously.
+    // Counting sort into cells (on one thread: a pass over n indices; a parallel one needs three more
+    // barriers and was no faster, docs/performance.md); the positions are then copied in cell order
+    // so that a cell's candidates are read contiguously.
 #pragma omp single
     {
       for (size_t i = 0; i < n; ++i) ++head[cid[i] + 1];
@@ -478,9 +477,7 @@ void ShortRangeContact::add_broken_pairs(PdBody& b, size_t lo, size_t hi) const 
 void ShortRangeContact::compute(PdBody& b, double moved) {
   prepare(b, moved);
   // (the integrator's partition, PdBody::thread_share, so each thread reads the positions its core
-  // holds; blocks of 256 dealt out in turn, which would share out rows clustered at a crack better,
-  // were slower in both the fragmenting 3.5k case and the blade impact: 0.115 against 0.104 s,
-  // 0.235 against 0.146 s)
+  // holds; blocks dealt out in turn were slower, docs/performance.md)
 #pragma omp parallel
   {
     const auto [lo, hi] = b.thread_share(static_cast<size_t>(omp_get_thread_num()), static_cast<size_t>(omp_get_num_threads()));
