@@ -63,7 +63,7 @@ output:
     - {field: damage, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], zoom_center: [0, 18 mm, 20 mm], zoom_size: 9 mm, at: 4 us, name: damage_section_zoom_4us}
     - {field: stress, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], zoom_center: [0, 18 mm, 20 mm], zoom_size: 9 mm, at: 4 us, name: stress_section_zoom_4us}
     - {field: displacement, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], zoom_center: [0, 18 mm, 20 mm], zoom_size: 9 mm, at: 4 us, name: displacement_section_zoom_4us}
-    - {field: contact_force, view: top, zoom_center: [0, 20 mm, 20 mm], zoom_size: 5 mm, show_impactors: false, name: contact_force_top}
+    - {field: max_contact_force, view: top, zoom_center: [0, 20 mm, 20 mm], zoom_size: 5 mm, show_impactors: false, name: contact_force_top}
     - {field: displacement, view: iso}
     - {field: layer, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], name: layers_section}
 

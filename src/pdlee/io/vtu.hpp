@@ -7,8 +7,13 @@
 
 namespace pdlee {
 
-// Writes atomically (temporary file + rename), so a file on disk is always complete.
+// The particles with the fields of output.fields (analysis/field_table.hpp), each with its unit and
+// component names; the field data hold the material and layer names by index and the units.
+// Written atomically (temporary file + rename), so a file on disk is always complete.
 void write_vtu(const std::string& path, const Simulation& sim, const Fields& f);
+// The DEM spheres (grains) as points: id, radius, mass, velocity, angular velocity, force, torque;
+// a series of its own beside the particles' (ParaView: Glyph, sphere scaled by radius).
+void write_grains_vtu(const std::string& path, const Simulation& sim);
 
 class PvdCollection {
  public:

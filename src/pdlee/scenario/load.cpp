@@ -753,8 +753,7 @@ void read_output(MapReader o, OutputSpec& out) {
   out.snapshots = o.boolean("snapshots");
   out.fields = o.string_list("fields");
   for (const auto& f : out.fields)
-    if (std::find(kSnapshotFields.begin(), kSnapshotFields.end(), f) == kSnapshotFields.end())
-      o.fail("fields", fmt::format("'{}' is not a snapshot field{}", f, did_you_mean(f, {kSnapshotFields.begin(), kSnapshotFields.end()})));
+    if (!find_field(f)) o.fail("fields", fmt::format("'{}' is not a snapshot field{}", f, did_you_mean(f, field_names())));
   for (auto& im : o.list("images")) {
     ImageSpec is;
     is.field = im.enumeration("field");

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "pdlee/analysis/field_table.hpp"
 #include "pdlee/core/error.hpp"
 #include "pdlee/core/vec3.hpp"
 
@@ -134,12 +135,8 @@ struct ImageSpec {
   bool show_impactors = true;
 };
 
-inline const std::vector<std::string> kSnapshotFields = {"displacement", "velocity", "force", "damage", "material",
-                                                        "layer", "stress", "von_mises", "mass", "contact_force",
-                                                        "max_contact_force"};
-
 struct OutputSpec {
-  std::vector<std::string> fields = kSnapshotFields;
+  std::vector<std::string> fields = field_names();  // analysis/field_table.hpp
   long interval = 0;
   long timeseries_interval = 0;
   bool snapshots = true;

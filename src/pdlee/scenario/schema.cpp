@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "pdlee/analysis/field_table.hpp"
+
 namespace pdlee {
 
 namespace {
@@ -160,13 +162,16 @@ std::vector<KeySpec> build() {
   s.push_back(def(range(key("output.interval", KT::Integer, "Steps between snapshots (0 = first and last only)"), 0, 1e12), "0"));
   s.push_back(def(range(key("output.timeseries_interval", KT::Integer, "Steps between timeseries.csv rows (0 = about 100 rows, at most one per 5 steps)"), 0, 1e12), "0"));
   s.push_back(def(key("output.snapshots", KT::Bool, "Write VTU snapshots and the .pvd collection"), "true"));
+  const std::vector<std::string> fields = field_names();
+  std::string all;
+  for (const auto& f : fields) all += (all.empty() ? "" : ", ") + f;
   s.push_back(def(key("output.fields", KT::StringList,
-                      "Point fields in the VTU snapshots, any of: displacement, velocity, force, damage, material, layer, stress, von_mises, mass, "
-                      "contact_force (force of the spheres on each PD particle, N, Eq. 13), max_contact_force (its largest magnitude so far)"),
-                  "[displacement, velocity, force, damage, material, layer, stress, von_mises, mass, contact_force, max_contact_force]"));
+                      "Point fields in the VTU snapshots (table of fields below), any of: " + all),
+                  "[" + all + "]"));
   s.push_back(key("output.images", KT::List, "PNG pictures of the final state"));
-  s.push_back(req(e("output.images[].field", {"damage", "displacement", "stress", "velocity", "material", "layer", "force", "contact_force"}, "",
-                        "Field to colour by (contact_force: the largest contact force each particle has felt, Fig. 10)")));
+  s.push_back(req(e("output.images[].field", fields, "",
+                    "Field to colour by (table of fields below): a vector by its magnitude, the stress by its von Mises "
+                    "value; max_contact_force is the largest contact force each particle has felt (Fig. 10)")));
   s.push_back(e("output.images[].view", {"iso", "top", "bottom", "front", "back", "left", "right"}, "iso", "Viewing direction"));
   s.push_back(key("output.images[].title", KT::String, "Title (default: field and time)"));
   s.push_back(v3("output.images[].section_point", dim::length, "Section view: a point on the cut plane"));
@@ -291,6 +296,14 @@ std::string schema_markdown() {
     std::string d = k.required ? "**required**" : (k.default_value.empty() ? "" : "`" + k.default_value + "`");
     out += fmt::format("| `{}` | {} | {} | {} | {} | {} |\n", k.path, type_name(k), unit, d, rng, k.help);
   }
+  out +=
+      "\n## Fields\n\n"
+      "The per-particle fields of `output.fields` (VTU snapshots: each array carries its unit as `units` and its\n"
+      "component names; the field data hold `material_names`, `layer_names` and `units`) and of\n"
+      "`output.images[].field`, from the field table in `src/pdlee/analysis/field_table.cpp`. With DEM spheres\n"
+      "each snapshot also writes `snapshots/grains_step_*.vtu` (series `grains.pvd`: id, radius, mass, velocity,\n"
+      "angular_velocity, force, torque per grain).\n\n";
+  out += fields_markdown();
   return out;
 }
 

@@ -15,6 +15,7 @@
 #include <fstream>
 #include <limits>
 
+#include "pdlee/analysis/field_table.hpp"
 #include "pdlee/analysis/impactors.hpp"
 #include "pdlee/analysis/metrics.hpp"
 #include "pdlee/core/version.hpp"
@@ -50,38 +51,21 @@ void write_state(const std::string& path, const PdBody& b) {
   put(b.bond_plastic);
 }
 
-const char* field_label(const std::string& f) {
-  if (f == "damage") return "damage (-)";
-  if (f == "displacement") return "|u| (m)";
-  if (f == "stress") return "von Mises (Pa)";
-  if (f == "velocity") return "|v| (m/s)";
-  if (f == "force") return "|f| (N)";
-  if (f == "contact_force") return "peak contact force (N)";
-  if (f == "material") return "material";
-  return "layer";
-}
-
 // Draws the pictures whose time has come: `due(image)` says which.
 template <class Due>
 void write_images(const Simulation& sim, const Fields& f, const std::string& dir, std::vector<std::string>& written, Due&& due) {
   const auto& sc = sim.scenario();
   const PdBody& b = sim.body();
+  const FieldSource src = make_field_source(sim, f);
   for (const auto& im : sc.output.images) {
     if (!due(im)) continue;
+    const FieldInfo& field = *find_field(im.field);  // (the loader checked the name)
     RenderRequest r;
     r.positions.resize(b.n);
     r.values.resize(b.n);
     for (size_t i = 0; i < b.n; ++i) {
       r.positions[i] = im.deformed ? b.position(i) : Vec3{b.X[0][i], b.X[1][i], b.X[2][i]};
-      double val = 0;
-      if (im.field == "damage") val = f.damage[i];
-      else if (im.field == "displacement") val = f.displacement_magnitude[i];
-      else if (im.field == "stress") val = f.von_mises[i];
-      else if (im.field == "velocity") val = std::sqrt(b.v[0][i] * b.v[0][i] + b.v[1][i] * b.v[1][i] + b.v[2][i] * b.v[2][i]);
-      else if (im.field == "force") val = f.force_magnitude[i];
-      else if (im.field == "contact_force") val = sim.max_contact_force().empty() ? 0.0 : sim.max_contact_force()[i];
-      else if (im.field == "material") val = b.material[i];
-      else val = b.layer[i];
+      const double val = picture_value(field, src, i);
       // removed material (damage above the threshold) is drawn as a gap: NaN values are skipped
       r.values[i] = im.hide_removed && f.damage[i] > sc.damage_threshold ? std::numeric_limits<double>::quiet_NaN() : val;
       if (im.zoom_center) {
@@ -103,20 +87,20 @@ void write_images(const Simulation& sim, const Fields& f, const std::string& dir
     r.section_normal = im.section_normal;
     r.vmin = im.min;
     r.vmax = im.max;
-    if (im.field == "damage") {
-      if (!r.vmin) r.vmin = 0.0;
-      if (!r.vmax) r.vmax = 1.0;
+    if (field.range_max > field.range_min) {
+      if (!r.vmin) r.vmin = field.range_min;
+      if (!r.vmax) r.vmax = field.range_max;
     }
-    if (im.field == "material" || im.field == "layer") {
-      r.categories = im.field == "material" ? b.material_names : b.layer_names;
+    if (!field.categories.empty()) {
+      r.categories = field.categories == "material" ? b.material_names : b.layer_names;
       if (r.categories.empty()) r.categories = {sc.target.material};
       if (!r.vmin) r.vmin = 0.0;
       if (!r.vmax) r.vmax = std::max(1.0, double(r.categories.size() - 1));
     }
     r.width = im.width;
     r.height = im.height;
-    r.label = field_label(im.field);
-    r.title = im.title.empty() ? fmt::format("{}: {} at t = {:.4g} s", sc.name, field_label(im.field), sim.system().time) : im.title;
+    r.label = picture_label(field);
+    r.title = im.title.empty() ? fmt::format("{}: {} at t = {:.4g} s", sc.name, r.label, sim.system().time) : im.title;
     const std::string p = dir + "/images/" + im.name + ".png";
     render_png(r, p);
     written.push_back(p);
@@ -228,7 +212,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   const double row_time = sc.time.end / 100;
   const long snap_every = sc.output.interval;
   Fields fields;
-  PvdCollection pvd(dir + "/run.pvd");
+  PvdCollection pvd(dir + "/run.pvd"), grains_pvd(dir + "/grains.pvd");
   int snap_count = 0;
   long snap_step = -1;  // step of the last snapshot written
   auto snapshot = [&]() {
@@ -240,6 +224,11 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     const std::string name = fmt::format("snapshots/step_{:08d}.vtu", sim.system().step);
     write_vtu(dir + "/" + name, sim, fields);
     pvd.add(sim.system().time, name);
+    if (!sim.system().spheres.empty()) {  // the grains: a series of their own
+      const std::string grains = fmt::format("snapshots/grains_step_{:08d}.vtu", sim.system().step);
+      write_grains_vtu(dir + "/" + grains, sim);
+      grains_pvd.add(sim.system().time, grains);
+    }
     ++snap_count;
   };
 
@@ -407,6 +396,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     fmt::print("pdlee: summary   {}/summary.json\n", dir);
     fmt::print("pdlee: series    {}/timeseries.csv\n", dir);
     if (snap_count) fmt::print("pdlee: ParaView  {}/run.pvd ({} snapshots)\n", dir, snap_count);
+    if (snap_count && !sim.system().spheres.empty()) fmt::print("pdlee: ParaView  {}/grains.pvd (the grains)\n", dir);
     for (auto& p : images) fmt::print("pdlee: picture   {}\n", p);
   }
   res.exit_code = res.status == "completed" ? kExitOk : (res.status == "interrupted" ? kExitInterrupted : kExitNumerical);
