@@ -58,6 +58,20 @@ TEST(Constants, InterfaceSeriesMicromodulusAndStretch) {
   EXPECT_EQ(b.params(g, c).c, b.params(c, g).c);
 }
 
+TEST(Constants, DerivedPairsOnlyOfMaterialsTheParticlesUse) {
+  // A grain-only material (sand) keeps its pair-table row, but is reported neither as a material
+  // nor in an interface: only pairs of materials some PD particle has are listed.
+  const auto sc =
+      test::scenario(test::grain_on_wall_yaml("position: [0, 0, 5 mm], velocity: [0, 0, -1]", "", "end: 1 us"));
+  PdBody b = build_body(sc);
+  const int sand = sc.material_index("sand");
+  ASSERT_EQ(b.nmat, 2);
+  EXPECT_EQ(b.pair.size(), 4u);
+  EXPECT_GT(b.params(sand, sand).c, 0);  // the kernels' table is whole
+  ASSERT_EQ(b.derived.size(), 1u);
+  EXPECT_EQ(b.derived[0].name, "gelcoat");
+}
+
 TEST(Constants, SphereVolumeMassReproducesTable3) {
   // Table 3: PD particle masses 9.163e-8 / 7.199e-8 / 1.662e-7 kg for d = 0.5 mm.
   auto yaml = fmt::format(R"({}

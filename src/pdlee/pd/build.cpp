@@ -186,6 +186,12 @@ PdBody build_body(const Scenario& sc) {
     const double shape = sc.pd.mass == MassMode::Sphere ? std::numbers::pi / 6.0 : 1.0;
     b.mass[i] = sc.materials[mat].density * V * shape;
   }
+  // Report only the materials and pairs the PD particles use: a material given for the DEM grains
+  // alone (sand) has a pair-table row, but listing "sand/gelcoat" as an interface reads as if sand
+  // were part of the target. b.pair itself keeps every row; the kernels index it by material.
+  std::vector<char> used(sc.materials.size(), 0);
+  for (size_t i = 0; i < n; ++i) used[b.material[i]] = 1;
+  std::erase_if(b.derived, [&](const DerivedPair& d) { return !used[d.a] || !used[d.b]; });
 
   // Bonds by lattice lookup: a dense grid of the bounding box maps lattice cells to particles.
   std::vector<int32_t> grid(size_t(L.dims[0]) * L.dims[1] * L.dims[2], -1);
