@@ -11,6 +11,7 @@ header comments say what the error must contain:
                             and the message must start with "FILE: error:")
     # expect-key: a.b.c     the message names "key 'a.b.c'" (omitted: it names no key)
     # expect-text: words    these words appear in the message (may be repeated)
+    # expect-absent: words  these words do not (may be repeated; e.g. "1 lattice cells")
 
 Each fixture is checked with `pdlee check FILE` and with `pdlee run FILE -o TMP --no-images
 --progress none`. Then --set errors are checked against FIXTURES_DIR/../good/small_block.yaml.
@@ -58,7 +59,7 @@ def describe_rc(rc):
     return f"exit code {rc}"
 
 
-def expect_refused(what, args, cwd, file_label, line=None, key=None, texts=(), no_key=False, no_line=False):
+def expect_refused(what, args, cwd, file_label, line=None, key=None, texts=(), no_key=False, no_line=False, absent=()):
     """Run pdlee; it must exit 2 with a clean message. Returns True when all expectations hold."""
     global checks
     checks += 1
@@ -93,18 +94,21 @@ def expect_refused(what, args, cwd, file_label, line=None, key=None, texts=(), n
     for t in texts:
         if t not in err:
             bad(f"expected the text {t!r} in the message")
+    for t in absent:
+        if t in err:
+            bad(f"expected no {t!r} in the message")
     if err.count("\n") > 3:
         bad("the message is longer than a few lines")
     return ok
 
 
 def read_header(path):
-    line, key, texts = None, None, []
+    line, key, texts, absent = None, None, [], []
     with open(path, encoding="utf-8") as f:
         for raw in f:
             if not raw.startswith("#"):
                 break
-            m = re.match(r"#\s*expect-(line|key|text):\s*(.*?)\s*$", raw)
+            m = re.match(r"#\s*expect-(line|key|text|absent):\s*(.*?)\s*$", raw)
             if not m:
                 continue
             kind, value = m.groups()
@@ -112,9 +116,11 @@ def read_header(path):
                 line = int(value)
             elif kind == "key":
                 key = value
+            elif kind == "absent":
+                absent.append(value)
             else:
                 texts.append(value)
-    return line, key, texts
+    return line, key, texts, absent
 
 
 def main():
@@ -133,10 +139,11 @@ def main():
 
         for name in fixtures:
             path = os.path.join(FIXTURES, name)
-            line, key, texts = read_header(path)
+            line, key, texts, absent = read_header(path)
             if not texts:
                 fail(name, "the fixture has no '# expect-text:' line")
-            common = dict(file_label=path, line=line, key=key, texts=texts, no_key=key is None, no_line=line is None)
+            common = dict(file_label=path, line=line, key=key, texts=texts, no_key=key is None, no_line=line is None,
+                          absent=absent)
             expect_refused(f"check {name}", ["check", path], cwd, **common)
             out = os.path.join(tmp, "out", name[:-5])
             expect_refused(f"run {name}", ["run", path, "-o", out, "--no-images", "--progress", "none"], cwd, **common)
@@ -152,14 +159,14 @@ def main():
                        cwd, empty, texts=["empty"], no_key=True, no_line=True)
 
         # --set errors name the override instead of a line.
-        def set_case(what, sets, key=None, texts=(), label=None, no_key=False, cmd="check"):
+        def set_case(what, sets, key=None, texts=(), label=None, no_key=False, cmd="check", absent=()):
             args = [cmd, GOOD]
             if cmd == "run":
                 args += ["-o", os.path.join(tmp, "out", "set"), "--no-images", "--progress", "none"]
             for s in sets:
                 args += ["--set", s]
             expect_refused(f"{cmd} --set {what}", args, cwd, label or GOOD, key=key, texts=list(texts) + ["--set"],
-                           no_key=no_key)
+                           no_key=no_key, absent=absent)
 
         set_case("target.spacing=-1", ["target.spacing=-1"], "target.spacing", ["(--set target.spacing)", "must be > 0"])
         set_case("target.spacing=-1 (run)", ["target.spacing=-1"], "target.spacing", ["(--set target.spacing)"], cmd="run")
@@ -171,7 +178,13 @@ def main():
         set_case("time.end=[1", ["time.end=[1"], "time.end", ["cannot read value '[1'"])
         set_case("pd.compression=cappd", ["pd.compression=cappd"], "pd.compression", ["did you mean 'capped'"])
         set_case("list index past the end", ["target.initial_velocity.5.type=uniform"], "target.initial_velocity.5.type",
-                 ["past the end", "has only 1 elements"])
+                 ["past the end", "has only 1 element"], absent=["1 elements"])
+        two = "[{type: uniform, region: {type: all}}, {type: uniform, region: {type: all}}]"
+        set_case("list index past the end of 2",
+                 [f"target.initial_velocity={two}", "target.initial_velocity.2.type=uniform"],
+                 "target.initial_velocity.2.type", ["has only 2 elements"])
+        set_case("list index into an empty list", ["target.boundary=[]", "target.boundary.0.type=clamped"],
+                 "target.boundary.0.type", ["past the end", "'target.boundary' is an empty list"])
         set_case("huge list index", ["target.initial_velocity.99999999999999999999999.type=uniform"],
                  "target.initial_velocity.99999999999999999999999.type", ["past the end"])
         set_case("list index into a region", ["target.initial_velocity.0.region.type=bx"],

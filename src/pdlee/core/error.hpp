@@ -19,6 +19,12 @@ struct SourceLocation {
   [[nodiscard]] std::string str() const;
 };
 
+// "1 element", "3 elements": a count and its noun for messages (a plain "s" plural is enough for
+// the nouns the messages use).
+inline std::string counted(long long n, const std::string& noun) {
+  return std::to_string(n) + " " + noun + (n == 1 ? "" : "s");
+}
+
 class InputError : public std::runtime_error {
  public:
   InputError(SourceLocation loc, std::string key, const std::string& message);

@@ -156,7 +156,8 @@ PdBody build_body(const Scenario& sc) {
   for (int d = 0; d < 3; ++d)
     if (t.periodic[d] && L.dims[d] <= 2 * reach)
       throw InputError(where, "target.periodic",
-                       fmt::format("periodic direction {} has {} lattice cells; more than twice the horizon ({}) is needed", "xyz"[d], L.dims[d], 2 * reach));
+                       fmt::format("periodic direction {} has {}; more than twice the horizon ({} cells) is needed",
+                                   "xyz"[d], counted(L.dims[d], "lattice cell"), 2 * reach));
   const size_t n = L.cell.size();
   b.n = n;
   for (int d = 0; d < 3; ++d) {

@@ -528,9 +528,9 @@ void check_lattice(const MapReader& t, const MapReader& s, const Scenario& sc) {
   const long reach = static_cast<long>(std::floor(tg.horizon / dx + 1e-9));
   for (int d = 0; d < 3; ++d)
     if (tg.periodic[d] && dims[d] <= 2 * reach)
-      t.fail("periodic", fmt::format("periodic direction {} has {} lattice cells; more than twice the horizon ({} cells) "
+      t.fail("periodic", fmt::format("periodic direction {} has {}; more than twice the horizon ({} cells) "
                                      "is needed, so make the body longer along {} or the horizon shorter",
-                                     "xyz"[d], dims[d], 2 * reach, "xyz"[d]));
+                                     "xyz"[d], counted(dims[d], "lattice cell"), 2 * reach, "xyz"[d]));
   long inside = 0;
   for (long k = 0; k < dims[2]; ++k)
     for (long j = 0; j < dims[1]; ++j)
@@ -542,7 +542,8 @@ void check_lattice(const MapReader& t, const MapReader& s, const Scenario& sc) {
         if (!removed_by_target(sc, x, surface_depth(sh, x))) return;
       }
   if (inside == 0) s.fail("", "the shape contains no lattice points: it is empty or thinner than the spacing");
-  t.fail("remove", fmt::format("the removal regions remove every particle of the body (all {} lattice points)", inside));
+  t.fail("remove", fmt::format("the removal regions remove every particle of the body ({})",
+                               inside == 1 ? "its only lattice point" : fmt::format("all {} lattice points", inside)));
 }
 
 void read_target(MapReader t, Scenario& sc) {
@@ -831,7 +832,8 @@ void apply_override(YAML::Node root, const Override& o, Loader& l) {
         SourceLocation s;
         s.file = l.file;
         s.origin = "--set " + o.path;
-        throw InputError(s, o.path, fmt::format("index {} is past the end: '{}' has only {} elements", p, concrete, cur.size()));
+        const std::string has = cur.size() == 0 ? "is an empty list" : "has only " + counted(cur.size(), "element");
+        throw InputError(s, o.path, fmt::format("index {} is past the end: '{}' {}", p, concrete, has));
       }
       concrete += fmt::format("[{}]", idx);
       if (last) cur[idx] = value;
