@@ -52,7 +52,9 @@ void add_region(std::vector<KeySpec>& s, const std::string& p) {
   s.push_back(v3(p + ".normal", dim::none, "half_space: outward normal; selects points with (x-point).normal >= 0"));
   s.push_back(key(p + ".layer", KT::String, "layer: layer name (or 0-based index) in the target's layer stack"));
   s.push_back(key(p + ".material", KT::String, "material: material name"));
-  s.push_back(positive(q(p + ".depth", dim::length, "", "surface: particles within this depth of the free surface")));
+  s.push_back(positive(q(p + ".depth", dim::length, "",
+                         "surface: particles within this depth of the impact surface, the one target.layers are "
+                         "measured from (a box's +z face, not its other faces)")));
 }
 
 std::vector<KeySpec> build() {
@@ -79,15 +81,28 @@ std::vector<KeySpec> build() {
 
   s.push_back(req(key("target", KT::Map, "The peridynamic body")));
   s.push_back(req(key("target.shape", KT::Map, "Geometry filled with a simple cubic lattice")));
-  s.push_back(req(e("target.shape.type", {"box", "cylinder", "sphere", "half_space_block", "leading_edge"}, "", "Shape kind")));
+  s.push_back(req(e("target.shape.type", {"box", "cylinder", "sphere", "half_space_block", "leading_edge"}, "",
+                    "Shape kind, and the impact surface its layers are measured from: box (min, max; axis-aligned; "
+                    "from the +z face z = max.z down), half_space_block (min, max, normal: the same box, measured from "
+                    "the face normal points out of), cylinder (center, radius, height, axis; from the curved "
+                    "surface inward), sphere (center, radius; from its surface inward), "
+                    "leading_edge (the blade section; from the outer parabola along its normal)")));
   s.push_back(v3("target.shape.min", dim::length, "box / half_space_block: lower corner"));
   s.push_back(v3("target.shape.max", dim::length, "box / half_space_block: upper corner"));
-  s.push_back(v3("target.shape.center", dim::length, "cylinder (base centre) / sphere: centre"));
+  s.push_back(v3("target.shape.center", dim::length,
+                 "cylinder: centre of the base disc (the cylinder extends height from it along axis) / "
+                 "sphere: centre"));
   s.push_back(positive(q("target.shape.radius", dim::length, "", "cylinder / sphere radius")));
   s.push_back(positive(q("target.shape.height", dim::length, "", "cylinder height along its axis")));
   s.push_back(e("target.shape.axis", {"x", "y", "z"}, "z", "cylinder axis"));
-  s.push_back(def(v3("target.shape.normal", dim::none, "half_space_block: outward normal of the free (impact) face"), "[0, 0, 1]"));
-  s.push_back(positive(q("target.shape.apex_radius", dim::length, "", "leading_edge: radius of curvature at the apex of the parabola y = y_apex - x^2/(2 R)")));
+  s.push_back(def(v3("target.shape.normal", dim::none,
+                     "half_space_block: outward normal of the impact face; layer depths are measured from the plane "
+                     "normal to it through the box corner farthest along it ([0, 1, 0]: from y = max.y down). "
+                     "Not a box key: a box is always measured from +z"),
+                  "[0, 0, 1]"));
+  s.push_back(positive(q("target.shape.apex_radius", dim::length, "",
+                         "leading_edge: radius of curvature at the apex of the outer surface, "
+                         "the parabola y = apex_height - x^2/(2 apex_radius)")));
   s.push_back(q("target.shape.apex_height", dim::length, "20 mm", "leading_edge: y of the apex (outer surface)"));
   s.push_back(positive(q("target.shape.half_width", dim::length, "20 mm", "leading_edge: the section spans x in [-half_width, half_width]")));
   s.push_back(q("target.shape.y_min", dim::length, "-20 mm", "leading_edge: the section spans y in [y_min, apex_height]"));
@@ -99,11 +114,13 @@ std::vector<KeySpec> build() {
                  "(LAMMPS's `lattice sc`); default: cells centred in the shape's bounding box"));
   s.push_back(def(key("target.horizon", KT::Horizon, "Horizon delta: a length ('1.5 mm') or a multiple of the spacing ('3.0001 dx')"), "3.0001 dx"));
   s.push_back(key("target.material", KT::String, "Material of a single-material body (instead of layers)"));
-  s.push_back(key("target.layers", KT::List, "Layer stack, outermost first, measured inward from the impact surface"));
+  s.push_back(key("target.layers", KT::List,
+                  "Layer stack, outermost first, measured inward from the shape's impact surface (see "
+                  "target.shape.type: a box's +z face); the last layer also takes whatever lies deeper"));
   s.push_back(req(key("target.layers[].material", KT::String, "Material of this layer")));
   s.push_back(req(positive(q("target.layers[].thickness", dim::length, "", "Layer thickness"))));
   s.push_back(key("target.layers[].name", KT::String, "Layer name (default: material name)"));
-  s.push_back(key("target.periodic", KT::StringList, "Periodic directions among x, y, z (box shapes only)"));
+  s.push_back(key("target.periodic", KT::StringList, "Periodic directions among x, y, z (type box only)"));
   s.push_back(key("target.remove", KT::List, "Regions whose particles are not created (notches, holes)"));
   add_region(s, "target.remove[]");
   s.push_back(key("target.precracks", KT::List, "Initial cracks: bonds crossing these rectangles are never created"));
