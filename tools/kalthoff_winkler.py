@@ -6,8 +6,11 @@ loads the final snapshot with VTK, fits a straight line through the damaged part
 each notch tip and reports the angle between each crack branch and the notch line.
 
 usage:
-  kalthoff_winkler.py --pdlee BUILD/pdlee [--threads 2] [--set target.spacing=1mm ...] [--check]
-  kalthoff_winkler.py --from RESULTS_DIR [--check]          # analyse an existing run
+  kalthoff_winkler.py --pdlee BUILD/pdlee [--threads 2] [--set target.spacing=1mm ...] [--out DIR]
+                      [--plot PNG|none] [--check]
+  kalthoff_winkler.py --from RESULTS_DIR [--plot PNG|none] [--check]   # analyse an existing run
+  --out: the run folder (default: a temporary one, removed afterwards); --plot: the damage map
+  (default: docs/images/kalthoff_winkler.png, the committed picture of the CI case)
 
 Method (all in the reference configuration, X = current position - displacement, projected on
 the plate plane x-y; the notch runs along +y from the impacted edge y = 0 to its tip):

@@ -18,12 +18,16 @@
 # 0.55-0.7 of the Rayleigh speed) while staying ~20 mm short of the plate edges, which they
 # reach at ~80-90 us. Measured (docs/validation-kalthoff.md): 63 deg at 1.5 mm, 64 deg at 1 mm,
 # i.e. below 70 +- 5, so no ctest runs it yet.
-# Measure the crack angles with
+# Measure the crack angles with (the tool's --out is the run folder, default a temporary one; its
+# --plot, default docs/images/kalthoff_winkler.png, the damage map: 'none' leaves that file alone)
 #   /usr/bin/python3 tools/kalthoff_winkler.py --pdlee build/pdlee --threads 2 [--check]
 # The finer documented case (180,000 particles, ~50 s on 2 threads):
 #   /usr/bin/python3 tools/kalthoff_winkler.py --pdlee build/pdlee --threads 2 \
-#       --set target.spacing=1mm --set output.interval=30 --out results/kalthoff_winkler_1mm
-# or directly: pdlee run scenarios/validation/kalthoff_winkler.yaml --set target.spacing=1mm ...
+#       --set target.spacing=1mm --set output.interval=30 \
+#       --out results/kalthoff_winkler_1mm --plot docs/images/kalthoff_winkler_1mm.png
+# or run it alone (pdlee's own option is -o/--output):
+#   build/pdlee run scenarios/validation/kalthoff_winkler.yaml --threads 2 --set target.spacing=1mm \
+#       --set output.interval=30 -o results/kalthoff_winkler_1mm
 # (the notch and impact regions are in lengths, not spacings: they need no change).
 name: kalthoff_winkler
 description: Kalthoff-Winkler plate, two edge notches, edge between them driven at 32 m/s (validation.md C)
