@@ -1,7 +1,11 @@
-# Default scenario (until DEM impactors land): the layered leading-edge section of the seed
-# paper (sections 4.2 and 5.1) struck at its apex. The impact is modelled PD-only as an initial
-# velocity field: the gelcoat within 1 mm of the apex starts at -70 m/s (towards the blade), as a
-# 2 mm sand grain at 70 m/s would set it moving. The DEM issue replaces this with a real grain.
+# A PD-only impact on the layered leading-edge section of the seed paper (sections 4.2 and 5.1,
+# Table 3 layers; 157,120 particles at 0.5 mm), with no DEM grain: the 16 gelcoat particles
+# within 1 mm of the apex (0, 20 mm, 20 mm) start at 70 m/s towards the blade (-y), a crude
+# stand-in for a grain with about a quarter of a 2 mm grain's kinetic energy (6.9 mJ against
+# 27 mJ). 20 us at 0.8 x the stable step (186 steps; ~10 s solver loop on 2 threads): the struck
+# spot breaks bonds and the stress waves cross the laminate. The section 5.1 run with
+# a real sand grain is leading_edge_sand_impact.yaml (the default of ./run.sh); `make run` runs
+# this file.
 name: leading_edge_pd_impact
 description: Layered leading edge (Table 3), apex struck at 70 m/s (initial velocity field)
 

@@ -1,6 +1,9 @@
-# Section 5.1 of the seed paper: the layered leading-edge section struck normally at its apex by
-# a 2 mm sand grain (Table 4) at 70 m/s, a rigid DEM sphere in Hertz-Mindlin contact with every
-# PD particle (Eq. 10-14). The default scenario of ./run.sh.
+# Section 5.1 of the seed paper: the layered leading-edge section (Table 3 layers; 157,120
+# particles at 0.5 mm) struck normally at its apex, mid-span, by a 2 mm sand grain (Table 4) at
+# 70 m/s: a rigid DEM sphere in Hertz-Mindlin contact with the PD particles it touches
+# (Eq. 10-14; restitution 0.5, friction 0.3). 30 us with the contact-aware step: the paper's
+# 1e-8 s cap while the grain is in or near contact, 0.8 x the PD stable step otherwise. The
+# default scenario of ./run.sh; leading_edge_pd_impact.yaml is a PD-only variant.
 name: leading_edge_sand_impact
 description: Layered leading edge (Table 3), 2 mm sand grain at 70 m/s normal to the apex (section 5.1)
 

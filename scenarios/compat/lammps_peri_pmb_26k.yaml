@@ -1,11 +1,11 @@
-# Benchmark size of scenarios/compat/lammps_peri_pmb.yaml (radius 10 mm, height 10 mm; LAMMPS: -var R 0.010 -var H 0.010).
-# LAMMPS's examples/peri/in.peri.pmb in pdlee's SI units (issue 3): a glass
-# cylinder (radius 5 mm, y from -5 mm to 0) on LAMMPS's `lattice sc 0.0005`, struck by a rigid
-# spherical indenter (fix indent 1e17 sphere, R = 1.5 mm) moving down at 100 m/s; peri/pmb with
-# c = 1.6863e22, delta = 0.0015001 m, s00 = 5e-4, alpha = 0.25, density 2200, dt = 1e-7 s.
-# LAMMPS stores density in the mass slot and works in force densities; here masses are
-# rho V and forces are force density x V (V = dx^3 = 1.25e-10 m^3, the example's `set volume`).
-# LAMMPS at step 1000: 3,367 / 1,159 / 979 particles with damage > 0 / > 0.5 / > 0.8.
+# Benchmark size of scenarios/compat/lammps_peri_pmb.yaml (LAMMPS: bench/lammps/in.peri.pmb.measured
+# -var R 0.010 -var H 0.010): LAMMPS's examples/peri/in.peri.pmb in pdlee's SI units (issue 3) with a
+# larger glass cylinder, radius 10 mm, y from -10 mm to 0 (26,397 particles on LAMMPS's
+# `lattice sc 0.0005`), struck by the same rigid spherical indenter (fix indent 1e17 sphere,
+# R = 1.5 mm) moving down at 100 m/s; peri/pmb with c = 1.6863e22, delta = 0.0015001 m,
+# s00 = 5e-4, alpha = 0.25, density 2200, dt = 1e-7 s. 200 steps (20 us) for the timings of
+# bench/compare_lammps.sh and docs/performance.md. The damage counts LAMMPS reports
+# at step 1000 are those of the 5 mm example (lammps_peri_pmb.yaml), not of this size.
 name: lammps_peri_pmb_26k
 materials:
   glass:

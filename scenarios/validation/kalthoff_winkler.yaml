@@ -9,19 +9,19 @@
 # Coordinates (mm): plate x in [-100, 100], y in [0, 100], z in [0, 9]. The impacted edge is
 # y = 0. The notches are the planes x = -25 and x = +25 for 0 <= y <= 50 (through the thickness;
 # no bond crossing them is created), so the tips are at (+-25, 50). The impact is a velocity
-# boundary condition v = (0, +32 m/s, 0) on the particles of the edge segment between the
-# notches: |x| <= 25 mm, y <= 1.2 mm (one particle row at dx >= 1 mm).
+# boundary condition v_y = +32 m/s (x and z move freely) on the particles of the edge segment
+# between the notches: |x| <= 25 mm, y <= 2.8 mm (two particle rows at 1.5 mm, three at 1 mm).
 #
 # This file is the coarse, CI-sized case: dx = 1.5 mm (133 x 67 x 6 = 53,466 particles, 9.9e6
-# directed bonds, 181 steps; ~5 s solver loop, ~10 s wall on 2 threads). The end time, 55 us,
+# directed bonds, 226 steps; ~4 s solver loop, ~10 s wall on 2 threads). The end time, 55 us,
 # lets the cracks grow ~50 mm from the tips (they start at ~20 us and run at 1.5-1.9 km/s,
 # 0.55-0.7 of the Rayleigh speed) while staying ~20 mm short of the plate edges, which they
-# reach at ~80-90 us. Measured (docs/validation-kalthoff.md): 63 deg at 1.5 mm, 64 deg at 1 mm,
-# i.e. below 70 +- 5, so no ctest runs it yet.
+# reach at ~80-90 us. Measured (docs/validation-kalthoff.md, damage > 0.35): 65 deg at 1.5 mm,
+# 62 deg at 1 mm, i.e. below 70 +- 5, so no ctest runs it yet.
 # Measure the crack angles with (the tool's --out is the run folder, default a temporary one; its
 # --plot, default docs/images/kalthoff_winkler.png, the damage map: 'none' leaves that file alone)
 #   /usr/bin/python3 tools/kalthoff_winkler.py --pdlee build/pdlee --threads 2 [--check]
-# The finer documented case (180,000 particles, ~50 s on 2 threads):
+# The finer documented case (180,000 particles, 329 steps, ~50 s on 2 threads):
 #   /usr/bin/python3 tools/kalthoff_winkler.py --pdlee build/pdlee --threads 2 \
 #       --set target.spacing=1mm --set output.interval=30 \
 #       --out results/kalthoff_winkler_1mm --plot docs/images/kalthoff_winkler_1mm.png
@@ -58,6 +58,6 @@ time:
   safety: 0.8
 
 output:
-  interval: 20                  # ~10 snapshots: the crack length history gives the crack speed
+  interval: 20                  # 13 snapshots: the crack length history gives the crack speed
   images:
     - {field: damage, view: front, name: damage_plate}   # front looks along -z: the plate plane
