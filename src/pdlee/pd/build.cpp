@@ -156,7 +156,8 @@ PdBody build_body(const Scenario& sc) {
   for (int d = 0; d < 3; ++d)
     if (t.periodic[d] && L.dims[d] <= 2 * reach)
       throw InputError(where, "target.periodic",
-                       fmt::format("periodic direction {} has {} lattice cells; more than twice the horizon ({}) is needed", "xyz"[d], L.dims[d], 2 * reach));
+                       fmt::format("periodic direction {} has {}; more than twice the horizon ({} cells) is needed",
+                                   "xyz"[d], counted(L.dims[d], "lattice cell"), 2 * reach));
   const size_t n = L.cell.size();
   b.n = n;
   for (int d = 0; d < 3; ++d) {
@@ -186,6 +187,12 @@ PdBody build_body(const Scenario& sc) {
     const double shape = sc.pd.mass == MassMode::Sphere ? std::numbers::pi / 6.0 : 1.0;
     b.mass[i] = sc.materials[mat].density * V * shape;
   }
+  // Report only the materials and pairs the PD particles use: a material given for the DEM grains
+  // alone (sand) has a pair-table row, but listing "sand/gelcoat" as an interface reads as if sand
+  // were part of the target. b.pair itself keeps every row; the kernels index it by material.
+  std::vector<char> used(sc.materials.size(), 0);
+  for (size_t i = 0; i < n; ++i) used[b.material[i]] = 1;
+  std::erase_if(b.derived, [&](const DerivedPair& d) { return !used[d.a] || !used[d.b]; });
 
   // Bonds by lattice lookup: a dense grid of the bounding box maps lattice cells to particles.
   std::vector<int32_t> grid(size_t(L.dims[0]) * L.dims[1] * L.dims[2], -1);
