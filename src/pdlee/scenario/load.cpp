@@ -727,20 +727,27 @@ E pick(const std::string& v, std::initializer_list<std::pair<const char*, E>> m)
     if (v == k) return e;
   throw std::logic_error("enum value not mapped: " + v);
 }
+// (the value was checked against the same table's names by the schema)
+template <class E, size_t N>
+E pick(const std::string& v, const Choice<E> (&choices)[N]) {
+  for (const auto& c : choices)
+    if (v == c.name) return c.value;
+  throw std::logic_error("enum value not mapped: " + v);
+}
 
 void read_pd(MapReader p, PdOptions& o) {
-  o.micromodulus = pick<MicromodulusForm>(p.enumeration("micromodulus"), {{"paper", MicromodulusForm::Paper}, {"bulk", MicromodulusForm::Bulk}});
-  o.partial_volume = pick<PartialVolume>(p.enumeration("partial_volume"), {{"none", PartialVolume::None}, {"linear", PartialVolume::Linear}});
-  o.surface_correction = pick<SurfaceCorrection>(p.enumeration("surface_correction"), {{"none", SurfaceCorrection::None}, {"energy", SurfaceCorrection::Energy}});
-  o.calibration = pick<Calibration>(p.enumeration("calibration"), {{"none", Calibration::None}, {"lattice", Calibration::Lattice}});
-  o.mass = pick<MassMode>(p.enumeration("mass"), {{"cell", MassMode::Cell}, {"sphere", MassMode::Sphere}});
-  o.compression = pick<Compression>(p.enumeration("compression"), {{"elastic", Compression::Elastic}, {"capped", Compression::Capped}, {"plastic", Compression::Plastic}});
-  o.interface_stiffness = pick<InterfaceStiffness>(p.enumeration("interface_stiffness"), {{"series", InterfaceStiffness::Series}, {"arithmetic", InterfaceStiffness::Arithmetic}, {"weaker", InterfaceStiffness::Weaker}});
-  o.interface_strength = pick<InterfaceStrength>(p.enumeration("interface_strength"), {{"fracture_energy", InterfaceStrength::FractureEnergy}, {"weaker", InterfaceStrength::Weaker}});
-  o.failure = pick<Failure>(p.enumeration("failure"), {{"critical_stretch", Failure::CriticalStretch}, {"lammps", Failure::Lammps}});
+  o.micromodulus = pick(p.enumeration("micromodulus"), kMicromodulusChoices);
+  o.partial_volume = pick(p.enumeration("partial_volume"), kPartialVolumeChoices);
+  o.surface_correction = pick(p.enumeration("surface_correction"), kSurfaceCorrectionChoices);
+  o.calibration = pick(p.enumeration("calibration"), kCalibrationChoices);
+  o.mass = pick(p.enumeration("mass"), kMassChoices);
+  o.compression = pick(p.enumeration("compression"), kCompressionChoices);
+  o.interface_stiffness = pick(p.enumeration("interface_stiffness"), kInterfaceStiffnessChoices);
+  o.interface_strength = pick(p.enumeration("interface_strength"), kInterfaceStrengthChoices);
+  o.failure = pick(p.enumeration("failure"), kFailureChoices);
   if (o.failure == Failure::Lammps && o.compression != Compression::Elastic)
     p.fail("failure", "the LAMMPS rule comes with LAMMPS's elastic bonds: set pd.compression: elastic");
-  o.contact_rule = pick<ContactRule>(p.enumeration("contact_rule"), {{"uniform", ContactRule::Uniform}, {"lammps", ContactRule::Lammps}});
+  o.contact_rule = pick(p.enumeration("contact_rule"), kContactRuleChoices);
   o.contact_distance = p.number("contact_distance");
   o.contact_stiffness = p.number("contact_stiffness");
   if (o.calibration == Calibration::Lattice && o.surface_correction == SurfaceCorrection::Energy)

@@ -97,6 +97,40 @@ enum class Failure { CriticalStretch, Lammps };
 // uniform: contact distance pd.contact_distance for every pair; lammps: min(0.9 |X_i - X_j|, 1.35 dx).
 enum class ContactRule { Uniform, Lammps };
 
+// One table per option: the choice's name in the scenario and its value. The schema (choices, docs)
+// and the loader both read it, so they cannot disagree; a new choice is one row here.
+template <class E>
+struct Choice {
+  const char* name;
+  E value;
+};
+template <class E, size_t N>
+std::vector<std::string> choice_names(const Choice<E> (&choices)[N]) {
+  std::vector<std::string> names;
+  for (const auto& c : choices) names.emplace_back(c.name);
+  return names;
+}
+inline constexpr Choice<MicromodulusForm> kMicromodulusChoices[] = {{"paper", MicromodulusForm::Paper},
+                                                                   {"bulk", MicromodulusForm::Bulk}};
+inline constexpr Choice<PartialVolume> kPartialVolumeChoices[] = {{"none", PartialVolume::None},
+                                                                 {"linear", PartialVolume::Linear}};
+inline constexpr Choice<SurfaceCorrection> kSurfaceCorrectionChoices[] = {{"none", SurfaceCorrection::None},
+                                                                         {"energy", SurfaceCorrection::Energy}};
+inline constexpr Choice<Calibration> kCalibrationChoices[] = {{"none", Calibration::None}, {"lattice", Calibration::Lattice}};
+inline constexpr Choice<MassMode> kMassChoices[] = {{"cell", MassMode::Cell}, {"sphere", MassMode::Sphere}};
+// the bond law below s_yc (pd/bond_law.hpp, with_bond_law maps each to its type)
+inline constexpr Choice<Compression> kCompressionChoices[] = {
+    {"elastic", Compression::Elastic}, {"capped", Compression::Capped}, {"plastic", Compression::Plastic}};
+inline constexpr Choice<InterfaceStiffness> kInterfaceStiffnessChoices[] = {{"series", InterfaceStiffness::Series},
+                                                                           {"arithmetic", InterfaceStiffness::Arithmetic},
+                                                                           {"weaker", InterfaceStiffness::Weaker}};
+inline constexpr Choice<InterfaceStrength> kInterfaceStrengthChoices[] = {
+    {"fracture_energy", InterfaceStrength::FractureEnergy}, {"weaker", InterfaceStrength::Weaker}};
+inline constexpr Choice<Failure> kFailureChoices[] = {{"critical_stretch", Failure::CriticalStretch},
+                                                     {"lammps", Failure::Lammps}};
+inline constexpr Choice<ContactRule> kContactRuleChoices[] = {{"uniform", ContactRule::Uniform},
+                                                             {"lammps", ContactRule::Lammps}};
+
 struct PdOptions {
   MicromodulusForm micromodulus = MicromodulusForm::Paper;
   PartialVolume partial_volume = PartialVolume::None;

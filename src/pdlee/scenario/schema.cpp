@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "pdlee/analysis/field_table.hpp"
+#include "pdlee/scenario/scenario.hpp"
 
 namespace pdlee {
 
@@ -147,19 +148,19 @@ std::vector<KeySpec> build() {
   s.push_back(q("target.initial_velocity[].amplitude", dim::velocity, "", "pulse: peak particle velocity along the direction"));
 
   s.push_back(key("pd", KT::Map, "Peridynamic model options (docs/model.md)"));
-  s.push_back(e("pd.micromodulus", {"paper", "bulk"}, "paper", "paper: c = 15E/(pi delta^4 (1+nu)) (Eq. 3); bulk: c = 18K/(pi delta^4)"));
-  s.push_back(e("pd.partial_volume", {"none", "linear"}, "none", "Partial-volume factor for bonds cut by the horizon (linear = LAMMPS's)"));
-  s.push_back(e("pd.surface_correction", {"none", "energy"}, "none", "Energy-based surface correction (Le & Bobaru 2018)"));
-  s.push_back(e("pd.calibration", {"none", "lattice"}, "none", "lattice: scale c and s_c so the discrete lattice has the input E and G_c"));
-  s.push_back(e("pd.mass", {"cell", "sphere"}, "cell", "Particle mass rho*dx^3 (cell) or rho*pi/6*dx^3 (sphere, Table 3)"));
-  s.push_back(e("pd.compression", {"elastic", "capped", "plastic"}, "capped",
+  s.push_back(e("pd.micromodulus", choice_names(kMicromodulusChoices), "paper", "paper: c = 15E/(pi delta^4 (1+nu)) (Eq. 3); bulk: c = 18K/(pi delta^4)"));
+  s.push_back(e("pd.partial_volume", choice_names(kPartialVolumeChoices), "none", "Partial-volume factor for bonds cut by the horizon (linear = LAMMPS's)"));
+  s.push_back(e("pd.surface_correction", choice_names(kSurfaceCorrectionChoices), "none", "Energy-based surface correction (Le & Bobaru 2018)"));
+  s.push_back(e("pd.calibration", choice_names(kCalibrationChoices), "none", "lattice: scale c and s_c so the discrete lattice has the input E and G_c"));
+  s.push_back(e("pd.mass", choice_names(kMassChoices), "cell", "Particle mass rho*dx^3 (cell) or rho*pi/6*dx^3 (sphere, Table 3)"));
+  s.push_back(e("pd.compression", choice_names(kCompressionChoices), "capped",
                 "Bond law below s_yc (Eq. 6): elastic = none; capped = force c*s_yc (as printed); plastic = plastic stretch state"));
-  s.push_back(e("pd.interface_stiffness", {"series", "arithmetic", "weaker"}, "series", "Micromodulus of bonds joining two materials"));
-  s.push_back(e("pd.interface_strength", {"fracture_energy", "weaker"}, "fracture_energy",
+  s.push_back(e("pd.interface_stiffness", choice_names(kInterfaceStiffnessChoices), "series", "Micromodulus of bonds joining two materials"));
+  s.push_back(e("pd.interface_strength", choice_names(kInterfaceStrengthChoices), "fracture_energy",
                 "Interface critical stretch from the interface fracture energy, or the weaker side's"));
-  s.push_back(e("pd.failure", {"critical_stretch", "lammps"}, "critical_stretch",
+  s.push_back(e("pd.failure", choice_names(kFailureChoices), "critical_stretch",
                 "critical_stretch: break when s > s_c, before acting; lammps: LAMMPS peri/pmb's s0 rule (issue 3), after acting"));
-  s.push_back(e("pd.contact_rule", {"uniform", "lammps"}, "uniform",
+  s.push_back(e("pd.contact_rule", choice_names(kContactRuleChoices), "uniform",
                 "uniform: every pair repels below pd.contact_distance; lammps: below min(0.9 |X_i - X_j|, 1.35 dx) (LAMMPS's peri styles)"));
   s.push_back(def(range(key("pd.contact_distance", KT::Number, "Short-range repulsion acts below this distance, in spacings (below 1: neighbours at rest must not repel)"), 0.0, 1.0, true, true), "0.9"));
   s.push_back(def(range(key("pd.contact_stiffness", KT::Number, "Repulsion stiffness k = factor * c * V_i V_j / delta"), 0.0, 1e6, false, false), "15"));
