@@ -14,6 +14,8 @@
 
 namespace pdlee {
 
+bool time_step_adapts(const Scenario& sc) { return !sc.impactors.empty() && !sc.time.step; }
+
 TimeStepInfo choose_time_step(const Scenario& sc, double stable) {
   TimeStepInfo t;
   t.stable = stable;
@@ -68,6 +70,36 @@ void Simulation::setup() {
   // The tiled bond kernels (every law but the plastic one) repel crushed bonded pairs themselves.
   contact_.set_bonded_by_kernel(sc_.pd.compression != Compression::Plastic, b.spacing);
   ts_ = choose_time_step(sc_, stable_time_step(b));
+  apply_initial_conditions();
+  add_spheres();
+  if (!sys_.spheres.empty()) {
+    sphere_contact_ = SpherePdContact(sc_, b, sphere_material_);
+    std::vector<bool> seen(sc_.materials.size(), false);
+    for (size_t i = 0; i < b.n; ++i) seen[b.material[i]] = true;
+    for (const auto& w : sc_.walls) seen[sc_.material_index(w.material)] = true;
+    for (size_t m = 0; m < seen.size(); ++m)
+      if (seen[m]) target_materials_.push_back(static_cast<int>(m));
+    adaptive_ = time_step_adapts(sc_);
+  }
+  dt_base_ = ts_.dt;
+  dt_free_ = std::min(sc_.time.safety * ts_.stable, sc_.time.end);
+  compute_forces(0.0);
+  if (adaptive_) {
+    // the first step's value, for reports: the run may change it
+    const double c = contact_limit();
+    if (sc_.time.contact_aware && !contact_near()) {
+      ts_.dt = dt_free_;
+      ts_.rule = "safety x stable (contact_aware, no contact near)";
+    } else if (c < ts_.dt) {
+      ts_.dt = c;
+      ts_.rule = "contact limit (time.steps_per_contact)";
+    }
+    ts_.steps = static_cast<long>(std::ceil(sc_.time.end / ts_.dt * (1 - 1e-12)));
+  }
+}
+
+void Simulation::apply_initial_conditions() {
+  PdBody& b = sys_.body;
   // Initial velocity fields, in order.
   for (const auto& iv : sc_.target.initial_velocity) {
     for (uint32_t i : select_region(iv.region, b, sc_)) {
@@ -97,6 +129,10 @@ void Simulation::setup() {
         if (bc.components[d]) b.v[d][i] = bc.velocity[d];
     }
   }
+}
+
+void Simulation::add_spheres() {
+  const PdBody& b = sys_.body;
   // DEM spheres (Eq. 8-9): solid spheres, I = 2/5 m R^2
   for (const auto& im : sc_.impactors) {
     Sphere sp;
@@ -122,30 +158,6 @@ void Simulation::setup() {
     sp.omega = im.spin;
     sys_.spheres.push_back(sp);
     sphere_material_.push_back(m);
-  }
-  if (!sys_.spheres.empty()) {
-    sphere_contact_ = SpherePdContact(sc_, b, sphere_material_);
-    std::vector<bool> seen(sc_.materials.size(), false);
-    for (size_t i = 0; i < b.n; ++i) seen[b.material[i]] = true;
-    for (const auto& w : sc_.walls) seen[sc_.material_index(w.material)] = true;
-    for (size_t m = 0; m < seen.size(); ++m)
-      if (seen[m]) target_materials_.push_back(static_cast<int>(m));
-    adaptive_ = !sc_.time.step;
-  }
-  dt_base_ = ts_.dt;
-  dt_free_ = std::min(sc_.time.safety * ts_.stable, sc_.time.end);
-  compute_forces(0.0);
-  if (adaptive_) {
-    // the first step's value, for reports: the run may change it
-    const double c = contact_limit();
-    if (sc_.time.contact_aware && !contact_near()) {
-      ts_.dt = dt_free_;
-      ts_.rule = "safety x stable (contact_aware, no contact near)";
-    } else if (c < ts_.dt) {
-      ts_.dt = c;
-      ts_.rule = "contact limit (time.steps_per_contact)";
-    }
-    ts_.steps = static_cast<long>(std::ceil(sc_.time.end / ts_.dt * (1 - 1e-12)));
   }
 }
 

@@ -30,6 +30,9 @@ struct TimeStepInfo {
 // Chooses the step: min(max_step, safety x stable), or the user's fixed step (refused when above
 // the stable step unless allowed). Throws InputError naming time.step.
 TimeStepInfo choose_time_step(const Scenario& sc, double stable);
+// Whether the step adapts during the run (grains and no fixed time.step): then TimeStepInfo::steps
+// is an estimate.
+bool time_step_adapts(const Scenario& sc);
 
 class Simulation {
  public:
@@ -67,6 +70,7 @@ class Simulation {
   PdBody& body() { return sys_.body; }
   const PdBody& body() const { return sys_.body; }
   const TimeStepInfo& time_step() const { return ts_; }
+  [[nodiscard]] bool adaptive() const { return adaptive_; }  // time_step_adapts
   void set_dt(double dt) { ts_.dt = dt; }
   [[nodiscard]] uint64_t broken_this_run() const { return broken_total_; }
   // Wall time spent in each part of the steps so far (summary.json timing.phases_s).
@@ -79,6 +83,8 @@ class Simulation {
 
  private:
   void setup();
+  void apply_initial_conditions();  // initial velocity fields, then boundary conditions
+  void add_spheres();               // the DEM grains, aimed ones at the particles' envelope
   // moved: a bound on how far any particle moved since the last call (negative: unknown);
   // then_kick > 0: called by a step, whose first half kick has cleared the forces; ends with the
   // second half kick v += then_kick f / m (in the bond kernel's region)
