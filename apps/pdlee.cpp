@@ -1,4 +1,4 @@
-// The pdlee command: run, check, schema, --version.
+// The pdlee command: run, check, schema, columns, --version.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <omp.h>
@@ -10,6 +10,7 @@
 #include "pdlee/core/version.hpp"
 #include "pdlee/scenario/scenario.hpp"
 #include "pdlee/scenario/schema.hpp"
+#include "pdlee/solver/observers/columns.hpp"
 #include "pdlee/solver/run.hpp"
 #include "pdlee/solver/simulation.hpp"
 
@@ -40,6 +41,7 @@ int main(int argc, char** argv) {
   check->add_option("--set", sets, "Override a key (repeatable)");
 
   auto* schema_cmd = app.add_subcommand("schema", "Print the scenario key reference (Markdown)");
+  auto* columns_cmd = app.add_subcommand("columns", "Print the time-series columns and summary metrics (Markdown)");
 
   try {
     app.parse(argc, argv);
@@ -50,6 +52,10 @@ int main(int argc, char** argv) {
 
   if (*schema_cmd) {
     std::cout << schema_markdown();
+    return 0;
+  }
+  if (*columns_cmd) {
+    std::cout << columns_markdown();
     return 0;
   }
   if (threads > 0) omp_set_num_threads(threads);

@@ -381,7 +381,8 @@ def analyse(args, src, out, run_wall, keep_dir=True):
                 init_ke = float(row0["kinetic_energy"])
         except (OSError, KeyError, ValueError):
             pass
-        tot = en["kinetic"] + en["bond"] + en.get("contact", 0) + en["released_by_broken_bonds"] + en.get("plastic", 0)
+        tot = (en["kinetic_energy"] + en["bond_energy"] + en.get("contact_energy", 0) + en["released_energy"]
+               + en.get("plastic_energy", 0))
         err = tot - en["external_work"] - (init_ke or 0.0)
         result["energy"] = {**en, "initial_kinetic": init_ke, "balance_error_J": err,
                             "balance_error_rel_work": err / en["external_work"] if en["external_work"] else None}

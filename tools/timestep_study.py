@@ -24,8 +24,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCENARIO = "scenarios/blade/leading_edge_sand_impact.yaml"
-METRICS = [("mass_loss", "mass loss (kg)"), ("mean_displacement", "mean displacement (m)"),
-           ("max_force_per_particle", "max force per particle (N)"), ("max_stress_per_particle", "max stress per particle (Pa)"),
+METRICS = [("mass_removed", "mass loss (kg)"), ("mean_displacement", "mean displacement (m)"),
+           ("max_force_per_particle", "max force per particle (N)"),
+           ("max_von_mises_per_particle", "max stress per particle (Pa)"),
            ("damaged_particles", "damaged particles"), ("broken_bonds", "broken bonds")]
 GRAIN = [("peak_contact_force", "grain peak contact force (N)"), ("restitution", "grain restitution"),
          ("max_penetration", "grain max penetration (m)")]
@@ -52,7 +53,8 @@ def values(summary):
     e = summary["energy"]
     m, d = g["mass"], g["diameter"]
     grain = 0.5 * m * sum(x * x for x in g["rebound_velocity"]) + 0.5 * 0.4 * m * (d / 2) ** 2 * sum(x * x for x in g["final_spin"])
-    booked = (e["kinetic"] - grain) + e["bond"] + e["released_by_broken_bonds"] + e["dissipated_in_contacts"] + e["contact"] + e["plastic"]
+    booked = ((e["kinetic_energy"] - grain) + e["bond_energy"] + e["released_energy"] + e["dissipated_energy"]
+              + e["contact_energy"] + e["plastic_energy"])
     v["balance"] = (booked - g["kinetic_energy_lost"]) / g["kinetic_energy_lost"]
     v["steps"] = summary["derived"]["steps_run"]
     v["loop_s"] = summary["timing"]["loop_s"]

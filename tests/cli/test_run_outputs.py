@@ -17,6 +17,7 @@ import glob
 import json
 import math
 import os
+import re
 import signal
 import struct
 import subprocess
@@ -42,6 +43,13 @@ BOX_MIN, BOX_MAX = np.zeros(3), np.array([20e-3, 10e-3, 20e-3])
 IMAGES = {"damage_iso": (400, 300), "damage_section": (480, 360)}
 MATERIALS = ["gelcoat", "csm", "glass_epoxy"]
 LAYERS = 3
+LAYER_NAMES = ["gelcoat", "csm", "glass_epoxy"]
+# Pairs of materials some bond joins: the 2 mm csm layer is thinner than the 3 mm horizon, so
+# gelcoat and glass-epoxy bond across it.
+INTERFACES = ["gelcoat_csm", "gelcoat_glass_epoxy", "csm_glass_epoxy"]
+# Bonds crossing a lattice plane per unit area (docs/model.md): the offsets of the 3.0001 dx stencil
+# with n_z > 0 cross it sum(n_z) = 70 times per lattice column of 1 mm x 1 mm.
+CROSS_BONDS_PER_AREA = 70 / 1e-3**2
 
 # Passive OpenMP waiting: on a loaded machine (ctest -j, 2 cores) spinning threads slow a
 # multi-threaded run ten-fold. Results do not depend on it.
@@ -86,9 +94,10 @@ def is_num(v):
 
 # ---------------------------------------------------------------------------------------------
 def check_summary(s, label):
-    for key in ["particles", "bonds", "particles_per_material", "status", "derived.dt_stable", "derived.dt",
-                "derived.steps", "derived.materials", "derived.interfaces", "metrics.mass_loss",
-                "metrics.mean_displacement", "metrics.max_force_per_particle", "metrics.max_stress_per_particle",
+    for key in ["particles", "bonds", "particles_per_material", "status", "derived.dt_stable", "derived.dt_initial",
+                "derived.dt_min", "derived.dt_max", "derived.dt_last", "derived.steps_planned", "derived.steps_run",
+                "derived.materials", "derived.interfaces", "metrics.mass_removed",
+                "metrics.mean_displacement", "metrics.max_force_per_particle", "metrics.max_von_mises_per_particle",
                 "metrics.damaged_particles", "metrics.broken_bonds", "timing.wall_s", "timing.ns_per_bond_step"]:
         check(get(s, key) is not None, f"{label}: summary.json has {key}")
     n = s["particles"]
@@ -100,9 +109,14 @@ def check_summary(s, label):
     check(sum(ppm.values()) == n, f"{label}: particles == sum of particles_per_material", f"{sum(ppm.values())} vs {n}")
     d = s["derived"]
     check(is_num(d["dt_stable"]) and d["dt_stable"] > 0, f"{label}: derived.dt_stable > 0", d["dt_stable"])
-    check(is_num(d["dt"]) and 0 < d["dt"] <= d["dt_stable"], f"{label}: 0 < derived.dt <= dt_stable",
-          f"{d['dt']} vs {d['dt_stable']}")
-    check(isinstance(d["steps"], int) and d["steps"] > 0, f"{label}: derived.steps > 0", d["steps"])
+    check(is_num(d["dt_initial"]) and 0 < d["dt_initial"] <= d["dt_stable"], f"{label}: 0 < derived.dt_initial <= dt_stable",
+          f"{d['dt_initial']} vs {d['dt_stable']}")
+    # a fixed step: every step is dt_initial but the last, shortened to end at time.end (by rounding only)
+    for k in ["dt_min", "dt_max", "dt_last"]:
+        check(math.isclose(d[k], d["dt_initial"], rel_tol=1e-9), f"{label}: fixed step: derived.{k} == dt_initial",
+              f"{d[k]} vs {d['dt_initial']}")
+    check(isinstance(d["steps_planned"], int) and d["steps_planned"] > 0, f"{label}: derived.steps_planned > 0",
+          d["steps_planned"])
     check(sorted(d["materials"]) == sorted(MATERIALS), f"{label}: derived.materials names", list(d["materials"]))
     for name, q in list(d["materials"].items()) + list(d["interfaces"].items()):
         for k in ["micromodulus", "critical_stretch", "effective_youngs_modulus", "effective_fracture_energy"]:
@@ -113,13 +127,13 @@ def check_summary(s, label):
     for pair in ["gelcoat/csm", "csm/glass_epoxy"]:
         check(pair in d["interfaces"], f"{label}: derived.interfaces has {pair}", list(d["interfaces"]))
     m = s["metrics"]
-    check(is_num(m["mass_loss"]) and m["mass_loss"] >= 0, f"{label}: metrics.mass_loss >= 0", m["mass_loss"])
+    check(is_num(m["mass_removed"]) and m["mass_removed"] >= 0, f"{label}: metrics.mass_removed >= 0", m["mass_removed"])
     check(is_num(m["mean_displacement"]) and m["mean_displacement"] > 0, f"{label}: metrics.mean_displacement > 0",
           m["mean_displacement"])
     check(is_num(m["max_force_per_particle"]) and m["max_force_per_particle"] > 0,
           f"{label}: metrics.max_force_per_particle > 0", m["max_force_per_particle"])
-    check(is_num(m["max_stress_per_particle"]) and m["max_stress_per_particle"] > 0,
-          f"{label}: metrics.max_stress_per_particle > 0", m["max_stress_per_particle"])
+    check(is_num(m["max_von_mises_per_particle"]) and m["max_von_mises_per_particle"] > 0,
+          f"{label}: metrics.max_von_mises_per_particle > 0", m["max_von_mises_per_particle"])
     check(isinstance(m["damaged_particles"], int) and 0 <= m["damaged_particles"] <= n,
           f"{label}: 0 <= metrics.damaged_particles <= particles", m["damaged_particles"])
     check(isinstance(m["broken_bonds"], int) and 0 <= m["broken_bonds"] <= s["bonds"],
@@ -250,16 +264,21 @@ def check_vtus(out, entries, s, label, ts=None):
           f"{nd} vs {m['damaged_particles']}")
     thr = m["damage_threshold"]
     ml = float(a["mass"][a["damage"] > thr].sum())
-    check(math.isclose(ml, m["mass_loss"], rel_tol=1e-9, abs_tol=1e-15),
-          f"{label}: last snapshot mass with damage > threshold == metrics.mass_loss", f"{ml} vs {m['mass_loss']}")
+    check(math.isclose(ml, m["mass_removed"], rel_tol=1e-9, abs_tol=1e-15),
+          f"{label}: last snapshot mass with damage > threshold == metrics.mass_removed", f"{ml} vs {m['mass_removed']}")
     md = float(np.linalg.norm(a["displacement"], axis=1).mean())
     check(math.isclose(md, m["mean_displacement"], rel_tol=1e-9),
           f"{label}: last snapshot mean |u| == metrics.mean_displacement", f"{md} vs {m['mean_displacement']}")
-    check(float(a["von_mises"].max()) <= m["max_stress_per_particle"] * (1 + 1e-12),
-          f"{label}: last snapshot von_mises <= metrics.max_stress_per_particle")
+    check(float(a["von_mises"].max()) <= m["max_von_mises_per_particle"] * (1 + 1e-12),
+          f"{label}: last snapshot von_mises <= metrics.max_von_mises_per_particle")
     if ts is not None:
         check(math.isclose(float(a["von_mises"].max()), ts["max_von_mises_per_particle"][-1], rel_tol=1e-9),
               f"{label}: last snapshot max von_mises == last timeseries row")
+    for k, name in enumerate(LAYER_NAMES):
+        mean = float(a["damage"][a["layer"] == k].mean())
+        check(math.isclose(mean, m[f"damage_layer_{name}"], rel_tol=1e-9, abs_tol=1e-15),
+              f"{label}: metrics.damage_layer_{name} == mean damage of the last snapshot's layer {k}",
+              f"{mean} vs {m[f'damage_layer_{name}']}")
     return len(entries)
 
 
@@ -286,6 +305,59 @@ def check_images(out, s, label):
         check(float(img[..., :3].std()) > 0, f"{label}: images/{name}.png is not blank")
 
 
+def column_table():
+    """The rows of `pdlee columns`: (name, summary section or None, 'last row' or 'largest row')."""
+    p, _ = run(["columns"])
+    check(p.returncode == 0, "pdlee columns exits 0", p.stderr)
+    rows = []
+    for line in p.stdout.splitlines():
+        m = re.match(r"\| `([^`]+)` \| [^|]* \| ([^|]*) \| .* \|$", line)
+        if m:
+            w = re.match(r"`(\w+)\.[^`]+` \((last row|largest row)\)", m.group(2).strip())
+            rows.append((m.group(1), w.group(1) if w else None, w.group(2) if w else None))
+    check(len(rows) >= 25, "pdlee columns lists the column table", len(rows))
+    return rows
+
+
+def expand(name):
+    if "<interface>" in name:
+        return [name.replace("<interface>", x) for x in INTERFACES]
+    if "<layer>" in name:
+        return [name.replace("<layer>", x) for x in LAYER_NAMES]
+    return [name]
+
+
+def check_column_table(s, ts):
+    """Every row of the column table (which docs/outputs.md is, cli.columns_doc_current) reaches
+    timeseries.csv in order and summary.json under the same name: the last row's value or the peak."""
+    rows = column_table()
+    expected = [c for name, _, _ in rows for c in expand(name)]
+    check(list(ts) == expected, "timeseries.csv columns == `pdlee columns`, families expanded, in order",
+          f"{list(ts)} vs {expected}")
+    for name, section, how in rows:
+        for c in expand(name):
+            if section is None:
+                check(c not in s["metrics"] and c not in s["energy"], f"column {c} is not in summary.json")
+                continue
+            want = ts[c][-1] if how == "last row" else max(ts[c])
+            got = s[section].get(c)
+            check(is_num(got) and math.isclose(got, want, rel_tol=1e-9, abs_tol=1e-300),
+                  f"summary {section}.{c} == the {how} of timeseries {c}", f"{got} vs {want}")
+
+
+def check_interface_metrics(s, ts):
+    m = s["metrics"]
+    for x in INTERFACES:
+        n = m[f"broken_bonds_{x}"]
+        check(isinstance(n, int) and n >= 0, f"metrics.broken_bonds_{x} is a count", n)
+        check(math.isclose(m[f"delaminated_area_{x}"], n / (2 * CROSS_BONDS_PER_AREA), rel_tol=1e-12, abs_tol=0),
+              f"metrics.delaminated_area_{x} == broken_bonds_{x} / (2 x 70 / dx^2)", m[f"delaminated_area_{x}"])
+        col = ts[f"broken_bonds_{x}"]
+        check(all(b >= a for a, b in zip(col, col[1:])), f"timeseries broken_bonds_{x} never decreases")
+    check(sum(m[f"broken_bonds_{x}"] for x in INTERFACES) <= m["broken_bonds"], "interface bonds <= all broken bonds")
+    check(m["broken_bonds_gelcoat_csm"] > 0, "the fixture breaks gelcoat/csm bonds", m["broken_bonds_gelcoat_csm"])
+
+
 def metrics_of(s):
     return {k: v for k, v in s["metrics"].items()}
 
@@ -306,28 +378,37 @@ def test_full_run(tmp):
     check_summary(s, "run")
     check(s["metrics"]["broken_bonds"] > 0, "the fixture breaks bonds", s["metrics"]["broken_bonds"])
     check(s["metrics"]["damaged_particles"] > 0, "the fixture damages particles", s["metrics"]["damaged_particles"])
-    check(s["derived"]["steps_run"] == s["derived"]["steps"], "steps_run == steps")
+    check(s["derived"]["steps_run"] == s["derived"]["steps_planned"], "steps_run == steps_planned")
     ts = read_timeseries(os.path.join(out, "timeseries.csv"), "run")
     check(ts["time"][0] == 0.0 and ts["step"][0] == 0, "timeseries starts at t = 0, step 0")
-    check(int(ts["step"][-1]) == s["derived"]["steps"], "last timeseries row is the last step")
+    check(int(ts["step"][-1]) == s["derived"]["steps_run"], "last timeseries row is the last step")
     check(math.isclose(ts["time"][-1], s["metrics"]["time"], rel_tol=1e-9), "last timeseries time == metrics.time")
     check(int(ts["broken_bonds"][-1]) == s["metrics"]["broken_bonds"], "metrics.broken_bonds == last timeseries row",
           f"{s['metrics']['broken_bonds']} vs {ts['broken_bonds'][-1]}")
     check(int(ts["damaged_particles"][-1]) == s["metrics"]["damaged_particles"],
           "metrics.damaged_particles == last timeseries row")
-    check(math.isclose(ts["mass_removed"][-1], s["metrics"]["mass_loss"], rel_tol=1e-9, abs_tol=1e-15),
-          "metrics.mass_loss == last timeseries mass_removed")
+    check(math.isclose(ts["mass_removed"][-1], s["metrics"]["mass_removed"], rel_tol=1e-9, abs_tol=1e-15),
+          "metrics.mass_removed == last timeseries row")
     check(math.isclose(ts["mean_displacement"][-1], s["metrics"]["mean_displacement"], rel_tol=1e-9),
           "metrics.mean_displacement == last timeseries row")
     check(math.isclose(max(ts["max_force_per_particle"]), s["metrics"]["max_force_per_particle"], rel_tol=1e-9),
           "metrics.max_force_per_particle == max over the timeseries")
-    check(math.isclose(max(ts["max_von_mises_per_particle"]), s["metrics"]["max_stress_per_particle"], rel_tol=1e-9),
-          "metrics.max_stress_per_particle == max over the timeseries")
-    check(all(math.isclose(v, s["derived"]["dt"], rel_tol=1e-5) for v in ts["dt"]), "timeseries dt == derived.dt")
+    check(math.isclose(max(ts["max_von_mises_per_particle"]), s["metrics"]["max_von_mises_per_particle"], rel_tol=1e-9),
+          "metrics.max_von_mises_per_particle == max over the timeseries")
+    check(all(math.isclose(v, s["derived"]["dt_initial"], rel_tol=1e-5) for v in ts["dt"]),
+          "timeseries dt == derived.dt_initial")
+    check_column_table(s, ts)
+    check_interface_metrics(s, ts)
     entries = read_pvd(os.path.join(out, "run.pvd"), "run")
     nsnap = check_vtus(out, entries, s, "run", ts)
     check(nsnap >= 3, "at least 3 snapshots written", nsnap)
     check_images(out, s, "run")
+    for root, _, files in os.walk(out):
+        for f in files:
+            path = os.path.join(root, f)
+            if os.path.dirname(os.path.relpath(path, out)) != "snapshots":
+                check(path in p.stdout, f"the console lists {os.path.relpath(path, out)}")
+    check(f"run.pvd ({nsnap} snapshots)" in p.stdout, "the console lists run.pvd with the number of snapshots")
 
     # resolved.yaml: accepted by `pdlee check`, and running it reproduces the run.
     resolved = os.path.join(out, "resolved.yaml")
@@ -335,7 +416,8 @@ def test_full_run(tmp):
     check(p.returncode == 0, "pdlee check resolved.yaml exits 0", p.stdout + p.stderr)
     check(f"particles: {s['particles']}" in p.stdout, "pdlee check resolved.yaml reports the same particle count")
     out2 = os.path.join(tmp, "rerun")
-    p, dt = run(["run", resolved, "-o", out2, "--threads", "2", "--progress", "none", "--quiet", "--no-images"])
+    p, dt = run(["run", resolved, "-o", out2, "--threads", "2", "--progress", "none", "--quiet", "--no-images",
+                 "--set", "output.snapshots=false"])
     check(p.returncode == 0, f"pdlee run resolved.yaml exits 0 ({dt:.2f} s)", p.stdout + p.stderr)
     with open(os.path.join(out2, "summary.json")) as f:
         s2 = json.load(f)
@@ -351,7 +433,7 @@ def test_full_run(tmp):
     for k in m1:
         check(math.isclose(m2[k], m1[k], rel_tol=1e-9, abs_tol=1e-300),
               f"re-run of resolved.yaml: metrics.{k} equal (1e-9 relative)", f"{m2[k]} vs {m1[k]}")
-    for k in ["dt_stable", "dt", "steps", "horizon", "spacing"]:
+    for k in ["dt_stable", "dt_initial", "steps_planned", "horizon", "spacing"]:
         check(math.isclose(s2["derived"][k], s["derived"][k], rel_tol=1e-9),
               f"re-run of resolved.yaml: derived.{k} equal (1e-9 relative)")
     for k in s["energy"]:
@@ -361,7 +443,9 @@ def test_full_run(tmp):
         diff = {k: (m1[k], m2[k]) for k in m1 if m1[k] != m2[k]}
         print(f"note: re-running resolved.yaml is not bit-identical (values are written with 12 significant "
               f"digits, src/pdlee/scenario/load.cpp fmt_si): {diff}")
-    check(not os.listdir(os.path.join(out2, "images")), "--no-images writes no pictures")
+    check(not os.path.exists(os.path.join(out2, "images")), "--no-images writes no pictures (and no images/ folder)")
+    check(not os.path.exists(os.path.join(out2, "snapshots")) and not os.path.exists(os.path.join(out2, "run.pvd")),
+          "output.snapshots: false writes no snapshots/ folder and no run.pvd")
 
 
 def start_and_interrupt(args, out, after_s, label):
@@ -398,8 +482,8 @@ def test_interrupt(tmp):
     with open(os.path.join(out, "summary.json")) as f:
         s = json.load(f)
     check(s["status"] == "interrupted", "interrupt: summary.json status interrupted", s["status"])
-    check(0 < s["derived"]["steps_run"] < s["derived"]["steps"], "interrupt: 0 < steps_run < steps",
-          f"{s['derived']['steps_run']} of {s['derived']['steps']}")
+    check(0 < s["derived"]["steps_run"] < s["derived"]["steps_planned"], "interrupt: 0 < steps_run < steps_planned",
+          f"{s['derived']['steps_run']} of {s['derived']['steps_planned']}")
     check_summary(s, "interrupt")
     ts = read_timeseries(os.path.join(out, "timeseries.csv"), "interrupt")
     check(int(ts["step"][-1]) == s["derived"]["steps_run"], "interrupt: last timeseries row is the last step run")
@@ -480,6 +564,16 @@ def test_grain(tmp):
     for name in ["contact_force_top", "damage_section", "stress_during"]:
         check(png_size(os.path.join(out, "images", name + ".png")) == (400, 300), f"picture {name}.png")
     check(len(s["outputs"]["images"]) == 3, "summary lists the 3 pictures once each", str(s["outputs"]["images"]))
+    check(s["outputs"].get("impactors") == "impactors.csv", "summary outputs.impactors")
+    check(os.path.join(out, "impactors.csv") in r.stdout, "the console lists impactors.csv")
+    d = s["derived"]
+    check("steps_planned" not in d, "the step adapts: no derived.steps_planned", list(d))
+    check(d["dt_min"] <= 1e-8 * (1 + 1e-6) and d["dt_max"] > 2e-8, "derived.dt_min: the contact cap; dt_max: PD steps",
+          f"{d['dt_min']}, {d['dt_max']}")
+    check(d["dt_min"] <= d["dt_last"] <= d["dt_max"] and d["dt_min"] <= d["dt_initial"] <= d["dt_max"],
+          "derived.dt_initial and dt_last within [dt_min, dt_max]")
+    check(math.isclose(d["dt_min"], min(dts), rel_tol=1e-5) and math.isclose(d["dt_max"], max(dts), rel_tol=1e-5),
+          "derived.dt_min / dt_max == the extremes of impactors.csv's dt (every step in contact and some others)")
 
 
 def main():

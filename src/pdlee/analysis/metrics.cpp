@@ -6,11 +6,11 @@
 
 namespace pdlee {
 
-double compute_fields(const Simulation& sim, Fields& f) {
+void compute_fields(const Simulation& sim, Fields& f) {
   const PdBody& b = sim.body();
   const BondedContact bonded = sim.contact().bonded();
-  const double bond = observe_bonds(b, sim.scenario().pd.compression, f.damage, f.stress6, f.von_mises,
-                                    sim.contact().bonded_by_kernel() ? &bonded : nullptr, &f.bonded_contact_energy);
+  f.bond_energy = observe_bonds(b, sim.scenario().pd.compression, f.damage, f.stress6, f.von_mises,
+                                sim.contact().bonded_by_kernel() ? &bonded : nullptr, &f.bonded_contact_energy);
   f.displacement_magnitude.resize(b.n);
   f.force_magnitude.resize(b.n);
 #pragma omp parallel for schedule(static)
@@ -18,19 +18,111 @@ double compute_fields(const Simulation& sim, Fields& f) {
     f.displacement_magnitude[i] = std::sqrt(b.u[0][i] * b.u[0][i] + b.u[1][i] * b.u[1][i] + b.u[2][i] * b.u[2][i]);
     f.force_magnitude[i] = std::sqrt(b.f[0][i] * b.f[0][i] + b.f[1][i] * b.f[1][i] + b.f[2][i] * b.f[2][i]);
   }
-  return bond;
 }
 
-Sample take_sample(const Simulation& sim, double threshold, Fields& f) {
+namespace {
+
+// Calls visit(i, k, partner material) for each directed bond k of a particle i with partners of
+// another material (mixed_family), broken or not when all, else only the broken ones.
+template <class Visit>
+void for_mixed_bonds(const PdBody& b, size_t i, bool all, Visit&& visit) {
+  if (b.mixed_family.empty() || !b.mixed_family[i]) return;
+  for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k)
+    if (all || (b.bond_code[k] & kBondBroken)) visit(b.material[b.partner(i, k)]);
+}
+
+}  // namespace
+
+BodyGroups body_groups(const PdBody& b) {
+  BodyGroups g;
+  const size_t nm = static_cast<size_t>(b.nmat);
+  std::vector<char> joined(nm * nm, 0);
+#pragma omp parallel
+  {
+    std::vector<char> mine(nm * nm, 0);
+#pragma omp for schedule(static) nowait
+    for (size_t i = 0; i < b.n; ++i) for_mixed_bonds(b, i, true, [&](uint8_t m) { mine[b.material[i] * nm + m] = 1; });
+#pragma omp critical
+    for (size_t p = 0; p < nm * nm; ++p) joined[p] |= mine[p];
+  }
+  g.interface_of.assign(nm * nm, -1);
+  auto name = [&](size_t m) {
+    return m < b.material_names.size() ? b.material_names[m] : "material" + std::to_string(m);
+  };
+  for (size_t a = 0; a < nm; ++a)
+    for (size_t c = a + 1; c < nm; ++c)
+      if (joined[a * nm + c] || joined[c * nm + a]) {
+        g.interface_of[a * nm + c] = g.interface_of[c * nm + a] = static_cast<int>(g.interface_names.size());
+        g.interface_names.push_back(name(a) + "_" + name(c));
+      }
+  // per lattice column (area dx^2) an offset with n_z > 0 crosses a plane n_z times (as for G_c, constants.cpp)
+  double crossings = 0;
+  for (const auto& e : b.stencil) crossings += std::max(e.n[2], 0);
+  g.cross_bonds_per_area = crossings / (b.spacing * b.spacing);
+  g.layer_names = b.layer_names;
+  g.layer_particles.assign(g.layer_names.size(), 0);
+  if (!g.layer_names.empty())
+    for (size_t i = 0; i < b.n; ++i) ++g.layer_particles[b.layer[i]];
+  return g;
+}
+
+std::vector<size_t> particles_per_material(const PdBody& b) {
+  std::vector<size_t> per(b.nmat, 0);
+  for (size_t i = 0; i < b.n; ++i) ++per[b.material[i]];
+  return per;
+}
+
+BrokenBonds count_broken_bonds(const PdBody& b, const BodyGroups& g) {
+  BrokenBonds r;
+  const size_t ni = g.interface_names.size(), nm = static_cast<size_t>(b.nmat);
+  r.per_interface.assign(ni, 0);
+  const uint16_t* code = b.bond_code.data();
+  uint64_t total = 0;
+#pragma omp parallel reduction(+ : total)
+  {
+    std::vector<uint64_t> mine(ni, 0);
+#pragma omp for schedule(static) nowait
+    for (size_t i = 0; i < b.n; ++i) {
+      uint32_t c = 0;
+      for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k) c += code[k] >> 15;  // the kBondBroken bit
+      total += c;
+      if (c == 0 || ni == 0) continue;
+      const int* of = g.interface_of.data() + b.material[i] * nm;
+      for_mixed_bonds(b, i, false, [&](uint8_t m) {
+        if (of[m] >= 0) ++mine[of[m]];
+      });
+    }
+#pragma omp critical
+    for (size_t f = 0; f < ni; ++f) r.per_interface[f] += mine[f];
+  }
+  r.total = total;
+  return r;
+}
+
+double delaminated_area(uint64_t broken_directed, const BodyGroups& g) {
+  return g.cross_bonds_per_area > 0 ? 0.5 * static_cast<double>(broken_directed) / g.cross_bonds_per_area : 0.0;
+}
+
+std::vector<double> layer_mean_damage(const PdBody& b, const BodyGroups& g, const std::vector<double>& damage) {
+  std::vector<double> mean = deterministic_group_sums(
+      b.n, g.layer_names.size(), [&](size_t i) { return b.layer[i]; }, [&](size_t i) { return damage[i]; });
+  for (size_t l = 0; l < mean.size(); ++l)
+    mean[l] = g.layer_particles[l] ? mean[l] / static_cast<double>(g.layer_particles[l]) : 0.0;
+  return mean;
+}
+
+Sample take_sample(const Simulation& sim, double threshold, const Fields& f, const BodyGroups& g) {
   const PdBody& b = sim.body();
-  const double bond = compute_fields(sim, f);
   Sample s;
   s.time = sim.system().time;
   s.step = sim.system().step;
   s.dt = sim.time_step().dt;
-  s.energy = sim.energies(bond, f.bonded_contact_energy);
+  s.energy = sim.energies(f.bond_energy, f.bonded_contact_energy);
   s.external_work = sim.external_work();
-  s.broken_bonds = broken_bond_count(b);
+  const BrokenBonds broken = count_broken_bonds(b, g);
+  s.broken_bonds = broken.total;
+  s.interface_broken = broken.per_interface;
+  for (uint64_t n : broken.per_interface) s.interface_area.push_back(delaminated_area(n, g));
   for (size_t i = 0; i < b.n; ++i) {
     if (f.damage[i] > 0) ++s.damaged_particles;
     if (f.damage[i] > threshold) {
@@ -41,6 +133,8 @@ Sample take_sample(const Simulation& sim, double threshold, Fields& f) {
     s.max_von_mises = std::max(s.max_von_mises, f.von_mises[i]);
   }
   s.mean_displacement = deterministic_sum(b.n, [&](size_t i) { return f.displacement_magnitude[i]; }) / double(b.n);
+  s.layer_damage = layer_mean_damage(b, g, f.damage);
+  for (const auto& fi : sim.indenter_forces()) s.indenter_force += fi;
   return s;
 }
 

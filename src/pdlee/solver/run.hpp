@@ -1,6 +1,6 @@
 #pragma once
-// Runs a scenario end to end: build, time loop, observers (time series, snapshots, images,
-// summary), progress display and Ctrl-C handling.
+// Runs a scenario end to end: build, the time loop and its observers (solver/observers/: time
+// series, snapshots, pictures, impactor log, summary, console), Ctrl-C handling.
 #include <atomic>
 #include <string>
 

@@ -1,0 +1,134 @@
+#include "pdlee/solver/observers/columns.hpp"
+
+#include <fmt/format.h>
+
+namespace pdlee {
+
+namespace {
+
+using F = ColumnFormat;
+using S = InSummary;
+using Fam = ColumnFamily;
+constexpr Fam kOne = Fam::One;
+
+// New columns go at the end (a family's at the end of its family): the existing ones keep their
+// place in timeseries.csv, which scripts read by position as well as by name. (Data, not a
+// function: a metric is one more row.)
+const std::vector<ColumnSpec> kColumns = {
+    {"time", "s", F::Real10, S::Final, "metrics", kOne, [](const Sample& s, size_t) { return s.time; },
+     "simulated time"},
+    {"step", "-", F::Count, S::No, "metrics", kOne, [](const Sample& s, size_t) { return double(s.step); },
+     "steps taken (summary: `derived.steps_run`)"},
+    {"dt", "s", F::Real6, S::No, "metrics", kOne, [](const Sample& s, size_t) { return s.dt; },
+     "length of the last step (summary: `derived.dt_initial`, `dt_min`, `dt_max`, `dt_last`)"},
+    {"kinetic_energy", "J", F::Real10, S::Final, "energy", kOne,
+     [](const Sample& s, size_t) { return s.energy.kinetic; }, "kinetic energy of the particles and the grains"},
+    {"bond_energy", "J", F::Real10, S::Final, "energy", kOne, [](const Sample& s, size_t) { return s.energy.bond; },
+     "elastic energy of the intact bonds"},
+    {"contact_energy", "J", F::Real10, S::Final, "energy", kOne,
+     [](const Sample& s, size_t) { return s.energy.contact; },
+     "elastic energy of the contacts (short-range repulsion, grain contacts)"},
+    {"released_energy", "J", F::Real10, S::Final, "energy", kOne,
+     [](const Sample& s, size_t) { return s.energy.released; }, "energy the broken bonds held when they broke"},
+    {"plastic_energy", "J", F::Real10, S::Final, "energy", kOne,
+     [](const Sample& s, size_t) { return s.energy.plastic; }, "work of the plastic compression law"},
+    {"external_work", "J", F::Real10, S::Final, "energy", kOne,
+     [](const Sample& s, size_t) { return s.external_work; }, "work of the driven boundaries and indenters"},
+    {"total_energy", "J", F::Real10, S::Final, "energy", kOne,
+     [](const Sample& s, size_t) { return s.energy.total() - s.external_work; },
+     "sum of the energies less `external_work`: constant but for rounding and the time step's error"},
+    {"broken_bonds", "-", F::Count, S::Final, "metrics", kOne,
+     [](const Sample& s, size_t) { return double(s.broken_bonds); },
+     "broken directed bonds (each bond counted from both ends)"},
+    {"damaged_particles", "-", F::Count, S::Final, "metrics", kOne,
+     [](const Sample& s, size_t) { return double(s.damaged_particles); }, "particles with damage > 0"},
+    {"removed_particles", "-", F::Count, S::Final, "metrics", kOne,
+     [](const Sample& s, size_t) { return double(s.removed_particles); },
+     "particles with damage > `metrics.damage_threshold`"},
+    {"mass_removed", "kg", F::Real10, S::Final, "metrics", kOne,
+     [](const Sample& s, size_t) { return s.mass_removed; },
+     "mass of the removed particles (the paper's mass loss, section 5)"},
+    {"mean_displacement", "m", F::Real10, S::Final, "metrics", kOne,
+     [](const Sample& s, size_t) { return s.mean_displacement; }, "mean displacement magnitude over all particles"},
+    {"max_force_per_particle", "N", F::Real10, S::Peak, "metrics", kOne,
+     [](const Sample& s, size_t) { return s.max_force; }, "largest force magnitude of any particle"},
+    {"max_von_mises_per_particle", "Pa", F::Real10, S::Peak, "metrics", kOne,
+     [](const Sample& s, size_t) { return s.max_von_mises; },
+     "largest von Mises stress of any particle (virial stress)"},
+    {"indenter_energy", "J", F::Real10, S::Final, "energy", kOne,
+     [](const Sample& s, size_t) { return s.energy.indenter; }, "potential energy of the indenters"},
+    {"indenter_fx", "N", F::Real10, S::No, "metrics", kOne,
+     [](const Sample& s, size_t) { return s.indenter_force.x; }, "force of the body on all indenters, x"},
+    {"indenter_fy", "N", F::Real10, S::No, "metrics", kOne,
+     [](const Sample& s, size_t) { return s.indenter_force.y; }, "the same, y"},
+    {"indenter_fz", "N", F::Real10, S::No, "metrics", kOne,
+     [](const Sample& s, size_t) { return s.indenter_force.z; }, "the same, z"},
+    {"dissipated_energy", "J", F::Real10, S::Final, "energy", kOne,
+     [](const Sample& s, size_t) { return s.energy.dissipated; },
+     "damping and friction losses of the grain contacts"},
+    {"broken_bonds_{}", "-", F::Count, S::Final, "metrics", Fam::PerInterface,
+     [](const Sample& s, size_t k) { return double(s.interface_broken[k]); },
+     "broken directed bonds joining the interface's two materials"},
+    {"delaminated_area_{}", "m^2", F::Real10, S::Final, "metrics", Fam::PerInterface,
+     [](const Sample& s, size_t k) { return s.interface_area[k]; },
+     "`broken_bonds_<interface>` / (2 n_A), n_A the bonds crossing a unit area of a lattice plane (docs/model.md)"},
+    {"damage_layer_{}", "-", F::Real10, S::Final, "metrics", Fam::PerLayer,
+     [](const Sample& s, size_t k) { return s.layer_damage[k]; }, "mean damage (Eq. 7) of the layer's particles"},
+};
+
+}  // namespace
+
+const std::vector<ColumnSpec>& column_specs() { return kColumns; }
+
+std::string Column::text(double v) const {
+  switch (spec->format) {
+    case F::Count: return fmt::format("{}", static_cast<long long>(v));
+    case F::Real6: return fmt::format("{:.6g}", v);
+    case F::Real10: break;
+  }
+  return fmt::format("{:.10g}", v);
+}
+
+nlohmann::ordered_json Column::json(double v) const {
+  if (spec->format == F::Count) return static_cast<uint64_t>(v);
+  return v;
+}
+
+std::vector<Column> expand_columns(const BodyGroups& g) {
+  std::vector<Column> out;
+  for (const auto& c : column_specs()) {
+    if (c.family == kOne) {
+      out.push_back({c.name, &c, 0});
+      continue;
+    }
+    const auto& members = c.family == Fam::PerInterface ? g.interface_names : g.layer_names;
+    for (size_t k = 0; k < members.size(); ++k) out.push_back({fmt::format(fmt::runtime(c.name), members[k]), &c, k});
+  }
+  return out;
+}
+
+std::string columns_markdown() {
+  std::string s =
+      "# Outputs: the time-series columns\n\n"
+      "Generated by `pdlee columns` from the column table in `src/pdlee/solver/observers/columns.cpp`; "
+      "`tests/cli/test_schema_doc.py` checks that this page is current.\n\n"
+      "Each row of `timeseries.csv` holds these columns, in this order. A row is written every 1/100 of "
+      "`time.end` (at most every 5 steps), every 20 steps while a grain is in contact, at the last step, "
+      "or every `output.timeseries_interval` steps when that is set. The third column says which value "
+      "`summary.json` keeps under the same name: the last row's, or the largest of all rows.\n\n"
+      "`<interface>` stands for each pair of different materials that some bond joins, "
+      "`<a>_<b>` in the order of `materials` (`gelcoat_csm`); `<layer>` for each name in `target.layers`. "
+      "These families come after the other columns.\n\n"
+      "| column | unit | summary.json | description |\n|---|---|---|---|\n";
+  for (const auto& c : column_specs()) {
+    std::string name = c.name;
+    if (const auto p = name.find("{}"); p != std::string::npos)
+      name.replace(p, 2, c.family == Fam::PerInterface ? "<interface>" : "<layer>");
+    const std::string where = c.summary == S::No ? "" : fmt::format("`{}.{}` ({})", c.section, name,
+                                                                    c.summary == S::Final ? "last row" : "largest row");
+    s += fmt::format("| `{}` | {} | {} | {} |\n", name, c.unit, where, c.description);
+  }
+  return s;
+}
+
+}  // namespace pdlee

@@ -1,0 +1,94 @@
+// The console: the opening line (body, grains, time step), the progress bar or lines, and at the
+// end the outcome and every file written.
+#include <fmt/format.h>
+#include <omp.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <optional>
+
+#include "pdlee/solver/observers/observer.hpp"
+
+namespace pdlee {
+
+namespace {
+
+class Progress {
+ public:
+  Progress(RunOptions::Progress mode, bool quiet, double t_end) : t_end_(t_end), start_(Clock::now()), last_(start_) {
+    if (quiet) mode = RunOptions::Progress::None;
+    if (mode == RunOptions::Progress::Auto)
+      mode = isatty(STDERR_FILENO) ? RunOptions::Progress::Bar : RunOptions::Progress::Lines;
+    mode_ = mode;
+  }
+  // Progress in simulated time: with spheres the step adapts, so the number of steps is not known.
+  void update(long step, double t, bool force = false) {
+    if (mode_ == RunOptions::Progress::None) return;
+    auto now = Clock::now();
+    double since = std::chrono::duration<double>(now - last_).count();
+    double el = std::chrono::duration<double>(now - start_).count();
+    if (!force && since < (mode_ == RunOptions::Progress::Bar ? 0.2 : 10.0)) return;
+    last_ = now;
+    double frac = t_end_ > 0 ? std::min(1.0, t / t_end_) : 1.0;
+    double sps = el > 0 ? step / el : 0.0;
+    double eta = frac > 0 ? el * (1 - frac) / frac : 0.0;
+    if (mode_ == RunOptions::Progress::Bar) {
+      int w = 30, fill = static_cast<int>(frac * w);
+      fmt::print(stderr, "\r[{}{}] {:5.1f}%  t = {:.4g} s  step {}  {:.0f} steps/s  ETA {:.0f} s ",
+                 std::string(fill, '#'), std::string(w - fill, '.'), 100 * frac, t, step, sps, eta);
+      if (frac >= 1) fmt::print(stderr, "\n");
+    } else {
+      fmt::print(stderr, "progress: {:5.1f}%  t = {:.4g} s  step {}  {:.0f} steps/s  ETA {:.0f} s\n", 100 * frac, t,
+                 step, sps, eta);
+    }
+    std::fflush(stderr);
+  }
+  void finish_line() {
+    if (mode_ == RunOptions::Progress::Bar) fmt::print(stderr, "\n");
+  }
+
+ private:
+  RunOptions::Progress mode_;
+  double t_end_;
+  Clock::time_point start_, last_;
+};
+
+class Console : public Observer {
+ public:
+  void start(Run& run) override {
+    progress_.emplace(run.opt.progress, run.opt.quiet, run.sc.time.end);
+    if (run.opt.quiet) return;
+    const PdBody& b = run.sim.body();
+    const TimeStepInfo& ts = run.start_step;
+    const size_t ns = run.sim.system().spheres.size();
+    const std::string steps = run.sim.adaptive() ? fmt::format("step adapts (time.adaptive: {})",
+                                                               run.sc.time.contact_aware ? "contact_aware" : "paper")
+                                                 : fmt::format("{} steps", ts.steps);
+    fmt::print("pdlee: {} particles, {} directed bonds, {} {} dt = {:.4g} s ({}; stable {:.4g} s), {}\n", b.n,
+               b.bonds(), ns, ns == 1 ? "sphere," : "spheres,", ts.dt, ts.rule, ts.stable, steps);
+  }
+  void step(Run& run) override { progress_->update(run.step(), run.sim.system().time, run.last_step); }
+  void finish(Run& run) override {
+    if (run.status == "interrupted") progress_->finish_line();
+    if (run.opt.quiet) return;
+    const Sample& s = run.sampler.last_row();
+    fmt::print(
+        "pdlee: {} at t = {:.4g} s after {} steps; {} broken bonds, {} damaged particles, mass removed {:.4g} kg\n",
+        run.status, run.sim.system().time, run.step(), s.broken_bonds, s.damaged_particles, s.mass_removed);
+    fmt::print("pdlee: loop {:.2f} s, {:.3g} ns per directed bond-step, {} thread(s)\n", run.loop_s,
+               run.ns_per_bond_step(), omp_get_max_threads());
+    for (const auto& f : run.files)
+      fmt::print("pdlee: {:<9} {}{}\n", f.label, f.path, f.note.empty() ? "" : " " + f.note);
+  }
+
+ private:
+  std::optional<Progress> progress_;
+};
+
+}  // namespace
+
+std::unique_ptr<Observer> make_console_observer() { return std::make_unique<Console>(); }
+
+}  // namespace pdlee

@@ -1,0 +1,89 @@
+#pragma once
+// The run's observers: what run_scenario's loop calls to write the outputs. Each observer is one
+// file of this folder (time series, snapshots, pictures, impactor log, state file, summary,
+// console); they read the simulation and never change it, so adding one cannot change the physics.
+#include <chrono>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "pdlee/analysis/metrics.hpp"
+#include "pdlee/solver/observers/columns.hpp"
+#include "pdlee/solver/run.hpp"
+#include "pdlee/solver/simulation.hpp"
+
+namespace pdlee {
+
+using Clock = std::chrono::steady_clock;
+
+// The per-particle fields and the time-series sample of the current step, each computed at most
+// once per step, whichever observer asks first (the fields are a pass over all bonds).
+class Sampler {
+ public:
+  Sampler(const Simulation& sim, double damage_threshold);
+  const Fields& fields();
+  const Sample& take_row();  // a time-series row of the current step (after fields())
+  [[nodiscard]] const Sample& last_row() const { return last_; }
+  [[nodiscard]] const BodyGroups& groups() const { return groups_; }
+
+ private:
+  const Simulation& sim_;
+  double threshold_;
+  BodyGroups groups_;
+  Fields fields_;
+  Sample last_;
+  long fields_step_ = -1;
+};
+
+struct OutputFile {
+  std::string label, path, note;  // as the console lists it: "series", "DIR/timeseries.csv", ""
+};
+
+// What the observers share: the simulation, the sampler, the columns, the run's state and the
+// files written so far.
+struct Run {
+  Run(const Scenario& scenario, const RunOptions& options);
+  const Scenario& sc;
+  const RunOptions& opt;
+  const std::string dir;
+  const Clock::time_point started;  // before the build
+  Simulation sim;
+  const TimeStepInfo start_step;  // as chosen for the first step (sim.time_step() follows the run)
+  const double build_s;
+  double loop_s = 0;  // in Simulation::step
+  Sampler sampler;
+  const std::vector<Column> columns;  // of the time series, for this body's interfaces and layers
+  std::string status = "running";     // then completed, interrupted, numerical_failure
+  bool last_step = false, stop = false, failed = false;  // of the step just taken; failed: a row is not finite
+  std::vector<OutputFile> files;
+
+  [[nodiscard]] long step() const { return sim.system().step; }
+  [[nodiscard]] double ns_per_bond_step() const;
+  // dir/name, created on first use (no empty folders for outputs that were not asked for)
+  std::string subdir(const std::string& name) const;
+};
+
+// start: before the first step (the initial row follows); step: after every step, once the row
+// (if any) is taken; row: at each time-series row; finish: after the last step, in list order;
+// summarize: its part of summary.json (the summary observer asks every observer).
+class Observer {
+ public:
+  virtual ~Observer() = default;
+  virtual void start(Run&) {}
+  virtual void step(Run&) {}
+  virtual void row(Run&) {}
+  virtual void finish(Run&) {}
+  virtual void summarize(const Run&, nlohmann::ordered_json&) const {}
+};
+using Observers = std::vector<std::unique_ptr<Observer>>;
+
+std::unique_ptr<Observer> make_timeseries_observer();
+std::unique_ptr<Observer> make_snapshot_observer();
+std::unique_ptr<Observer> make_image_observer();
+std::unique_ptr<Observer> make_impactor_observer();
+std::unique_ptr<Observer> make_state_file_observer();
+std::unique_ptr<Observer> make_summary_observer(const Observers& all);
+std::unique_ptr<Observer> make_console_observer();
+
+}  // namespace pdlee

@@ -1,0 +1,52 @@
+// ParaView output: snapshots/step_NNNNNNNN.vtu at the start, every output.interval steps and at the
+// end, listed in run.pvd.
+#include <fmt/format.h>
+
+#include <optional>
+
+#include "pdlee/io/vtu.hpp"
+#include "pdlee/solver/observers/observer.hpp"
+
+namespace pdlee {
+
+namespace {
+
+class Snapshots : public Observer {
+ public:
+  void start(Run& run) override { write(run); }
+  void step(Run& run) override {
+    const long every = run.sc.output.interval;
+    if (every > 0 && run.step() % every == 0 && !run.last_step && !run.failed) write(run);
+  }
+  void finish(Run& run) override {
+    if (!run.failed) write(run);  // the final state (skipped if it holds NaN: the last good one stays)
+    if (count_) run.files.push_back({"ParaView", run.dir + "/run.pvd", fmt::format("({} snapshots)", count_)});
+  }
+  void summarize(const Run&, nlohmann::ordered_json& j) const override { j["outputs"]["snapshots"] = count_; }
+
+ private:
+  void write(Run& run) {
+    if (!run.sc.output.snapshots) return;
+    // Once per step: a run interrupted on a snapshot step would otherwise write the final
+    // snapshot again and list it twice in the .pvd.
+    if (run.step() == step_) return;
+    step_ = run.step();
+    if (!pvd_) {
+      run.subdir("snapshots");
+      pvd_.emplace(run.dir + "/run.pvd");
+    }
+    const std::string name = fmt::format("snapshots/step_{:08d}.vtu", step_);
+    write_vtu(run.dir + "/" + name, run.sim, run.sampler.fields());
+    pvd_->add(run.sim.system().time, name);
+    ++count_;
+  }
+  std::optional<PvdCollection> pvd_;
+  long step_ = -1;  // of the last snapshot written
+  int count_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<Observer> make_snapshot_observer() { return std::make_unique<Snapshots>(); }
+
+}  // namespace pdlee
