@@ -1,5 +1,6 @@
 #include "pdlee/analysis/metrics.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "pdlee/core/parallel.hpp"
@@ -20,19 +21,6 @@ void compute_fields(const Simulation& sim, Fields& f) {
   }
 }
 
-namespace {
-
-// Calls visit(i, k, partner material) for each directed bond k of a particle i with partners of
-// another material (mixed_family), broken or not when all, else only the broken ones.
-template <class Visit>
-void for_mixed_bonds(const PdBody& b, size_t i, bool all, Visit&& visit) {
-  if (b.mixed_family.empty() || !b.mixed_family[i]) return;
-  for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k)
-    if (all || (b.bond_code[k] & kBondBroken)) visit(b.material[b.partner(i, k)]);
-}
-
-}  // namespace
-
 BodyGroups body_groups(const PdBody& b) {
   BodyGroups g;
   const size_t nm = static_cast<size_t>(b.nmat);
@@ -41,7 +29,10 @@ BodyGroups body_groups(const PdBody& b) {
   {
     std::vector<char> mine(nm * nm, 0);
 #pragma omp for schedule(static) nowait
-    for (size_t i = 0; i < b.n; ++i) for_mixed_bonds(b, i, true, [&](uint8_t m) { mine[b.material[i] * nm + m] = 1; });
+    for (size_t i = 0; i < b.n; ++i)
+      if (!b.mixed_family.empty() && b.mixed_family[i])
+        for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k)
+          mine[b.material[i] * nm + b.material[b.partner(i, k)]] = 1;
 #pragma omp critical
     for (size_t p = 0; p < nm * nm; ++p) joined[p] |= mine[p];
   }
@@ -73,24 +64,33 @@ std::vector<size_t> particles_per_material(const PdBody& b) {
 }
 
 BrokenBonds count_broken_bonds(const PdBody& b, const BodyGroups& g) {
+  // The bond codes in blocks, counted by one vector loop like broken_bond_count; only a block that
+  // holds a broken bond (rare but in a fragmented body) finds its particles and their materials.
+  constexpr size_t kBlock = 256;
   BrokenBonds r;
-  const size_t ni = g.interface_names.size(), nm = static_cast<size_t>(b.nmat);
+  const size_t ni = g.interface_names.size(), nm = static_cast<size_t>(b.nmat), nb = b.bonds();
   r.per_interface.assign(ni, 0);
   const uint16_t* code = b.bond_code.data();
+  const uint32_t* offset = b.bond_offset.data();
   uint64_t total = 0;
 #pragma omp parallel reduction(+ : total)
   {
     std::vector<uint64_t> mine(ni, 0);
 #pragma omp for schedule(static) nowait
-    for (size_t i = 0; i < b.n; ++i) {
+    for (size_t k0 = 0; k0 < nb; k0 += kBlock) {
+      const size_t k1 = std::min(nb, k0 + kBlock);
       uint32_t c = 0;
-      for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k) c += code[k] >> 15;  // the kBondBroken bit
+      for (size_t k = k0; k < k1; ++k) c += code[k] >> 15;  // the kBondBroken bit
       total += c;
-      if (c == 0 || ni == 0) continue;
-      const int* of = g.interface_of.data() + b.material[i] * nm;
-      for_mixed_bonds(b, i, false, [&](uint8_t m) {
-        if (of[m] >= 0) ++mine[of[m]];
-      });
+      if (c == 0 || ni == 0 || b.mixed_family.empty()) continue;
+      size_t i = static_cast<size_t>(std::upper_bound(offset, offset + b.n + 1, k0) - offset) - 1;  // k0's row
+      for (size_t k = k0; k < k1; ++k) {
+        if (!(code[k] & kBondBroken)) continue;
+        while (offset[i + 1] <= k) ++i;
+        if (!b.mixed_family[i]) continue;
+        const int f = g.interface_of[b.material[i] * nm + b.material[b.partner(i, k)]];
+        if (f >= 0) ++mine[f];
+      }
     }
 #pragma omp critical
     for (size_t f = 0; f < ni; ++f) r.per_interface[f] += mine[f];

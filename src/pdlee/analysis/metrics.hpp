@@ -33,8 +33,8 @@ struct BrokenBonds {
   uint64_t total = 0;                   // directed bonds, each bond counted from both ends
   std::vector<uint64_t> per_interface;  // the same for the bonds joining each interface's two materials
 };
-// One pass over the bond rows; only the rows of particles with partners of another material look
-// at partners (integer counts: the same for any number of threads).
+// One pass over the bond codes; only blocks of codes that hold a broken bond look up particles and
+// partners (integer counts: the same for any number of threads).
 BrokenBonds count_broken_bonds(const PdBody& b, const BodyGroups& g);
 // The delaminated area of an interface with that many broken directed bonds: the area of a plane
 // interface normal to a lattice axis whose crossing bonds are all broken (N / (2 n_A)).
