@@ -39,8 +39,20 @@ std::vector<double> deterministic_group_sums(size_t n, size_t ngroups, G&& group
   const size_t nb = (n + kSumBlock - 1) / kSumBlock;
   std::vector<double> part(nb * ngroups, 0.0), total(ngroups, 0.0);
   for_each_sum_block(n, [&](size_t b, size_t first, size_t end) {
+    // a run of one group is summed in a register (particles of a layer come in runs)
     double* s = part.data() + b * ngroups;
-    for (size_t i = first; i < end; ++i) s[group(i)] += term(i);
+    size_t cur = group(first);
+    double run = 0;
+    for (size_t i = first; i < end; ++i) {
+      const size_t g = group(i);
+      if (g != cur) {
+        s[cur] += run;
+        run = 0;
+        cur = g;
+      }
+      run += term(i);
+    }
+    s[cur] += run;
   });
   for (size_t b = 0; b < nb; ++b)
     for (size_t g = 0; g < ngroups; ++g) total[g] += part[b * ngroups + g];
