@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
       PdBody b = build_body(sc);
       TimeStepInfo ts = choose_time_step(sc, stable_time_step(b));
       fmt::print("{}: valid scenario '{}'\n", file, sc.name);
-      std::cout << derived_yaml(sc, b, ts);
+      std::cout << derived_yaml(sc, b, ts, false);
       return 0;
     }
     install_interrupt_handler();

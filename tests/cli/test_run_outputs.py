@@ -109,8 +109,8 @@ def check_summary(s, label):
     check(sum(ppm.values()) == n, f"{label}: particles == sum of particles_per_material", f"{sum(ppm.values())} vs {n}")
     d = s["derived"]
     check(is_num(d["dt_stable"]) and d["dt_stable"] > 0, f"{label}: derived.dt_stable > 0", d["dt_stable"])
-    check(is_num(d["dt_initial"]) and 0 < d["dt_initial"] <= d["dt_stable"], f"{label}: 0 < derived.dt_initial <= dt_stable",
-          f"{d['dt_initial']} vs {d['dt_stable']}")
+    check(is_num(d["dt_initial"]) and 0 < d["dt_initial"] <= d["dt_stable"],
+          f"{label}: 0 < derived.dt_initial <= dt_stable", f"{d['dt_initial']} vs {d['dt_stable']}")
     # a fixed step: every step is dt_initial but the last, shortened to end at time.end (by rounding only)
     for k in ["dt_min", "dt_max", "dt_last"]:
         check(math.isclose(d[k], d["dt_initial"], rel_tol=1e-9), f"{label}: fixed step: derived.{k} == dt_initial",
@@ -127,7 +127,8 @@ def check_summary(s, label):
     for pair in ["gelcoat/csm", "csm/glass_epoxy"]:
         check(pair in d["interfaces"], f"{label}: derived.interfaces has {pair}", list(d["interfaces"]))
     m = s["metrics"]
-    check(is_num(m["mass_removed"]) and m["mass_removed"] >= 0, f"{label}: metrics.mass_removed >= 0", m["mass_removed"])
+    check(is_num(m["mass_removed"]) and m["mass_removed"] >= 0, f"{label}: metrics.mass_removed >= 0",
+          m["mass_removed"])
     check(is_num(m["mean_displacement"]) and m["mean_displacement"] > 0, f"{label}: metrics.mean_displacement > 0",
           m["mean_displacement"])
     check(is_num(m["max_force_per_particle"]) and m["max_force_per_particle"] > 0,
@@ -265,7 +266,8 @@ def check_vtus(out, entries, s, label, ts=None):
     thr = m["damage_threshold"]
     ml = float(a["mass"][a["damage"] > thr].sum())
     check(math.isclose(ml, m["mass_removed"], rel_tol=1e-9, abs_tol=1e-15),
-          f"{label}: last snapshot mass with damage > threshold == metrics.mass_removed", f"{ml} vs {m['mass_removed']}")
+          f"{label}: last snapshot mass with damage > threshold == metrics.mass_removed",
+          f"{ml} vs {m['mass_removed']}")
     md = float(np.linalg.norm(a["displacement"], axis=1).mean())
     check(math.isclose(md, m["mean_displacement"], rel_tol=1e-9),
           f"{label}: last snapshot mean |u| == metrics.mean_displacement", f"{md} vs {m['mean_displacement']}")

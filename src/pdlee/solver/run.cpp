@@ -86,13 +86,13 @@ void write_resolved(Run& run) {
   const std::string path = run.dir + "/resolved.yaml";
   write_text_atomic(path, "# Scenario as run by pdlee " + std::string(kVersion) +
                               ": every default filled in, SI units.\n" + run.sc.resolved_yaml + "\n" +
-                              derived_yaml(run.sc, run.sim.body(), run.start_step));
+                              derived_yaml(run.sc, run.sim.body(), run.start_step, true));
   run.files.push_back({"resolved", path, "(runs again as is)"});
 }
 
 }  // namespace
 
-std::string derived_yaml(const Scenario& sc, const PdBody& b, const TimeStepInfo& ts) {
+std::string derived_yaml(const Scenario& sc, const PdBody& b, const TimeStepInfo& ts, bool started) {
   YAML::Emitter e;
   e << YAML::BeginMap << YAML::Key << "derived" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "particles" << YAML::Value << b.n;
@@ -103,10 +103,12 @@ std::string derived_yaml(const Scenario& sc, const PdBody& b, const TimeStepInfo
   e << YAML::Key << "lattice_isotropic_ratio" << YAML::Value << num(b.sums.isotropic_ratio);
   e << YAML::Key << "lattice_uniaxial_ratio" << YAML::Value << num(b.sums.uniaxial_ratio);
   e << YAML::Key << "dt_stable" << YAML::Value << num(ts.stable);
-  e << YAML::Key << "dt_initial" << YAML::Value << num(ts.dt);
-  e << YAML::Key << "dt_initial_rule" << YAML::Value << ts.rule;
+  const bool adapts = time_step_adapts(sc);
+  const std::string dt = adapts && !started ? "dt_base" : "dt_initial";
+  e << YAML::Key << dt << YAML::Value << num(ts.dt);
+  e << YAML::Key << dt + "_rule" << YAML::Value << ts.rule;
   // with grains the step adapts as the run goes (summary.json has what it did)
-  if (time_step_adapts(sc))
+  if (adapts)
     e << YAML::Key << "dt_adapts" << YAML::Value << true;
   else
     e << YAML::Key << "steps_planned" << YAML::Value << ts.steps;

@@ -28,7 +28,9 @@ void install_interrupt_handler();
 
 RunResult run_scenario(const Scenario& sc, const RunOptions& opt);
 
-// Derived values as YAML text (appended to resolved.yaml and printed by `pdlee check`).
-std::string derived_yaml(const Scenario& sc, const struct PdBody& b, const struct TimeStepInfo& ts);
+// Derived values as YAML text (appended to resolved.yaml and printed by `pdlee check`). ts: the
+// run's first step (started), or choose_time_step's, which an adapting step changes before the
+// first step (the grains' contact limit, contact_aware's free-flight step): then dt_base.
+std::string derived_yaml(const Scenario& sc, const struct PdBody& b, const struct TimeStepInfo& ts, bool started);
 
 }  // namespace pdlee
