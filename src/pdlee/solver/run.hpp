@@ -1,6 +1,6 @@
 #pragma once
-// Runs a scenario end to end: build, time loop, observers (time series, snapshots, images,
-// summary), progress display and Ctrl-C handling.
+// Runs a scenario end to end: build, the time loop and its observers (solver/observers/: time
+// series, snapshots, pictures, impactor log, summary, console), Ctrl-C handling.
 #include <atomic>
 #include <string>
 
@@ -28,7 +28,9 @@ void install_interrupt_handler();
 
 RunResult run_scenario(const Scenario& sc, const RunOptions& opt);
 
-// Derived values as YAML text (appended to resolved.yaml and printed by `pdlee check`).
-std::string derived_yaml(const Scenario& sc, const struct PdBody& b, const struct TimeStepInfo& ts);
+// Derived values as YAML text (appended to resolved.yaml and printed by `pdlee check`). ts: the
+// run's first step (started), or choose_time_step's, which an adapting step changes before the
+// first step (the grains' contact limit, contact_aware's free-flight step): then dt_base.
+std::string derived_yaml(const Scenario& sc, const struct PdBody& b, const struct TimeStepInfo& ts, bool started);
 
 }  // namespace pdlee
