@@ -1,0 +1,386 @@
+#!/usr/bin/python3
+"""Mutation audit: does the test suite catch one-line defects on the paths a refactor touches?
+
+usage: tools/mutation_audit.py [--list] [--only ID[,ID...]] [--keep-going] [--jobs N]
+                               [--scratch DIR] [--report PATH] [--test-timeout S]
+
+Each mutation below (MUTATIONS) is a real one-line defect that compiles: a file, an exact text
+that must occur there exactly once, its replacement, and one line saying what defect it models.
+For each selected mutation the audit
+
+  1. copies the tracked and the untracked, not ignored files of this checkout (what
+     `git ls-files --cached --others --exclude-standard` lists) into SCRATCH/src, leaving files
+     whose content is unchanged alone, so that one persistent build folder, SCRATCH/build,
+     rebuilds only what a mutation touches;
+  2. applies the mutation there (never in this checkout, which is only read);
+  3. builds (cmake --build, Release, no benchmarks, warnings not errors: a defect that only
+     leaves a parameter unused must not count as caught) and runs the whole ctest suite (ctest -j N);
+  4. records `caught` (the build or some test fails: the failing tests are named) or `survived`,
+     and restores the file (its new time stamp makes the next build recompile it).
+
+A mutation whose text is not found, or found more than once, is `not applicable` and counts as a
+failure of the list: the code moved, so update the entry (each entry stands alone; `within`
+narrows the search to the text after a given anchor, e.g. one function's signature). Before the
+mutations the unmutated tree is built and tested: the audit stops (exit 2) if that fails.
+
+By default ctest stops at the first failing test (--stop-on-failure), which is enough to call a
+mutation caught; --keep-going runs the whole suite for every mutation and names every test that
+catches it (what the table in docs/validation.md shows). Every selected mutation is always tried.
+
+Prints a table, writes a JSON report (default SCRATCH/report.json) and exits 0 when every mutation
+was caught, 1 when any survived or was not applicable, 2 when the baseline fails.
+
+Time: the first run builds the tree from scratch (about 3 minutes on 2 cores); each mutation then
+costs its rebuild (seconds for one .cpp, a minute or two for a header many files include) plus the
+suite (about 45 s with -j2, less when it stops at the first failure). The whole list with
+--keep-going takes about 45 minutes on this 2-core machine. Only python3's standard library.
+"""
+import argparse
+import dataclasses
+import datetime
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+@dataclasses.dataclass
+class Mutation:
+    id: str
+    file: str      # relative to the repository root
+    find: str      # exact text (any white space matches any), once in the file (after `within`, when given)
+    replace: str
+    defect: str    # the defect it models, one line
+    within: str = ""  # optional anchor (must occur once); the search starts there
+
+
+# One entry per mutation. When a refactor moves the code, update `find` (and `within`) to the new
+# text of the same place; keep the defect the same. The first group is what the earlier audit
+# found surviving (issue 14); the second, plausible defects on the same paths.
+MUTATIONS = [
+    # --- Eq. 6: the compressive yield stretch s_yc (pd.compression: capped) -----------------------
+    Mutation("interface-yield-min", "src/pdlee/pd/build.cpp",
+             "std::max(pa.yield_stretch, pc.yield_stretch)",
+             "std::min(pa.yield_stretch, pc.yield_stretch)",
+             "an interface bond yields at the stronger side's s_yc, not the weaker side's"),
+    Mutation("tile-forces-lane-yield", "src/pdlee/pd/bond_tiles.cpp",
+             "if constexpr (R == Rule::Capped) ys = _mm512_mask_i32gather_pd(zero, m, pi, c.pys, 8);",
+             "if constexpr (R == Rule::Capped) ys = cys;",
+             "tiled force kernel: lanes of different material pairs use the tile's own s_yc"),
+    Mutation("tile-forces-pair-yield", "src/pdlee/pd/bond_tiles.cpp",
+             "sc = _mm512_set1_pd(c.psc[pair]); ys = _mm512_set1_pd(c.pys[pair]);",
+             "sc = _mm512_set1_pd(c.psc[pair]);\n      ys = _mm512_set1_pd(c.pys[p0]);",
+             "tiled force kernel: an entry joining two other materials takes the tile's own s_yc"),
+    Mutation("tile-observe-lane-yield", "src/pdlee/pd/bond_tiles.cpp",
+             "if constexpr (Capped) ys = _mm512_mask_i32gather_pd(zero, m, pi, c.pys, 8);",
+             "if constexpr (Capped) ys = cys;",
+             "tiled observers: lanes of different material pairs use the tile's own s_yc"),
+    Mutation("tile-observe-pair-yield", "src/pdlee/pd/bond_tiles.cpp",
+             "ys = _mm512_set1_pd(c.pys[pair]);",
+             "ys = _mm512_set1_pd(c.pys[p0]);",
+             "tiled observers: an entry joining two other materials takes the tile's own s_yc",
+             within="void tile_observe("),
+    Mutation("rows-mixed-yield", "src/pdlee/pd/kernels.cpp",
+             "Multi ? pys[mat[j]] : ys0",
+             "ys0",
+             "row kernel: a particle near an interface caps every bond at its row's first s_yc"),
+    Mutation("capped-energy-plateau", "src/pdlee/pd/pmb_bond.hpp",
+             "p.c * y * (s - y)",
+             "p.c * y * (y - s)",
+             "PmbBond::capped_energy: the plateau's energy decreases as the bond is crushed further"),
+    Mutation("tile-observe-plateau-energy", "src/pdlee/pd/bond_tiles.cpp",
+             "_mm512_mul_pd(ys, _mm512_fmadd_pd(half, ys, _mm512_sub_pd(s, ys)))",
+             "_mm512_mul_pd(ys, _mm512_fmadd_pd(half, ys, _mm512_sub_pd(ys, s)))",
+             "tiled observers: the energy booked below s_yc has the wrong sign of (s - s_yc)"),
+    # --- DEM ----------------------------------------------------------------------------------------
+    Mutation("hertz-energy-4-15", "src/pdlee/dem/hertz_normal.hpp",
+             "8.0 / 15.0 * Estar",
+             "4.0 / 15.0 * Estar",
+             "HertzNormal::energy: half the stored energy (8/15 -> 4/15)"),
+    Mutation("sphere-pd-mass-sphere", "src/pdlee/dem/pd_contact.cpp",
+             "s.mass * pd_mass / (s.mass + pd_mass) : s.mass",
+             "s.mass : s.mass",
+             "sphere-PD damping uses m_s instead of the pair mass m_s m_p / (m_s + m_p)"),
+    # --- time step, metrics, mass -------------------------------------------------------------------
+    Mutation("stable-step-bond-factor", "src/pdlee/pd/kernels.cpp",
+             "row[b.material[j]].c * b.bond_factor(q) * b.volume[i]",
+             "row[b.material[j]].c * b.volume[i]",
+             "stable_time_step ignores the per-bond factors (surface correction, partial volume)"),
+    Mutation("mass-loss-threshold-ge", "src/pdlee/analysis/metrics.cpp",
+             "f.damage[i] > threshold",
+             "f.damage[i] >= threshold",
+             "mass loss counts particles whose damage equals the threshold"),
+    Mutation("mass-sphere-pi-6", "src/pdlee/pd/build.cpp",
+             "std::numbers::pi / 6.0 : 1.0",
+             "1.0 : 1.0",
+             "pd.mass: sphere gives the cell mass rho dx^3 instead of rho pi/6 dx^3"),
+
+    # --- plausible others on the same paths ---------------------------------------------------------
+    Mutation("tile-force-coefficient", "src/pdlee/pd/bond_tiles.cpp",
+             "tab[p] = b.pair[p].c * V2; tab[np + p] = b.pair[p].critical_stretch;",
+             "tab[p] = 0.5 * b.pair[p].c * V2;\n    tab[np + p] = b.pair[p].critical_stretch;",
+             "Eq. 2 in the tiled kernel: half the bond force coefficient c V^2"),
+    Mutation("tile-force-bond-factor", "src/pdlee/pd/bond_tiles.cpp",
+             "_mm512_mul_pd(cvv, _mm512_mul_pd(sf, w))",
+             "_mm512_mul_pd(cvv, sf)",
+             "Eq. 2 in the tiled kernel: the per-bond factor (partial volume, surface correction) dropped"),
+    Mutation("eq5-constant", "src/pdlee/pd/constants.hpp",
+             "10.0 * Gc",
+             "5.0 * Gc",
+             "Eq. 5: s_c = sqrt(5 G_c / (pi c delta^5)) instead of 10 G_c"),
+    Mutation("tile-released-energy", "src/pdlee/pd/bond_tiles.cpp",
+             "0.25 * c.pc[p] * sb * sb",
+             "0.5 * c.pc[p] * sb * sb",
+             "tiled kernel books 1/2 c s_c^2 at each end of a broken bond (twice the energy)"),
+    Mutation("rows-released-energy", "src/pdlee/pd/kernels.cpp",
+             "0.25 * p.c * p.critical_stretch * p.critical_stretch",
+             "0.5 * p.c * p.critical_stretch * p.critical_stretch",
+             "row kernel books 1/2 c s_c^2 at each end of a broken bond (twice the energy)"),
+    Mutation("rows-break-at-critical", "src/pdlee/pd/kernels.cpp",
+             "const bool breaks = s > scrit;",
+             "const bool breaks = s >= scrit;",
+             "row kernel: a bond exactly at s_c stops acting (mu = 1 until s exceeds s_c)"),
+    Mutation("tile-repulsion-sign", "src/pdlee/pd/bond_tiles.cpp",
+             "_mm512_mul_pd(_mm512_mul_pd(k, _mm512_sub_pd(d0, r)), y)",
+             "_mm512_mul_pd(_mm512_mul_pd(k, _mm512_sub_pd(r, d0)), y)",
+             "crushed bonded pairs attract, k (r - d0), in the tiled kernel"),
+    Mutation("list-repulsion-factor", "src/pdlee/pd/contact.cpp",
+             "const double fm = -stiffness(b, i, j) * (d0 - r) / r;",
+             "const double fm = -2.0 * stiffness(b, i, j) * (d0 - r) / r;",
+             "short-range contact list: twice the repulsion stiffness k"),
+    Mutation("tile-damage-weight", "src/pdlee/pd/bond_tiles.cpp",
+             "load_j(m, c.vol, en, idx)};",
+             "_mm512_set1_pd(1.0)};",
+             "Eq. 7 in the tiled observers: an intact partner counts 1, not its volume V_j"),
+    Mutation("mindlin-kt-4", "src/pdlee/dem/mindlin_tangential.hpp",
+             "return 8.0 * Gstar",
+             "return 4.0 * Gstar",
+             "Eq. 11: K_t = 4 G* a instead of 8 G* a"),
+    Mutation("coulomb-cap-2mu", "src/pdlee/dem/mindlin_tangential.hpp",
+             "mu * fn, dt, sliding",
+             "2.0 * mu * fn, dt, sliding",
+             "Eq. 12: the Coulomb cap at 2 mu F_n"),
+    Mutation("tangential-damping-dropped", "src/pdlee/dem/mindlin_tangential.hpp",
+             "HertzNormal::damping_coefficient(beta, kt, mstar)",
+             "0.0",
+             "Eq. 11: no tangential damping C_t"),
+    Mutation("normal-damping-stiffness", "src/pdlee/dem/hertz_normal.hpp",
+             "damping_coefficient(beta, 2.0 * Estar * std::sqrt(Rstar * delta), mstar)",
+             "damping_coefficient(beta, Estar * std::sqrt(Rstar * delta), mstar)",
+             "Eq. 10: the normal damping from S_n = E* a instead of 2 E* a"),
+    Mutation("nk-averaging-dropped", "src/pdlee/dem/pd_contact.cpp",
+             "1.0 / (per_sphere_average_ ? per_sphere[r.s] : per_particle[r.i])",
+             "1.0",
+             "Eq. 10-11: the 1/N_k averaging left out (every pair at full force)"),
+]
+
+
+def sh(cmd, cwd, log=None, timeout=None):
+    """Runs cmd; returns (exit code, output). Output also appended to log when given."""
+    try:
+        p = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout)
+        out, rc = p.stdout + p.stderr, p.returncode
+    except subprocess.TimeoutExpired as e:
+        out, rc = (e.stdout or b"").decode(errors="replace") + "\n[timed out]", 124
+    if log:
+        with open(log, "a") as f:
+            f.write(f"$ {' '.join(cmd)}\n{out}\n")
+    return rc, out
+
+
+def pattern(text):
+    """The regular expression of an exact text in which any run of white space matches any other."""
+    return re.compile(r"\s+".join(re.escape(t) for t in text.split()))
+
+
+def locate(text, m):
+    """(start, end) of m.find in text, or None and a 'not applicable' reason."""
+    start = 0
+    if m.within:
+        hits = [h.start() for h in pattern(m.within).finditer(text)]
+        if len(hits) != 1:
+            return None, f"not applicable: anchor {'not found' if not hits else f'ambiguous ({len(hits)} places)'}"
+        start = hits[0]
+    hits = list(pattern(m.find).finditer(text, start))
+    if len(hits) != 1:
+        return None, f"not applicable: pattern {'not found' if not hits else f'ambiguous ({len(hits)} places)'}"
+    return hits[0].span(), None
+
+
+def tree_files():
+    out = subprocess.run(["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"], cwd=REPO,
+                         capture_output=True, check=True).stdout
+    return sorted(f for f in out.decode().split("\0") if f and os.path.isfile(os.path.join(REPO, f)))
+
+
+def sync(src):
+    """Mirrors the checkout's files into src; unchanged files keep their time stamps. Returns count copied."""
+    files = tree_files()
+    keep = set(files)
+    copied = 0
+    for rel in files:
+        a, b = os.path.join(REPO, rel), os.path.join(src, rel)
+        with open(a, "rb") as f:
+            data = f.read()
+        if os.path.isfile(b):
+            with open(b, "rb") as f:
+                if f.read() == data:
+                    continue
+        os.makedirs(os.path.dirname(b), exist_ok=True)
+        with open(b, "wb") as f:  # (a fresh time stamp: newer than anything built from an older copy)
+            f.write(data)
+        shutil.copymode(a, b)
+        copied += 1
+    for root, _, names in os.walk(src):
+        for name in names:
+            rel = os.path.relpath(os.path.join(root, name), src)
+            if rel not in keep:
+                os.remove(os.path.join(root, name))
+    return copied
+
+
+def failing_tests(ctest_output):
+    """Names of the tests ctest lists as failed."""
+    names = []
+    tail = ctest_output.split("The following tests FAILED:")
+    if len(tail) > 1:
+        for line in tail[1].splitlines():
+            mt = re.match(r"\s*\d+\s+-\s+(\S+)", line)
+            if mt:
+                names.append(mt.group(1))
+    return names
+
+
+def build_and_test(scratch, jobs, keep_going, test_timeout, log):
+    """(build ok, tests ok, failing test names, build output tail)."""
+    src, build = os.path.join(scratch, "src"), os.path.join(scratch, "build")
+    if not os.path.isfile(os.path.join(build, "CMakeCache.txt")):
+        rc, out = sh(["cmake", "-S", src, "-B", build, "-DCMAKE_BUILD_TYPE=Release", "-DPDLEE_BUILD_BENCH=OFF",
+                      "-DPDLEE_WERROR=OFF"], scratch, log)
+        if rc != 0:
+            return False, False, [], out[-3000:]
+    rc, out = sh(["cmake", "--build", build, f"-j{jobs}"], scratch, log)
+    if rc != 0:
+        return False, False, [], out[-3000:]
+    cmd = ["ctest", f"-j{jobs}", "--timeout", str(test_timeout), "--output-on-failure"]
+    if not keep_going:
+        cmd.append("--stop-on-failure")
+    rc, out = sh(cmd, build, log)
+    if rc == 0:
+        return True, True, [], ""
+    names = failing_tests(out)
+    return True, False, names or ["(ctest failed: see the log)"], ""
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--list", action="store_true", help="list the mutations (and whether each applies) and exit")
+    ap.add_argument("--only", default="", help="comma-separated mutation ids")
+    ap.add_argument("--keep-going", action="store_true",
+                    help="run the whole suite per mutation, naming every catching test")
+    ap.add_argument("--jobs", type=int, default=2, help="build and ctest parallelism (default 2)")
+    ap.add_argument("--scratch", default="/tmp/pdlee_mutation",
+                    help="scratch folder: src/ copy, build/ (default %(default)s)")
+    ap.add_argument("--report", default="", help="JSON report path (default SCRATCH/report.json)")
+    ap.add_argument("--test-timeout", type=int, default=300, help="per-test timeout in seconds (default 300)")
+    args = ap.parse_args()
+
+    ids = [m.id for m in MUTATIONS]
+    assert len(set(ids)) == len(ids), "duplicate mutation ids"
+    selected = MUTATIONS
+    if args.only:
+        wanted = [w.strip() for w in args.only.split(",") if w.strip()]
+        unknown = [w for w in wanted if w not in ids]
+        if unknown:
+            sys.exit(f"unknown mutation id(s): {', '.join(unknown)} (see --list)")
+        selected = [m for m in MUTATIONS if m.id in wanted]
+
+    def applicability(m):
+        path = os.path.join(REPO, m.file)
+        if not os.path.isfile(path):
+            return "not applicable: file not found"
+        with open(path) as f:
+            return locate(f.read(), m)[1]
+
+    if args.list:
+        for m in selected:
+            why = applicability(m)
+            print(f"{m.id:30} {m.file:40} {why or 'applies'}\n{'':30} {m.defect}")
+        return 0
+
+    scratch = os.path.abspath(args.scratch)
+    if os.path.realpath(scratch).startswith(os.path.realpath(REPO) + os.sep):
+        sys.exit("the scratch folder must lie outside the checkout")
+    src = os.path.join(scratch, "src")
+    os.makedirs(src, exist_ok=True)
+    log = os.path.join(scratch, "audit.log")
+    open(log, "w").close()
+    report_path = args.report or os.path.join(scratch, "report.json")
+    t_start = time.monotonic()
+    head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=REPO, capture_output=True, text=True).stdout.strip()
+    status = subprocess.run(["git", "status", "--porcelain"], cwd=REPO, capture_output=True, text=True).stdout
+    dirty = bool(status.strip())
+
+    copied = sync(src)
+    print(f"scratch tree {src}: {copied} files updated; log {log}", flush=True)
+    t0 = time.monotonic()
+    ok_build, ok_tests, names, tail = build_and_test(scratch, args.jobs, True, args.test_timeout, log)
+    if not (ok_build and ok_tests):
+        print(f"baseline {'build' if not ok_build else 'tests'} failed: {', '.join(names)}\n{tail}", file=sys.stderr)
+        return 2
+    print(f"baseline: builds, every test passes ({time.monotonic() - t0:.0f} s)", flush=True)
+
+    results = []
+    for m in selected:
+        t0 = time.monotonic()
+        rec = {"id": m.id, "file": m.file, "defect": m.defect, "find": m.find, "replace": m.replace}
+        path = os.path.join(src, m.file)
+        with open(path) as f:
+            original = f.read()
+        pos, why = locate(original, m) if os.path.isfile(path) else (None, "not applicable: file not found")
+        if why:
+            rec.update(status="not applicable", detail=why, caught_by=[])
+        else:
+            try:
+                with open(path, "w") as f:
+                    f.write(original[:pos[0]] + m.replace + original[pos[1]:])
+                ok_build, ok_tests, names, tail = build_and_test(scratch, args.jobs, args.keep_going,
+                                                                 args.test_timeout, log)
+            finally:
+                with open(path, "w") as f:  # restored, with a new time stamp: the next build recompiles it
+                    f.write(original)
+            if not ok_build:
+                rec.update(status="caught", detail="the build fails", caught_by=["(build)"], build_output=tail)
+            elif not ok_tests:
+                rec.update(status="caught", detail=f"{len(names)} failing test(s)", caught_by=names)
+            else:
+                rec.update(status="survived", detail="every test passes", caught_by=[])
+        rec["seconds"] = round(time.monotonic() - t0, 1)
+        results.append(rec)
+        more = len(rec["caught_by"]) - 4
+        shown = ", ".join(rec["caught_by"][:4]) + (f" (+{more})" if more > 0 else "")
+        print(f"{m.id:30} {rec['status']:15} {rec['seconds']:6.0f} s  {shown or rec['detail']}", flush=True)
+
+    bad = [r for r in results if r["status"] != "caught"]
+    print(f"\n{'mutation':30} {'result':15} caught by")
+    for r in results:
+        print(f"{r['id']:30} {r['status']:15} {', '.join(r['caught_by']) or r['detail']}")
+    print(f"\n{len(results) - len(bad)} of {len(results)} caught; {len(bad)} survived or not applicable "
+          f"({time.monotonic() - t_start:.0f} s in all)")
+    report = {"date": datetime.datetime.now().isoformat(timespec="seconds"), "head": head, "dirty_tree": dirty,
+              "keep_going": args.keep_going, "jobs": args.jobs, "seconds": round(time.monotonic() - t_start, 1),
+              "caught": len(results) - len(bad), "total": len(results), "mutations": results}
+    os.makedirs(os.path.dirname(os.path.abspath(report_path)), exist_ok=True)
+    with open(report_path, "w") as f:
+        json.dump(report, f, indent=2)
+    print(f"report: {report_path}")
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
