@@ -2,6 +2,8 @@
 #include <fmt/format.h>
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "pdlee/pd/body.hpp"
 #include "pdlee/scenario/scenario.hpp"
@@ -19,9 +21,26 @@ interfaces:
   - {between: [csm, glass_epoxy], fracture_energy: 500 J/m^2}
 )";
 
-// A 2 mm sand grain and a gelcoat wall z = 0 (the PD target is one particle far away); impactor,
-// contact and time are the caller's (YAML flow maps).
-inline std::string grain_on_wall_yaml(const std::string& impactor, const std::string& contact, const std::string& time) {
+// The laminate's materials, each with its own compressive yield stretch s_yc (Eq. 6).
+inline std::string with_yield_stretches(double gelcoat, double csm, double glass_epoxy) {
+  std::string m = kLaminateMaterials;
+  for (const auto& [name, s] : {std::pair{"gelcoat", gelcoat}, {"csm", csm}, {"glass_epoxy", glass_epoxy}}) {
+    const std::string key = fmt::format("  {}: {{", name);
+    m.replace(m.find(key), key.size(), fmt::format("{}compressive_yield_stretch: {}, ", key, s));
+  }
+  return m;
+}
+
+// Where the PD target of grains_yaml sits: one gelcoat particle (1 mm lattice) at (c, c, c).
+constexpr double kLoneParticle = 1.0005;
+
+// 2 mm sand grains, a gelcoat wall z = 0 and a PD target of one free gelcoat particle at
+// kLoneParticle, far from the wall. Each grain is the rest of its flow map (position, velocity,
+// ...); contact and time are flow maps too; particle goes inside `target:` (indent two spaces).
+inline std::string grains_yaml(const std::vector<std::string>& grains, const std::string& contact,
+                               const std::string& time, const std::string& particle = "") {
+  std::string list;
+  for (const auto& g : grains) list += fmt::format("  - {{material: sand, diameter: 2 mm, {}}}\n", g);
   return fmt::format(R"(materials:
   sand: {{density: 2650, youngs_modulus: 90 GPa, poisson_ratio: 0.2}}
   gelcoat: {{density: 1400, youngs_modulus: 7 GPa, poisson_ratio: 0.33}}
@@ -29,13 +48,19 @@ target:
   shape: {{type: box, min: [1, 1, 1], max: [1.001, 1.001, 1.001]}}
   spacing: 1 mm
   material: gelcoat
+{}
 impactors:
-  - {{material: sand, diameter: 2 mm, {}}}
-walls:
+{}walls:
   - {{point: [0, 0, 0], normal: [0, 0, 1], material: gelcoat}}
 contact: {{{}}}
 time: {{{}}}
-)", impactor, contact, time);
+)", particle, list, contact, time);
+}
+
+// One 2 mm sand grain and the gelcoat wall z = 0 of grains_yaml (the PD particle is far away).
+inline std::string grain_on_wall_yaml(const std::string& impactor, const std::string& contact,
+                                      const std::string& time) {
+  return grains_yaml({impactor}, contact, time);
 }
 
 inline Scenario scenario(const std::string& yaml) { return load_scenario_text(yaml, "test.yaml"); }

@@ -6,10 +6,14 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "helpers.hpp"
 #include "pdlee/pd/contact.hpp"
@@ -19,18 +23,23 @@ namespace pdlee {
 namespace {
 
 // Three layers (3 mm gelcoat, 3 mm CSM, the rest glass/epoxy) in a box of nx x ny x nz cells of 1 mm.
-// top goes at the top level (pd: ...), target_extra inside `target:` (indent two spaces).
-std::string layered_box(const std::string& top = "", const std::string& target_extra = "", int nx = 11, int ny = 9, int nz = 10) {
+// top goes at the top level (pd: ...), target_extra inside `target:` (indent two spaces). The layers
+// are stacked along z, across the tiles' runs (each tile entry's lanes then join one material pair);
+// across_runs stacks them along x, the runs' axis, so that an entry's lanes join different pairs.
+std::string layered_box(const std::string& top = "", const std::string& target_extra = "", int nx = 11, int ny = 9,
+                        int nz = 10, const std::string& materials = test::kLaminateMaterials,
+                        bool across_runs = false) {
   return fmt::format(R"({}
 target:
-  shape: {{type: box, min: [0, 0, 0], max: [{} mm, {} mm, {} mm]}}
+  shape: {{type: {}, min: [0, 0, 0], max: [{} mm, {} mm, {} mm]}}
   spacing: 1 mm
   horizon: 3.0001 mm
   layers: [{{material: gelcoat, thickness: 3 mm}}, {{material: csm, thickness: 3 mm}}, {{material: glass_epoxy, thickness: {} mm}}]
 {}
 {}
 time: {{end: 1e-6}}
-)", test::kLaminateMaterials, nx, ny, nz, nz - 6, target_extra, top);
+)", materials, across_runs ? "half_space_block, normal: [1, 0, 0]" : "box", nx, ny, nz, (across_runs ? nx : nz) - 6,
+                     target_extra, top);
 }
 
 double smallest_critical_stretch(const PdBody& b) {
@@ -86,6 +95,25 @@ void expect_same_state(const PdBody& tiled, const PdBody& ref, const char* what)
   }
 }
 
+// The tiled observers (b's tiles built) against the rows': bond energy, virial stress, von Mises and
+// damage, to rounding; the tiles' damage goes to *damage when asked.
+void expect_same_observers(const PdBody& b, Compression law, const std::string& what,
+                           std::vector<double>* damage = nullptr) {
+  // (without tiles observe_bonds falls back to the rows and would compare them with themselves)
+  ASSERT_TRUE(b.tiles.built) << what;
+  std::vector<double> d1, s1, v1, d2, s2, v2;
+  const double e1 = observe_bonds(b, law, d1, s1, v1), e2 = observe_bonds_directed(b, law, d2, s2, v2);
+  EXPECT_NEAR(e1, e2, 1e-12 * std::abs(e2)) << what << ": bond energy";
+  double smax = 0;
+  for (double v : s2) smax = std::max(smax, std::abs(v));
+  for (size_t i = 0; i < b.n; ++i) {
+    ASSERT_NEAR(d1[i], d2[i], 1e-13) << what << ": damage of " << i;
+    ASSERT_NEAR(v1[i], v2[i], 1e-12 * smax) << what << ": von Mises of " << i;
+  }
+  for (size_t k = 0; k < s2.size(); ++k) ASSERT_NEAR(s1[k], s2[k], 1e-12 * smax) << what << ": stress component " << k;
+  if (damage) *damage = d1;
+}
+
 // Three steps of random shaking from a body with hand-broken bonds: both kernels agree each step.
 template <class Tiled, class Ref>
 void compare(const std::string& yaml, Tiled tiled_kernel, Ref ref_kernel, const char* what, double amplitude = 1.2) {
@@ -130,6 +158,60 @@ TEST(BondTiles, MatchDirectedRowsWithSurfaceCorrection) {
   compare(layered_box("pd: {surface_correction: energy}"),
           [](PdBody& b, int) { return bond_forces(b, Compression::Capped); },
           [](PdBody& b, int) { return bond_forces_directed(b, Compression::Capped); }, "surface correction");
+}
+
+// The layered box with a compressive yield stretch of its own in each layer (Eq. 6: gelcoat -1e-3,
+// CSM -2e-3, glass/epoxy -1.5e-3, so that shaking by about the critical stretch crushes many bonds
+// past them; an interface bond takes the weaker side's), its layers along or across the runs.
+std::string yielding_layers(bool across_runs) {
+  return layered_box("pd: {compression: capped}", "", 11, 9, 10, test::with_yield_stretches(-1e-3, -2e-3, -1.5e-3),
+                     across_runs);
+}
+
+// Tile entries whose bonds join another material pair than the tile's own: {lanes of different
+// pairs (each lane's pair gathered from the table), one pair for all lanes}.
+std::pair<size_t, size_t> mixed_entries(const PdBody& b) {
+  std::pair<size_t, size_t> count{0, 0};
+  const BondTiles& T = b.tiles;
+  for (size_t t = 0; t < T.tile_i0.size(); ++t)
+    for (uint32_t e = T.entry_offset[t]; e < T.entry_offset[t + 1]; ++e) {
+      if (T.tile_uniform[t]) continue;
+      const TileEntry& en = T.entry[e];
+      if (!(en.flags & TileEntry::kOnePair)) ++count.first;
+      else {
+        const unsigned lane = static_cast<unsigned>(__builtin_ctz(en.mask));
+        const size_t i = T.tile_i0[t], j = en.gathered() ? T.gather_j[kTile * en.j + lane] : en.j + lane;
+        count.second += b.material[j] != b.material[i] || b.material[i + lane] != b.material[i];
+      }
+    }
+  return count;
+}
+
+TEST(BondTiles, MatchDirectedRowsWithEachLayersYieldStretch) {
+  // capped forces of the tiles against the rows' (every lane's s_yc, interfaces included). Layers along
+  // the runs give entries of one pair joining two materials, layers across them entries whose lanes
+  // join different pairs; the plateau changes the forces (against the elastic law).
+  for (const bool across : {false, true}) {
+    const std::string yaml = yielding_layers(across);
+    const std::string what = across ? "layers across the runs" : "layers along the runs";
+    compare(yaml, [](PdBody& b, int) { return bond_forces(b, Compression::Capped); },
+            [](PdBody& b, int) { return bond_forces_directed(b, Compression::Capped); }, what.c_str());
+    PdBody b = build_body(test::scenario(yaml));
+    build_bond_tiles(b);
+    const auto [per_lane, one_pair] = mixed_entries(b);
+    EXPECT_GT(across ? per_lane : one_pair, 0u) << what;
+    std::mt19937 rng(1);
+    shake(b, rng, 1.2 * smallest_critical_stretch(b) * b.spacing);
+    PdBody e = b;
+    bond_forces_directed(b, Compression::Capped);
+    bond_forces_directed(e, Compression::Elastic);
+    double diff = 0, fmax = 0;
+    for (size_t i = 0; i < b.n; ++i) {
+      diff = std::max(diff, std::abs(b.f[2][i] - e.f[2][i]));
+      fmax = std::max(fmax, std::abs(e.f[2][i]));
+    }
+    EXPECT_GT(diff, 0.1 * fmax) << what << ": bonds crushed past s_yc";
+  }
 }
 
 TEST(BondTiles, MatchDirectedRowsInPeriodicBoxesAndCurvedShapes) {
@@ -225,20 +307,10 @@ TEST(BondTiles, ObserversMatchTheRows) {
     break_some_bonds(b, rng);
     shake(b, rng, 2.0 * smallest_critical_stretch(b) * b.spacing);
     bond_forces(b, law);  // builds the tiles, breaks the overstretched bonds
-    ASSERT_TRUE(b.tiles.built);  // (else observe_bonds would fall back to the rows and compare them with themselves)
     shake(b, rng, 0.8 * smallest_critical_stretch(b) * b.spacing);
-    std::vector<double> d1, s1, v1, d2, s2, v2;
-    const double e1 = observe_bonds(b, law, d1, s1, v1), e2 = observe_bonds_directed(b, law, d2, s2, v2);
-    EXPECT_NEAR(e1, e2, 1e-12 * e2) << pd;
-    double smax = 0, dmax = 0;
-    for (double v : s2) smax = std::max(smax, std::abs(v));
-    for (size_t i = 0; i < b.n; ++i) {
-      ASSERT_NEAR(d1[i], d2[i], 1e-13) << pd << ": damage of " << i;
-      ASSERT_NEAR(v1[i], v2[i], 1e-12 * smax) << pd << ": von Mises of " << i;
-      dmax = std::max(dmax, d2[i]);
-    }
-    for (size_t k = 0; k < s2.size(); ++k) ASSERT_NEAR(s1[k], s2[k], 1e-12 * smax) << pd;
-    EXPECT_GT(dmax, 0.05) << pd << ": the body is damaged";
+    std::vector<double> damage;
+    expect_same_observers(b, law, pd, &damage);
+    EXPECT_GT(*std::max_element(damage.begin(), damage.end()), 0.05) << pd << ": the body is damaged";
   }
   // partners across a periodic wrap (gathered): one material, and three layers with the capped law
   // and per-bond factors (tiles across an interface gather the partners' materials too)
@@ -260,13 +332,24 @@ TEST(BondTiles, ObserversMatchTheRows) {
     if (law == Compression::Capped) {
       ASSERT_TRUE(mixed_gathered) << "gathered entries across an interface";
     }
-    std::vector<double> d1, s1, v1, d2, s2, v2;
-    const double e1 = observe_bonds(p, law, d1, s1, v1), e2 = observe_bonds_directed(p, law, d2, s2, v2);
-    EXPECT_NEAR(e1, e2, 1e-12 * e2);
-    double smax = 0;
-    for (double v : s2) smax = std::max(smax, std::abs(v));
-    for (size_t k = 0; k < s2.size(); ++k) ASSERT_NEAR(s1[k], s2[k], 1e-12 * smax) << "periodic";
-    for (size_t i = 0; i < p.n; ++i) ASSERT_EQ(d1[i], 0.0) << "periodic: intact, so exactly undamaged";
+    std::vector<double> damage;
+    expect_same_observers(p, law, "periodic", &damage);
+    for (size_t i = 0; i < p.n; ++i) ASSERT_EQ(damage[i], 0.0) << "periodic: intact, so exactly undamaged";
+  }
+}
+
+// The observers of the capped law with each layer's own s_yc (stress, energy on the plateau, damage),
+// tiles against rows, layers along and across the runs.
+TEST(BondTiles, ObserversMatchTheRowsWithEachLayersYieldStretch) {
+  for (const bool across : {false, true}) {
+    PdBody b = build_body(test::scenario(yielding_layers(across)));
+    std::mt19937 rng(11);
+    break_some_bonds(b, rng);
+    shake(b, rng, 1.2 * smallest_critical_stretch(b) * b.spacing);
+    bond_forces(b, Compression::Capped);  // builds the tiles, breaks the overstretched bonds
+    std::vector<double> damage;
+    expect_same_observers(b, Compression::Capped, across ? "layers across the runs" : "layers along the runs", &damage);
+    EXPECT_GT(*std::max_element(damage.begin(), damage.end()), 0.05) << "the body is damaged";
   }
 }
 

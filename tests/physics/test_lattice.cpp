@@ -2,7 +2,11 @@
 // bond breaking, damage and the plane fracture energy.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <numbers>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "helpers.hpp"
 #include "pdlee/pd/constants.hpp"
@@ -101,17 +105,19 @@ TEST(Lattice, HomogeneousStrainGivesNoNetForceAndTheLatticeStress) {
 
 namespace {
 
-// Two particles, one bond along z, between two materials (1 cell each) or of one material.
-PdBody pair_body(const std::string& lower, const std::string& upper, const std::string& top = "") {
+// Two particles, one bond along z, between two materials (1 cell each) or of one material, on a
+// lattice of spacing dx (horizon 1.5 dx); materials: the materials block.
+PdBody pair_body(const std::string& lower, const std::string& upper, const std::string& top = "",
+                 const std::string& materials = test::kLaminateMaterials, double dx = 1e-3) {
   auto yaml = fmt::format(R"({}
 target:
-  shape: {{type: box, min: [0, 0, 0], max: [1 mm, 1 mm, 2 mm]}}
-  spacing: 1 mm
-  horizon: 1.5 mm
-  layers: [{{material: {}, thickness: 1 mm}}, {{material: {}, thickness: 1 mm}}]
+  shape: {{type: box, min: [0, 0, 0], max: [{}, {}, {}]}}
+  spacing: {}
+  horizon: {}
+  layers: [{{material: {}, thickness: {}}}, {{material: {}, thickness: {}}}]
 {}
 time: {{end: 1 us}}
-)", test::kLaminateMaterials, upper, lower, top);
+)", materials, dx, dx, 2 * dx, dx, 1.5 * dx, upper, dx, lower, dx, top);
   PdBody b = build_body(test::scenario(yaml));
   EXPECT_EQ(b.n, 2u);
   EXPECT_EQ(b.bonds(), 2u);
@@ -131,8 +137,11 @@ bool stretch_and_check(PdBody& b, double s) {
 
 TEST(Bonds, BreakAboveCriticalStretchAndNeverHeal) {
   PdBody b = pair_body("gelcoat", "gelcoat");
-  const double sc = b.params(b.material[0], b.material[1]).critical_stretch;
-  EXPECT_NEAR(sc, critical_stretch_from_energy(150, micromodulus_paper(7e9, 0.33, 1.5e-3), 1.5e-3), 1e-15);
+  // Eq. 5 with Eq. 3's c, written out (gelcoat, G_c = 150 J/m^2, delta = 1.5 mm)
+  const double pi = std::numbers::pi, delta = 1.5e-3;
+  const double c = 15 * 7e9 / (pi * std::pow(delta, 4) * (1 + 0.33));
+  const double sc = std::sqrt(10 * 150 / (pi * c * std::pow(delta, 5)));
+  EXPECT_NEAR(b.params(b.material[0], b.material[1]).critical_stretch / sc, 1.0, 1e-12);
   EXPECT_TRUE(stretch_and_check(b, sc * (1 - 1e-9)));
   EXPECT_GT(std::abs(b.f[2][0]), 0.0);
   EXPECT_FALSE(stretch_and_check(b, sc * (1 + 1e-9)));
@@ -175,6 +184,77 @@ TEST(Bonds, CompressionBelowYieldCarriesExactlyTheCap) {
   }
   stretch_and_check(b, -0.01);  // above the yield stretch: elastic
   EXPECT_NEAR(b.f[2][1], -p.c * -0.01 * b.volume[0] * b.volume[1], 1e-9 * std::abs(cap));
+}
+
+TEST(Bonds, ABondExactlyAtTheCriticalStretchStillActs) {
+  // mu = 1 until s has once exceeded s_c (docs/model.md): at s = s_c exactly the bond holds and acts.
+  // dx = 2^-10 m and s_c = 2^-9 make the stretch exact: |xi + eta| = dx (1 + 2^-9) and its square are
+  // representable, so s = s_c to the bit in the row kernel (whose length is a rounded square root).
+  const double dx = std::ldexp(1.0, -10), sc = std::ldexp(1.0, -9);
+  PdBody b = pair_body("gelcoat", "gelcoat", "", test::kLaminateMaterials, dx);
+  auto& p = b.pair[b.material[0] * b.nmat + b.material[0]];
+  p.critical_stretch = sc;
+  const double VV = b.volume[0] * b.volume[1];
+  for (const double s : {sc, sc + std::ldexp(1.0, -40)}) {
+    b.u[2][1] = s * dx;
+    for (int d = 0; d < 3; ++d) std::fill(b.f[d].begin(), b.f[d].end(), 0.0);
+    const uint64_t broken = bond_forces_directed(b, Compression::Capped);
+    if (s == sc) {
+      EXPECT_EQ(broken, 0u);
+      EXPECT_FALSE(b.bond_code[0] & kBondBroken);
+      EXPECT_NEAR(b.f[2][0] / (p.c * sc * VV), 1.0, 1e-12);  // Eq. 2: c s_c V V, pulling 0 up
+      EXPECT_NEAR(b.f[2][1] / (-p.c * sc * VV), 1.0, 1e-12);
+    } else {
+      EXPECT_EQ(broken, 2u) << "just above s_c both copies break";
+      EXPECT_EQ(b.f[2][0], 0.0);
+    }
+  }
+}
+
+TEST(Bonds, InterfaceBondsYieldAtTheWeakerSidesStretch) {
+  // Eq. 6 across an interface (docs/model.md): gelcoat s_yc = -0.01, CSM -0.02; the bond between them
+  // carries c_int max(s, -0.01) V V, the weaker side's plateau, with the series c_int = 2 c1 c2 / (c1 + c2).
+  PdBody b = pair_body("csm", "gelcoat", "pd: {compression: capped}", test::with_yield_stretches(-0.01, -0.02, -0.03));
+  ASSERT_NE(b.material[0], b.material[1]);
+  const double c1 = micromodulus_paper(7e9, 0.33, 1.5e-3), c2 = micromodulus_paper(3.5e9, 0.33, 1.5e-3);
+  const double cint = 2 * c1 * c2 / (c1 + c2), VV = b.volume[0] * b.volume[1];
+  for (const double s : {-0.005, -0.015, -0.05}) {
+    stretch_and_check(b, s);
+    const double expect = -cint * std::max(s, -0.01) * VV;  // on the upper particle, pushed up
+    EXPECT_NEAR(b.f[2][1] / expect, 1.0, 1e-9) << "s = " << s;
+    EXPECT_EQ(b.f[2][0], -b.f[2][1]);
+  }
+}
+
+TEST(Bonds, PlateauEnergyIsTheWorkDoneThroughThePlateau) {
+  // Eq. 6 as printed is path-independent: a bond crushed below s_yc holds the work done on it, the
+  // integral of its force over the displacement. One bond of one material (s_yc = -0.01) and one across
+  // the gelcoat/CSM interface (the weaker side's -0.01) are crushed quasi-statically to s = -0.04 in
+  // 4000 steps; the work is the trapezoid sum of the kernel's force (the force is linear in the
+  // displacement on either side of the kink: error ~ step^2, 1e-8 here). The bond energy booked by
+  // the rows (bond_energy) and by the tiled observers must equal it (1e-6), and the observers'
+  // virial stress carries the plateau force (sigma_zz = f dz / (2 V) at each end).
+  for (const auto& [lower, upper] : {std::pair{"gelcoat", "gelcoat"}, std::pair{"csm", "gelcoat"}}) {
+    PdBody b = pair_body(lower, upper, "pd: {compression: capped}", test::with_yield_stretches(-0.01, -0.02, -0.03));
+    const double ds = -0.04 / 4000, du = ds * b.spacing;
+    double work = 0, f_before = 0;
+    for (int k = 1; k <= 4000; ++k) {
+      stretch_and_check(b, k * ds);
+      work += -0.5 * (f_before + b.f[2][1]) * du;  // done on the moving upper particle against the bond
+      f_before = b.f[2][1];
+    }
+    const std::string what = std::string(lower) + "/" + upper;
+    ASSERT_GT(work, 0.0) << what;
+    EXPECT_NEAR(bond_energy(b, Compression::Capped) / work, 1.0, 1e-6) << what << ": rows";
+    std::vector<double> damage, s6, vm;
+    ASSERT_TRUE(b.tiles.built);
+    EXPECT_NEAR(observe_bonds(b, Compression::Capped, damage, s6, vm) / work, 1.0, 1e-6) << what << ": tiles";
+    const double dz = b.spacing * (1 - 0.04);
+    for (size_t i = 0; i < 2; ++i) {
+      EXPECT_NEAR(s6[2 * b.n + i] / (-b.f[2][1] * dz / (2 * b.volume[i])), 1.0, 1e-9) << what << ": stress of " << i;
+      EXPECT_EQ(damage[i], 0.0) << what;
+    }
+  }
 }
 
 TEST(Bonds, PlasticCompressionKeepsAPermanentSet) {
