@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include "pdlee/dem/hertz_normal.hpp"
 
@@ -93,6 +94,69 @@ TEST(Hertz, RestitutionEqualsTheInputAtAnySpeed) {
 
 #include "pdlee/core/vec3.hpp"
 #include "pdlee/dem/mindlin_tangential.hpp"
+
+namespace {
+
+// Sand on gelcoat (Table 3), the effective moduli written out: 1/E* = sum (1 - nu^2)/E,
+// 1/G* = sum 2 (2 - nu)(1 + nu)/E.
+const double kEstar = 1.0 / ((1 - 0.2 * 0.2) / 90e9 + (1 - 0.33 * 0.33) / 7e9);
+const double kGstar = 1.0 / (2 * (2 - 0.2) * (1 + 0.2) / 90e9 + 2 * (2 - 0.33) * (1 + 0.33) / 7e9);
+
+}  // namespace
+
+TEST(Hertz, StoredEnergyIsTheWorkOfTheElasticForce) {
+  // HertzNormal::energy (what the contact books as stored, and the energy balance subtracts) against
+  // the work of the elastic force (4/3) E* sqrt(R*) x^(3/2) from 0 to delta, midpoint rule on 1e5
+  // intervals (error below 1e-9 here): 1e-6.
+  HertzNormal law;
+  law.Estar = kEstar;
+  law.Rstar = 1e-3 / 3;
+  for (const double delta : {1e-8, 1e-5, 1.4e-4}) {
+    const int n = 100000;
+    double work = 0;
+    for (int k = 0; k < n; ++k) work += law.elastic((k + 0.5) * delta / n) * delta / n;
+    EXPECT_NEAR(law.energy(delta) / work, 1.0, 1e-6) << "delta = " << delta;
+  }
+}
+
+TEST(Hertz, StickingTangentialSpringRingsAtTheMindlinFrequencyAndDamping) {
+  // Eq. 11 alone at a fixed overlap and without sliding (mu = 10): a body of mass m on the tangential
+  // spring K_t = 8 G* a, a = sqrt(R* delta), with the damping C_t = -2 sqrt(5/6) beta sqrt(K_t m), is a
+  // damped oscillator x'' = -(K_t x + |C_t| x') / m. Its zero crossings are pi / w_d apart, w_d =
+  // w_0 sqrt(1 - z^2), w_0 = sqrt(K_t / m), z = sqrt(5/6) |beta|, and each period its swing falls by
+  // exp(-2 pi z / sqrt(1 - z^2)). Leapfrog with 1e5 steps per period (the spring advanced by the
+  // half-step velocity), over three periods: 1e-3.
+  const double R = 1e-3, m = 2650 * 4.0 / 3.0 * std::numbers::pi * R * R * R, delta = 1e-5;
+  for (const double e : {1.0, 0.5}) {
+    MindlinTangential law;
+    law.Gstar = kGstar;
+    law.Rstar = R;
+    law.mstar = m;
+    law.mu = 10;
+    law.beta = HertzNormal::beta_of(e);
+    const double w0 = std::sqrt(8 * kGstar * std::sqrt(R * delta) / m);
+    const double z = std::sqrt(5.0 / 6.0) * std::abs(HertzNormal::beta_of(e)), wd = w0 * std::sqrt(1 - z * z);
+    const double dt = 2 * std::numbers::pi / wd / 1e5;
+    Vec3 xi;
+    double x = 0, v = 0.01, f = 0, t = 0, x_old = 0, v_old = v;
+    std::vector<double> crossings, peaks;  // upward zero crossings of x; maxima of x
+    while (crossings.size() < 4) {
+      v += 0.5 * dt * f / m;
+      x += dt * v;
+      t += dt;
+      f = law.force(xi, {0, 0, -1}, {v, 0, 0}, delta, 1e3, dt).x;  // (xi follows x exactly)
+      v += 0.5 * dt * f / m;
+      if (x_old < 0 && x >= 0) crossings.push_back(t - dt * x / (x - x_old));
+      if (v_old > 0 && v <= 0) peaks.push_back(x);
+      x_old = x;
+      v_old = v;
+    }
+    const double period = (crossings[3] - crossings[0]) / 3;
+    EXPECT_NEAR(period / (2 * std::numbers::pi / wd), 1.0, 1e-3) << "e = " << e;
+    const double decay = std::exp(-2 * std::numbers::pi * z / std::sqrt(1 - z * z));  // per period
+    EXPECT_NEAR(peaks[3] / peaks[0] / (decay * decay * decay), 1.0, 1e-3) << "e = " << e;
+  }
+}
 
 TEST(Hertz, ObliqueImpactInGrossSlidingOnAWall) {
   // 2 mm sand on a gelcoat wall z = 0, e = 1, mu = 0.3, v_t / v_n = 3 (> 7/2 mu (1 + e) = 2.1: slides

@@ -383,3 +383,128 @@ time: {end: 11 us, max_step: 1e-8 s, adaptive: contact_aware}
   EXPECT_NEAR(booked / lost, 1.0, 0.02);
   EXPECT_NEAR(e.total() / E0, 1.0, 0.02 * lost / E0);
 }
+
+namespace {
+
+// A 2 mm sand grain touching the lone gelcoat particle of test::grains_yaml (1 mm): E* and the pair
+// R* = R_s r_p / (R_s + r_p) written out.
+const double kSandGelcoatEstar = 1.0 / ((1 - 0.2 * 0.2) / 90e9 + (1 - 0.33 * 0.33) / 7e9);
+const double kPairRstar = 1e-3 * 0.5e-3 / (1e-3 + 0.5e-3);
+
+// A grain's flow map (test::grains_yaml) placing it on the line through the lone particle along
+// direction d (unit), `gap` outside touching range, moving at velocity v.
+std::string grain_toward_particle(Vec3 d, double gap, Vec3 v) {
+  const double c = test::kLoneParticle, reach = 1e-3 + 0.5e-3 + gap;
+  return fmt::format("position: [{:.17g}, {:.17g}, {:.17g}], velocity: [{:.17g}, {:.17g}, {:.17g}]", c + reach * d.x,
+                     c + reach * d.y, c + reach * d.z, v.x, v.y, v.z);
+}
+
+}  // namespace
+
+TEST(Hybrid, GrainOnAFreeParticleReboundsWithTheInputRestitution) {
+  // A 2 mm grain hits one free, unbonded gelcoat particle head-on at 5 m/s (cell mass 1.4e-6 kg against
+  // the grain's 1.11e-5 kg, no friction): a two-body impact, whose relative velocity reverses with the
+  // input e (1%) because the damping of Eq. 10 uses the pair's m* = m_s m_p / (m_s + m_p)
+  // (contact.effective_mass: pair). Momentum is conserved (1e-12), the energy dissipated is what the
+  // relative motion loses, 1/2 m* v^2 (1 - e^2) (1%), and with e = 1 nothing is dissipated at any step
+  // (the contact's stored Hertz energy is the work of its force): within 3e-3 of 1/2 m* v^2, since the
+  // booked work of the pair forces (their power at the half-step velocities, trapezoid in time) is
+  // first order in dt: 5.5e-3 at 1000 steps per contact, 1.1e-3 at the 5000 here.
+  for (const double e : {1.0, 0.5, 0.3}) {
+    const std::string yaml = test::grains_yaml({grain_toward_particle({0, 0, 1}, 1e-6, {0, 0, -5})},
+                                               fmt::format("restitution: {}, friction: 0", e),
+                                               "end: 20 us, step: 1e-9 s");
+    Scenario sc = test::scenario(yaml);
+    Simulation sim(sc);
+    const Sphere& s = sim.system().spheres[0];
+    const PdBody& b = sim.body();
+    const double ms = s.mass, mp = b.mass[0], mstar = ms * mp / (ms + mp), k_rel = 0.5 * mstar * 25;
+    double worst = 0;
+    bool touched = false;
+    while (sim.system().time < sc.time.end && !(touched && sim.sphere_contact().active() == 0)) {
+      sim.step();
+      touched = touched || sim.sphere_contact().active() > 0;
+      worst = std::max(worst, std::abs(sim.sphere_contact().dissipated()));
+    }
+    ASSERT_TRUE(touched);
+    ASSERT_EQ(sim.sphere_contact().active(), 0u) << "e = " << e << ": the contact ended";
+    const double vrel = s.v.z - b.v[2][0];
+    std::printf("e = %.1f: relative rebound %.5f, dissipated %.5g of %.5g J\n", e, vrel / 5,
+                sim.sphere_contact().dissipated(), k_rel);
+    EXPECT_NEAR(vrel / (5 * e), 1.0, 0.01) << "e = " << e;
+    EXPECT_NEAR(ms * s.v.z + mp * b.v[2][0], ms * -5, 1e-12 * ms * 5) << "e = " << e;
+    if (e == 1) {
+      EXPECT_LT(worst, 3e-3 * k_rel);
+    } else {
+      EXPECT_NEAR(sim.sphere_contact().dissipated() / (k_rel * (1 - e * e)), 1.0, 0.01) << "e = " << e;
+    }
+  }
+}
+
+TEST(Hybrid, TwoGrainsOnOneParticleEachFeelHalfItsForce) {
+  // Eq. 10-11's 1/N_k under reading A (spheres_per_particle, the default): two grains hit one free
+  // particle head-on from opposite sides at once at 3 m/s (e = 1, no friction). The particle has N_k
+  // = 2, so each pair force is halved; by symmetry the particle stays put and each grain rebounds as
+  // from a fixed body of half the stiffness: closed-form Hertz (Johnson) with E*/2, the pair R* and
+  // the grain's mass. Contact time and deepest overlap within 1%; the particle does not move (1e-6
+  // of the overlap).
+  const double v = 3;
+  const std::vector<std::string> grains = {grain_toward_particle({0, 0, 1}, 1e-6, {0, 0, -v}),
+                                           grain_toward_particle({0, 0, -1}, 1e-6, {0, 0, v})};
+  const std::string yaml = test::grains_yaml(grains, "restitution: 1, friction: 0", "end: 20 us, step: 5e-9 s");
+  Scenario sc = test::scenario(yaml);
+  Simulation sim(sc);
+  const Sphere& s = sim.system().spheres[0];
+  const PdBody& b = sim.body();
+  HertzNormal half;
+  half.Estar = 0.5 * kSandGelcoatEstar;
+  half.Rstar = kPairRstar;
+  half.mstar = s.mass;
+  ContactTrace trace;
+  double overlap = 0, moved = 0;
+  while (sim.system().time < sc.time.end && trace.t_out < 0) {
+    sim.step();
+    trace.add(norm(s.force), sim.system().time);
+    overlap = std::max(overlap, 1.5e-3 - norm(s.x - b.position(0)));
+    moved = std::max(moved, norm(b.position(0) - Vec3{1, 1, 1} * test::kLoneParticle));
+  }
+  ASSERT_GT(trace.t_out, 0);
+  std::printf("two grains on one particle: contact %.5g s (Hertz with E*/2: %.5g), overlap %.5g m (%.5g)\n",
+              trace.duration(), half.contact_time(v), overlap, half.max_overlap(v));
+  EXPECT_NEAR(trace.duration() / half.contact_time(v), 1.0, 0.01);
+  EXPECT_NEAR(overlap / half.max_overlap(v), 1.0, 0.01);
+  EXPECT_LT(moved, 1e-6 * overlap);
+}
+
+TEST(Hybrid, GrainSlidingOverAClampedParticleFeelsTheCoulombLimit) {
+  // Eq. 12 on the sphere-PD path: a grain slides over one clamped particle, v_n = 1 m/s, v_t = 3 m/s
+  // (gross sliding: v_t / v_n > 7/2 mu (1 + e)), mu = 0.3, e = 0.5. The pair's tangential force never
+  // exceeds mu times its normal force (1e-12) and reaches it (1e-9); the friction impulse is mu times
+  // the normal impulse (1e-3: a step or two may stick where the contact begins or ends).
+  const std::string grain = grain_toward_particle({0, 0, 1}, 1e-6, {3, 0, -1});
+  Scenario sc = test::scenario(test::grains_yaml({grain}, "restitution: 0.5, friction: 0.3", "end: 20 us, step: 5e-9 s",
+                                                 "  boundary: [{type: clamped, region: {type: all}}]"));
+  Simulation sim(sc);
+  const Sphere& s = sim.system().spheres[0];
+  const PdBody& b = sim.body();
+  double jn = 0, jt = 0, most = 0;
+  bool touched = false;
+  while (sim.system().time < sc.time.end && !(touched && sim.sphere_contact().active() == 0)) {
+    sim.step();
+    if (sim.sphere_contact().active() == 0) continue;
+    touched = true;
+    const Vec3 n = normalized(b.position(0) - s.x);  // from the grain to the particle
+    const double fn = -dot(s.force, n);
+    const double ft = norm(s.force + fn * n);
+    jn += fn;
+    jt += ft;
+    most = std::max(most, ft / fn);
+  }
+  ASSERT_TRUE(touched);
+  EXPECT_EQ(b.v[0][0], 0.0) << "clamped";
+  std::printf("sliding over a clamped particle: max |F_t| / F_n %.12f, friction / normal impulse %.6f\n", most,
+              jt / jn);
+  EXPECT_LE(most, 0.3 * (1 + 1e-12));
+  EXPECT_NEAR(most, 0.3, 0.3e-9);
+  EXPECT_NEAR(jt / jn, 0.3, 0.3e-3);
+}
