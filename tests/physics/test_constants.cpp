@@ -1,6 +1,10 @@
 // Constants against the independent numbers of reference/physics/validation.md and report.md.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
 #include "helpers.hpp"
 #include "pdlee/pd/constants.hpp"
 #include "pdlee/pd/kernels.hpp"
@@ -87,6 +91,46 @@ TEST(Constants, StableStepSillingAskari) {
     PdBody b = build_body(test::scenario(test::box_yaml(10, 10, 10, 0.5e-3, mat)));
     EXPECT_REL(stable_time_step(b), expect, 5e-3);  // quoted to 3 digits
   }
+}
+
+TEST(Constants, StableStepFollowsTheSurfaceCorrectedBondStiffness) {
+  // Silling & Askari's dt_c = min_i sqrt(2 m_i / K_i), K_i = sum_j c V_i V_j nu_ij / |xi_ij| with each
+  // bond's factor nu_ij (here the energy surface correction's, which differ from bond to bond). K_i is
+  // measured independently as the trace of particle i's own stiffness block, -d f_i / d u_i (central
+  // differences of the bond force under displacements of 1e-7 dx, 1e-6), particles more than a horizon
+  // apart displaced together. The stiffest particle's bonds are stiffer than the repulsion springs
+  // 6 k_c (which bound the step of particles with few bonds), so they set the step.
+  const std::string yaml = test::box_yaml(8, 8, 8, 1e-3, "gelcoat", "", "pd: {surface_correction: energy}");
+  PdBody b = build_body(test::scenario(yaml));
+  ASSERT_TRUE(b.per_bond_scale);
+  const double h = 1e-7 * b.spacing;
+  std::vector<double> trace(b.n, 0.0);
+  auto cell = [&](size_t i, int d) { return std::lround((b.X[d][i] - b.origin[d]) / b.spacing); };
+  for (int group = 0; group < 64; ++group) {  // lattice cells equal modulo 4 (> delta / dx) along each axis
+    std::vector<size_t> moved;
+    for (size_t i = 0; i < b.n; ++i)
+      if (cell(i, 0) % 4 == group % 4 && cell(i, 1) % 4 == group / 4 % 4 && cell(i, 2) % 4 == group / 16)
+        moved.push_back(i);
+    for (int d = 0; d < 3; ++d) {
+      std::vector<double> f[2];
+      for (int side = 0; side < 2; ++side) {
+        for (size_t i : moved) b.u[d][i] = side ? -h : h;
+        for (auto& c : b.f) std::fill(c.begin(), c.end(), 0.0);
+        bond_forces(b, Compression::Elastic);
+        for (size_t i : moved) f[side].push_back(b.f[d][i]);
+      }
+      for (size_t k = 0; k < moved.size(); ++k) trace[moved[k]] += -(f[0][k] - f[1][k]) / (2 * h);
+      for (size_t i : moved) b.u[d][i] = 0;
+    }
+  }
+  double dt = 1e300, kmax = 0;
+  for (size_t i = 0; i < b.n; ++i) {
+    dt = std::min(dt, std::sqrt(2 * b.mass[i] / trace[i]));
+    kmax = std::max(kmax, trace[i]);
+  }
+  const double c = micromodulus_paper(7e9, 0.33, 3.0001e-3), kc = 15 * c / 3.0001e-3 * b.volume[0] * b.volume[0];
+  EXPECT_GT(kmax, 6 * kc) << "the bonds set the step";
+  EXPECT_NEAR(stable_time_step(b) / dt, 1.0, 1e-6);
 }
 
 TEST(Constants, LatticeSumsMatchReference) {
