@@ -32,8 +32,9 @@ was caught, 1 when any survived or was not applicable, 2 when the baseline fails
 
 Time: the first run builds the tree from scratch (about 3 minutes on 2 cores); each mutation then
 costs its rebuild (seconds for one .cpp, a minute or two for a header many files include) plus the
-suite (about 45 s with -j2, less when it stops at the first failure). The whole list with
---keep-going takes about 45 minutes on this 2-core machine. Only python3's standard library.
+suite (10-45 s with -j2 depending on the load, less when it stops at the first failure). The
+whole list with --keep-going took 29 minutes on this loaded 2-core machine (27 of 27 caught; the
+table is in docs/validation.md). Only python3's standard library.
 """
 import argparse
 import dataclasses
