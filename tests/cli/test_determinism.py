@@ -15,6 +15,8 @@ import os
 import subprocess
 import sys
 import tempfile
+
+from checks import check
 import time
 
 PDLEE = os.path.abspath(sys.argv[1]) if len(sys.argv) == 3 else sys.exit(__doc__)
@@ -27,11 +29,6 @@ THREADS = [1, 2, 3]
 os.environ.setdefault("OMP_WAIT_POLICY", "passive")
 
 
-def check(cond, what, detail=""):
-    if not cond:
-        print(f"FAIL: {what}" + (f" ({detail})" if detail else ""), flush=True)
-        sys.exit(1)
-    print(f"ok: {what}", flush=True)
 
 
 def sha256(path):

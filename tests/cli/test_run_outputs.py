@@ -26,6 +26,9 @@ import tempfile
 import time
 import xml.etree.ElementTree as ET
 
+import checks
+from checks import check
+
 import numpy as np
 
 try:
@@ -62,16 +65,8 @@ TS_COLUMNS = ["time", "step", "dt", "kinetic_energy", "bond_energy", "contact_en
               "plastic_energy", "external_work", "total_energy", "broken_bonds", "damaged_particles",
               "mass_removed", "mean_displacement", "max_force_per_particle", "max_von_mises_per_particle"]
 
-n_checks = 0
 
 
-def check(cond, what, detail=""):
-    global n_checks
-    n_checks += 1
-    if not cond:
-        print(f"FAIL: {what}" + (f" ({detail})" if detail else ""), flush=True)
-        sys.exit(1)
-    print(f"ok: {what}", flush=True)
 
 
 def run(args, timeout=60, **kw):
@@ -592,7 +587,7 @@ def main():
         t3 = time.monotonic()
         test_grain(tmp)
         t4 = time.monotonic()
-    print(f"PASS: {n_checks} checks (full run {t1 - t0:.1f} s, interrupt {t2 - t1:.1f} s, "
+    print(f"PASS: {checks.count} checks (full run {t1 - t0:.1f} s, interrupt {t2 - t1:.1f} s, "
           f"interrupt on a snapshot step {t3 - t2:.1f} s, grain {t4 - t3:.1f} s)")
 
 

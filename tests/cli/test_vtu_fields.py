@@ -16,6 +16,8 @@ import re
 import subprocess
 import sys
 import tempfile
+
+from checks import check
 import xml.etree.ElementTree as ET
 
 try:
@@ -29,11 +31,6 @@ SRC = os.path.abspath(sys.argv[2])
 FIXTURE = os.path.join(SRC, "tests", "fixtures", "good", "grain_on_plate.yaml")
 
 
-def check(cond, what, detail=""):
-    if not cond:
-        print(f"FAIL: {what}" + (f" ({detail})" if detail else ""), flush=True)
-        sys.exit(1)
-    print(f"ok: {what}", flush=True)
 
 
 def header(path):
