@@ -6,6 +6,7 @@
 # median of REPEATS alternating pairs; ratio = new / old of the minima (interference on a shared VM
 # only ever slows a run down).
 #   bench/before_after.sh OLD_BINARY NEW_BINARY [REPEATS]     default 5
+#   BLADE=FILE.yaml ...   the blade scenario to use (one both binaries read; default the shipped one)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OLD=$1 NEW=$2 REPEATS=${3:-5}
@@ -15,8 +16,9 @@ export OMP_WAIT_POLICY=active
 loop() {  # loop BINARY THREADS SCENARIO [--set ...]: the run loop's seconds
   local bin=$1 th=$2 sc=$3
   shift 3
+  rm -rf "$tmp/out"
   "$bin" run "$sc" -o "$tmp/out" --threads "$th" --quiet --no-images --progress none \
-    --set output.snapshots=false "$@" >/dev/null
+    --set output.snapshots=false "$@" >/dev/null || { echo "$bin run $sc failed" >&2; exit 1; }
   /usr/bin/python3 -c "import json; print(json.load(open('$tmp/out/summary.json'))['timing']['loop_s'])"
 }
 stats() { /usr/bin/python3 -c "import statistics,sys; v=[float(x) for x in sys.argv[1:]]; print(f'{min(v):.4f} {statistics.median(v):.4f}')" "$@"; }
@@ -39,4 +41,4 @@ for th in 1 2; do
   run_case "3.5k compat" "$th" scenarios/compat/lammps_peri_pmb.yaml
   run_case "3.5k own" "$th" scenarios/compat/lammps_peri_pmb.yaml "${own[@]}"
 done
-run_case "blade 5.1" 2 scenarios/blade/leading_edge_sand_impact.yaml
+run_case "blade 5.1" 2 "${BLADE:-scenarios/blade/leading_edge_sand_impact.yaml}"
