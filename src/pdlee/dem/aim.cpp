@@ -34,6 +34,28 @@ std::optional<Touch> first_touch(const PdBody& b, Vec3 c0, Vec3 d, double rs) {
   return r;
 }
 
+std::optional<AimedStart> aim_start(const ShapeSpec& sh, const AimSpec& a, double rs) {
+  // Aim point on the outer parabola y = h - x^2/(2R): arc length `offset` from the apex across
+  // the blade, or along z; n = outward normal, t = the tangent in the plane of impact.
+  const double R = sh.apex_radius, h = sh.apex_height, zm = 0.5 * sh.length;
+  Vec3 p{0, h, zm}, n{0, 1, 0}, t{a.across ? 1.0 : 0.0, 0, a.across ? 0.0 : 1.0};
+  if (a.across) {
+    auto arc = [&](double x) { return 0.5 * x * std::sqrt(1 + x * x / (R * R)) + 0.5 * R * std::asinh(x / R); };
+    double x = a.offset;
+    for (int it = 0; it < 60; ++it) x -= (arc(x) - a.offset) / std::sqrt(1 + x * x / (R * R));
+    p = {x, h - x * x / (2 * R), zm};
+    n = normalized(Vec3{x / R, 1, 0});
+    t = normalized(Vec3{1, -x / R, 0});
+    if (std::abs(x) > sh.half_width) return std::nullopt;
+  } else {
+    p.z += a.offset;
+    if (p.z < 0 || p.z > sh.length) return std::nullopt;
+  }
+  const Vec3 d = -std::sin(a.angle) * n + std::cos(a.angle) * t;  // unit direction of flight
+  const Vec3 c_contact = p + rs * n;  // centre when it touches p (convex surface: p is touched first)
+  return AimedStart{c_contact - (a.gap / std::sin(a.angle) + a.speed * a.launch_time) * d, a.speed * d, p, n};
+}
+
 std::optional<AimResult> aim_at(const PdBody& b, Vec3 p, Vec3 n, Vec3 d, double rs) {
   // Only particles near the aim point can be touched first by a line passing near it.
   const double back = 4 * (rs + b.spacing), keep = back + 2 * rs + 4 * b.spacing;

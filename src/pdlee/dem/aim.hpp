@@ -9,8 +9,26 @@
 
 #include "pdlee/core/vec3.hpp"
 #include "pdlee/pd/body.hpp"
+#include "pdlee/scenario/scenario.hpp"
 
 namespace pdlee {
+
+// impactors[].aim at a leading-edge target (section 5.4): speed, angle to the surface, the plane of
+// impact (across the blade or along it), arc length from the apex, gap and launch time.
+struct AimSpec {
+  double speed = 0, angle = 0, offset = 0, gap = 0, launch_time = 0;
+  bool across = true;
+};
+
+struct AimedStart {
+  Vec3 position, velocity;  // at t = 0
+  Vec3 point, normal;       // the aim point on the analytic surface and its outward normal
+};
+
+// Start of a sphere of radius rs aimed at the analytic outer surface of a leading_edge shape;
+// nullopt if the aim point lies outside the section. aim_at later moves the line of flight onto
+// the particles' envelope.
+std::optional<AimedStart> aim_start(const ShapeSpec& leading_edge, const AimSpec& aim, double rs);
 
 struct Touch {
   double t = 0;      // distance along the line to the centre at first touch

@@ -12,6 +12,7 @@
 #include <set>
 #include <sstream>
 
+#include "pdlee/dem/aim.hpp"
 #include "pdlee/geometry/regions.hpp"
 #include "pdlee/geometry/shapes.hpp"
 #include "pdlee/scenario/scenario.hpp"
@@ -977,33 +978,20 @@ static Scenario load_text(const std::string& text, const std::string& display_na
       auto a = r.map("aim");
       const ShapeSpec& sh = sc.target.shape;
       if (sh.type != ShapeSpec::Type::LeadingEdge) a.fail("", "aim needs a leading_edge target (give position and velocity otherwise)");
-      const double speed = a.quantity("speed"), angle = a.quantity("angle"), offset = a.quantity("offset");
-      const double gap = a.quantity("gap"), launch = a.quantity("launch_time");
-      const bool across = a.enumeration("line") == "across";
+      AimSpec aim;
+      aim.speed = a.quantity("speed");
+      aim.angle = a.quantity("angle");
+      aim.offset = a.quantity("offset");
+      aim.gap = a.quantity("gap");
+      aim.launch_time = a.quantity("launch_time");
+      aim.across = a.enumeration("line") == "across";
       a.finish();
-      // Aim point on the outer parabola y = h - x^2/(2R): arc length `offset` from the apex across
-      // the blade, or along z; n = outward normal, t = the tangent in the plane of impact.
-      const double R = sh.apex_radius, h = sh.apex_height, zm = 0.5 * sh.length;
-      Vec3 p{0, h, zm}, n{0, 1, 0}, t{across ? 1.0 : 0.0, 0, across ? 0.0 : 1.0};
-      if (across) {
-        auto arc = [&](double x) { return 0.5 * x * std::sqrt(1 + x * x / (R * R)) + 0.5 * R * std::asinh(x / R); };
-        double x = offset;
-        for (int it = 0; it < 60; ++it) x -= (arc(x) - offset) / std::sqrt(1 + x * x / (R * R));
-        p = {x, h - x * x / (2 * R), zm};
-        n = normalized(Vec3{x / R, 1, 0});
-        t = normalized(Vec3{1, -x / R, 0});
-        if (std::abs(x) > sh.half_width) r.fail("aim", "the aim point lies outside the section");
-      } else {
-        p.z += offset;
-        if (p.z < 0 || p.z > sh.length) r.fail("aim", "the aim point lies outside the section");
-      }
-      const Vec3 d = -std::sin(angle) * n + std::cos(angle) * t;  // unit direction of flight
-      const double rs = 0.5 * im.diameter;
-      const Vec3 c_contact = p + rs * n;  // centre when it touches p (convex surface: p is touched first)
-      im.position = c_contact - (gap / std::sin(angle) + speed * launch) * d;
-      im.velocity = speed * d;
-      im.aim_point = p;
-      im.aim_normal = n;
+      const auto start = aim_start(sh, aim, 0.5 * im.diameter);
+      if (!start) r.fail("aim", "the aim point lies outside the section");
+      im.position = start->position;
+      im.velocity = start->velocity;
+      im.aim_point = start->point;
+      im.aim_normal = start->normal;
       im.aimed = true;
     } else {
       im.position = r.vec3("position");
