@@ -45,7 +45,8 @@ std::vector<std::map<std::string, double>> lammps_cases() {
 TEST(Dem, TwoSphereCollisionsMatchLammpsPairGranular) {
   // LAMMPS 29Sep2021 (Debian 20220106): pair granular hertz/material, tangential mindlin NULL 1 mu,
   // damping tsuji, explicit i-j coefficients (deck and numbers: tests/compat/dem). pdlee with
-  // contact.damping: tsuji_lammps2021, the same start, the same step: within 1%.
+  // contact.damping: tsuji_lammps2021 and tangential: mindlin_lammps2021, the same start, the same
+  // step: within 1%.
   const auto rows = lammps_cases();
   ASSERT_EQ(rows.size(), 6u);
   for (const auto& L : rows) {
@@ -59,7 +60,8 @@ target:
 impactors:
   - {{material: sand, diameter: 2 mm, position: [{:.17g}, 0, 0], velocity: [{:.17g}, {:.17g}, 0]}}
   - {{material: sand, diameter: 2 mm, position: [{:.17g}, 0, 0], velocity: [{:.17g}, {:.17g}, 0]}}
-contact: {{damping: tsuji_lammps2021, clip_attraction: false, restitution: {}, friction: {}}}
+contact: {{damping: tsuji_lammps2021, tangential: mindlin_lammps2021, clip_attraction: false,
+          restitution: {}, friction: {}}}
 time: {{end: 8 us, step: {}}}
 )", -(R + 0.5 * gap), 0.5 * vn, 0.5 * vt, R + 0.5 * gap, -0.5 * vn, -0.5 * vt, L.at("e_input"), L.at("mu"), L.at("dt"));
     Scenario sc = test::scenario(yaml);
@@ -109,14 +111,15 @@ namespace {
 double measured_restitution(const ContactLaw& law, double v) {
   const double R = 1e-3, m = 2650 * 4.0 / 3.0 * std::numbers::pi * R * R * R;
   PairProps p{HertzNormal::effective_modulus(90e9, 0.2, 7e9, 0.33), 1e9, R, m};
-  HertzNormal h{p.Estar, R, m, 0, false};
+  HertzNormal h{p.Estar, R, m};
   const double dt = h.contact_time(v) / 2000;
   double x = 0, vel = v, f = 0;
   Vec3 xi;
   for (int s = 0; s < 1000000; ++s) {
     vel -= 0.5 * dt * f / m;
     x += dt * vel;
-    f = x > 0 ? law.evaluate(p, x, {0, 0, 1}, {0, 0, vel}, xi, dt).fn : 0.0;
+    auto fn = [&](const auto& l) { return l.evaluate(p, x, {0, 0, 1}, {0, 0, vel}, xi, dt).fn; };
+    f = x > 0 ? law.visit(fn) : 0.0;
     vel -= 0.5 * dt * f / m;
     if (x <= 0 && vel < 0) return -vel / v;
   }
@@ -130,8 +133,8 @@ TEST(Dem, ClippedRestitutionIsInverted) {
   // (method.md); with clip_attraction pdlee inverts that map, so the obtained e is the input (1%).
   const double in[] = {0.3, 0.5, 0.7, 0.9}, out[] = {0.397, 0.550, 0.718, 0.902};
   for (int k = 0; k < 4; ++k) {
-    EXPECT_NEAR(ContactLaw::clipped_restitution(in[k]), out[k], 0.0015) << in[k];
-    EXPECT_NEAR(ContactLaw::clipped_restitution(ContactLaw::invert_clipped(in[k])), in[k], 1e-6);
+    EXPECT_NEAR(RestitutionDamping::clipped_restitution(in[k]), out[k], 0.0015) << in[k];
+    EXPECT_NEAR(RestitutionDamping::clipped_restitution(RestitutionDamping::invert_clipped(in[k])), in[k], 1e-6);
     ContactSpec c;
     c.restitution = in[k];
     c.friction = 0;
@@ -150,8 +153,10 @@ TEST(Dem, RollingResistanceSlowsTheSpinByItsImpulse) {
   // A spinning grain hits a wall head-on (no friction): the rolling torque mu_r R* F_n takes
   // mu_r R J_n / I off the spin about the tangential axis, J_n = m (v_out - v_in); the spin about
   // the normal (twisting) is left alone. Attraction is clipped: the torque acts on F_n > 0 only.
-  const std::string yaml = test::grain_on_wall_yaml("position: [0, 0, 1.0001 mm], velocity: [0, 0, -10 m/s], spin: [3000, 0, 500]",
-                                                 "restitution: 0.7, friction: 0, rolling_friction: 0.05, clip_attraction: true", "end: 20 us, step: 5e-9 s");
+  const std::string yaml = test::grain_on_wall_yaml(
+      "position: [0, 0, 1.0001 mm], velocity: [0, 0, -10 m/s], spin: [3000, 0, 500]",
+      "restitution: 0.7, friction: 0, rolling: constant_torque, rolling_friction: 0.05, clip_attraction: true",
+      "end: 20 us, step: 5e-9 s");
   Scenario sc = test::scenario(yaml);
   Simulation sim(sc);
   const Sphere& s = sim.system().spheres[0];

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "pdlee/dem/hertz_normal.hpp"
+#include "pdlee/dem/contact_law.hpp"
 
 using namespace pdlee;
 
@@ -15,10 +15,14 @@ struct Impact {
   double peak_force = 0, max_overlap = 0, duration = 0, rebound = 0;
 };
 
-// Sphere of mass m hits a wall at speed v; velocity Verlet with `steps_per_contact` steps over
-// the Hertz contact time; the end of contact is interpolated between the last two steps.
-Impact integrate(const HertzNormal& law, double m, double v, int steps_per_contact) {
-  const double dt = law.contact_time(v) / steps_per_contact;
+// Sphere of mass m = h.mstar hits a wall at speed v, the normal force of the pair law with the
+// restitution damping d; velocity Verlet with `steps_per_contact` steps over the Hertz contact
+// time; the end of contact is interpolated between the last two steps.
+Impact integrate(const HertzNormal& h, RestitutionDamping d, bool clip, double v, int steps_per_contact) {
+  const PairLaw<RestitutionDamping, MindlinTangential, NoRolling> law{d, {}, {}, clip};
+  const PairProps p{h.Estar, 0, h.Rstar, h.mstar};
+  const double m = h.mstar, dt = h.contact_time(v) / steps_per_contact;
+  Vec3 xi;
   double x = 0, vel = v, f = 0, t = 0;  // x = overlap, vel = d(overlap)/dt
   Impact r;
   bool touched = false;
@@ -28,7 +32,7 @@ Impact integrate(const HertzNormal& law, double m, double v, int steps_per_conta
     x += dt * vel;
     t += dt;
     // the damping force needs the velocity at the new time: use the half-step value (second order here)
-    f = law.force(x, vel);
+    f = x > 0 ? law.evaluate(p, x, {0, 0, 1}, {0, 0, vel}, xi, dt).fn : 0.0;
     vel += 0.5 * dt * (-f / m);
     if (x > 0) touched = true;
     r.peak_force = std::max(r.peak_force, f);
@@ -61,7 +65,7 @@ TEST(Hertz, SphereOnWallMatchesImpactTheory) {
     law.Rstar = c.R;
     const double m = c.rho * 4.0 / 3.0 * std::numbers::pi * c.R * c.R * c.R;
     law.mstar = m;
-    const Impact r = integrate(law, m, c.v, 400);
+    const Impact r = integrate(law, {}, false, c.v, 400);
     // validation.md quotes 3-4 significant digits: 1% is the tolerance
     EXPECT_NEAR(r.max_overlap / c.overlap, 1.0, 0.01) << c.what;
     EXPECT_NEAR(r.peak_force / c.force, 1.0, 0.01) << c.what;
@@ -83,16 +87,11 @@ TEST(Hertz, RestitutionEqualsTheInputAtAnySpeed) {
         law.Rstar = 1e-3;
         const double m = 2650 * 4.0 / 3.0 * std::numbers::pi * 1e-9;
         law.mstar = m;
-        law.beta = HertzNormal::beta_of(inputs[k]);
-        law.clip_attraction = clip;
-        const Impact r = integrate(law, m, v, 2000);
+        const Impact r = integrate(law, {RestitutionDamping::beta_of(inputs[k])}, clip, v, 2000);
         const double expect = clip ? clipped[k] : inputs[k];
         EXPECT_NEAR(r.rebound / v / expect, 1.0, 0.01) << "e = " << inputs[k] << " v = " << v << " clip " << clip;
       }
 }
-
-#include "pdlee/core/vec3.hpp"
-#include "pdlee/dem/mindlin_tangential.hpp"
 
 TEST(Hertz, ObliqueImpactInGrossSlidingOnAWall) {
   // 2 mm sand on a gelcoat wall z = 0, e = 1, mu = 0.3, v_t / v_n = 3 (> 7/2 mu (1 + e) = 2.1: slides
@@ -103,11 +102,8 @@ TEST(Hertz, ObliqueImpactInGrossSlidingOnAWall) {
   nl.Estar = HertzNormal::effective_modulus(90e9, 0.2, 7e9, 0.33);
   nl.Rstar = R;
   nl.mstar = m;
-  MindlinTangential tl;
-  tl.Gstar = MindlinTangential::effective_shear_modulus(90e9, 0.2, 7e9, 0.33);
-  tl.Rstar = R;
-  tl.mstar = m;
-  tl.mu = mu;
+  const double Gstar = MindlinTangential::effective_shear_modulus(90e9, 0.2, 7e9, 0.33);
+  const MindlinTangential tl{mu};
   const double dt = nl.contact_time(vn) / 2000;
   Vec3 x{0, 0, R}, v{vt, 0, -vn}, w{0, 0, 0}, xi{0, 0, 0};
   const Vec3 n{0, 0, -1};  // from the sphere to the wall
@@ -119,12 +115,12 @@ TEST(Hertz, ObliqueImpactInGrossSlidingOnAWall) {
     Vec3 f{0, 0, 0}, torque{0, 0, 0};
     if (delta > 0) {
       touched = true;
-      const double fn = nl.force(delta, -v.z);
+      const double fn = nl.elastic(delta);
       const double lever = R - 0.5 * delta;
       const Vec3 vc = v + cross(w, lever * n);           // contact point of the sphere
       const Vec3 vslip = vc - dot(vc, n) * n;              // wall at rest
       bool sliding = false;
-      const Vec3 ft = tl.force(xi, n, vslip, delta, fn, dt, &sliding);
+      const Vec3 ft = tl.force(xi, n, vslip, MindlinTangential::stiffness(Gstar, R, delta), 0.0, fn, dt, &sliding);
       all_capped = all_capped && norm(ft) <= mu * fn * (1 + 1e-12);
       f = ft + (-fn) * n;
       torque = cross(lever * n, ft);

@@ -157,7 +157,7 @@ time: {{end: 1, step: 1e-9 s}}
     law.Rstar = sp[0].radius * sp[1].radius / (sp[0].radius + sp[1].radius);
     law.mstar = sp[0].mass * sp[1].mass / (sp[0].mass + sp[1].mass);
     const double vrel = c.v1 - c.v2;
-    const double dmax = law.max_overlap(vrel), fmax = law.force(dmax, 0), tc = law.contact_time(vrel);
+    const double dmax = law.max_overlap(vrel), fmax = law.elastic(dmax), tc = law.contact_time(vrel);
     sim.set_dt(tc / 500);
     ContactTrace trace;
     double overlap = 0;

@@ -1,17 +1,26 @@
 #pragma once
-// The DEM pair law used for every contact of a rigid sphere: with a PD particle, another sphere or
-// a wall (Eq. 10-12; shared/reference/physics/method.md section 2). Hertz normal force with
-// damping, Mindlin tangential history spring with damping and the Coulomb cap, optional rolling
-// resistance. Two damping forms:
-//  - restitution (default): C_n = -2 sqrt(5/6) beta sqrt(S_n m*), S_n = 2 E* a, and the same with
-//    K_t = 8 G* a tangentially; the input e is recovered exactly (method.md option 1). With
-//    clip_attraction the damping parameter is chosen so that the clipped law still gives e
-//    (the clip alone would raise e = 0.5 to 0.55).
-//  - tsuji_lammps2021: what LAMMPS 29Sep2021 (Debian 20220106) `damping tsuji` computes,
-//    eta_n = alpha(e) sqrt(m* k_n), k_n = (4/3) E* a, eta_t = eta_n, the Coulomb cap on the total
-//    normal force, contact-point velocities with the full radii (granular_formulas.md); e = 0.5
-//    then gives 0.616. For side-by-side checks with LAMMPS only.
+// The DEM pair law of every contact of a rigid sphere: with a PD particle, another sphere or a wall
+// (Eq. 10-12; shared/reference/physics/method.md section 2). It is composed of sub-models, one
+// file per kind, as LAMMPS's granular sub-models but chosen at compile time:
+//  - normal: HertzNormal (hertz_normal.hpp), the only one;
+//  - damping (contact.damping): RestitutionDamping, TsujiLammps2021Damping (contact_damping.hpp);
+//  - tangential (contact.tangential): MindlinTangential, MindlinLammps2021 (mindlin_tangential.hpp);
+//  - rolling (contact.rolling): NoRolling, ConstantTorqueRolling (rolling_resistance.hpp).
+// Each sub-model is a value type with `name` (its schema choice), `from(ContactSpec)` (once per
+// run) and its kind's inline per-pair functions. ContactLaw holds the choices as variants and
+// hands the composed PairLaw<...> to a caller once per force call (visit): no pair branches on a
+// choice. A new sub-model: docs/extending.md.
+#include <optional>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
 #include "pdlee/core/vec3.hpp"
+#include "pdlee/dem/contact_damping.hpp"
+#include "pdlee/dem/hertz_normal.hpp"
+#include "pdlee/dem/mindlin_tangential.hpp"
+#include "pdlee/dem/rolling_resistance.hpp"
 #include "pdlee/scenario/scenario.hpp"
 
 namespace pdlee {
@@ -27,35 +36,81 @@ struct PairForce {
   double stored = 0;  // elastic energy held by the contact: Hertz (8/15) E* sqrt(R*) delta^(5/2) + 1/2 K_t |xi|^2
 };
 
-class ContactLaw {
- public:
-  ContactLaw() = default;
-  explicit ContactLaw(const ContactSpec& c);
+// The pair law composed of one sub-model of each kind (Eq. 10-12). A value type, built per force
+// call by ContactLaw::visit.
+template <class Damping, class Tangential, class Rolling>
+struct PairLaw {
+  Damping damping;
+  Tangential tangential;
+  Rolling rolling;
+  bool clip_attraction = false;  // never pull (F_n >= 0)
 
   // Pair force for overlap delta > 0, unit normal n from body 1 to body 2, and vrel, the velocity
   // of body 1's contact point relative to body 2's. xi is the contact's tangential spring.
-  [[nodiscard]] PairForce evaluate(const PairProps& p, double delta, Vec3 n, Vec3 vrel, Vec3& xi, double dt) const;
-  // Rolling-resistance torque on body 1 (constant-torque model, Ai et al. 2011 type A):
-  // -mu_r R* |F_n| along the tangential part of omega_rel = omega_1 - omega_2, limited to the torque
-  // that would stop the relative rolling within this step (no chatter). Zero when mu_r = 0.
-  [[nodiscard]] Vec3 rolling_torque(const PairProps& p, double fn, Vec3 n, Vec3 omega_rel, double inertia, double dt) const;
-  // Lever arm for contact-point velocities: R - delta/2, or R under the LAMMPS rule.
-  [[nodiscard]] double velocity_lever(double R, double delta) const { return lammps_ ? R : R - 0.5 * delta; }
-  [[nodiscard]] double damping_beta() const { return beta_; }
-  [[nodiscard]] bool lammps_rule() const { return lammps_; }
+  // Out of line, as the law was before the sub-models: GCC fuses multiplies and adds
+  // (-ffp-contract=fast) across inlined calls, so inlining would change the last bits.
+  [[nodiscard, gnu::noinline]] PairForce evaluate(const PairProps& p, double delta, Vec3 n, Vec3 vrel, Vec3& xi,
+                                                  double dt) const {
+    PairForce r;
+    const double delta_dot = dot(vrel, n);  // > 0 approaching
+    const Vec3 vt = vrel - delta_dot * n;
+    const HertzNormal hn{p.Estar, p.Rstar, p.mstar};
+    const double cn = damping.normal(hn, delta);
+    r.fn = hn.elastic(delta) + cn * delta_dot;  // Eq. 10
+    if (clip_attraction && r.fn < 0) r.fn = 0;
+    const double kt = Tangential::stiffness(p.Gstar, p.Rstar, delta);
+    r.ft = tangential.force(xi, n, vt, kt, damping.tangential(kt, p.mstar, cn), r.fn, dt);  // Eq. 11-12
+    r.on1 = r.ft + (-r.fn) * n;
+    // the spring's term first: GCC then fuses the multiply-add the earlier code had (same bits)
+    r.stored = 0.5 * kt * dot(xi, xi) + hn.energy(delta);
+    return r;
+  }
+  // Rolling-resistance torque on body 1 for the relative spin omega_1 - omega_2.
+  [[nodiscard]] Vec3 rolling_torque(double Rstar, double fn, Vec3 n, Vec3 omega_rel, double inertia, double dt) const {
+    return rolling.torque(Rstar, fn, n, omega_rel, inertia, dt);
+  }
+  // Lever arm of a body of radius R for its contact-point velocity (a property of the tangential model).
+  [[nodiscard]] static double velocity_lever(double R, double delta) { return Tangential::lever(R, delta); }
+};
 
-  // Restitution that the restitution-damping law gives when attraction is clipped (F_n >= 0), for a
-  // damping parameter built from e_in; found by integrating the dimensionless collision (e does not
-  // depend on speed, mass, size or stiffness for this law).
-  static double clipped_restitution(double e_in);
-  // Inverse of clipped_restitution: the e_in to give the damping so that the clipped law yields e.
-  static double invert_clipped(double e);
-  // LAMMPS 2021's Tsuji polynomial alpha(e) (without the later sqrt(2)).
-  static double tsuji_alpha(double e);
+class ContactLaw {
+ public:
+  // The registry: one alternative per sub-model, named by its `name`, the schema's choice string.
+  using Damping = std::variant<RestitutionDamping, TsujiLammps2021Damping>;  // contact.damping
+  using Tangential = std::variant<MindlinTangential, MindlinLammps2021>;    // contact.tangential
+  using Rolling = std::variant<NoRolling, ConstantTorqueRolling>;           // contact.rolling
+
+  ContactLaw() = default;
+  explicit ContactLaw(const ContactSpec& c);
+
+  // Calls f with the composed PairLaw: the dispatch on the choices, once per call.
+  template <class F>
+  decltype(auto) visit(F&& f) const {
+    return std::visit(
+        [&]<class D, class T, class R>(const D& d, const T& t, const R& r) { return f(PairLaw<D, T, R>{d, t, r, clip_}); },
+        damping_, tangential_, rolling_);
+  }
+
+  // The choice strings of one kind (for the schema), in registry order.
+  template <class Registry>
+  static std::vector<std::string> names() {
+    return []<class... Model>(std::variant<Model...>*) {
+      return std::vector<std::string>{std::string(Model::name)...};
+    }(static_cast<Registry*>(nullptr));
+  }
+
+  // A combination of choices the sub-models cannot make together, as LAMMPS's GranularModel::init()
+  // rejects them by name: the contact key to blame and why; nullopt when the spec is good.
+  struct Rejection {
+    std::string key, message;
+  };
+  static std::optional<Rejection> rejects(const ContactSpec& c);
 
  private:
-  bool lammps_ = false, clip_ = false;
-  double beta_ = 0, alpha_ = 0, mu_ = 0, mu_roll_ = 0;
+  Damping damping_;
+  Tangential tangential_;
+  Rolling rolling_;
+  bool clip_ = false;
 };
 
 }  // namespace pdlee

@@ -4,8 +4,6 @@
 #include <cmath>
 #include <limits>
 
-#include "pdlee/dem/hertz_normal.hpp"
-#include "pdlee/dem/mindlin_tangential.hpp"
 
 namespace pdlee {
 
@@ -116,6 +114,11 @@ void SpherePdContact::build_lists(const PdBody& b, const std::vector<Sphere>& sp
 
 void SpherePdContact::compute(PdBody& b, std::vector<Sphere>& spheres, double dt, double pd_moved) {
   if (needs_rebuild(b, spheres, pd_moved)) build_lists(b, spheres);
+  law_.visit([&](const auto& law) { compute_with(law, b, spheres, dt); });
+}
+
+template <class Law>
+void SpherePdContact::compute_with(const Law& law, PdBody& b, std::vector<Sphere>& spheres, double dt) {
   std::unordered_map<uint64_t, Vec3> next;
   stored_ = 0;
   min_gap_ = 0.5 * skin_;
@@ -147,13 +150,13 @@ void SpherePdContact::compute(PdBody& b, std::vector<Sphere>& spheres, double dt
       const Vec3 n = d / r;  // from the sphere to the particle
       const PairProps pp = pd_pair(sp, int(s), b.material[i], b.mass[i]);
       const Vec3 vp{b.v[0][i], b.v[1][i], b.v[2][i]};
-      const Vec3 vrel = sp.v + cross(sp.omega, law_.velocity_lever(sp.radius, delta) * n) - vp;  // sphere's contact point relative to the particle
+      const Vec3 vrel = sp.v + cross(sp.omega, law.velocity_lever(sp.radius, delta) * n) - vp;  // sphere's contact point relative to the particle
       const uint64_t key = (uint64_t(s) << 40) | uint64_t(i);
       auto it = history_.find(key);
       Vec3 xi = it == history_.end() ? Vec3{} : it->second;
-      Rec rec{uint32_t(s), i, law_.evaluate(pp, delta, n, vrel, xi, dt), n, {}, delta};
+      Rec rec{uint32_t(s), i, law.evaluate(pp, delta, n, vrel, xi, dt), n, {}, delta};
       rec.torque = cross((sp.radius - 0.5 * delta) * n, rec.pf.ft) +
-                   law_.rolling_torque(pp, rec.pf.fn, n, sp.omega, sp.inertia, dt);  // PD particles do not rotate
+                   law.rolling_torque(pp.Rstar, rec.pf.fn, n, sp.omega, sp.inertia, dt);  // PD particles do not rotate
       next.emplace(key, xi);
       recs.push_back(rec);
     }
@@ -192,15 +195,15 @@ void SpherePdContact::compute(PdBody& b, std::vector<Sphere>& spheres, double dt
       const Vec3 n = d / r;  // from a to c
       const auto& mp = pair_[sphere_material_[s] * nmat_ + sphere_material_[t]];
       const PairProps pp{mp.Estar, mp.Gstar, a.radius * c.radius / reach, a.mass * c.mass / (a.mass + c.mass)};
-      const Vec3 vrel = (a.v + cross(a.omega, law_.velocity_lever(a.radius, delta) * n)) -
-                        (c.v + cross(c.omega, (-law_.velocity_lever(c.radius, delta)) * n));  // a's contact point relative to c's
+      const Vec3 vrel = (a.v + cross(a.omega, law.velocity_lever(a.radius, delta) * n)) -
+                        (c.v + cross(c.omega, (-law.velocity_lever(c.radius, delta)) * n));  // a's contact point relative to c's
       const uint64_t key = (uint64_t(1) << 63) | (uint64_t(s) << 20) | uint64_t(t);
       auto it = history_.find(key);
       Vec3 xi = it == history_.end() ? Vec3{} : it->second;
-      const PairForce pf = law_.evaluate(pp, delta, n, vrel, xi, dt);
+      const PairForce pf = law.evaluate(pp, delta, n, vrel, xi, dt);
       next.emplace(key, xi);
       const double ia = a.inertia * c.inertia / (a.inertia + c.inertia);
-      const Vec3 roll = law_.rolling_torque(pp, pf.fn, n, a.omega - c.omega, ia, dt);  // on a; -roll on c
+      const Vec3 roll = law.rolling_torque(pp.Rstar, pf.fn, n, a.omega - c.omega, ia, dt);  // on a; -roll on c
       const Vec3 ta = cross((a.radius - 0.5 * delta) * n, pf.ft) + roll;
       const Vec3 tc = cross((c.radius - 0.5 * delta) * n, pf.ft) - roll;  // the same friction force, reversed, at -n
       power += dot(pf.on1, a.v - c.v) + dot(ta, a.omega) + dot(tc, c.omega);
@@ -224,13 +227,13 @@ void SpherePdContact::compute(PdBody& b, std::vector<Sphere>& spheres, double dt
       const Vec3 n = -1.0 * walls_[w].normal;  // from the sphere to the wall
       const auto& mp = pair_[sphere_material_[s] * nmat_ + wall_material_[w]];
       const PairProps pp{mp.Estar, mp.Gstar, a.radius, a.mass};
-      const Vec3 vc = a.v + cross(a.omega, law_.velocity_lever(a.radius, delta) * n);
+      const Vec3 vc = a.v + cross(a.omega, law.velocity_lever(a.radius, delta) * n);
       const uint64_t key = (uint64_t(1) << 62) | (uint64_t(s) << 20) | uint64_t(w);
       auto it = history_.find(key);
       Vec3 xi = it == history_.end() ? Vec3{} : it->second;
-      const PairForce pf = law_.evaluate(pp, delta, n, vc, xi, dt);
+      const PairForce pf = law.evaluate(pp, delta, n, vc, xi, dt);
       next.emplace(key, xi);
-      const Vec3 ta = cross((a.radius - 0.5 * delta) * n, pf.ft) + law_.rolling_torque(pp, pf.fn, n, a.omega, a.inertia, dt);
+      const Vec3 ta = cross((a.radius - 0.5 * delta) * n, pf.ft) + law.rolling_torque(pp.Rstar, pf.fn, n, a.omega, a.inertia, dt);
       power += dot(pf.on1, a.v) + dot(ta, a.omega);
       a.force += pf.on1;
       a.torque += ta;

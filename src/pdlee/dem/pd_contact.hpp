@@ -58,6 +58,8 @@ class SpherePdContact {
  private:
   bool needs_rebuild(const PdBody& b, const std::vector<Sphere>& spheres, double pd_moved);
   void build_lists(const PdBody& b, const std::vector<Sphere>& spheres);
+  template <class Law>
+  void compute_with(const Law& law, PdBody& b, std::vector<Sphere>& spheres, double dt);
   struct MaterialPair {
     double Estar, Gstar;
   };

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "pdlee/dem/aim.hpp"
+#include "pdlee/dem/contact_law.hpp"
 #include "pdlee/geometry/regions.hpp"
 #include "pdlee/geometry/shapes.hpp"
 #include "pdlee/scenario/scenario.hpp"
@@ -1018,11 +1019,14 @@ static Scenario load_text(const std::string& text, const std::string& display_na
     sc.contact.pair_radius = c.enumeration("effective_radius") == "pair";
     sc.contact.pair_mass = c.enumeration("effective_mass") == "pair";
     sc.contact.clip_attraction = c.boolean("clip_attraction");
-    sc.contact.damping = c.enumeration("damping") == "restitution" ? ContactSpec::Damping::Restitution : ContactSpec::Damping::TsujiLammps2021;
+    sc.contact.damping = c.enumeration("damping");
+    sc.contact.tangential = c.enumeration("tangential");
+    sc.contact.rolling = c.enumeration("rolling");
     sc.contact.averaging = c.enumeration("averaging") == "spheres_per_particle" ? ContactSpec::Averaging::SpheresPerParticle
                                                                                  : ContactSpec::Averaging::ParticlesPerSphere;
     sc.contact.rolling_friction = c.number("rolling_friction");
     sc.contact.skin = c.number("skin");
+    if (const auto bad = ContactLaw::rejects(sc.contact)) c.fail(bad->key, bad->message);
     c.finish();
   }
   read_output(top.map("output"), sc.output);

@@ -172,13 +172,13 @@ struct WallSpec {
 
 // Sphere-PD contact: Hertz normal + Mindlin tangential with damping and Coulomb friction (Eq. 10-12).
 struct ContactSpec {
-  enum class Damping { Restitution, TsujiLammps2021 };
   enum class Averaging { SpheresPerParticle, ParticlesPerSphere };  // readings (A) and (B) of N_k (method.md)
   double restitution = 1.0, friction = 0.3, rolling_friction = 0.0;
   bool pair_radius = true;  // R* = R_s r_p / (R_s + r_p); false: R* = R_s (flat target)
   bool pair_mass = true;    // m* = m_s m_p / (m_s + m_p); false: m* = m_s (damping only)
   bool clip_attraction = true;
-  Damping damping = Damping::Restitution;
+  // The sub-models by their schema names (the registry: dem/contact_law.hpp)
+  std::string damping = "restitution", tangential = "mindlin", rolling = "none";
   Averaging averaging = Averaging::SpheresPerParticle;
   double skin = 0.3;  // in spacings
 };

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "pdlee/dem/contact_law.hpp"
+
 namespace pdlee {
 
 namespace {
@@ -216,13 +218,24 @@ std::vector<KeySpec> build() {
                 "half-space, so that e refers to the grain's rebound)"));
   s.push_back(def(key("contact.clip_attraction", KT::Bool, "Never let the damped normal force pull (contacts push only; the damping is set so that the restitution obtained still equals "
                       "contact.restitution). false: the damped force may pull at the end of a contact, as in LAMMPS without limit_damping"), "true"));
-  s.push_back(e("contact.damping", {"restitution", "tsuji_lammps2021"}, "restitution",
-                "restitution: damping from e, recovered exactly (method.md option 1); tsuji_lammps2021: LAMMPS 29Sep2021's `damping tsuji` "
-                "(its e = 0.5 gives 0.616), for side-by-side checks"));
+  // The sub-model choices are the registry's names (dem/contact_law.hpp); the help says what each is.
+  s.push_back(e("contact.damping", ContactLaw::names<ContactLaw::Damping>(), "restitution",
+                "restitution: damping from e, recovered exactly (method.md option 1); tsuji_lammps2021: LAMMPS "
+                "29Sep2021's `damping tsuji` (its e = 0.5 gives 0.616), for side-by-side checks (with tangential: "
+                "mindlin_lammps2021)"));
+  s.push_back(e("contact.tangential", ContactLaw::names<ContactLaw::Tangential>(), "mindlin",
+                "Tangential law (Eq. 11-12). mindlin: history spring, Coulomb cap on the repulsive normal force, "
+                "on sliding the spring carries the capped force, contact point at R - delta/2; mindlin_lammps2021: "
+                "LAMMPS 29Sep2021's `tangential mindlin` (cap on the magnitude of the total normal force, spring "
+                "reset with the damping force, contact point at R), for side-by-side checks"));
   s.push_back(e("contact.averaging", {"spheres_per_particle", "particles_per_sphere"}, "spheres_per_particle",
                 "N_k of Eq. 10-11: the pair force on a PD particle is averaged over the spheres touching it (reading A; one sphere: plain sum), "
                 "or over the PD particles touching the sphere (reading B); both sides get the same 1/N_k"));
-  s.push_back(def(range(key("contact.rolling_friction", KT::Number, "Rolling resistance coefficient mu_r: torque mu_r R* F_n against the rolling (0 = off)"), 0.0, 10.0), "0"));
+  s.push_back(e("contact.rolling", ContactLaw::names<ContactLaw::Rolling>(), "none",
+                "Rolling resistance. none: off; constant_torque: mu_r R* F_n against the rolling, limited so it "
+                "cannot reverse it within a step"));
+  s.push_back(def(range(key("contact.rolling_friction", KT::Number,
+                            "Rolling resistance coefficient mu_r of rolling: constant_torque"), 0.0, 10.0), "0"));
   s.push_back(def(range(key("contact.skin", KT::Number, "Skin of the sphere-PD candidate lists, in spacings (rebuilt when something moved half of it)"), 0.0, 10.0, true, false), "0.3"));
   s.push_back(key("metrics", KT::Map, "Reported metrics"));
   s.push_back(def(range(key("metrics.damage_threshold", KT::Number, "Particles with damage above this count as removed (mass loss)"), 0.0, 1.0, false, true), "0.8"));
