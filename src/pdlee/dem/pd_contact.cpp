@@ -4,7 +4,6 @@
 #include <cmath>
 #include <limits>
 
-
 namespace pdlee {
 
 SpherePdContact::SpherePdContact(const Scenario& sc, const PdBody& b, const std::vector<int>& sphere_material)
@@ -112,6 +111,93 @@ void SpherePdContact::build_lists(const PdBody& b, const std::vector<Sphere>& sp
   }
 }
 
+namespace {
+
+// The body b a sphere (body a) touches, as a contact sees it: its velocity and spin, the velocity
+// of its contact point, the inertia the rolling resistance may stop, and how it takes the opposite
+// force (and, if it spins, its own torque).
+struct ParticleSide {  // a PD particle: no spin; the opposite force is its body force (Eq. 13)
+  static constexpr bool spins = false;
+  PdBody& b;
+  uint32_t i;
+  [[nodiscard]] Vec3 v() const { return {b.v[0][i], b.v[1][i], b.v[2][i]}; }
+  [[nodiscard]] Vec3 omega() const { return {}; }
+  template <class Law>
+  [[nodiscard]] Vec3 contact_velocity(const Law& /*law*/, double /*delta*/, Vec3 /*n*/) const { return v(); }
+  [[nodiscard]] double rolling_inertia(double ia) const { return ia; }
+  void take(Vec3 f_on_a, Vec3 /*tb*/) const {
+    for (int a = 0; a < 3; ++a) b.f[a][i] -= f_on_a[a];
+  }
+};
+
+struct SphereSide {  // another sphere: the contact point lies at -n from its centre
+  static constexpr bool spins = true;
+  Sphere& s;
+  [[nodiscard]] Vec3 v() const { return s.v; }
+  [[nodiscard]] Vec3 omega() const { return s.omega; }
+  template <class Law>
+  [[nodiscard]] Vec3 contact_velocity(const Law& law, double delta, Vec3 n) const {
+    return s.v + cross(s.omega, (-law.velocity_lever(s.radius, delta)) * n);
+  }
+  [[nodiscard]] double rolling_inertia(double ia) const { return ia * s.inertia / (ia + s.inertia); }
+  void take(Vec3 f_on_a, Vec3 tb) const {
+    s.force -= f_on_a;
+    s.torque += tb;
+  }
+};
+
+struct WallSide {  // an immovable plane
+  static constexpr bool spins = false;
+  [[nodiscard]] static Vec3 v() { return {}; }
+  [[nodiscard]] static Vec3 omega() { return {}; }
+  template <class Law>
+  [[nodiscard]] static Vec3 contact_velocity(const Law& /*law*/, double /*delta*/, Vec3 /*n*/) { return {}; }
+  [[nodiscard]] static double rolling_inertia(double ia) { return ia; }
+  static void take(Vec3 /*f_on_a*/, Vec3 /*tb*/) {}
+};
+
+}  // namespace
+
+// One contact of sphere a with b at overlap delta along n (from a to b): its history spring, the
+// pair law and the torques. Differences in zero vectors (a wall's velocity, a particle's spin) are
+// exact: x - 0 = x.
+template <class Law, class Other>
+SpherePdContact::PairOutcome SpherePdContact::pair(const Law& law, const Sphere& a, const Other& b, const PairProps& pp,
+                                                   double delta, Vec3 n, uint64_t key, double dt, History& next) const {
+  // a's contact point relative to b's
+  const Vec3 vrel = (a.v + cross(a.omega, law.velocity_lever(a.radius, delta) * n)) - b.contact_velocity(law, delta, n);
+  const auto it = history_.find(key);
+  Vec3 xi = it == history_.end() ? Vec3{} : it->second;
+  PairOutcome o{law.evaluate(pp, delta, n, vrel, xi, dt), {}, {}};
+  next.emplace(key, xi);
+  const Vec3 roll = law.rolling_torque(pp.Rstar, o.pf.fn, n, a.omega - b.omega(), b.rolling_inertia(a.inertia), dt);
+  o.ta = cross((a.radius - 0.5 * delta) * n, o.pf.ft) + roll;  // Eq. 9's torque, on a
+  if constexpr (Other::spins) o.tb = cross((b.s.radius - 0.5 * delta) * n, o.pf.ft) - roll;  // reversed, at -n
+  return o;
+}
+
+// Gives a and b w times a contact's force and torques (Eq. 13-14: exactly opposite forces), adds
+// their power on the bodies' motion and the stored energy; returns the force on a. Always
+// inlined: so the torques reach the bodies as directly as before the sub-models, and GCC
+// vectorizes and fuses their arithmetic as it did then (the same bits).
+template <class Other>
+[[gnu::always_inline]] inline Vec3 SpherePdContact::apply(Sphere& a, const Other& b, const PairOutcome& o, double w,
+                                                          double& power) {
+  const Vec3 f = w * o.pf.on1, ta = w * o.ta;
+  double p = dot(f, a.v - b.v()) + dot(ta, a.omega);
+  Vec3 tb;
+  if constexpr (Other::spins) {
+    tb = w * o.tb;
+    p += dot(tb, b.omega());
+  }
+  power += p;
+  a.force += f;
+  a.torque += ta;
+  b.take(f, tb);
+  stored_ += w * o.pf.stored;
+  return f;
+}
+
 void SpherePdContact::compute(PdBody& b, std::vector<Sphere>& spheres, double dt, double pd_moved) {
   if (needs_rebuild(b, spheres, pd_moved)) build_lists(b, spheres);
   law_.visit([&](const auto& law) { compute_with(law, b, spheres, dt); });
@@ -119,7 +205,7 @@ void SpherePdContact::compute(PdBody& b, std::vector<Sphere>& spheres, double dt
 
 template <class Law>
 void SpherePdContact::compute_with(const Law& law, PdBody& b, std::vector<Sphere>& spheres, double dt) {
-  std::unordered_map<uint64_t, Vec3> next;
+  History next;
   stored_ = 0;
   min_gap_ = 0.5 * skin_;
   state_.assign(spheres.size(), {});
@@ -132,8 +218,7 @@ void SpherePdContact::compute_with(const Law& law, PdBody& b, std::vector<Sphere
   // the same scaled force, so action and reaction stay exact under either reading.
   struct Rec {
     uint32_t s, i;
-    PairForce pf;
-    Vec3 n, torque;
+    PairOutcome o;
     double delta;
   };
   std::vector<Rec> recs;
@@ -148,17 +233,9 @@ void SpherePdContact::compute_with(const Law& law, PdBody& b, std::vector<Sphere
       min_gap_ = std::min(min_gap_, -delta);
       if (delta <= 0) continue;
       const Vec3 n = d / r;  // from the sphere to the particle
-      const PairProps pp = pd_pair(sp, int(s), b.material[i], b.mass[i]);
-      const Vec3 vp{b.v[0][i], b.v[1][i], b.v[2][i]};
-      const Vec3 vrel = sp.v + cross(sp.omega, law.velocity_lever(sp.radius, delta) * n) - vp;  // sphere's contact point relative to the particle
       const uint64_t key = (uint64_t(s) << 40) | uint64_t(i);
-      auto it = history_.find(key);
-      Vec3 xi = it == history_.end() ? Vec3{} : it->second;
-      Rec rec{uint32_t(s), i, law.evaluate(pp, delta, n, vrel, xi, dt), n, {}, delta};
-      rec.torque = cross((sp.radius - 0.5 * delta) * n, rec.pf.ft) +
-                   law.rolling_torque(pp.Rstar, rec.pf.fn, n, sp.omega, sp.inertia, dt);  // PD particles do not rotate
-      next.emplace(key, xi);
-      recs.push_back(rec);
+      const PairProps pp = pd_pair(sp, int(s), b.material[i], b.mass[i]);
+      recs.push_back({uint32_t(s), i, pair(law, sp, ParticleSide{b, i}, pp, delta, n, key, dt, next), delta});
     }
   }
   std::vector<int> per_sphere(spheres.size(), 0);
@@ -166,15 +243,8 @@ void SpherePdContact::compute_with(const Law& law, PdBody& b, std::vector<Sphere
   for (const auto& r : recs) { ++per_sphere[r.s]; ++per_particle[r.i]; }
   for (const auto& r : recs) {
     const double w = 1.0 / (per_sphere_average_ ? per_sphere[r.s] : per_particle[r.i]);
-    Sphere& sp = spheres[r.s];
-    const Vec3 on_sphere = w * r.pf.on1, torque = w * r.torque;
-    const Vec3 vp{b.v[0][r.i], b.v[1][r.i], b.v[2][r.i]};
-    power += dot(on_sphere, sp.v - vp) + dot(torque, sp.omega);
-    sp.force += on_sphere;
-    sp.torque += torque;
-    // Eq. 13: the particle gets the pair force as its body force; Eq. 14: the sphere the opposite
-    for (int a = 0; a < 3; ++a) b.f[a][r.i] -= on_sphere[a];
-    stored_ += w * r.pf.stored;
+    const ParticleSide particle{b, r.i};
+    const Vec3 on_sphere = apply(spheres[r.s], particle, r.o, w, power), vp = particle.v();
     auto& st = state_[r.s];
     ++st.pd_contacts;
     st.max_overlap = std::max(st.max_overlap, r.delta);
@@ -195,27 +265,13 @@ void SpherePdContact::compute_with(const Law& law, PdBody& b, std::vector<Sphere
       const Vec3 n = d / r;  // from a to c
       const auto& mp = pair_[sphere_material_[s] * nmat_ + sphere_material_[t]];
       const PairProps pp{mp.Estar, mp.Gstar, a.radius * c.radius / reach, a.mass * c.mass / (a.mass + c.mass)};
-      const Vec3 vrel = (a.v + cross(a.omega, law.velocity_lever(a.radius, delta) * n)) -
-                        (c.v + cross(c.omega, (-law.velocity_lever(c.radius, delta)) * n));  // a's contact point relative to c's
       const uint64_t key = (uint64_t(1) << 63) | (uint64_t(s) << 20) | uint64_t(t);
-      auto it = history_.find(key);
-      Vec3 xi = it == history_.end() ? Vec3{} : it->second;
-      const PairForce pf = law.evaluate(pp, delta, n, vrel, xi, dt);
-      next.emplace(key, xi);
-      const double ia = a.inertia * c.inertia / (a.inertia + c.inertia);
-      const Vec3 roll = law.rolling_torque(pp.Rstar, pf.fn, n, a.omega - c.omega, ia, dt);  // on a; -roll on c
-      const Vec3 ta = cross((a.radius - 0.5 * delta) * n, pf.ft) + roll;
-      const Vec3 tc = cross((c.radius - 0.5 * delta) * n, pf.ft) - roll;  // the same friction force, reversed, at -n
-      power += dot(pf.on1, a.v - c.v) + dot(ta, a.omega) + dot(tc, c.omega);
-      a.force += pf.on1;
-      c.force -= pf.on1;
-      a.torque += ta;
-      c.torque += tc;
-      stored_ += pf.stored;
-      ++state_[s].other_contacts;
-      ++state_[t].other_contacts;
-      state_[s].max_overlap = std::max(state_[s].max_overlap, delta);
-      state_[t].max_overlap = std::max(state_[t].max_overlap, delta);
+      const SphereSide other{c};
+      apply(a, other, pair(law, a, other, pp, delta, n, key, dt, next), 1.0, power);
+      for (size_t k : {s, t}) {
+        ++state_[k].other_contacts;
+        state_[k].max_overlap = std::max(state_[k].max_overlap, delta);
+      }
     }
   // Sphere-wall contact: R* = R_s, m* = m_s, the wall does not move.
   for (size_t s = 0; s < spheres.size(); ++s)
@@ -227,17 +283,8 @@ void SpherePdContact::compute_with(const Law& law, PdBody& b, std::vector<Sphere
       const Vec3 n = -1.0 * walls_[w].normal;  // from the sphere to the wall
       const auto& mp = pair_[sphere_material_[s] * nmat_ + wall_material_[w]];
       const PairProps pp{mp.Estar, mp.Gstar, a.radius, a.mass};
-      const Vec3 vc = a.v + cross(a.omega, law.velocity_lever(a.radius, delta) * n);
       const uint64_t key = (uint64_t(1) << 62) | (uint64_t(s) << 20) | uint64_t(w);
-      auto it = history_.find(key);
-      Vec3 xi = it == history_.end() ? Vec3{} : it->second;
-      const PairForce pf = law.evaluate(pp, delta, n, vc, xi, dt);
-      next.emplace(key, xi);
-      const Vec3 ta = cross((a.radius - 0.5 * delta) * n, pf.ft) + law.rolling_torque(pp.Rstar, pf.fn, n, a.omega, a.inertia, dt);
-      power += dot(pf.on1, a.v) + dot(ta, a.omega);
-      a.force += pf.on1;
-      a.torque += ta;
-      stored_ += pf.stored;
+      apply(a, WallSide{}, pair(law, a, WallSide{}, pp, delta, n, key, dt, next), 1.0, power);
       ++state_[s].other_contacts;
       state_[s].max_overlap = std::max(state_[s].max_overlap, delta);
     }

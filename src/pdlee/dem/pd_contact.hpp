@@ -56,10 +56,21 @@ class SpherePdContact {
   [[nodiscard]] PairProps pd_pair(const Sphere& s, int sphere_index, int pd_material, double pd_mass) const;
 
  private:
+  using History = std::unordered_map<uint64_t, Vec3>;  // tangential springs, one per contact
+  // What one contact gives its bodies before the 1/N_k scaling: the pair force, the torques on a and b.
+  struct PairOutcome {
+    PairForce pf;
+    Vec3 ta, tb;
+  };
   bool needs_rebuild(const PdBody& b, const std::vector<Sphere>& spheres, double pd_moved);
   void build_lists(const PdBody& b, const std::vector<Sphere>& spheres);
   template <class Law>
   void compute_with(const Law& law, PdBody& b, std::vector<Sphere>& spheres, double dt);
+  template <class Law, class Other>
+  PairOutcome pair(const Law& law, const Sphere& a, const Other& b, const PairProps& pp, double delta, Vec3 n,
+                   uint64_t key, double dt, History& next) const;
+  template <class Other>
+  Vec3 apply(Sphere& a, const Other& b, const PairOutcome& o, double w, double& power);
   struct MaterialPair {
     double Estar, Gstar;
   };
@@ -71,7 +82,7 @@ class SpherePdContact {
   ContactLaw law_;
   double particle_radius_ = 0, skin_ = 0;
   bool pair_radius_ = true, pair_mass_ = true, per_sphere_average_ = false;
-  std::unordered_map<uint64_t, Vec3> history_;  // tangential springs, one per contact
+  History history_;
   double stored_ = 0, pair_work_ = 0, pair_power_ = 0, min_gap_ = 0;
   std::vector<SphereContactState> state_;
   std::vector<std::pair<uint32_t, Vec3>> particle_forces_;
