@@ -77,8 +77,8 @@ class ContactLaw {
  public:
   // The registry: one alternative per sub-model, named by its `name`, the schema's choice string.
   using Damping = std::variant<RestitutionDamping, TsujiLammps2021Damping>;  // contact.damping
-  using Tangential = std::variant<MindlinTangential, MindlinLammps2021>;    // contact.tangential
-  using Rolling = std::variant<NoRolling, ConstantTorqueRolling>;           // contact.rolling
+  using Tangential = std::variant<MindlinTangential, MindlinLammps2021>;     // contact.tangential
+  using Rolling = std::variant<NoRolling, ConstantTorqueRolling>;            // contact.rolling
 
   ContactLaw() = default;
   explicit ContactLaw(const ContactSpec& c);
@@ -87,7 +87,9 @@ class ContactLaw {
   template <class F>
   decltype(auto) visit(F&& f) const {
     return std::visit(
-        [&]<class D, class T, class R>(const D& d, const T& t, const R& r) { return f(PairLaw<D, T, R>{d, t, r, clip_}); },
+        [&]<class D, class T, class R>(const D& d, const T& t, const R& r) {
+          return f(PairLaw<D, T, R>{d, t, r, clip_});
+        },
         damping_, tangential_, rolling_);
   }
 

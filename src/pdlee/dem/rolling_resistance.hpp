@@ -27,8 +27,7 @@ struct ConstantTorqueRolling {
   double mu_r = 0;
 
   static ConstantTorqueRolling from(const ContactSpec& c) { return {c.rolling_friction}; }
-  [[nodiscard]] Vec3 torque(double Rstar, double fn, Vec3 n, Vec3 omega_rel, double inertia,
-                                           double dt) const {
+  [[nodiscard]] Vec3 torque(double Rstar, double fn, Vec3 n, Vec3 omega_rel, double inertia, double dt) const {
     if (mu_r <= 0 || fn <= 0) return {};
     const Vec3 w = omega_rel - dot(omega_rel, n) * n;
     const double wm = norm(w);
