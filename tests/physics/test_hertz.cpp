@@ -6,7 +6,7 @@
 #include <numbers>
 #include <vector>
 
-#include "pdlee/dem/hertz_normal.hpp"
+#include "pdlee/dem/contact_law.hpp"
 
 using namespace pdlee;
 
@@ -16,10 +16,14 @@ struct Impact {
   double peak_force = 0, max_overlap = 0, duration = 0, rebound = 0;
 };
 
-// Sphere of mass m hits a wall at speed v; velocity Verlet with `steps_per_contact` steps over
-// the Hertz contact time; the end of contact is interpolated between the last two steps.
-Impact integrate(const HertzNormal& law, double m, double v, int steps_per_contact) {
-  const double dt = law.contact_time(v) / steps_per_contact;
+// Sphere of mass m = h.mstar hits a wall at speed v, the normal force of the pair law with the
+// restitution damping d; velocity Verlet with `steps_per_contact` steps over the Hertz contact
+// time; the end of contact is interpolated between the last two steps.
+Impact integrate(const HertzNormal& h, RestitutionDamping d, bool clip, double v, int steps_per_contact) {
+  const PairLaw<RestitutionDamping, MindlinTangential, NoRolling> law{d, {}, {}, clip};
+  const PairProps p{h.Estar, 0, h.Rstar, h.mstar};
+  const double m = h.mstar, dt = h.contact_time(v) / steps_per_contact;
+  Vec3 xi;
   double x = 0, vel = v, f = 0, t = 0;  // x = overlap, vel = d(overlap)/dt
   Impact r;
   bool touched = false;
@@ -29,7 +33,7 @@ Impact integrate(const HertzNormal& law, double m, double v, int steps_per_conta
     x += dt * vel;
     t += dt;
     // the damping force needs the velocity at the new time: use the half-step value (second order here)
-    f = law.force(x, vel);
+    f = x > 0 ? law.evaluate(p, x, {0, 0, 1}, {0, 0, vel}, xi, dt).fn : 0.0;
     vel += 0.5 * dt * (-f / m);
     if (x > 0) touched = true;
     r.peak_force = std::max(r.peak_force, f);
@@ -62,7 +66,7 @@ TEST(Hertz, SphereOnWallMatchesImpactTheory) {
     law.Rstar = c.R;
     const double m = c.rho * 4.0 / 3.0 * std::numbers::pi * c.R * c.R * c.R;
     law.mstar = m;
-    const Impact r = integrate(law, m, c.v, 400);
+    const Impact r = integrate(law, {}, false, c.v, 400);
     // validation.md quotes 3-4 significant digits: 1% is the tolerance
     EXPECT_NEAR(r.max_overlap / c.overlap, 1.0, 0.01) << c.what;
     EXPECT_NEAR(r.peak_force / c.force, 1.0, 0.01) << c.what;
@@ -84,9 +88,7 @@ TEST(Hertz, RestitutionEqualsTheInputAtAnySpeed) {
         law.Rstar = 1e-3;
         const double m = 2650 * 4.0 / 3.0 * std::numbers::pi * 1e-9;
         law.mstar = m;
-        law.beta = HertzNormal::beta_of(inputs[k]);
-        law.clip_attraction = clip;
-        const Impact r = integrate(law, m, v, 2000);
+        const Impact r = integrate(law, {RestitutionDamping::beta_of(inputs[k])}, clip, v, 2000);
         const double expect = clip ? clipped[k] : inputs[k];
         EXPECT_NEAR(r.rebound / v / expect, 1.0, 0.01) << "e = " << inputs[k] << " v = " << v << " clip " << clip;
       }
@@ -128,14 +130,11 @@ TEST(Hertz, StickingTangentialSpringRingsAtTheMindlinFrequencyAndDamping) {
   // half-step velocity), over three periods: 1e-3.
   const double R = 1e-3, m = 2650 * 4.0 / 3.0 * std::numbers::pi * R * R * R, delta = 1e-5;
   for (const double e : {1.0, 0.5}) {
-    MindlinTangential law;
-    law.Gstar = kGstar;
-    law.Rstar = R;
-    law.mstar = m;
-    law.mu = 10;
-    law.beta = HertzNormal::beta_of(e);
+    const MindlinTangential law{10.0};  // mu = 10: never slides
+    const double kt = MindlinTangential::stiffness(kGstar, R, delta);
+    const double ct = RestitutionDamping{RestitutionDamping::beta_of(e)}.tangential(kt, m, 0);
     const double w0 = std::sqrt(8 * kGstar * std::sqrt(R * delta) / m);
-    const double z = std::sqrt(5.0 / 6.0) * std::abs(HertzNormal::beta_of(e)), wd = w0 * std::sqrt(1 - z * z);
+    const double z = std::sqrt(5.0 / 6.0) * std::abs(RestitutionDamping::beta_of(e)), wd = w0 * std::sqrt(1 - z * z);
     const double dt = 2 * std::numbers::pi / wd / 1e5;
     Vec3 xi;
     double x = 0, v = 0.01, f = 0, t = 0, x_old = 0, v_old = v;
@@ -144,7 +143,7 @@ TEST(Hertz, StickingTangentialSpringRingsAtTheMindlinFrequencyAndDamping) {
       v += 0.5 * dt * f / m;
       x += dt * v;
       t += dt;
-      f = law.force(xi, {0, 0, -1}, {v, 0, 0}, delta, 1e3, dt).x;  // (xi follows x exactly)
+      f = law.force(xi, {0, 0, -1}, {v, 0, 0}, kt, ct, 1e3, dt).x;  // (xi follows x exactly)
       v += 0.5 * dt * f / m;
       if (x_old < 0 && x >= 0) crossings.push_back(t - dt * x / (x - x_old));
       if (v_old > 0 && v <= 0) peaks.push_back(x);
@@ -167,11 +166,8 @@ TEST(Hertz, ObliqueImpactInGrossSlidingOnAWall) {
   nl.Estar = HertzNormal::effective_modulus(90e9, 0.2, 7e9, 0.33);
   nl.Rstar = R;
   nl.mstar = m;
-  MindlinTangential tl;
-  tl.Gstar = MindlinTangential::effective_shear_modulus(90e9, 0.2, 7e9, 0.33);
-  tl.Rstar = R;
-  tl.mstar = m;
-  tl.mu = mu;
+  const double Gstar = MindlinTangential::effective_shear_modulus(90e9, 0.2, 7e9, 0.33);
+  const MindlinTangential tl{mu};
   const double dt = nl.contact_time(vn) / 2000;
   Vec3 x{0, 0, R}, v{vt, 0, -vn}, w{0, 0, 0}, xi{0, 0, 0};
   const Vec3 n{0, 0, -1};  // from the sphere to the wall
@@ -183,12 +179,12 @@ TEST(Hertz, ObliqueImpactInGrossSlidingOnAWall) {
     Vec3 f{0, 0, 0}, torque{0, 0, 0};
     if (delta > 0) {
       touched = true;
-      const double fn = nl.force(delta, -v.z);
+      const double fn = nl.elastic(delta);
       const double lever = R - 0.5 * delta;
       const Vec3 vc = v + cross(w, lever * n);           // contact point of the sphere
       const Vec3 vslip = vc - dot(vc, n) * n;              // wall at rest
       bool sliding = false;
-      const Vec3 ft = tl.force(xi, n, vslip, delta, fn, dt, &sliding);
+      const Vec3 ft = tl.force(xi, n, vslip, MindlinTangential::stiffness(Gstar, R, delta), 0.0, fn, dt, &sliding);
       all_capped = all_capped && norm(ft) <= mu * fn * (1 + 1e-12);
       f = ft + (-fn) * n;
       torque = cross(lever * n, ft);
