@@ -99,6 +99,11 @@ MUTATIONS = [
              "half_bond_energy(Lanes(cvv), Lanes(w), g, Lanes(c.sr0[q]))",
              "half_bond_energy(Lanes(cvv), Lanes(w), sf, Lanes(c.sr0[q]))",
              "tiled observers: the bond energy booked from the force stretch instead of the law's energy"),
+    # --- DEM ----------------------------------------------------------------------------------------
+    Mutation("hertz-energy-4-15", "src/pdlee/dem/hertz_normal.hpp",
+             "8.0 / 15.0 * Estar",
+             "4.0 / 15.0 * Estar",
+             "HertzNormal::energy: half the stored energy (8/15 -> 4/15)"),
     Mutation("sphere-pd-mass-sphere", "src/pdlee/dem/pd_contact.cpp",
              "s.mass * pd_mass / (s.mass + pd_mass) : s.mass",
              "s.mass : s.mass",
