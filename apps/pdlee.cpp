@@ -1,7 +1,7 @@
 // The pdlee command: run, check, schema, columns, --version.
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <omp.h>
+#include <CLI/CLI.hpp>
 
 #include <cstdio>
 #include <iostream>
@@ -17,7 +17,8 @@
 using namespace pdlee;
 
 int main(int argc, char** argv) {
-  CLI::App app{"pdlee: hybrid peridynamics-DEM simulator of solid-particle erosion on wind-turbine blade leading edges"};
+  CLI::App app{
+      "pdlee: hybrid peridynamics-DEM simulator of solid-particle erosion on wind-turbine blade leading edges"};
   app.set_version_flag("--version", std::string("pdlee ") + kVersion);
   app.require_subcommand(1);
 
@@ -32,7 +33,8 @@ int main(int argc, char** argv) {
   run->add_option("--set", sets, "Override a key: --set time.end=\"10 us\" (repeatable)");
   run->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::Range(1, 4096));
   run->add_flag("-q,--quiet", quiet, "Print nothing but errors");
-  run->add_option("--progress", progress, "auto | bar | lines | none")->check(CLI::IsMember({"auto", "bar", "lines", "none"}));
+  run->add_option("--progress", progress, "auto | bar | lines | none")
+      ->check(CLI::IsMember({"auto", "bar", "lines", "none"}));
   run->add_option("--state", state, "Write the final binary state (for bit-for-bit comparisons)");
   run->add_flag("--no-images", no_images, "Skip the PNG pictures");
 
@@ -76,12 +78,17 @@ int main(int argc, char** argv) {
     opt.quiet = quiet;
     opt.state_file = state;
     opt.write_images = !no_images;
-    opt.progress = progress == "bar" ? RunOptions::Progress::Bar
+    opt.progress = progress == "bar"     ? RunOptions::Progress::Bar
                    : progress == "lines" ? RunOptions::Progress::Lines
-                   : progress == "none" ? RunOptions::Progress::None : RunOptions::Progress::Auto;
+                   : progress == "none"  ? RunOptions::Progress::None
+                                         : RunOptions::Progress::Auto;
     RunResult r = run_scenario(sc, opt);
-    if (r.status == "interrupted") fmt::print(stderr, "pdlee: interrupted; every file in {} is complete\n", r.output_dir);
-    if (r.status == "numerical_failure") fmt::print(stderr, "pdlee: error: the state became non-finite (unstable step?); the last good snapshot is kept in {}\n", r.output_dir);
+    if (r.status == "interrupted")
+      fmt::print(stderr, "pdlee: interrupted; every file in {} is complete\n", r.output_dir);
+    if (r.status == "numerical_failure")
+      fmt::print(stderr,
+                 "pdlee: error: the state became non-finite (unstable step?); the last good snapshot is kept in {}\n",
+                 r.output_dir);
     return r.exit_code;
   } catch (const InputError& e) {
     fmt::print(stderr, "{}\n", e.what());

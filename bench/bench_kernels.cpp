@@ -36,7 +36,9 @@ impactors:
   - {{material: sand, diameter: 4 mm, position: [{2}, {2}, {3}], velocity: [0, 0, -1]}}
 {4}
 time: {{end: 1e-6}}
-)", L, kDx, 0.5 * L, L + 2.1e-3, pd), "bench");
+)",
+                                        L, kDx, 0.5 * L, L + 2.1e-3, pd),
+                            "bench");
 }
 
 PdBody sheared_block(const Scenario& sc) {
@@ -47,7 +49,8 @@ PdBody sheared_block(const Scenario& sc) {
 
 // kIsRate divides by the elapsed seconds, kInvert flips it: seconds per (value) -> ns per item.
 benchmark::Counter ns_per(double items, const benchmark::State& state) {
-  return benchmark::Counter(items * static_cast<double>(state.iterations()) * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  return benchmark::Counter(items * static_cast<double>(state.iterations()) * 1e-9,
+                            benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 template <class Kernel>
@@ -109,7 +112,8 @@ void BM_ObserveBonds(benchmark::State& state) {
 void BM_BondForcesCylinder(benchmark::State& state) {
   static const char* kScenario[] = {"lammps_peri_pmb", "lammps_peri_pmb_26k", "lammps_peri_pmb_105k"};
   omp_set_num_threads(static_cast<int>(state.range(1)));
-  const Scenario sc = load_scenario(fmt::format(PDLEE_SOURCE_DIR "/scenarios/compat/{}.yaml", kScenario[state.range(0)]));
+  const Scenario sc =
+      load_scenario(fmt::format(PDLEE_SOURCE_DIR "/scenarios/compat/{}.yaml", kScenario[state.range(0)]));
   PdBody b = sheared_block(sc);
   bond_forces(b, Compression::Elastic);  // (untimed: builds the tiles)
   for (auto _ : state) {
@@ -185,7 +189,13 @@ BENCHMARK(BM_BondForcesCylinder)->ArgsProduct({{0, 1, 2}, {1, 2}})->Unit(benchma
 BENCHMARK(BM_ObserveBonds)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BondForcesDirected)->Args({46, 1})->Args({46, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BondForcesLammpsRule)->Args({46, 1})->Args({46, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_ShortRangeContact)->Args({46, 1, 0})->Args({46, 2, 0})->Args({46, 1, 1})->Args({46, 2, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ShortRangeContact)
+    ->Args({46, 1, 0})
+    ->Args({46, 2, 0})
+    ->Args({46, 1, 1})
+    ->Args({46, 2, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(BM_ShortRangeContactBuild)->Args({46, 1})->Args({46, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_SpherePdContact)->Args({46, 1})->Unit(benchmark::kMicrosecond)->UseRealTime();
 

@@ -54,7 +54,8 @@ impactors:
   - {{point: [0, 0, 0], normal: [0, 0, 1], material: gelcoat}}
 contact: {{{}}}
 time: {{{}}}
-)", particle, list, contact, time);
+)",
+                     particle, list, contact, time);
 }
 
 // One 2 mm sand grain and the gelcoat wall z = 0 of grains_yaml (the PD particle is far away).

@@ -31,8 +31,10 @@ void expect_energy_is_integral(double ys) {
     auto f = [&](double t) { return Law::force_stretch(t, ys); };
     const double lo = std::min(0.0, s), hi = std::max(0.0, s);
     double integral = 0;
-    if (ys > lo && ys < hi) integral = simpson(f, lo, ys, 2000) + simpson(f, ys, hi, 2000);
-    else integral = simpson(f, lo, hi, 2000);
+    if (ys > lo && ys < hi)
+      integral = simpson(f, lo, ys, 2000) + simpson(f, ys, hi, 2000);
+    else
+      integral = simpson(f, lo, hi, 2000);
     if (s < 0) integral = -integral;
     EXPECT_NEAR(Law::energy(s, ys), integral, 1e-12 * std::max(1e-6, std::abs(integral))) << "s = " << s;
   }
@@ -50,9 +52,9 @@ TEST(BondLaw, EnergyIsTheIntegralOfTheForceStretch) {
 
 TEST(BondLaw, FailureRulesBreakPastTheThresholdOnly) {
   EXPECT_TRUE(ElasticBond::breaks(1.0000001e-3, 1e-3));
-  EXPECT_FALSE(ElasticBond::breaks(1e-3, 1e-3));  // s > s_c, not >=
+  EXPECT_FALSE(ElasticBond::breaks(1e-3, 1e-3));                        // s > s_c, not >=
   EXPECT_DOUBLE_EQ(ElasticBond::released_stretch(1.3e-3, 1e-3), 1e-3);  // own rule: what it held at s_c
-  EXPECT_TRUE(LammpsBond::breaks(2e-3, 1.5e-3, 3e-3));                   // against min(s0_i, s0_j)
+  EXPECT_TRUE(LammpsBond::breaks(2e-3, 1.5e-3, 3e-3));                  // against min(s0_i, s0_j)
   EXPECT_FALSE(LammpsBond::breaks(2e-3, 2.5e-3, 3e-3));
   EXPECT_DOUBLE_EQ(LammpsBond::released_stretch(1.3e-3, 1e-3), 1.3e-3);  // LAMMPS: at its stretch
   EXPECT_DOUBLE_EQ(LammpsBond::next_s0(5e-4, 0.25, -2e-3), 1e-3);
@@ -117,15 +119,19 @@ void expect_lanes_match_scalar(std::mt19937_64& rng) {
     const auto fm = lanes_of(bond_force_magnitude(lanes_from(cvv), lanes_from(sf), lanes_from(w)));
     const auto he = lanes_of(half_bond_energy(lanes_from(cvv), lanes_from(w), lanes_from(g), lanes_from(r0)));
     LaneMask brk = 0;
-    if constexpr (Law::breaks_before_acting) brk = Law::breaks(lanes_from(s), lanes_from(ys));
-    else brk = Law::breaks(lanes_from(s), lanes_from(ys), lanes_from(r0));
+    if constexpr (Law::breaks_before_acting)
+      brk = Law::breaks(lanes_from(s), lanes_from(ys));
+    else
+      brk = Law::breaks(lanes_from(s), lanes_from(ys), lanes_from(r0));
     for (int t = 0; t < 8; ++t) {
       EXPECT_TRUE(same_bits(sf[t], Law::force_stretch(s[t], ys[t])));
       EXPECT_TRUE(same_bits(g[t], Law::energy(s[t], ys[t])));
       EXPECT_TRUE(same_bits(fm[t], bond_force_magnitude(cvv[t], sf[t], w[t])));
       EXPECT_TRUE(same_bits(he[t], half_bond_energy(cvv[t], w[t], g[t], r0[t])));
-      if constexpr (Law::breaks_before_acting) EXPECT_EQ(((brk >> t) & 1) != 0, Law::breaks(s[t], ys[t]));
-      else EXPECT_EQ(((brk >> t) & 1) != 0, Law::breaks(s[t], ys[t], r0[t]));
+      if constexpr (Law::breaks_before_acting)
+        EXPECT_EQ(((brk >> t) & 1) != 0, Law::breaks(s[t], ys[t]));
+      else
+        EXPECT_EQ(((brk >> t) & 1) != 0, Law::breaks(s[t], ys[t], r0[t]));
       const double k = cvv[t], d0 = r0[t], r = w[t];
       EXPECT_TRUE(same_bits(lanes_of(LinearRepulsion::force_magnitude(Lanes(k), Lanes(d0), Lanes(r)))[t],
                             LinearRepulsion::force_magnitude(k, d0, r)));

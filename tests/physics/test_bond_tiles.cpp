@@ -38,8 +38,9 @@ target:
 {}
 {}
 time: {{end: 1e-6}}
-)", materials, across_runs ? "half_space_block, normal: [1, 0, 0]" : "box", nx, ny, nz, (across_runs ? nx : nz) - 6,
-                     target_extra, top);
+)",
+                     materials, across_runs ? "half_space_block, normal: [1, 0, 0]" : "box", nx, ny, nz,
+                     (across_runs ? nx : nz) - 6, target_extra, top);
 }
 
 double smallest_critical_stretch(const PdBody& b) {
@@ -88,7 +89,8 @@ void expect_same_state(const PdBody& tiled, const PdBody& ref, const char* what)
     if (!ref.s0.empty()) {
       ASSERT_EQ(std::isfinite(tiled.s0[i]), std::isfinite(ref.s0[i])) << what << ": s0 of particle " << i;
     }
-    ASSERT_NEAR(tiled.released_energy[i], ref.released_energy[i], 1e-12 * (1e-30 + std::abs(ref.released_energy[i]))) << what;
+    ASSERT_NEAR(tiled.released_energy[i], ref.released_energy[i], 1e-12 * (1e-30 + std::abs(ref.released_energy[i])))
+        << what;
     if (!ref.s0.empty() && std::isfinite(ref.s0[i])) {
       ASSERT_NEAR(tiled.s0[i], ref.s0[i], 1e-12 * std::abs(ref.s0[i])) << what << ": s0 of particle " << i;
     }
@@ -141,8 +143,9 @@ void compare(const std::string& yaml, Tiled tiled_kernel, Ref ref_kernel, const 
 
 TEST(BondTiles, MatchDirectedRowsAcrossInterfaces) {
   for (Compression law : {Compression::Elastic, Compression::Capped}) {
-    compare(layered_box(), [&](PdBody& b, int) { return bond_forces(b, law); },
-            [&](PdBody& b, int) { return bond_forces_directed(b, law); }, "layered box");
+    compare(
+        layered_box(), [&](PdBody& b, int) { return bond_forces(b, law); },
+        [&](PdBody& b, int) { return bond_forces_directed(b, law); }, "layered box");
   }
   // the layered box has tiles of one material and tiles across interfaces
   PdBody b = build_body(test::scenario(layered_box()));
@@ -155,9 +158,10 @@ TEST(BondTiles, MatchDirectedRowsAcrossInterfaces) {
 }
 
 TEST(BondTiles, MatchDirectedRowsWithSurfaceCorrection) {
-  compare(layered_box("pd: {surface_correction: energy}"),
-          [](PdBody& b, int) { return bond_forces(b, Compression::Capped); },
-          [](PdBody& b, int) { return bond_forces_directed(b, Compression::Capped); }, "surface correction");
+  compare(
+      layered_box("pd: {surface_correction: energy}"),
+      [](PdBody& b, int) { return bond_forces(b, Compression::Capped); },
+      [](PdBody& b, int) { return bond_forces_directed(b, Compression::Capped); }, "surface correction");
 }
 
 // The layered box with a compressive yield stretch of its own in each layer (Eq. 6: gelcoat -1e-3,
@@ -177,7 +181,8 @@ std::pair<size_t, size_t> mixed_entries(const PdBody& b) {
     for (uint32_t e = T.entry_offset[t]; e < T.entry_offset[t + 1]; ++e) {
       if (T.tile_uniform[t]) continue;
       const TileEntry& en = T.entry[e];
-      if (!(en.flags & TileEntry::kOnePair)) ++count.first;
+      if (!(en.flags & TileEntry::kOnePair))
+        ++count.first;
       else {
         const unsigned lane = static_cast<unsigned>(__builtin_ctz(en.mask));
         const size_t i = T.tile_i0[t], j = en.gathered() ? T.gather_j[kTile * en.j + lane] : en.j + lane;
@@ -194,8 +199,9 @@ TEST(BondTiles, MatchDirectedRowsWithEachLayersYieldStretch) {
   for (const bool across : {false, true}) {
     const std::string yaml = yielding_layers(across);
     const std::string what = across ? "layers across the runs" : "layers along the runs";
-    compare(yaml, [](PdBody& b, int) { return bond_forces(b, Compression::Capped); },
-            [](PdBody& b, int) { return bond_forces_directed(b, Compression::Capped); }, what.c_str());
+    compare(
+        yaml, [](PdBody& b, int) { return bond_forces(b, Compression::Capped); },
+        [](PdBody& b, int) { return bond_forces_directed(b, Compression::Capped); }, what.c_str());
     PdBody b = build_body(test::scenario(yaml));
     build_bond_tiles(b);
     const auto [per_lane, one_pair] = mixed_entries(b);
@@ -216,8 +222,9 @@ TEST(BondTiles, MatchDirectedRowsWithEachLayersYieldStretch) {
 
 TEST(BondTiles, MatchDirectedRowsInPeriodicBoxesAndCurvedShapes) {
   const std::string periodic = test::box_yaml(10, 7, 6, 1e-3, "gelcoat", "  periodic: [x, y]");
-  compare(periodic, [](PdBody& b, int) { return bond_forces(b, Compression::Elastic); },
-          [](PdBody& b, int) { return bond_forces_directed(b, Compression::Elastic); }, "periodic box");
+  compare(
+      periodic, [](PdBody& b, int) { return bond_forces(b, Compression::Elastic); },
+      [](PdBody& b, int) { return bond_forces_directed(b, Compression::Elastic); }, "periodic box");
   PdBody p = build_body(test::scenario(periodic));
   build_bond_tiles(p);
   EXPECT_FALSE(p.tiles.gather_j.empty());  // partners across the wrap are gathered
@@ -228,17 +235,19 @@ target:
   horizon: 3.0001 mm
   material: csm
 time: {{end: 1e-6}}
-)", test::kLaminateMaterials);
-  compare(cylinder, [](PdBody& b, int) { return bond_forces(b, Compression::Capped); },
-          [](PdBody& b, int) { return bond_forces_directed(b, Compression::Capped); }, "cylinder");
+)",
+                                           test::kLaminateMaterials);
+  compare(
+      cylinder, [](PdBody& b, int) { return bond_forces(b, Compression::Capped); },
+      [](PdBody& b, int) { return bond_forces_directed(b, Compression::Capped); }, "cylinder");
 }
 
 TEST(BondTiles, MatchDirectedRowsUnderTheLammpsRule) {
   // step 0 is LAMMPS's set-up call (no bond fails, s0 stays +inf); then s0 follows the stretches
   const std::string yaml = layered_box("pd: {failure: lammps, compression: elastic}");
-  compare(yaml, [](PdBody& b, int step) { return bond_forces_lammps(b, step > 0); },
-          [](PdBody& b, int step) { return bond_forces_lammps_directed(b, step > 0); },
-          "LAMMPS rule", 0.6);
+  compare(
+      yaml, [](PdBody& b, int step) { return bond_forces_lammps(b, step > 0); },
+      [](PdBody& b, int step) { return bond_forces_lammps_directed(b, step > 0); }, "LAMMPS rule", 0.6);
 }
 
 }  // namespace
@@ -256,7 +265,8 @@ TEST(BondTiles, BondedRepulsionInTheKernelMatchesTheFullContactList) {
                                     : layered_box("pd: {compression: capped}");
     PdBody t = build_body(test::scenario(yaml)), r = t;
     const double dx = t.spacing;
-    ShortRangeContact ct = lammps ? ShortRangeContact::lammps(dx, 0.36 * dx) : ShortRangeContact(0.9 * dx, 0.49 * dx), cr = ct;
+    ShortRangeContact ct = lammps ? ShortRangeContact::lammps(dx, 0.36 * dx) : ShortRangeContact(0.9 * dx, 0.49 * dx),
+                      cr = ct;
     ct.set_bonded_by_kernel(true, dx);
     const BondedContact bonded = ct.bonded();
     std::mt19937 rng(99);
@@ -301,7 +311,8 @@ namespace {
 // and bond energy, on a shaken layered body with broken bonds and per-bond factors, both laws.
 TEST(BondTiles, ObserversMatchTheRows) {
   for (const char* pd : {"pd: {compression: capped}", "pd: {compression: elastic, surface_correction: energy}"}) {
-    const Compression law = std::string(pd).find("capped") != std::string::npos ? Compression::Capped : Compression::Elastic;
+    const Compression law =
+        std::string(pd).find("capped") != std::string::npos ? Compression::Capped : Compression::Elastic;
     PdBody b = build_body(test::scenario(layered_box(pd)));
     std::mt19937 rng(5);
     break_some_bonds(b, rng);
@@ -314,9 +325,11 @@ TEST(BondTiles, ObserversMatchTheRows) {
   }
   // partners across a periodic wrap (gathered): one material, and three layers with the capped law
   // and per-bond factors (tiles across an interface gather the partners' materials too)
-  const std::string layered_periodic = layered_box("pd: {compression: capped, surface_correction: energy}", "  periodic: [x, y]");
-  for (const auto& [yaml, law] : {std::pair{test::box_yaml(10, 7, 6, 1e-3, "gelcoat", "  periodic: [x, y]"), Compression::Elastic},
-                                  std::pair{layered_periodic, Compression::Capped}}) {
+  const std::string layered_periodic =
+      layered_box("pd: {compression: capped, surface_correction: energy}", "  periodic: [x, y]");
+  for (const auto& [yaml, law] :
+       {std::pair{test::box_yaml(10, 7, 6, 1e-3, "gelcoat", "  periodic: [x, y]"), Compression::Elastic},
+        std::pair{layered_periodic, Compression::Capped}}) {
     PdBody p = build_body(test::scenario(yaml));
     std::mt19937 rng(7);
     shake(p, rng, 0.5 * smallest_critical_stretch(p) * p.spacing);
@@ -387,7 +400,8 @@ TEST(BondTiles, ObserversSumTheCrushedBondedPairsRepulsion) {
 // off the first output row), for every material pair and each law, tiled and from the rows (the
 // plastic law's observers, and bond_energy), before and after the tiles are built.
 TEST(BondTiles, ObserversOfAnUndeformedBodyAreExactlyZero) {
-  for (const char* pd : {"pd: {compression: capped}", "pd: {compression: elastic, surface_correction: energy}", "pd: {compression: plastic}"}) {
+  for (const char* pd : {"pd: {compression: capped}", "pd: {compression: elastic, surface_correction: energy}",
+                         "pd: {compression: plastic}"}) {
     const std::string text(pd);
     const Compression law = text.find("capped") != std::string::npos    ? Compression::Capped
                             : text.find("plastic") != std::string::npos ? Compression::Plastic
@@ -423,9 +437,10 @@ target:
   horizon: 1.5001 mm
   material: gelcoat
 time: {{end: 1e-6}}
-)", test::kLaminateMaterials);
-  const std::string precracked = test::box_yaml(8, 8, 8, 1e-3, "gelcoat",
-                                                "  precracks: [{normal: x, at: 4 mm, min: [0, -1 mm, -1 mm], max: [0, 9 mm, 9 mm]}]");
+)",
+                                           test::kLaminateMaterials);
+  const std::string precracked = test::box_yaml(
+      8, 8, 8, 1e-3, "gelcoat", "  precracks: [{normal: x, at: 4 mm, min: [0, -1 mm, -1 mm], max: [0, 9 mm, 9 mm]}]");
   size_t full_rows = 0;
   for (const std::string& yaml : {layered_box(""), cylinder, precracked}) {
     const PdBody b = build_body(test::scenario(yaml));
@@ -463,8 +478,10 @@ time: {{end: 1e-6}}
     }
   }
   EXPECT_GT(full_rows, 0u) << "interior rows are full (find_bond's shortcut)";
-  EXPECT_FALSE(build_body(test::scenario(layered_box("pd: {compression: plastic}"))).bond_j.empty()) << "the plastic law keeps them";
-  EXPECT_FALSE(build_body(test::scenario(test::box_yaml(10, 7, 6, 1e-3, "gelcoat", "  periodic: [x, y]"))).bond_j.empty())
+  EXPECT_FALSE(build_body(test::scenario(layered_box("pd: {compression: plastic}"))).bond_j.empty())
+      << "the plastic law keeps them";
+  EXPECT_FALSE(
+      build_body(test::scenario(test::box_yaml(10, 7, 6, 1e-3, "gelcoat", "  periodic: [x, y]"))).bond_j.empty())
       << "a periodic body keeps them";
 }
 
@@ -514,9 +531,12 @@ TEST(BondTiles, ThreadCountsGiveTheSameBits) {
     bool periodic;  // gathered partners expected
   };
   const std::vector<Case> cases = {
-      {"layers, surface correction, bonded contact", layered_box("pd: {compression: capped, surface_correction: energy}", "", 32, 4, 31), false, false},
-      {"LAMMPS rule, bonded contact", layered_box("pd: {failure: lammps, compression: elastic, contact_rule: lammps}", "", 32, 4, 31), true, false},
-      {"periodic along the runs", test::box_yaml(32, 4, 31, 1e-3, "csm", "  periodic: [x]", "pd: {compression: capped}"), false, true},
+      {"layers, surface correction, bonded contact",
+       layered_box("pd: {compression: capped, surface_correction: energy}", "", 32, 4, 31), false, false},
+      {"LAMMPS rule, bonded contact",
+       layered_box("pd: {failure: lammps, compression: elastic, contact_rule: lammps}", "", 32, 4, 31), true, false},
+      {"periodic along the runs",
+       test::box_yaml(32, 4, 31, 1e-3, "csm", "  periodic: [x]", "pd: {compression: capped}"), false, true},
   };
   const int saved = omp_get_max_threads();
   for (const Case& cs : cases) {
@@ -544,7 +564,8 @@ TEST(BondTiles, ThreadCountsGiveTheSameBits) {
       for (int step = 0; step < 3; ++step) {
         o.b.u = shakes[step];
         for (int d = 0; d < 3; ++d) std::fill(o.b.f[d].begin(), o.b.f[d].end(), 0.0);
-        o.broken += cs.lammps ? bond_forces_lammps(o.b, step > 0, &bonded) : bond_forces(o.b, Compression::Capped, &bonded);
+        o.broken +=
+            cs.lammps ? bond_forces_lammps(o.b, step > 0, &bonded) : bond_forces(o.b, Compression::Capped, &bonded);
       }
       o.energy = observe_bonds(o.b, Compression::Capped, o.damage, o.s6, o.vm);
       return o;
@@ -563,7 +584,8 @@ TEST(BondTiles, ThreadCountsGiveTheSameBits) {
       ASSERT_EQ(team, threads) << "OpenMP gave fewer threads (OMP_THREAD_LIMIT?)";
       auto same = [&](const std::vector<double>& x, const std::vector<double>& y, const char* what) {
         ASSERT_EQ(x.size(), y.size());
-        EXPECT_EQ(std::memcmp(x.data(), y.data(), x.size() * sizeof(double)), 0) << cs.name << ", " << threads << " threads: " << what;
+        EXPECT_EQ(std::memcmp(x.data(), y.data(), x.size() * sizeof(double)), 0)
+            << cs.name << ", " << threads << " threads: " << what;
       };
       for (int d = 0; d < 3; ++d) same(o.b.f[d], one.b.f[d], "forces");
       same(o.b.released_energy, one.b.released_energy, "released energy");
@@ -594,7 +616,7 @@ TEST(BondTiles, ChunkWorkRunsOnceOnEveryParticle) {
   struct Work {
     PdBody* b;
     std::vector<int> rows, then;
-    std::vector<double> seen;  // f_x + f_y + f_z when `then` ran
+    std::vector<double> seen;                                      // f_x + f_y + f_z when `then` ran
     static double term(size_t i) { return 1e-3 * double(i % 7); }  // what `rows` adds to f_x
   };
   auto run = [&](int threads, bool with_work) {
@@ -618,8 +640,10 @@ TEST(BondTiles, ChunkWorkRunsOnceOnEveryParticle) {
                          },
                          &w};
     for (int d = 0; d < 3; ++d) std::fill(b.f[d].begin(), b.f[d].end(), 0.0);
-    if (with_work) bond_forces(b, Compression::Capped, nullptr, rows, then);
-    else bond_forces(b, Compression::Capped);
+    if (with_work)
+      bond_forces(b, Compression::Capped, nullptr, rows, then);
+    else
+      bond_forces(b, Compression::Capped);
     return std::make_pair(b.f, w);
   };
   const int saved = omp_get_max_threads();
@@ -639,7 +663,8 @@ TEST(BondTiles, ChunkWorkRunsOnceOnEveryParticle) {
   EXPECT_LT(err, 1e-12 * scale);
   for (int threads : {2, 3, 5}) {
     const auto [f, w] = run(threads, true);
-    for (int d = 0; d < 3; ++d) EXPECT_EQ(std::memcmp(f[d].data(), one[d].data(), f[d].size() * sizeof(double)), 0) << threads << " threads";
+    for (int d = 0; d < 3; ++d)
+      EXPECT_EQ(std::memcmp(f[d].data(), one[d].data(), f[d].size() * sizeof(double)), 0) << threads << " threads";
     EXPECT_EQ(w.rows, w1.rows);
     EXPECT_EQ(w.then, w1.then);
     EXPECT_EQ(w.seen, w1.seen) << threads << " threads";

@@ -16,9 +16,9 @@ constexpr double kRel = 5e-4;  // the issue's tolerance for constants
 
 TEST(Constants, MicromodulusEq3AndBulkForm) {
   const double delta = 1.5e-3;
-  EXPECT_REL(micromodulus_paper(7e9, 0.33, delta), 4.964e21, kRel);     // gelcoat, Eq. 3
-  EXPECT_REL(micromodulus_bulk(7e9, 0.33, delta), 7.767e21, kRel);      // gelcoat, 18K form
-  EXPECT_REL(micromodulus_paper(3.5e9, 0.33, delta), 2.482e21, kRel);   // CSM
+  EXPECT_REL(micromodulus_paper(7e9, 0.33, delta), 4.964e21, kRel);    // gelcoat, Eq. 3
+  EXPECT_REL(micromodulus_bulk(7e9, 0.33, delta), 7.767e21, kRel);     // gelcoat, 18K form
+  EXPECT_REL(micromodulus_paper(3.5e9, 0.33, delta), 2.482e21, kRel);  // CSM
   EXPECT_REL(micromodulus_bulk(3.5e9, 0.33, delta), 3.884e21, kRel);
   // nu = 1/4: both forms agree exactly (glass/epoxy)
   EXPECT_REL(micromodulus_paper(26e9, 0.25, delta), 1.962e22, kRel);
@@ -85,7 +85,8 @@ target:
   layers: [{{material: gelcoat, thickness: 2 mm}}, {{material: csm, thickness: 2 mm}}, {{material: glass_epoxy, thickness: 2 mm}}]
 pd: {{mass: sphere}}
 time: {{end: 1 us}}
-)", test::kLaminateMaterials);
+)",
+                          test::kLaminateMaterials);
   PdBody b = build_body(test::scenario(yaml));
   const double expect[3] = {9.163e-8, 7.199e-8, 1.662e-7};
   int seen[3] = {0, 0, 0};

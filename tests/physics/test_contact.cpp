@@ -26,7 +26,8 @@ target:
     - {{region: {{type: box, min: [6 mm, -1 mm, -1 mm], max: [8 mm, 2 mm, 2 mm]}}, velocity: [-{1}, 0, 0]}}
 pd: {{contact_distance: 0.9, contact_stiffness: 15}}
 time: {{end: 1 ms}}
-)", test::kLaminateMaterials, v));
+)",
+                                    test::kLaminateMaterials, v));
 }
 
 }  // namespace
@@ -78,7 +79,8 @@ target:
     - {{region: {{type: box, min: [1 mm, -1 mm, -1 mm], max: [3 mm, 2 mm, 2 mm]}}, velocity: [-{1}, 0, 0]}}
 pd: {{compression: capped}}
 time: {{end: 1 ms}}
-)", test::kLaminateMaterials, v);
+)",
+                          test::kLaminateMaterials, v);
   Scenario sc = test::scenario(yaml);
   PdBody body = build_body(sc);
   for (auto& p : body.pair) p.yield_stretch = -0.02;  // every pair: the body is one material
@@ -92,7 +94,8 @@ time: {{end: 1 ms}}
     rmin = std::min(rmin, b.position(1).x - b.position(0).x);
   }
   // With the cap alone (force c s_yc V V) the particles would cross; the repulsion holds them.
-  const double cap_work = b.params(b.material[0], b.material[1]).c * 0.02 * b.volume[0] * b.volume[1] * b.spacing;  // cap force x one spacing
+  const double cap_work = b.params(b.material[0], b.material[1]).c * 0.02 * b.volume[0] * b.volume[1] *
+                          b.spacing;  // cap force x one spacing
   ASSERT_GT(0.5 * b.mass[0] * v * v * 2, cap_work);
   EXPECT_GT(rmin, 0.3 * b.spacing);
   EXPECT_LT(rmin, 0.9 * b.spacing);     // the repulsion did act
@@ -156,7 +159,8 @@ std::array<std::vector<double>, 3> brute_force_repulsion(const PdBody& b, double
 // and a small periodic box (two cells per axis: the cell scan must not count a neighbour twice).
 TEST(Contact, CandidateListMissesNoPairAndTheSkinChangesNothing) {
   for (const char* extra : {"", "  periodic: [x, y, z]"}) {
-    PdBody b = build_body(test::scenario(test::box_yaml(4, 4, 4, 1e-3, "gelcoat", extra, "pd: {contact_distance: 0.9}", "1.5001 dx")));
+    PdBody b = build_body(
+        test::scenario(test::box_yaml(4, 4, 4, 1e-3, "gelcoat", extra, "pd: {contact_distance: 0.9}", "1.5001 dx")));
     const double d0 = 0.9 * b.spacing;
     ShortRangeContact wide(d0, ShortRangeContact::lattice_skin(0.9) * b.spacing), narrow(d0, 0.1 * b.spacing);
     std::mt19937 rng(7);
@@ -164,7 +168,8 @@ TEST(Contact, CandidateListMissesNoPairAndTheSkinChangesNothing) {
     size_t touching = 0;
     for (int step = 0; step < 60; ++step) {
       for (int d = 0; d < 3; ++d)
-        for (size_t i = 0; i < b.n; ++i) b.u[d][i] += N(rng) + (i % 7 == 0 ? 0.03 * b.spacing : 0.0);  // some drift across
+        for (size_t i = 0; i < b.n; ++i)
+          b.u[d][i] += N(rng) + (i % 7 == 0 ? 0.03 * b.spacing : 0.0);  // some drift across
       PdBody p = b, q = b;
       for (int d = 0; d < 3; ++d) {
         std::fill(p.f[d].begin(), p.f[d].end(), 0.0);
@@ -174,7 +179,8 @@ TEST(Contact, CandidateListMissesNoPairAndTheSkinChangesNothing) {
       narrow.compute(q);
       const auto ref = brute_force_repulsion(b, d0);
       for (int d = 0; d < 3; ++d) {
-        ASSERT_EQ(p.f[d], ref[d]) << "skin " << ShortRangeContact::lattice_skin(0.9) << ", step " << step << (extra[0] ? ", periodic" : "");
+        ASSERT_EQ(p.f[d], ref[d]) << "skin " << ShortRangeContact::lattice_skin(0.9) << ", step " << step
+                                  << (extra[0] ? ", periodic" : "");
         ASSERT_EQ(q.f[d], ref[d]) << "skin 0.1, step " << step << (extra[0] ? ", periodic" : "");
       }
       for (double v : ref[0]) touching += v != 0;
@@ -183,7 +189,8 @@ TEST(Contact, CandidateListMissesNoPairAndTheSkinChangesNothing) {
     EXPECT_GT(narrow.rebuilds(), wide.rebuilds());
     EXPECT_GT(wide.rebuilds(), 3u);
   }
-  EXPECT_NEAR(ShortRangeContact::lattice_skin(0.9), std::sqrt(2.0) - 0.02 - 0.9, 1e-15);  // the list at rest: 6 neighbours
+  EXPECT_NEAR(ShortRangeContact::lattice_skin(0.9), std::sqrt(2.0) - 0.02 - 0.9,
+              1e-15);  // the list at rest: 6 neighbours
   EXPECT_NEAR(ShortRangeContact::lattice_skin(1.35), std::sqrt(3.0) - 0.02 - 1.35, 1e-15);  // LAMMPS: 18
 }
 
@@ -192,7 +199,8 @@ TEST(Contact, CandidateListMissesNoPairAndTheSkinChangesNothing) {
 // pushed on into the other) needs no rebuild for its common motion, and the repulsion still equals
 // the brute-force sum at every step.
 TEST(Contact, CommonMotionNeedsNoRebuild) {
-  PdBody b = build_body(test::scenario(test::box_yaml(6, 4, 4, 1e-3, "gelcoat", "", "pd: {contact_distance: 0.9}", "1.5001 dx")));
+  PdBody b = build_body(
+      test::scenario(test::box_yaml(6, 4, 4, 1e-3, "gelcoat", "", "pd: {contact_distance: 0.9}", "1.5001 dx")));
   const double d0 = 0.9 * b.spacing, skin = ShortRangeContact::lattice_skin(0.9) * b.spacing;
   ShortRangeContact c(d0, skin);
   std::mt19937 rng(11);
@@ -201,7 +209,8 @@ TEST(Contact, CommonMotionNeedsNoRebuild) {
   size_t touching = 0;
   for (int step = 0; step < 40; ++step) {
     for (size_t i = 0; i < b.n; ++i) {
-      b.u[0][i] += 0.06 * b.spacing + N(rng) + (b.X[0][i] > 0.5 * (b.X[0].front() + b.X[0].back()) ? -0.015 * b.spacing : 0.0);
+      b.u[0][i] +=
+          0.06 * b.spacing + N(rng) + (b.X[0][i] > 0.5 * (b.X[0].front() + b.X[0].back()) ? -0.015 * b.spacing : 0.0);
       b.u[1][i] += N(rng);
       b.u[2][i] += N(rng);
       largest = std::max(largest, std::hypot(b.u[0][i], b.u[1][i], b.u[2][i]));
@@ -219,7 +228,8 @@ TEST(Contact, CommonMotionNeedsNoRebuild) {
   EXPECT_GT(largest, 4.5 * skin);
   EXPECT_GE(c.rebuilds(), 2u);
   EXPECT_LE(c.rebuilds(), 4u);
-  std::printf("common motion: %zu list builds in 40 steps (largest displacement %.2f skins)\n", c.rebuilds(), largest / skin);
+  std::printf("common motion: %zu list builds in 40 steps (largest displacement %.2f skins)\n", c.rebuilds(),
+              largest / skin);
 }
 
 // A few particles flying far (a fragment, the material at an indenter's front) meet nothing new,
@@ -230,12 +240,15 @@ TEST(Contact, CommonMotionNeedsNoRebuild) {
 // beside its old place, to particles it did not list. Each meeting rebuilds the list, and the
 // repulsion equals the brute-force sum at every step.
 TEST(Contact, FastMoversRebuildOnlyWhenTheyMeetNewParticles) {
-  PdBody b = build_body(test::scenario(test::box_yaml(8, 4, 4, 1e-3, "gelcoat", "", "pd: {contact_distance: 0.9}", "1.5001 dx")));
+  PdBody b = build_body(
+      test::scenario(test::box_yaml(8, 4, 4, 1e-3, "gelcoat", "", "pd: {contact_distance: 0.9}", "1.5001 dx")));
   const double dx = b.spacing, d0 = 0.9 * dx;
   ShortRangeContact c(d0, ShortRangeContact::lattice_skin(0.9) * dx);
   auto at = [&](double x, double y, double z) {
     for (size_t i = 0; i < b.n; ++i)
-      if (std::hypot(b.X[0][i] - b.X[0][0] - x * dx, b.X[1][i] - b.X[1][0] - y * dx, b.X[2][i] - b.X[2][0] - z * dx) < 1e-3 * dx) return i;
+      if (std::hypot(b.X[0][i] - b.X[0][0] - x * dx, b.X[1][i] - b.X[1][0] - y * dx, b.X[2][i] - b.X[2][0] - z * dx) <
+          1e-3 * dx)
+        return i;
     ADD_FAILURE() << "no particle at " << x << " " << y << " " << z;
     return size_t(0);
   };
@@ -245,9 +258,12 @@ TEST(Contact, FastMoversRebuildOnlyWhenTheyMeetNewParticles) {
   size_t touching_movers = 0, rebuilds_flying = 0;
   for (int step = 0; step < 82; ++step) {
     std::array<Vec3, 3> v{};  // A, B, C this step, in spacings
-    if (step < 30) v = {Vec3{-0.1, 0, 0}, Vec3{0.1, 0, 0}, Vec3{-0.1, 0, 0}};
-    else if (step < 60) v = {Vec3{0, 0.1, 0}, Vec3{0, 0.1, 0}, Vec3{0, 0, step < 52 ? -0.1 : 0.0}};
-    else v = {Vec3{}, Vec3{-0.1, 0, 0}, Vec3{}};
+    if (step < 30)
+      v = {Vec3{-0.1, 0, 0}, Vec3{0.1, 0, 0}, Vec3{-0.1, 0, 0}};
+    else if (step < 60)
+      v = {Vec3{0, 0.1, 0}, Vec3{0, 0.1, 0}, Vec3{0, 0, step < 52 ? -0.1 : 0.0}};
+    else
+      v = {Vec3{}, Vec3{-0.1, 0, 0}, Vec3{}};
     double moved = 0;
     for (size_t i = 0; i < b.n; ++i) {
       Vec3 d{N(rng), N(rng), N(rng)};
@@ -269,13 +285,15 @@ TEST(Contact, FastMoversRebuildOnlyWhenTheyMeetNewParticles) {
   EXPECT_GE(c.rebuilds(), 3u) << "and one for each meeting";
   EXPECT_LE(c.rebuilds(), 4u);
   EXPECT_GT(c.mover_checks(), 20u);
-  std::printf("fast movers: %zu list builds, %zu scans, %zu mover checks in 82 steps\n", c.rebuilds(), c.displacement_scans(), c.mover_checks());
+  std::printf("fast movers: %zu list builds, %zu scans, %zu mover checks in 82 steps\n", c.rebuilds(),
+              c.displacement_scans(), c.mover_checks());
 }
 
 // A pair of particles flung a metre away (the grid then covers the middle of the body, the far ones
 // clamped into its boundary cells) still repels, exactly as the brute-force sum says.
 TEST(Contact, FarFlungFragmentsStillCollide) {
-  PdBody b = build_body(test::scenario(test::box_yaml(6, 6, 6, 1e-3, "gelcoat", "", "pd: {contact_distance: 0.9}", "1.5001 dx")));
+  PdBody b = build_body(
+      test::scenario(test::box_yaml(6, 6, 6, 1e-3, "gelcoat", "", "pd: {contact_distance: 0.9}", "1.5001 dx")));
   const double d0 = 0.9 * b.spacing;
   for (size_t i : {size_t(0), size_t(1)}) {  // 0 and 1 are neighbours along x: 0.5 dx apart out there
     b.u[0][i] = 1.0 - (b.X[0][i] - b.X[0][0]) * 0.5;
@@ -303,7 +321,8 @@ target:
   remove: [{{type: box, min: [-1 mm, -1 mm, 1.2 mm], max: [2 mm, 2 mm, 1.8 mm]}}]
 pd: {{compression: elastic}}
 time: {{end: 1e-6}}
-)", test::kLaminateMaterials));
+)",
+                                       test::kLaminateMaterials));
   PdBody b = build_body(sc);
   ASSERT_EQ(b.n, 2u);
   ASSERT_EQ(b.bonds(), 2u);  // one bond, 2 spacings long
@@ -318,10 +337,10 @@ time: {{end: 1e-6}}
     bond_forces(b, Compression::Elastic, &bonded);
     c.compute(b);
   };
-  forces(2 * dx);         // at rest: the list is built with the pair in it
-  forces(2.06 * dx);      // stretched: the bond breaks, no rebuild
+  forces(2 * dx);     // at rest: the list is built with the pair in it
+  forces(2.06 * dx);  // stretched: the bond breaks, no rebuild
   EXPECT_TRUE(b.bond_code[0] & kBondBroken);
-  forces(0.8 * dx);       // crushed below the contact distance, still no rebuild
+  forces(0.8 * dx);  // crushed below the contact distance, still no rebuild
   EXPECT_EQ(c.rebuilds(), 1u);
   const auto ref = brute_force_repulsion(b, d0);
   ASSERT_NE(ref[2][0], 0.0);

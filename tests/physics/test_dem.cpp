@@ -63,7 +63,9 @@ impactors:
 contact: {{damping: tsuji_lammps2021, tangential: mindlin_lammps2021, clip_attraction: false,
           restitution: {}, friction: {}}}
 time: {{end: 8 us, step: {}}}
-)", -(R + 0.5 * gap), 0.5 * vn, 0.5 * vt, R + 0.5 * gap, -0.5 * vn, -0.5 * vt, L.at("e_input"), L.at("mu"), L.at("dt"));
+)",
+                            -(R + 0.5 * gap), 0.5 * vn, 0.5 * vt, R + 0.5 * gap, -0.5 * vn, -0.5 * vt, L.at("e_input"),
+                            L.at("mu"), L.at("dt"));
     Scenario sc = test::scenario(yaml);
     Simulation sim(sc);
     const auto& sp = sim.system().spheres;
@@ -87,9 +89,11 @@ time: {{end: 8 us, step: {}}}
     }
     ASSERT_GT(t_out, 0);
     const std::string what = fmt::format("e = {}, vt/vn = {}", L.at("e_input"), vt / vn);
-    std::printf("%s: duration %.6g (LAMMPS %.6g), peak %.6g N (%.6g), rebound vn %.6g (%.6g), vt %.6g (%.6g), spin %.6g / %.6g (%.6g)\n",
-                what.c_str(), t_out - t_in, L.at("contact_duration"), peak, L.at("peak_normal_force"), vn_out, L.at("rebound_vn"),
-                sp[0].v.y - sp[1].v.y, L.at("rebound_vt"), sp[0].omega.z, sp[1].omega.z, L.at("spin1"));
+    std::printf(
+        "%s: duration %.6g (LAMMPS %.6g), peak %.6g N (%.6g), rebound vn %.6g (%.6g), vt %.6g (%.6g), spin %.6g / %.6g "
+        "(%.6g)\n",
+        what.c_str(), t_out - t_in, L.at("contact_duration"), peak, L.at("peak_normal_force"), vn_out,
+        L.at("rebound_vn"), sp[0].v.y - sp[1].v.y, L.at("rebound_vt"), sp[0].omega.z, sp[1].omega.z, L.at("spin1"));
     EXPECT_NEAR((t_out - t_in) / L.at("contact_duration"), 1.0, 0.01) << what;
     EXPECT_NEAR(peak / L.at("peak_normal_force"), 1.0, 0.01) << what;
     EXPECT_NEAR(overlap / L.at("peak_overlap"), 1.0, 0.01) << what;
@@ -143,7 +147,8 @@ TEST(Dem, ClippedRestitutionIsInverted) {
     c.clip_attraction = false;
     const ContactLaw plain(c);
     for (double v : {1.0, 70.0}) {
-      EXPECT_NEAR(measured_restitution(law, v) / in[k], 1.0, 0.01) << "clipped, inverted: e = " << in[k] << " v = " << v;
+      EXPECT_NEAR(measured_restitution(law, v) / in[k], 1.0, 0.01)
+          << "clipped, inverted: e = " << in[k] << " v = " << v;
       EXPECT_NEAR(measured_restitution(plain, v) / in[k], 1.0, 0.01) << "unclipped: e = " << in[k] << " v = " << v;
     }
   }
@@ -173,7 +178,9 @@ TEST(Dem, RollingResistanceSlowsTheSpinByItsImpulse) {
 TEST(Dem, CellListFindsExactlyTheBruteForcePairs) {
   // Random displacements of a PD block and random spheres wandering through it: after every force
   // call the touching pairs equal those of a search over all particles, with and without rebuilds.
-  Scenario sc = test::scenario(test::box_yaml(14, 12, 10, 1e-3, "gelcoat", "", "impactors:\n  - {material: gelcoat, diameter: 1 mm, position: [0, 0, 0.1]}\ntime: {end: 1e-6}"));
+  Scenario sc = test::scenario(
+      test::box_yaml(14, 12, 10, 1e-3, "gelcoat", "",
+                     "impactors:\n  - {material: gelcoat, diameter: 1 mm, position: [0, 0, 0.1]}\ntime: {end: 1e-6}"));
   PdBody b = build_body(sc);
   std::mt19937_64 rng(42);
   std::uniform_real_distribution<double> U(0, 1);
@@ -200,9 +207,9 @@ TEST(Dem, CellListFindsExactlyTheBruteForcePairs) {
     ASSERT_EQ(fast, brute) << "iteration " << it;
     checked += brute.size();
   }
-  EXPECT_GT(checked, 1000u);        // the spheres did touch many particles
-  EXPECT_LT(c.rebuilds(), 150u);    // and the lists were reused
-  EXPECT_GE(c.rebuilds(), 12u);     // and rebuilt at least at every jump
+  EXPECT_GT(checked, 1000u);      // the spheres did touch many particles
+  EXPECT_LT(c.rebuilds(), 150u);  // and the lists were reused
+  EXPECT_GE(c.rebuilds(), 12u);   // and rebuilt at least at every jump
 }
 
 TEST(Dem, ObliqueGrainSlidesOnAWallAsTheoryPredicts) {
@@ -211,8 +218,8 @@ TEST(Dem, ObliqueGrainSlidesOnAWallAsTheoryPredicts) {
   // integral of (R - delta/2) |F_t| dt / I (1e-9, with velocity Verlet's weights) = 5 Delta v_t / (2R)
   // (1%, delta/R = 0.5%); |F_t| <= mu F_n at every step. The normal force never pulls (the default
   // clip_attraction), so the normal impulse is the integral of the force the friction is capped by.
-  const std::string yaml = test::grain_on_wall_yaml("position: [0, 0, 1.00001 mm], velocity: [3 m/s, 0, -1 m/s]", "restitution: 0.5, friction: 0.3",
-                                                 "end: 30 us, step: 1e-9 s");
+  const std::string yaml = test::grain_on_wall_yaml("position: [0, 0, 1.00001 mm], velocity: [3 m/s, 0, -1 m/s]",
+                                                    "restitution: 0.5, friction: 0.3", "end: 30 us, step: 1e-9 s");
   Scenario sc = test::scenario(yaml);
   Simulation sim(sc);
   const Sphere& s = sim.system().spheres[0];
@@ -233,8 +240,10 @@ TEST(Dem, ObliqueGrainSlidesOnAWallAsTheoryPredicts) {
   }
   lever_impulse -= 0.5 * dt * lever_ft();
   const double e = s.v.z / 1.0, dvt = 3 - s.v.x;
-  std::printf("e %.4f, dvt %.5g (mu (1+e) vn = %.5g), spin %.6g (lever impulse / I %.6g, 5 dvt/(2R) %.6g), max |Ft|/Fn %.6g, delta/R %.3g\n",
-              e, dvt, 0.3 * (1 + e), s.omega.y, lever_impulse / s.inertia, 5 * dvt / (2 * R), max_ratio, max_delta / R);
+  std::printf(
+      "e %.4f, dvt %.5g (mu (1+e) vn = %.5g), spin %.6g (lever impulse / I %.6g, 5 dvt/(2R) %.6g), max |Ft|/Fn %.6g, "
+      "delta/R %.3g\n",
+      e, dvt, 0.3 * (1 + e), s.omega.y, lever_impulse / s.inertia, 5 * dvt / (2 * R), max_ratio, max_delta / R);
   EXPECT_NEAR(e, 0.5, 0.005);
   EXPECT_NEAR(dvt / (0.3 * (1 + e) * 1.0), 1.0, 0.01);
   EXPECT_NEAR(std::abs(s.omega.y) / (lever_impulse / s.inertia), 1.0, 1e-9);
@@ -249,8 +258,9 @@ TEST(Dem, AveragingReadingsScaleBothSidesOfEveryPair) {
   // A's sum, and each particle a quarter of its pair force. Two grains on one particle: reading A
   // (spheres_per_particle) gives each pair half its force. Action and reaction stay exact.
   auto forces = [](const char* averaging, std::vector<Vec3> centres) {
-    Scenario sc = test::scenario(test::box_yaml(6, 6, 3, 1e-3, "gelcoat", "",
-                                                fmt::format("contact: {{averaging: {}, friction: 0}}\ntime: {{end: 1e-6}}", averaging)));
+    Scenario sc = test::scenario(
+        test::box_yaml(6, 6, 3, 1e-3, "gelcoat", "",
+                       fmt::format("contact: {{averaging: {}, friction: 0}}\ntime: {{end: 1e-6}}", averaging)));
     PdBody b = build_body(sc);
     std::vector<Sphere> spheres;
     for (const Vec3& c : centres) {
@@ -274,7 +284,8 @@ TEST(Dem, AveragingReadingsScaleBothSidesOfEveryPair) {
   ASSERT_EQ(nb, 4u);
   EXPECT_GT(sa[0].force.z, 1.0);
   EXPECT_NEAR(sb[0].force.z, 0.25 * sa[0].force.z, 1e-12 * sa[0].force.z);
-  for (size_t k = 0; k < pa.size(); ++k) EXPECT_NEAR(norm(pb[k].second - 0.25 * pa[k].second), 0.0, 1e-12 * norm(pa[k].second));
+  for (size_t k = 0; k < pa.size(); ++k)
+    EXPECT_NEAR(norm(pb[k].second - 0.25 * pa[k].second), 0.0, 1e-12 * norm(pa[k].second));
   EXPECT_NEAR(norm(tb + sb[0].force), 0.0, 1e-12 * norm(tb));  // the particles take exactly what the sphere gives
   // two grains on the corner particle (0.5, 0.5, 2.5) mm, touching only it and not each other
   const Vec3 p{0.5e-3, 0.5e-3, 2.5e-3};

@@ -170,7 +170,7 @@ TEST(Hertz, ObliqueImpactInGrossSlidingOnAWall) {
   const MindlinTangential tl{mu};
   const double dt = nl.contact_time(vn) / 2000;
   Vec3 x{0, 0, R}, v{vt, 0, -vn}, w{0, 0, 0}, xi{0, 0, 0};
-  const Vec3 n{0, 0, -1};  // from the sphere to the wall
+  const Vec3 n{0, 0, -1};    // from the sphere to the wall
   double lever_impulse = 0;  // integral of (R - delta/2) |F_t| dt
   bool all_capped = true, touched = false;
   for (int s = 0; s < 100000; ++s) {
@@ -181,8 +181,8 @@ TEST(Hertz, ObliqueImpactInGrossSlidingOnAWall) {
       touched = true;
       const double fn = nl.elastic(delta);
       const double lever = R - 0.5 * delta;
-      const Vec3 vc = v + cross(w, lever * n);           // contact point of the sphere
-      const Vec3 vslip = vc - dot(vc, n) * n;              // wall at rest
+      const Vec3 vc = v + cross(w, lever * n);  // contact point of the sphere
+      const Vec3 vslip = vc - dot(vc, n) * n;   // wall at rest
       bool sliding = false;
       const Vec3 ft = tl.force(xi, n, vslip, MindlinTangential::stiffness(Gstar, R, delta), 0.0, fn, dt, &sliding);
       all_capped = all_capped && norm(ft) <= mu * fn * (1 + 1e-12);
@@ -199,6 +199,6 @@ TEST(Hertz, ObliqueImpactInGrossSlidingOnAWall) {
   EXPECT_TRUE(all_capped);
   const double dvt = vt - v.x, e_meas = v.z / vn;
   EXPECT_NEAR(dvt / (mu * (1 + e_meas) * vn), 1.0, 0.01);
-  EXPECT_NEAR(std::abs(w.y) / (lever_impulse / I), 1.0, 1e-9);      // spin = integral of the lever x |F_t| / I
-  EXPECT_NEAR(std::abs(w.y) / (5 * dvt / (2 * R)), 1.0, 0.01);       // delta/R < 1%: rigid-sphere value
+  EXPECT_NEAR(std::abs(w.y) / (lever_impulse / I), 1.0, 1e-9);  // spin = integral of the lever x |F_t| / I
+  EXPECT_NEAR(std::abs(w.y) / (5 * dvt / (2 * R)), 1.0, 0.01);  // delta/R < 1%: rigid-sphere value
 }

@@ -14,7 +14,8 @@ namespace {
 std::string section31(const std::string& radius_rule, bool clamp) {
   // R = 0.05 m sphere at 0.01 m/s onto the centre of a 0.45 x 0.45 x 0.24 m PD block of PD particle
   // radius 0.015 m (Table 1: E = 1e8 Pa, nu = 0.25, rho = 1100 for both); no fracture.
-  return fmt::format(R"(materials:
+  return fmt::format(
+      R"(materials:
   soft: {{density: 1100, youngs_modulus: 1e8, poisson_ratio: 0.25}}
 target:
   shape: {{type: box, min: [0, 0, 0], max: [0.45, 0.45, 0.24]}}  # 15 x 15 x 8 particles (0.225 m is 7.5 diameters)
@@ -26,7 +27,9 @@ impactors:
 contact: {{restitution: 1, friction: 0.3, effective_radius: {}}}
 pd: {{compression: elastic}}
 time: {{end: 30 ms}}
-)", clamp ? "  boundary: [{type: clamped, region: {type: box, min: [-1, -1, -1], max: [1, 1, 0.03]}}]" : "", radius_rule);
+)",
+      clamp ? "  boundary: [{type: clamped, region: {type: box, min: [-1, -1, -1], max: [1, 1, 0.03]}}]" : "",
+      radius_rule);
 }
 
 // Peak force and contact time from a force history sampled once per step.
@@ -73,8 +76,8 @@ TEST(Hybrid, Section31SphereOnPdHalfSpace) {
     EXPECT_NEAR(r.impulse / (2 * m * 0.01), 1.0, 0.01) << rule;
     // pair R*: 1.85 N / 11.4 ms; R* = R_s: 2.48 N / 8.54 ms (validation.md A1), within 10%
     const double F = std::string(rule) == "pair" ? 1.852 : 2.483, T = std::string(rule) == "pair" ? 11.44e-3 : 8.535e-3;
-    std::printf("%s: impulse/(2mv) = %.4f, peak %.3f N (%.3f), contact %.2f ms (%.2f)\n", rule, r.impulse / (2 * m * 0.01), r.peak, F,
-                r.duration * 1e3, T * 1e3);
+    std::printf("%s: impulse/(2mv) = %.4f, peak %.3f N (%.3f), contact %.2f ms (%.2f)\n", rule,
+                r.impulse / (2 * m * 0.01), r.peak, F, r.duration * 1e3, T * 1e3);
     EXPECT_NEAR(r.peak / F, 1.0, 0.10) << rule;
     EXPECT_NEAR(r.duration / T, 1.0, 0.10) << rule;
   }
@@ -147,7 +150,8 @@ impactors:
   - {{material: {}, diameter: {}, position: [{:.17g}, 0, 0], velocity: [{}, 0, 0]}}
 contact: {{restitution: 1, friction: 0.3}}
 time: {{end: 1, step: 1e-9 s}}
-)", c.m1, c.d1, -0.5 * c.d1 - 1e-9, c.v1, c.m2, c.d2, 0.5 * c.d2 + 1e-9, c.v2);
+)",
+                            c.m1, c.d1, -0.5 * c.d1 - 1e-9, c.v1, c.m2, c.d2, 0.5 * c.d2 + 1e-9, c.v2);
     Scenario sc = test::scenario(yaml);
     Simulation sim(sc);
     const auto& sp = sim.system().spheres;
@@ -167,9 +171,10 @@ time: {{end: 1, step: 1e-9 s}}
       trace.add(norm(sp[0].force), sim.system().time);
       overlap = std::max(overlap, sp[0].radius + sp[1].radius - norm(sp[1].x - sp[0].x));
     }
-    const std::string what = fmt::format("{} mm {} at {} m/s on {} mm {} at {} m/s", c.d1 * 1e3, c.m1, c.v1, c.d2 * 1e3, c.m2, c.v2);
-    std::printf("%s: peak %.5g N (Hertz %.5g), overlap %.5g m (%.5g), contact %.5g s (%.5g)\n", what.c_str(), trace.peak, fmax, overlap,
-                dmax, trace.duration(), tc);
+    const std::string what =
+        fmt::format("{} mm {} at {} m/s on {} mm {} at {} m/s", c.d1 * 1e3, c.m1, c.v1, c.d2 * 1e3, c.m2, c.v2);
+    std::printf("%s: peak %.5g N (Hertz %.5g), overlap %.5g m (%.5g), contact %.5g s (%.5g)\n", what.c_str(),
+                trace.peak, fmax, overlap, dmax, trace.duration(), tc);
     EXPECT_NEAR(trace.peak / fmax, 1.0, 0.01) << what;
     EXPECT_NEAR(overlap / dmax, 1.0, 0.01) << what;
     EXPECT_NEAR(trace.duration() / tc, 1.0, 0.01) << what;
@@ -181,7 +186,8 @@ time: {{end: 1, step: 1e-9 s}}
 TEST(Hybrid, GrainOnAGelcoatWallInTheSolver) {
   // validation.md A2: 2 mm sand on a gelcoat wall at 70 m/s, e = 1: 494 N, 137.7 um, 5.79 us (1%),
   // here through the solver's sphere integration (>= 200 steps per contact).
-  const std::string yaml = test::grain_on_wall_yaml("position: [0, 0, 1.001 mm], velocity: [0, 0, -70 m/s]", "restitution: 1, friction: 0.3", "end: 8 us, step: 5e-9 s");
+  const std::string yaml = test::grain_on_wall_yaml("position: [0, 0, 1.001 mm], velocity: [0, 0, -70 m/s]",
+                                                    "restitution: 1, friction: 0.3", "end: 8 us, step: 5e-9 s");
   Scenario sc = test::scenario(yaml);
   Simulation sim(sc);
   const Sphere& s = sim.system().spheres[0];
@@ -228,9 +234,12 @@ TEST(Hybrid, AimedGrainsFirstTouchTheAimPoint) {
   // protruding corners, and the best line over a fine search misses by 0.59 dx (a geometric limit,
   // checked against 0.75 dx so that it does not get worse). The first contact also equals the one
   // pdlee predicts (summary.json `predicted_first_contact`) to 1e-3 dx.
-  struct Shot { double angle_deg, offset_mm; const char* line; };
-  const Shot shots[] = {{90, 0, "across"},  {45, 0, "across"},   {30, 5, "across"}, {60, -8, "across"},
-                        {45, 6, "along"},   {20, 3.3, "across"}, {90, 7, "across"}, {30, -4, "along"}};
+  struct Shot {
+    double angle_deg, offset_mm;
+    const char* line;
+  };
+  const Shot shots[] = {{90, 0, "across"}, {45, 0, "across"},   {30, 5, "across"}, {60, -8, "across"},
+                        {45, 6, "along"},  {20, 3.3, "across"}, {90, 7, "across"}, {30, -4, "along"}};
   for (const auto& sh : shots) {
     auto yaml = fmt::format(R"(materials:
   sand: {{density: 2650, youngs_modulus: 90 GPa, poisson_ratio: 0.2}}
@@ -243,7 +252,8 @@ impactors:
   - {{material: sand, diameter: 2 mm, aim: {{speed: 70 m/s, angle: {} deg, offset: {} mm, line: {}, gap: 20 um}}}}
 pd: {{compression: elastic}}
 time: {{end: 20 us, max_step: 1e-8 s}}
-)", sh.angle_deg, sh.offset_mm, sh.line);
+)",
+                            sh.angle_deg, sh.offset_mm, sh.line);
     Scenario sc = test::scenario(yaml);
     const auto& im = sc.impactors[0];
     const double a = std::asin(-dot(normalized(im.velocity), im.aim_normal)) * 180 / std::numbers::pi;
@@ -272,14 +282,21 @@ time: {{end: 20 us, max_step: 1e-8 s}}
       Vec3 sum{0, 0, 0};
       int count = 0;
       for (const auto& [back, p] : met)
-        if (back >= earliest - 1e-6 * b.spacing / norm(v0)) { sum += p; ++count; }
+        if (back >= earliest - 1e-6 * b.spacing / norm(v0)) {
+          sum += p;
+          ++count;
+        }
       first = (1.0 / count) * sum;
     }
     ASSERT_LT(first.x, 1e8) << "no contact";
-    std::printf("aim %s %.0f deg %+.1f mm: first contact %.3f dx from the aim point (predicted %.3f dx, %.3f dx from the prediction)\n", sh.line,
-                sh.angle_deg, sh.offset_mm, norm(first - im.aim_point) / b.spacing, norm(sim.aim_contact_points()[0] - im.aim_point) / b.spacing,
-                norm(first - sim.aim_contact_points()[0]) / b.spacing);
-    EXPECT_LT(norm(first - sim.aim_contact_points()[0]), 1e-3 * b.spacing) << sh.line << " " << sh.angle_deg << " " << sh.offset_mm;
+    std::printf(
+        "aim %s %.0f deg %+.1f mm: first contact %.3f dx from the aim point (predicted %.3f dx, %.3f dx from the "
+        "prediction)\n",
+        sh.line, sh.angle_deg, sh.offset_mm, norm(first - im.aim_point) / b.spacing,
+        norm(sim.aim_contact_points()[0] - im.aim_point) / b.spacing,
+        norm(first - sim.aim_contact_points()[0]) / b.spacing);
+    EXPECT_LT(norm(first - sim.aim_contact_points()[0]), 1e-3 * b.spacing)
+        << sh.line << " " << sh.angle_deg << " " << sh.offset_mm;
     const double allowed = sh.angle_deg < 25 ? 0.75 : 0.5;
     EXPECT_LT(norm(first - im.aim_point), allowed * b.spacing) << sh.line << " " << sh.angle_deg << " " << sh.offset_mm;
   }
@@ -303,11 +320,15 @@ impactors:
 contact: {{restitution: 0.5}}
 pd: {{compression: elastic}}
 time: {{end: 16 us, max_step: 1e-8 s, adaptive: {}}}
-)", mode);
+)",
+                            mode);
     Scenario sc = test::scenario(yaml);
     Simulation sim(sc);
     const Sphere& s = sim.system().spheres[0];
-    struct R { double peak = 0, t_contact = 0, vz = 0, dt_free = 0, dt_contact = 1; long steps = 0; } r;
+    struct R {
+      double peak = 0, t_contact = 0, vz = 0, dt_free = 0, dt_contact = 1;
+      long steps = 0;
+    } r;
     while (sim.system().time < sc.time.end) {
       sim.step(sc.time.end);
       const double dt = sim.time_step().dt;
@@ -325,10 +346,13 @@ time: {{end: 16 us, max_step: 1e-8 s, adaptive: {}}}
     return r;
   };
   const auto paper = run("paper"), aware = run("contact_aware");
-  std::printf("paper: %ld steps, peak %.4g N, contact %.4g s, vz %.4g; contact_aware: %ld steps (free flight dt %.3g s), peak %.4g N, contact %.4g s, vz %.4g\n",
-              paper.steps, paper.peak, paper.t_contact, paper.vz, aware.steps, aware.dt_free, aware.peak, aware.t_contact, aware.vz);
+  std::printf(
+      "paper: %ld steps, peak %.4g N, contact %.4g s, vz %.4g; contact_aware: %ld steps (free flight dt %.3g s), peak "
+      "%.4g N, contact %.4g s, vz %.4g\n",
+      paper.steps, paper.peak, paper.t_contact, paper.vz, aware.steps, aware.dt_free, aware.peak, aware.t_contact,
+      aware.vz);
   EXPECT_NEAR(paper.dt_free, 1e-8, 1e-20);
-  EXPECT_GT(aware.dt_free, 2e-8);          // the flight ran at the PD step
+  EXPECT_GT(aware.dt_free, 2e-8);                   // the flight ran at the PD step
   EXPECT_LE(aware.dt_contact, 1e-8 * (1 + 1e-12));  // the contact at the cap
   EXPECT_LT(aware.steps, 0.8 * paper.steps);
   EXPECT_NEAR(aware.peak / paper.peak, 1.0, 0.01);
@@ -342,7 +366,8 @@ TEST(Hybrid, SandGrainOnTheLeadingEdgeBalancesEnergy) {
   // closes within 2% of the grain's lost kinetic energy: lost = target kinetic + bond + released by
   // broken bonds + damping and friction losses + contact energy.
   std::string materials = test::kLaminateMaterials;
-  materials.replace(materials.find("materials:\n"), 11, "materials:\n  sand: {density: 2650, youngs_modulus: 90 GPa, poisson_ratio: 0.2}\n");
+  materials.replace(materials.find("materials:\n"), 11,
+                    "materials:\n  sand: {density: 2650, youngs_modulus: 90 GPa, poisson_ratio: 0.2}\n");
   const std::string yaml = materials + R"(
 target:
   shape: {type: leading_edge, apex_radius: 11.8 mm, apex_height: 20 mm, half_width: 8 mm, y_min: 8 mm, length: 12 mm}
@@ -371,12 +396,13 @@ time: {end: 11 us, max_step: 1e-8 s, adaptive: contact_aware}
   const double grain = 0.5 * s.mass * dot(s.v, s.v) + 0.5 * s.inertia * dot(s.omega, s.omega);
   const double lost = ke0 - grain, target = e.kinetic - grain;
   const double booked = target + e.bond + e.released + e.dissipated + e.contact;
-  std::printf("grain lost %.4g J: target kinetic %.4g, bond %.4g, released %.4g, contact losses %.4g, contact energy %.3g; "
-              "balance %.3g; %llu broken bonds; rebound %.4g m/s\n",
-              lost, target, e.bond, e.released, e.dissipated, e.contact, (booked - lost) / lost,
-              static_cast<unsigned long long>(sim.broken_this_run()), s.v.y);
+  std::printf(
+      "grain lost %.4g J: target kinetic %.4g, bond %.4g, released %.4g, contact losses %.4g, contact energy %.3g; "
+      "balance %.3g; %llu broken bonds; rebound %.4g m/s\n",
+      lost, target, e.bond, e.released, e.dissipated, e.contact, (booked - lost) / lost,
+      static_cast<unsigned long long>(sim.broken_this_run()), s.v.y);
   ASSERT_TRUE(touched);
-  EXPECT_GT(s.v.y, 10.0);                       // rebounded
+  EXPECT_GT(s.v.y, 10.0);                        // rebounded
   EXPECT_EQ(sim.sphere_contact().active(), 0u);  // and left
   EXPECT_GT(sim.broken_this_run(), 50u);         // gelcoat bonds broke
   EXPECT_GT(e.released, 0.02 * lost);            // and their energy is a real part of the balance
@@ -411,9 +437,9 @@ TEST(Hybrid, GrainOnAFreeParticleReboundsWithTheInputRestitution) {
   // booked work of the pair forces (their power at the half-step velocities, trapezoid in time) is
   // first order in dt: 5.5e-3 at 1000 steps per contact, 1.1e-3 at the 5000 here.
   for (const double e : {1.0, 0.5, 0.3}) {
-    const std::string yaml = test::grains_yaml({grain_toward_particle({0, 0, 1}, 1e-6, {0, 0, -5})},
-                                               fmt::format("restitution: {}, friction: 0", e),
-                                               "end: 20 us, step: 1e-9 s");
+    const std::string yaml =
+        test::grains_yaml({grain_toward_particle({0, 0, 1}, 1e-6, {0, 0, -5})},
+                          fmt::format("restitution: {}, friction: 0", e), "end: 20 us, step: 1e-9 s");
     Scenario sc = test::scenario(yaml);
     Simulation sim(sc);
     const Sphere& s = sim.system().spheres[0];

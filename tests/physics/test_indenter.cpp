@@ -20,7 +20,8 @@ indenters:
   - {{center: {}, velocity: {}, radius: 1.5 mm, stiffness: 1e17}}
 pd: {{compression: elastic}}
 time: {{end: {}}}
-)", test::kLaminateMaterials, bottom, center, velocity, end);
+)",
+                     test::kLaminateMaterials, bottom, center, velocity, end);
 }
 }  // namespace
 
@@ -34,7 +35,8 @@ target:
 indenters:
   - {{center: [0, 0.3 mm, 0], radius: 0.5 mm, stiffness: 1e17}}
 time: {{end: 1 us}}
-)", test::kLaminateMaterials);
+)",
+                          test::kLaminateMaterials);
   Scenario sc = test::scenario(yaml);
   Simulation sim(sc);
   const PdBody& b = sim.body();
@@ -109,5 +111,6 @@ TEST(Indenter, NearListGivesTheFullScansForces) {
   // the list was rebuilt many times, and yet far fewer times than there were steps
   EXPECT_GT(sim.indenter_scans(), 5u);
   EXPECT_LT(sim.indenter_scans(), static_cast<size_t>(sim.time_step().steps) / 2);
-  std::printf("indenter near list: %zu scans in %ld steps, %ld touching\n", sim.indenter_scans(), sim.time_step().steps, touching);
+  std::printf("indenter near list: %zu scans in %ld steps, %ld touching\n", sim.indenter_scans(), sim.time_step().steps,
+              touching);
 }

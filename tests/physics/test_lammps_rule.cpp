@@ -20,7 +20,8 @@ target:
   material: glass
 pd: {{failure: lammps, compression: elastic, partial_volume: linear}}
 time: {{end: 1 us}}
-)", alpha);
+)",
+                          alpha);
   PdBody b = build_body(test::scenario(yaml));
   EXPECT_EQ(b.n, 2u);
   EXPECT_EQ(b.bonds(), 2u);
@@ -36,7 +37,7 @@ void set_stretch(PdBody& b, double s) {
 
 TEST(LammpsRule, NoBondFailsBeforeS0IsSetThenS0FollowsTheMinimumStretch) {
   PdBody b = two_bonded(0.25);
-  set_stretch(b, 2e-3);  // twice s00
+  set_stretch(b, 2e-3);          // twice s00
   bond_forces_lammps(b, false);  // the set-up call: LAMMPS has no bonds yet, s0 stays +inf
   EXPECT_FALSE(b.bond_code[0] & kBondBroken);
   EXPECT_EQ(b.s0[0], std::numeric_limits<double>::infinity());
@@ -49,7 +50,8 @@ TEST(LammpsRule, NoBondFailsBeforeS0IsSetThenS0FollowsTheMinimumStretch) {
   bond_forces_lammps(b, true);  // now s = 2e-3 > 5e-4: breaks, after acting this step
   EXPECT_TRUE(b.bond_code[0] & kBondBroken);
   EXPECT_TRUE(b.bond_code[1] & kBondBroken);
-  const double c = 1.6863e22, V2 = 1e-18, lambda = (1.5e-3 + 0.5e-3 - 1e-3) / 1e-3;  // LAMMPS's linear factor at r0 = dx
+  const double c = 1.6863e22, V2 = 1e-18,
+               lambda = (1.5e-3 + 0.5e-3 - 1e-3) / 1e-3;         // LAMMPS's linear factor at r0 = dx
   EXPECT_NEAR(b.f[2][0] / (c * 2e-3 * V2 * lambda), 1.0, 1e-6);  // the force of the breaking bond still acted
   bond_forces_lammps(b, true);
   EXPECT_EQ(b.s0[0], std::numeric_limits<double>::infinity());  // no intact bond left

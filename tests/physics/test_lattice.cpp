@@ -56,7 +56,8 @@ TEST(Lattice, CalibrationGivesTheInputYoungsModulusForAnyPoissonRatio) {
   // gelcoat, nu = 0.33: bond-based PD has nu = 1/4, so the calibration matches E (not the shear
   // modulus of Eq. 3). Measured: uniaxial-strain energy = 0.6 E eps^2 with E = 7 GPa.
   const double eps = 1e-4;
-  auto sc = test::scenario(test::box_yaml(8, 8, 8, 1e-3, "gelcoat", "  periodic: [x, y, z]", "pd: {calibration: lattice}"));
+  auto sc =
+      test::scenario(test::box_yaml(8, 8, 8, 1e-3, "gelcoat", "  periodic: [x, y, z]", "pd: {calibration: lattice}"));
   PdBody b = build_body(sc);
   for (auto& e : b.stencil) e.xi[2] *= 1.0 + eps;
   const double W = bond_energy(b, Compression::Elastic) / (double(b.n) * b.volume[0]);
@@ -117,7 +118,8 @@ target:
   layers: [{{material: {}, thickness: {}}}, {{material: {}, thickness: {}}}]
 {}
 time: {{end: 1 us}}
-)", materials, dx, dx, 2 * dx, dx, 1.5 * dx, upper, dx, lower, dx, top);
+)",
+                          materials, dx, dx, 2 * dx, dx, 1.5 * dx, upper, dx, lower, dx, top);
   PdBody b = build_body(test::scenario(yaml));
   EXPECT_EQ(b.n, 2u);
   EXPECT_EQ(b.bonds(), 2u);
@@ -146,8 +148,8 @@ TEST(Bonds, BreakAboveCriticalStretchAndNeverHeal) {
   EXPECT_GT(std::abs(b.f[2][0]), 0.0);
   EXPECT_FALSE(stretch_and_check(b, sc * (1 + 1e-9)));
   EXPECT_TRUE(b.bond_code[1] & kBondBroken);  // the other copy breaks in the same call
-  EXPECT_EQ(b.f[2][0], 0.0);                   // a broken bond carries no force
-  EXPECT_FALSE(stretch_and_check(b, 0.0));     // back to rest: still broken
+  EXPECT_EQ(b.f[2][0], 0.0);                  // a broken bond carries no force
+  EXPECT_FALSE(stretch_and_check(b, 0.0));    // back to rest: still broken
   EXPECT_FALSE(stretch_and_check(b, -0.01));
 }
 
@@ -166,8 +168,8 @@ TEST(Bonds, InterfaceBondsBreakAtTheInterfaceStretch) {
   EXPECT_FALSE(stretch_and_check(b, sint * (1 + 1e-9)));
   // the 'weaker' strength rule takes the smaller of the two materials' critical stretches
   PdBody w = pair_body("csm", "glass_epoxy", "pd: {interface_strength: weaker}");
-  EXPECT_NEAR(w.params(w.material[0], w.material[1]).critical_stretch,
-              critical_stretch_from_energy(1000, c2, 1.5e-3), 1e-15);
+  EXPECT_NEAR(w.params(w.material[0], w.material[1]).critical_stretch, critical_stretch_from_energy(1000, c2, 1.5e-3),
+              1e-15);
 }
 
 TEST(Bonds, CompressionBelowYieldCarriesExactlyTheCap) {
@@ -338,7 +340,8 @@ double plane_energy_ratio(const std::string& top) {
       uint64_t crossing_intact = 0;
       for (size_t i = 0; i < b.n; ++i)
         for (uint32_t q = b.bond_offset[i]; q < b.bond_offset[i + 1]; ++q)
-          if (!(b.bond_code[q] & kBondBroken) && ((b.X[2][i] > zmid) != (b.X[2][b.partner(i, q)] > zmid))) ++crossing_intact;
+          if (!(b.bond_code[q] & kBondBroken) && ((b.X[2][i] > zmid) != (b.X[2][b.partner(i, q)] > zmid)))
+            ++crossing_intact;
       if (crossing_intact == 0) break;
     }
   }
@@ -388,10 +391,14 @@ target:
   periodic: [x, y, z]
 pd: {{surface_correction: energy}}
 time: {{end: 1 us}}
-)", test::kLaminateMaterials);
+)",
+                          test::kLaminateMaterials);
   PdBody b = build_body(test::scenario(yaml));
   double lo = 1e9, hi = -1e9;
-  for (float g : b.bond_scale) { lo = std::min(lo, double(g)); hi = std::max(hi, double(g)); }
+  for (float g : b.bond_scale) {
+    lo = std::min(lo, double(g));
+    hi = std::max(hi, double(g));
+  }
   EXPECT_NEAR(lo * 1.0563, 1.0, 2e-4);
   EXPECT_NEAR(hi * 1.0563, 1.0, 2e-4);
   // and the reported E is the continuum one

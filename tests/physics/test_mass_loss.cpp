@@ -24,7 +24,8 @@ target:
   boundary: [{{type: velocity, velocity: [0, 0, 20 m/s], region: {{type: box, min: [-1, -1, 2 mm], max: [1, 1, 1]}}}}]
 pd: {{mass: sphere}}
 time: {{end: 2 us}}
-)", test::kLaminateMaterials);
+)",
+                          test::kLaminateMaterials);
   Scenario sc = test::scenario(yaml);
   Simulation sim(sc);
   ASSERT_EQ(sim.body().n, 3u);

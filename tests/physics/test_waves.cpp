@@ -100,7 +100,8 @@ target:
   layers: [{{material: gelcoat, thickness: {}}}, {{material: csm, thickness: {}}}, {{material: glass_epoxy, thickness: {}}}]
   periodic: [x, y]
 time: {{end: 1 ms}}
-)", test::kLaminateMaterials, 3 * H, H, H, H);
+)",
+                          test::kLaminateMaterials, 3 * H, H, H, H);
   Layered L(yaml);
   Simulation sim(L.sc);
   PdBody& b = sim.body();
@@ -137,7 +138,8 @@ time: {{end: 1 ms}}
   const double R1 = -0.5 * (vr_neg / vi_neg + vr_pos / vi_pos);
   const double R1_expect = (Zc - Zg) / (Zc + Zg);
   const double T1 = 0.5 * (vt_pos / vi_pos + vt_neg / vi_neg), T1_expect = 2 * Zg / (Zg + Zc);
-  std::printf("gelcoat->CSM: R = %.4f (expected %.4f), velocity transmission %.4f (expected %.4f)\n", R1, R1_expect, T1, T1_expect);
+  std::printf("gelcoat->CSM: R = %.4f (expected %.4f), velocity transmission %.4f (expected %.4f)\n", R1, R1_expect, T1,
+              T1_expect);
   EXPECT_NEAR(R1, R1_expect, 0.03);
   EXPECT_NEAR(R1_expect, -0.23, 0.01);  // peridynamics.md section 5
   // The transmitted pulse meets CSM/glass-epoxy at z = H.
@@ -155,7 +157,8 @@ TEST(Energy, FreeVibrationConservesEnergy) {
   // A periodic bar vibrating in its longest longitudinal and shear modes (80 cells per wavelength:
   // the integrator's own energy oscillation, about (omega dt)^2/8, is 5e-4 here).
   const double L = 0.08;
-  auto yaml = test::box_yaml(7, 7, 80, 1e-3, "glass_epoxy", "  periodic: [x, y, z]", "pd: {compression: elastic}\ntime: {end: 3 ms}");
+  auto yaml = test::box_yaml(7, 7, 80, 1e-3, "glass_epoxy", "  periodic: [x, y, z]",
+                             "pd: {compression: elastic}\ntime: {end: 3 ms}");
   Scenario sc = test::scenario(yaml);
   Simulation sim(sc);
   PdBody& b = sim.body();

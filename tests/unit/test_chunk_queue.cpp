@@ -34,7 +34,8 @@ TEST(ChunkQueue, EveryThreadVisitsEveryChunkOnceAfterItsLowerColouredNeighbours)
           for (size_t c = 0; c < n; ++c)
             for (size_t b = c + 1; b < n && b <= c + span; ++b) {
               const bool c_first = c % (span + 1) < b % (span + 1);
-              EXPECT_EQ(at[c] < at[b], c_first) << "chunks " << c << " and " << b << ", n = " << n << ", span " << span << ", thread " << t;
+              EXPECT_EQ(at[c] < at[b], c_first)
+                  << "chunks " << c << " and " << b << ", n = " << n << ", span " << span << ", thread " << t;
             }
           // each thread starts in its own share of the chunks: at the first of colour 0 from t n / threads on
           size_t first = t * n / threads;
@@ -98,7 +99,8 @@ TEST(ChunkQueue, PlainSumsComeOutAsOnOneThread) {
         std::uniform_int_distribution<int> us(0, 100);
         for (size_t c; (c = q.take(me)) < q.size(); q.done(c)) {
           std::this_thread::sleep_for(std::chrono::microseconds(us(rng)));
-          for (size_t k = 0; k < (span + 1) * kPer; ++k) sum[c * kPer + k] += 1.0 / double(3 + 7 * c + k) + double(c % (span + 1)) * 1e8;
+          for (size_t k = 0; k < (span + 1) * kPer; ++k)
+            sum[c * kPer + k] += 1.0 / double(3 + 7 * c + k) + double(c % (span + 1)) * 1e8;
         }
       }
       return sum;
@@ -107,7 +109,8 @@ TEST(ChunkQueue, PlainSumsComeOutAsOnOneThread) {
     for (int threads : {2, 3, 5})
       for (unsigned seed = 1; seed <= 5; ++seed) {
         const std::vector<double> s = run(threads, seed);
-        EXPECT_EQ(std::memcmp(s.data(), one.data(), one.size() * sizeof(double)), 0) << threads << " threads, seed " << seed << ", span " << span;
+        EXPECT_EQ(std::memcmp(s.data(), one.data(), one.size() * sizeof(double)), 0)
+            << threads << " threads, seed " << seed << ", span " << span;
       }
   }
 }

@@ -1,8 +1,8 @@
 // Lattice fill of the shapes, layer depth along the leading edge's normal, regions.
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <fmt/format.h>
+#include <cmath>
 #include <numbers>
 
 #include "pdlee/geometry/regions.hpp"
@@ -26,7 +26,10 @@ TEST(Geometry, BoxFillsExactlyAndBondsAre122InTheBulk) {
   EXPECT_EQ(b.n, 10u * 8u * 7u);
   // particle centres at half-cell offsets inside the box
   double lo = 1e9, hi = -1e9;
-  for (size_t i = 0; i < b.n; ++i) { lo = std::min(lo, b.X[0][i]); hi = std::max(hi, b.X[0][i]); }
+  for (size_t i = 0; i < b.n; ++i) {
+    lo = std::min(lo, b.X[0][i]);
+    hi = std::max(hi, b.X[0][i]);
+  }
   EXPECT_NEAR(lo, 0.5e-3, 1e-12);
   EXPECT_NEAR(hi, 9.5e-3, 1e-12);
   size_t full = 0;
@@ -39,7 +42,9 @@ TEST(Geometry, SphereAndCylinderVolumes) {
   PdBody s = body("  shape: {type: sphere, center: [0, 0, 0], radius: 20 mm}\n  spacing: 1 mm\n  material: m");
   const double vs = 4.0 / 3.0 * std::numbers::pi * 20 * 20 * 20;
   EXPECT_NEAR(double(s.n) / vs, 1.0, 0.02);
-  PdBody c = body("  shape: {type: cylinder, center: [0, 0, 0], radius: 15 mm, height: 10 mm, axis: y}\n  spacing: 1 mm\n  material: m");
+  PdBody c = body(
+      "  shape: {type: cylinder, center: [0, 0, 0], radius: 15 mm, height: 10 mm, axis: y}\n  spacing: 1 mm\n  "
+      "material: m");
   const double vc = std::numbers::pi * 15 * 15 * 10;
   EXPECT_NEAR(double(c.n) / vc, 1.0, 0.02);
   for (size_t i = 0; i < c.n; ++i) {
@@ -74,7 +79,9 @@ target:
   spacing: 0.5 mm
   layers: [{{material: m, thickness: 2 mm}}, {{material: m, thickness: 2 mm}}, {{material: m, thickness: 2 mm}}, {{material: m, thickness: 2 mm}}]
 time: {{end: 1 us}}
-)", kMat), "le.yaml"));
+)",
+                                                       kMat),
+                                           "le.yaml"));
   EXPECT_NEAR(double(b.n) / 157160.0, 1.0, 0.05);
   EXPECT_EQ(b.n, 157120u);  // regression: the shipped apex radius
   // every particle is within the 8 mm shell and within the section's box; layers follow depth
@@ -99,7 +106,9 @@ target:
   spacing: 1 mm
   layers: [{{name: top, material: m, thickness: 2 mm}}, {{name: rest, material: m, thickness: 4 mm}}]
 time: {{end: 1 us}}
-)", kMat), "r.yaml");
+)",
+                                           kMat),
+                               "r.yaml");
   PdBody b = build_body(sc);
   RegionSpec box;
   box.type = RegionSpec::Type::Box;
@@ -123,8 +132,9 @@ time: {{end: 1 us}}
 
 TEST(Geometry, PrecrackCutsExactlyTheCrossingBonds) {
   auto without = body("  shape: {type: box, min: [0, 0, 0], max: [8 mm, 8 mm, 8 mm]}\n  spacing: 1 mm\n  material: m");
-  auto with = body("  shape: {type: box, min: [0, 0, 0], max: [8 mm, 8 mm, 8 mm]}\n  spacing: 1 mm\n  material: m\n"
-                   "  precracks: [{normal: x, at: 4 mm, min: [0, -1 mm, -1 mm], max: [0, 9 mm, 9 mm]}]");
+  auto with = body(
+      "  shape: {type: box, min: [0, 0, 0], max: [8 mm, 8 mm, 8 mm]}\n  spacing: 1 mm\n  material: m\n"
+      "  precracks: [{normal: x, at: 4 mm, min: [0, -1 mm, -1 mm], max: [0, 9 mm, 9 mm]}]");
   // count the bonds of `without` whose segment crosses x = 4 mm: exactly those are missing
   size_t crossing = 0;
   for (size_t i = 0; i < without.n; ++i)
@@ -137,8 +147,9 @@ TEST(Geometry, PrecrackCutsExactlyTheCrossingBonds) {
 TEST(Geometry, LatticeOriginReproducesLammpsExampleCounts) {
   // LAMMPS examples/peri/in.peri.pmb: `lattice sc 0.0005`, cylinder along y of radius 5 mm from
   // y = -5 mm to 0, horizon 0.0015001 m: 3,487 atoms and 335,966 directed bonds ("total # of bonds").
-  PdBody b = body("  shape: {type: cylinder, center: [0, -5 mm, 0], radius: 5 mm, height: 5 mm, axis: y}\n"
-                  "  spacing: 0.5 mm\n  lattice_origin: [0, 0, 0]\n  horizon: 1.5001 mm\n  material: m");
+  PdBody b = body(
+      "  shape: {type: cylinder, center: [0, -5 mm, 0], radius: 5 mm, height: 5 mm, axis: y}\n"
+      "  spacing: 0.5 mm\n  lattice_origin: [0, 0, 0]\n  horizon: 1.5001 mm\n  material: m");
   EXPECT_EQ(b.n, 3487u);
   EXPECT_EQ(b.bonds(), 335966u);
   // points sit on whole multiples of the spacing, the boundary included

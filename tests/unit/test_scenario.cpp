@@ -146,7 +146,8 @@ TEST(ScenarioLoad, DefaultsAreFilledInResolvedYaml) {
   EXPECT_FALSE(r["materials"]["steel"]["critical_stretch"]);
 
   // Per-element defaults inside lists, and the layer name defaulting to its material.
-  const Scenario l = load(replace(replace(kLayered, "{name: core, material: csm", "{material: csm"), "layer: core}", "layer: csm}"));
+  const Scenario l =
+      load(replace(replace(kLayered, "{name: core, material: csm", "{material: csm"), "layer: core}", "layer: csm}"));
   EXPECT_EQ(l.target.layers[1].name, "csm");
   const YAML::Node rl = YAML::Load(l.resolved_yaml);
   EXPECT_EQ(rl["target"]["layers"][1]["name"].as<std::string>(), "csm");
@@ -217,13 +218,13 @@ TEST(ScenarioOverride, ParseOverride) {
 }
 
 TEST(ScenarioOverride, OverridesReplaceAndAddValues) {
-  const Scenario sc = load(kLayered, {parse_override("time.end=5 us"), parse_override("target.spacing=0.5 mm"),
-                                      parse_override("pd.compression=elastic"),
-                                      parse_override("materials.csm.density=1200 kg/m^3")});
+  const Scenario sc =
+      load(kLayered, {parse_override("time.end=5 us"), parse_override("target.spacing=0.5 mm"),
+                      parse_override("pd.compression=elastic"), parse_override("materials.csm.density=1200 kg/m^3")});
   EXPECT_DOUBLE_EQ(sc.time.end, 5e-6);
   EXPECT_DOUBLE_EQ(sc.target.spacing, 5e-4);
   EXPECT_DOUBLE_EQ(sc.target.horizon, 3.0001 * 5e-4);  // 'dx' follows the new spacing
-  EXPECT_EQ(sc.pd.compression, Compression::Elastic);   // pd: was absent from the file
+  EXPECT_EQ(sc.pd.compression, Compression::Elastic);  // pd: was absent from the file
   EXPECT_DOUBLE_EQ(sc.materials[1].density, 1200.0);
   // The resolved file records the overridden values.
   const YAML::Node r = YAML::Load(sc.resolved_yaml);
@@ -253,7 +254,8 @@ TEST(ScenarioOverride, ErrorsNameTheOverride) {
   EXPECT_EQ(e.where().line, 0);
   EXPECT_EQ(e.where().origin, "--set target.spacing");
   EXPECT_NE(std::string(e.what()).find("cases/unit.yaml (--set target.spacing): error: key 'target.spacing'"),
-            std::string::npos) << e.what();
+            std::string::npos)
+      << e.what();
 
   e = load_error(kSingle, {parse_override("target.spcing=1mm")});
   EXPECT_EQ(e.key(), "target.spcing");
@@ -283,7 +285,9 @@ TEST(ScenarioErrors, LocationOfANestedKey) {
   EXPECT_EQ(e.where().file, "cases/unit.yaml");
   EXPECT_EQ(e.where().line, 26);
   EXPECT_EQ(e.where().column, 66);  // the value "-1.5 mm"
-  EXPECT_EQ(std::string(e.what()).rfind("cases/unit.yaml:26:66: error: key 'target.initial_velocity[0].region.radius': ", 0), 0u)
+  EXPECT_EQ(
+      std::string(e.what()).rfind("cases/unit.yaml:26:66: error: key 'target.initial_velocity[0].region.radius': ", 0),
+      0u)
       << e.what();
 
   // Block style: line 10 "    youngs_modulus: 3500 MPa", value at column 21.
@@ -300,7 +304,8 @@ TEST(ScenarioErrors, LocationOfANestedKey) {
 }
 
 TEST(ScenarioErrors, DidYouMean) {
-  InputError e = load_error(replace(kLayered, "    poisson_ratio: 0.33\n    critical", "    poison_ratio: 0.33\n    critical"));
+  InputError e =
+      load_error(replace(kLayered, "    poisson_ratio: 0.33\n    critical", "    poison_ratio: 0.33\n    critical"));
   EXPECT_EQ(e.key(), "materials.csm.poison_ratio");
   EXPECT_EQ(e.where().line, 11);
   EXPECT_NE(std::string(e.what()).find("unknown key; did you mean 'poisson_ratio'?"), std::string::npos) << e.what();
@@ -350,6 +355,6 @@ TEST(ScenarioErrors, GeometryErrorsHaveALine) {
   EXPECT_EQ(e.key(), "target.shape");
   EXPECT_EQ(e.where().line, 4);
   // Periodic with enough cells is fine.
-  EXPECT_NO_THROW((void)load(replace(replace(kSingle, "max: [6 mm, 6 mm, 6 mm]", "max: [7 mm, 6 mm, 6 mm]"), "  material: steel",
-                                     "  material: steel\n  periodic: [x]")));
+  EXPECT_NO_THROW((void)load(replace(replace(kSingle, "max: [6 mm, 6 mm, 6 mm]", "max: [7 mm, 6 mm, 6 mm]"),
+                                     "  material: steel", "  material: steel\n  periodic: [x]")));
 }

@@ -30,14 +30,14 @@ struct FieldInfo {
   // "material" or "layer": integer indices into the body's names of those (the VTU carries the
   // names as field data, the pictures a legend); empty for a physical quantity
   std::string_view categories;
-  bool needs_spheres = false;  // exists only with DEM spheres (left out of the VTU without them)
+  bool needs_spheres = false;           // exists only with DEM spheres (left out of the VTU without them)
   double range_min = 0, range_max = 0;  // a picture's default colour range when range_max > range_min
   double (*value)(const FieldSource&, std::size_t i, int component) = nullptr;
 };
 
 const std::vector<FieldInfo>& field_table();
 const FieldInfo* find_field(std::string_view name);  // null if there is none of that name
-std::vector<std::string> field_names();               // in table order
+std::vector<std::string> field_names();              // in table order
 std::string_view component_name(const FieldInfo& f, int c);
 // What a picture colours by: the value, a vector's magnitude, a tensor's von Mises stress; and the
 // colour bar's caption with the unit.

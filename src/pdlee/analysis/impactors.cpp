@@ -23,7 +23,8 @@ ImpactorLog::ImpactorLog(const Simulation& sim, const std::string& dir) {
   if (dir.empty() || sp.empty()) return;
   csv_.open(dir + "/impactors.csv");
   if (!csv_) throw IoError("cannot write " + dir + "/impactors.csv");
-  csv_ << "time,step,dt,impactor,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz,normal_force,penetration,max_overlap,pd_contacts,other_contacts,work_on_target\n";
+  csv_ << "time,step,dt,impactor,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz,normal_force,penetration,max_overlap,pd_contacts,"
+          "other_contacts,work_on_target\n";
   for (size_t k = 0; k < sp.size(); ++k) row(sim, k);
 }
 
@@ -33,10 +34,12 @@ void ImpactorLog::row(const Simulation& sim, size_t k) {
   const auto& st = sim.sphere_contact().sphere_states()[k];
   const Track& t = tracks_[k];
   const double pen = t.touching ? t.penetration(s.x) : 0.0;
-  csv_ << fmt::format("{:.10g},{},{:.6g},{},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{},{},{:.10g}\n",
-                      sim.system().time, sim.system().step, sim.time_step().dt, k, s.x.x, s.x.y, s.x.z, s.v.x, s.v.y, s.v.z, s.omega.x,
-                      s.omega.y, s.omega.z, s.force.x, s.force.y, s.force.z, -dot(s.force, t.dir0), pen, st.max_overlap, st.pd_contacts,
-                      st.other_contacts, t.work_on_target);
+  csv_ << fmt::format(
+      "{:.10g},{},{:.6g},{},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:."
+      "10g},{:.10g},{:.10g},{:.10g},{},{},{:.10g}\n",
+      sim.system().time, sim.system().step, sim.time_step().dt, k, s.x.x, s.x.y, s.x.z, s.v.x, s.v.y, s.v.z, s.omega.x,
+      s.omega.y, s.omega.z, s.force.x, s.force.y, s.force.z, -dot(s.force, t.dir0), pen, st.max_overlap, st.pd_contacts,
+      st.other_contacts, t.work_on_target);
 }
 
 void ImpactorLog::update(const Simulation& sim) {
@@ -67,8 +70,7 @@ void ImpactorLog::update(const Simulation& sim) {
       tr.max_overlap = std::max(tr.max_overlap, st.max_overlap);
     }
     tr.touching = touching;
-    if (touching && tr.contacts == 1)
-      tr.max_penetration = std::max(tr.max_penetration, tr.penetration(sp[k].x));
+    if (touching && tr.contacts == 1) tr.max_penetration = std::max(tr.max_penetration, tr.penetration(sp[k].x));
     any = any || touching || was;  // the step after a contact ends is written too
   }
   if (any || t >= next_free_row_) {
@@ -107,7 +109,8 @@ nlohmann::ordered_json ImpactorLog::summary(const Simulation& sim) const {
     q["restitution"] = vin != 0 ? -dot(s.v, tr.normal) / vin : 0.0;  // normal coefficient
     q["final_spin"] = {s.omega.x, s.omega.y, s.omega.z};
     q["work_on_target"] = tr.work_on_target;
-    q["kinetic_energy_lost"] = 0.5 * s.mass * (dot(tr.v0, tr.v0) - dot(s.v, s.v)) + 0.5 * s.inertia * (dot(tr.w0, tr.w0) - dot(s.omega, s.omega));
+    q["kinetic_energy_lost"] = 0.5 * s.mass * (dot(tr.v0, tr.v0) - dot(s.v, s.v)) +
+                               0.5 * s.inertia * (dot(tr.w0, tr.w0) - dot(s.omega, s.omega));
     arr.push_back(q);
   }
   return arr;

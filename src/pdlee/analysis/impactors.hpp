@@ -17,7 +17,7 @@ class Simulation;
 class ImpactorLog {
  public:
   ImpactorLog(const Simulation& sim, const std::string& dir);  // dir empty: no file
-  void update(const Simulation& sim);                           // after every step
+  void update(const Simulation& sim);                          // after every step
   [[nodiscard]] nlohmann::ordered_json summary(const Simulation& sim) const;
 
   struct Track {

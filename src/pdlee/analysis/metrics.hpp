@@ -21,8 +21,8 @@ struct BodyGroups {
   // Interfaces: the pairs a < b of different materials that some bond of the built body joins,
   // named "<a>_<b>" after the materials (a layer thinner than the horizon lets its two neighbours bond).
   std::vector<std::string> interface_names;
-  std::vector<int> interface_of;      // nmat x nmat: the interface joining two materials, or -1
-  double cross_bonds_per_area = 0;    // bonds crossing an intact plane normal to a lattice axis, per m^2
+  std::vector<int> interface_of;    // nmat x nmat: the interface joining two materials, or -1
+  double cross_bonds_per_area = 0;  // bonds crossing an intact plane normal to a lattice axis, per m^2
   std::vector<std::string> layer_names;
   std::vector<uint64_t> layer_particles;
 };
@@ -48,11 +48,11 @@ struct Sample {
   Energies energy;
   double external_work = 0;
   uint64_t broken_bonds = 0, damaged_particles = 0, removed_particles = 0;
-  double mass_removed = 0;     // sum of m_i with damage > threshold (section 5, "mass loss")
+  double mass_removed = 0;  // sum of m_i with damage > threshold (section 5, "mass loss")
   double mean_displacement = 0;
-  double max_force = 0;        // max over particles of |f_i| (N)
-  double max_von_mises = 0;    // max over particles of the virial von Mises stress (Pa)
-  Vec3 indenter_force;         // of the body on all indenters (N)
+  double max_force = 0;                    // max over particles of |f_i| (N)
+  double max_von_mises = 0;                // max over particles of the virial von Mises stress (Pa)
+  Vec3 indenter_force;                     // of the body on all indenters (N)
   std::vector<uint64_t> interface_broken;  // per interface of BodyGroups: broken directed bonds
   std::vector<double> interface_area;      // per interface: delaminated_area (m^2)
   std::vector<double> layer_damage;        // per layer: mean damage

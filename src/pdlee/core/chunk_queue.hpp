@@ -27,7 +27,11 @@ namespace pdlee {
 class ChunkQueue {
  public:
   ChunkQueue(size_t nchunk, size_t nthreads, size_t span = 1)
-      : state_(new std::atomic<uint8_t>[nchunk]), n_(nchunk), span_(span < 1 ? 1 : span), walk_(nthreads < 1 ? 1 : nthreads), pos_(walk_.size()) {
+      : state_(new std::atomic<uint8_t>[nchunk]),
+        n_(nchunk),
+        span_(span < 1 ? 1 : span),
+        walk_(nthreads < 1 ? 1 : nthreads),
+        pos_(walk_.size()) {
     for (size_t c = 0; c < n_; ++c) state_[c].store(kFree, std::memory_order_relaxed);
     for (size_t t = 0; t < walk_.size(); ++t) walk_[t] = visiting_order(t * n_ / walk_.size());
   }
@@ -47,7 +51,8 @@ class ChunkQueue {
     for (size_t& p = pos_[t].p; p < w.size();) {
       const size_t c = w[p++];
       uint8_t expected = kFree;
-      if (!state_[c].compare_exchange_strong(expected, kTaken, std::memory_order_relaxed)) continue;  // another thread's
+      if (!state_[c].compare_exchange_strong(expected, kTaken, std::memory_order_relaxed))
+        continue;  // another thread's
       for_each_before(c, [&](size_t b) { wait(b); });
       return c;
     }

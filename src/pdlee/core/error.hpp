@@ -13,8 +13,8 @@ struct SourceLocation {
   SourceLocation(std::string f, int l = 0, int c = 0, std::string o = "")
       : file(std::move(f)), line(l), column(c), origin(std::move(o)) {}
   std::string file;
-  int line = 0;    // 1-based; 0 when unknown (e.g. a --set override)
-  int column = 0;  // 1-based
+  int line = 0;        // 1-based; 0 when unknown (e.g. a --set override)
+  int column = 0;      // 1-based
   std::string origin;  // "" for the file itself, or e.g. "--set"
   [[nodiscard]] std::string str() const;
 };

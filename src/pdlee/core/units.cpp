@@ -55,7 +55,7 @@ struct Prefix {
   const char* p;
   double f;
 };
-const Prefix kPrefixes[] = {{"G", 1e9}, {"M", 1e6}, {"k", 1e3}, {"c", 1e-2}, {"m", 1e-3},
+const Prefix kPrefixes[] = {{"G", 1e9},  {"M", 1e6},         {"k", 1e3},         {"c", 1e-2}, {"m", 1e-3},
                             {"u", 1e-6}, {"\xC2\xB5", 1e-6}, {"\xCE\xBC", 1e-6}, {"n", 1e-9}, {"p", 1e-12}};
 
 std::optional<Quantity> symbol(std::string_view s) {
@@ -104,7 +104,9 @@ std::optional<Quantity> parse_unit(std::string_view unit, std::string* why) {
       continue;
     }
     size_t j = i;
-    while (j < unit.size() && (std::isalpha(static_cast<unsigned char>(unit[j])) || static_cast<unsigned char>(unit[j]) >= 0x80)) ++j;
+    while (j < unit.size() &&
+           (std::isalpha(static_cast<unsigned char>(unit[j])) || static_cast<unsigned char>(unit[j]) >= 0x80))
+      ++j;
     if (j == i) {
       if (why) *why = fmt::format("cannot read unit '{}' at '{}'", unit, unit.substr(i));
       return std::nullopt;

@@ -61,16 +61,23 @@ std::optional<AimResult> aim_at(const PdBody& b, Vec3 p, Vec3 n, Vec3 d, double 
   const double back = 4 * (rs + b.spacing), keep = back + 2 * rs + 4 * b.spacing;
   PdBody near;
   near.spacing = b.spacing;
-  for (int a = 0; a < 3; ++a) { near.X[a].clear(); near.u[a].clear(); }
+  for (int a = 0; a < 3; ++a) {
+    near.X[a].clear();
+    near.u[a].clear();
+  }
   for (size_t i = 0; i < b.n; ++i) {
     const Vec3 x = b.position(i);
     if (norm(x - p) > keep) continue;
-    for (int a = 0; a < 3; ++a) { near.X[a].push_back(x[a]); near.u[a].push_back(0.0); }
+    for (int a = 0; a < 3; ++a) {
+      near.X[a].push_back(x[a]);
+      near.u[a].push_back(0.0);
+    }
   }
   near.n = near.X[0].size();
   const Vec3 c_analytic = p + rs * n - back * d;
   // Two directions normal to d span the possible lines.
-  const Vec3 e1 = normalized(std::abs(d.x) < 0.9 ? cross(d, Vec3{1, 0, 0}) : cross(d, Vec3{0, 1, 0})), e2 = cross(d, e1);
+  const Vec3 e1 = normalized(std::abs(d.x) < 0.9 ? cross(d, Vec3{1, 0, 0}) : cross(d, Vec3{0, 1, 0})),
+             e2 = cross(d, e1);
   std::optional<AimResult> best;
   Vec3 best_c0 = c_analytic;
   auto consider = [&](Vec3 c0) {

@@ -31,9 +31,9 @@ struct AimedStart {
 std::optional<AimedStart> aim_start(const ShapeSpec& leading_edge, const AimSpec& aim, double rs);
 
 struct Touch {
-  double t = 0;      // distance along the line to the centre at first touch
+  double t = 0;           // distance along the line to the centre at first touch
   uint32_t particle = 0;  // one of the particles touched first
-  Vec3 centre, point;  // centre of the sphere, and the contact point (the mean over the particles touched at once)
+  Vec3 centre, point;     // centre of the sphere, and the contact point (the mean over the particles touched at once)
 };
 
 // First touch of a sphere of radius rs moving from c0 along the unit vector d with the particles

@@ -29,8 +29,9 @@ std::optional<ContactLaw::Rejection> ContactLaw::rejects(const ContactSpec& c) {
   // LAMMPS 2021's damping and its tangential law were compared with LAMMPS as one law; with
   // pdlee's tangential law they would be neither LAMMPS nor pdlee.
   if (c.damping == TsujiLammps2021Damping::name && c.tangential != MindlinLammps2021::name)
-    return Rejection{"damping", "damping: tsuji_lammps2021 is LAMMPS 29Sep2021's law; "
-                                "give tangential: mindlin_lammps2021 with it"};
+    return Rejection{"damping",
+                     "damping: tsuji_lammps2021 is LAMMPS 29Sep2021's law; "
+                     "give tangential: mindlin_lammps2021 with it"};
   if (c.rolling == NoRolling::name && c.rolling_friction > 0)
     return Rejection{"rolling_friction",
                      "rolling_friction acts only with a rolling model: give rolling: constant_torque"};

@@ -19,9 +19,10 @@ SpherePdContact::SpherePdContact(const Scenario& sc, const PdBody& b, const std:
   for (int a = 0; a < nmat_; ++a)
     for (int c = 0; c < nmat_; ++c) {
       const auto &ma = sc.materials[a], &mc = sc.materials[c];
-      pair_[a * nmat_ + c] = {HertzNormal::effective_modulus(ma.youngs_modulus, ma.poisson_ratio, mc.youngs_modulus, mc.poisson_ratio),
-                              MindlinTangential::effective_shear_modulus(ma.youngs_modulus, ma.poisson_ratio, mc.youngs_modulus,
-                                                                         mc.poisson_ratio)};
+      pair_[a * nmat_ + c] = {
+          HertzNormal::effective_modulus(ma.youngs_modulus, ma.poisson_ratio, mc.youngs_modulus, mc.poisson_ratio),
+          MindlinTangential::effective_shear_modulus(ma.youngs_modulus, ma.poisson_ratio, mc.youngs_modulus,
+                                                     mc.poisson_ratio)};
     }
 }
 
@@ -42,7 +43,8 @@ bool SpherePdContact::needs_rebuild(const PdBody& b, const std::vector<Sphere>& 
   double pd2 = 0;
 #pragma omp parallel for reduction(max : pd2)
   for (size_t i = 0; i < b.n; ++i) {
-    const double dx = b.u[0][i] - u_at_build_[0][i], dy = b.u[1][i] - u_at_build_[1][i], dz = b.u[2][i] - u_at_build_[2][i];
+    const double dx = b.u[0][i] - u_at_build_[0][i], dy = b.u[1][i] - u_at_build_[1][i],
+                 dz = b.u[2][i] - u_at_build_[2][i];
     pd2 = std::max(pd2, dx * dx + dy * dy + dz * dz);
   }
   pd_drift_ = std::sqrt(pd2);
@@ -63,7 +65,10 @@ void SpherePdContact::build_lists(const PdBody& b, const std::vector<Sphere>& sp
   Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
   for (size_t i = 0; i < b.n; ++i) {
     const Vec3 p = b.position(i);
-    for (int d = 0; d < 3; ++d) { lo[d] = std::min(lo[d], p[d]); hi[d] = std::max(hi[d], p[d]); }
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = std::min(lo[d], p[d]);
+      hi[d] = std::max(hi[d], p[d]);
+    }
   }
   std::array<long, 3> nc{};
   for (;;) {  // a tiny sphere on a big body: widen the cells so the grid stays O(particles)
@@ -71,7 +76,9 @@ void SpherePdContact::build_lists(const PdBody& b, const std::vector<Sphere>& sp
     if (double(nc[0]) * nc[1] * nc[2] <= 4.0 * double(b.n) + 64) break;
     h *= 1.5;
   }
-  auto cell = [&](double p, int d) { return std::clamp(static_cast<long>(std::floor((p - lo[d]) / h)), 0L, nc[d] - 1); };
+  auto cell = [&](double p, int d) {
+    return std::clamp(static_cast<long>(std::floor((p - lo[d]) / h)), 0L, nc[d] - 1);
+  };
   const size_t ncell = size_t(nc[0] * nc[1] * nc[2]);
   std::vector<uint32_t> head(ncell + 1, 0), order(b.n);
   std::vector<uint32_t> cid(b.n);
@@ -123,7 +130,9 @@ struct ParticleSide {  // a PD particle: no spin; the opposite force is its body
   [[nodiscard]] Vec3 v() const { return {b.v[0][i], b.v[1][i], b.v[2][i]}; }
   [[nodiscard]] Vec3 omega() const { return {}; }
   template <class Law>
-  [[nodiscard]] Vec3 contact_velocity(const Law& /*law*/, double /*delta*/, Vec3 /*n*/) const { return v(); }
+  [[nodiscard]] Vec3 contact_velocity(const Law& /*law*/, double /*delta*/, Vec3 /*n*/) const {
+    return v();
+  }
   [[nodiscard]] double rolling_inertia(double ia) const { return ia; }
   void take(Vec3 f_on_a, Vec3 /*tb*/) const {
     for (int a = 0; a < 3; ++a) b.f[a][i] -= f_on_a[a];
@@ -151,7 +160,9 @@ struct WallSide {  // an immovable plane
   [[nodiscard]] static Vec3 v() { return {}; }
   [[nodiscard]] static Vec3 omega() { return {}; }
   template <class Law>
-  [[nodiscard]] static Vec3 contact_velocity(const Law& /*law*/, double /*delta*/, Vec3 /*n*/) { return {}; }
+  [[nodiscard]] static Vec3 contact_velocity(const Law& /*law*/, double /*delta*/, Vec3 /*n*/) {
+    return {};
+  }
   [[nodiscard]] static double rolling_inertia(double ia) { return ia; }
   static void take(Vec3 /*f_on_a*/, Vec3 /*tb*/) {}
 };
@@ -171,7 +182,7 @@ SpherePdContact::PairOutcome SpherePdContact::pair(const Law& law, const Sphere&
   PairOutcome o{law.evaluate(pp, delta, n, vrel, xi, dt), {}, {}};
   next.emplace(key, xi);
   const Vec3 roll = law.rolling_torque(pp.Rstar, o.pf.fn, n, a.omega - b.omega(), b.rolling_inertia(a.inertia), dt);
-  o.ta = cross((a.radius - 0.5 * delta) * n, o.pf.ft) + roll;  // Eq. 9's torque, on a
+  o.ta = cross((a.radius - 0.5 * delta) * n, o.pf.ft) + roll;                                // Eq. 9's torque, on a
   if constexpr (Other::spins) o.tb = cross((b.s.radius - 0.5 * delta) * n, o.pf.ft) - roll;  // reversed, at -n
   return o;
 }
@@ -240,7 +251,10 @@ void SpherePdContact::compute_with(const Law& law, PdBody& b, std::vector<Sphere
   }
   std::vector<int> per_sphere(spheres.size(), 0);
   std::unordered_map<uint32_t, int> per_particle;
-  for (const auto& r : recs) { ++per_sphere[r.s]; ++per_particle[r.i]; }
+  for (const auto& r : recs) {
+    ++per_sphere[r.s];
+    ++per_particle[r.i];
+  }
   for (const auto& r : recs) {
     const double w = 1.0 / (per_sphere_average_ ? per_sphere[r.s] : per_particle[r.i]);
     const ParticleSide particle{b, r.i};
@@ -300,7 +314,8 @@ std::vector<std::pair<uint32_t, uint32_t>> SpherePdContact::touching_pairs() con
   return t;
 }
 
-std::vector<std::pair<uint32_t, uint32_t>> SpherePdContact::touching_pairs_brute_force(const PdBody& b, const std::vector<Sphere>& spheres) {
+std::vector<std::pair<uint32_t, uint32_t>> SpherePdContact::touching_pairs_brute_force(
+    const PdBody& b, const std::vector<Sphere>& spheres) {
   std::vector<std::pair<uint32_t, uint32_t>> t;
   for (size_t s = 0; s < spheres.size(); ++s)
     for (size_t i = 0; i < b.n; ++i) {

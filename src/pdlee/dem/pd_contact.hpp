@@ -20,11 +20,11 @@ namespace pdlee {
 
 // Per sphere, after each force call: what it touches and how hard.
 struct SphereContactState {
-  int pd_contacts = 0;       // PD particles touching it
-  int other_contacts = 0;    // spheres and walls touching it
-  double max_overlap = 0;    // deepest pair overlap (m)
-  Vec3 pd_force;             // total force of the PD particles on it (N)
-  double target_power = 0;   // rate of work of its contact forces on the PD particles (W)
+  int pd_contacts = 0;      // PD particles touching it
+  int other_contacts = 0;   // spheres and walls touching it
+  double max_overlap = 0;   // deepest pair overlap (m)
+  Vec3 pd_force;            // total force of the PD particles on it (N)
+  double target_power = 0;  // rate of work of its contact forces on the PD particles (W)
 };
 
 class SpherePdContact {
@@ -50,7 +50,8 @@ class SpherePdContact {
   // The (sphere, particle) pairs in contact at the last call, sorted; and the same found by
   // looking at every particle (for tests).
   [[nodiscard]] std::vector<std::pair<uint32_t, uint32_t>> touching_pairs() const;
-  static std::vector<std::pair<uint32_t, uint32_t>> touching_pairs_brute_force(const PdBody& b, const std::vector<Sphere>& spheres);
+  static std::vector<std::pair<uint32_t, uint32_t>> touching_pairs_brute_force(const PdBody& b,
+                                                                               const std::vector<Sphere>& spheres);
   [[nodiscard]] size_t rebuilds() const { return rebuilds_; }
   [[nodiscard]] const ContactLaw& law() const { return law_; }
   [[nodiscard]] PairProps pd_pair(const Sphere& s, int sphere_index, int pd_material, double pd_mass) const;

@@ -8,7 +8,8 @@ bool region_contains(const RegionSpec& r, Vec3 p, double depth, int layer, int m
   using T = RegionSpec::Type;
   switch (r.type) {
     case T::All: return true;
-    case T::Box: return p.x >= r.min.x && p.x <= r.max.x && p.y >= r.min.y && p.y <= r.max.y && p.z >= r.min.z && p.z <= r.max.z;
+    case T::Box:
+      return p.x >= r.min.x && p.x <= r.max.x && p.y >= r.min.y && p.y <= r.max.y && p.z >= r.min.z && p.z <= r.max.z;
     case T::Sphere: return norm(p - r.center) <= r.radius;
     case T::HalfSpace: return dot(p - r.point, r.normal) >= 0;
     case T::Material: return sc.materials[material].name == r.material;

@@ -18,9 +18,9 @@ double leading_edge_depth(const ShapeSpec& s, double x, double y, double* nx, do
   double t = x;
   for (int it = 0; it < 50; ++it) {
     double ft = f(t), fp = -t / R;
-    double g = (t - x) + (ft - y) * fp;       // half derivative of the squared distance
+    double g = (t - x) + (ft - y) * fp;  // half derivative of the squared distance
     double gp = 1 + fp * fp + (ft - y) * (-1 / R);
-    if (gp <= 0) gp = 1 + fp * fp;             // keep stepping downhill far from the curve
+    if (gp <= 0) gp = 1 + fp * fp;  // keep stepping downhill far from the curve
     double dt = g / gp;
     t -= dt;
     if (std::abs(dt) < 1e-15 * (1 + std::abs(t))) break;
@@ -84,8 +84,14 @@ bool inside_shape(const ShapeSpec& s, Vec3 p, double tol) {
 void shape_bounding_box(const ShapeSpec& s, Vec3& lo, Vec3& hi) {
   switch (s.type) {
     case ST::Box:
-    case ST::HalfSpaceBlock: lo = s.min; hi = s.max; return;
-    case ST::Sphere: lo = s.center - Vec3{s.radius, s.radius, s.radius}; hi = s.center + Vec3{s.radius, s.radius, s.radius}; return;
+    case ST::HalfSpaceBlock:
+      lo = s.min;
+      hi = s.max;
+      return;
+    case ST::Sphere:
+      lo = s.center - Vec3{s.radius, s.radius, s.radius};
+      hi = s.center + Vec3{s.radius, s.radius, s.radius};
+      return;
     case ST::Cylinder:
       lo = s.center - Vec3{s.radius, s.radius, s.radius};
       hi = s.center + Vec3{s.radius, s.radius, s.radius};
@@ -136,7 +142,7 @@ void order_along_longest_runs(LatticeFill& L) {
   int fast = 0;
   for (int d = 1; d < 3; ++d)
     if (starts[d] < starts[fast]) fast = d;
-  if (fast == 0) return;  // already in this order
+  if (fast == 0) return;                        // already in this order
   const int slow = fast == 2 ? 1 : 2, mid = 0;  // fast = y: z, x, y; fast = z: y, x, z
   std::vector<size_t> perm(L.cell.size());
   for (size_t p = 0; p < perm.size(); ++p) perm[p] = p;
@@ -161,7 +167,10 @@ LatticeFill fill_lattice(const TargetSpec& t, const SourceLocation& where) {
   const double dx = t.spacing;
   const LatticeBox B = lattice_box(t.shape, dx, t.lattice_origin);
   for (int d = 0; d < 3; ++d) {
-    if (B.cells[d] > 1e5) throw InputError(where, "target.spacing", fmt::format("{:g} lattice cells along one axis: the spacing is too small for the shape", B.cells[d]));
+    if (B.cells[d] > 1e5)
+      throw InputError(
+          where, "target.spacing",
+          fmt::format("{:g} lattice cells along one axis: the spacing is too small for the shape", B.cells[d]));
     L.dims[d] = static_cast<int>(B.cells[d]);
   }
   L.origin = B.origin;
@@ -176,7 +185,8 @@ LatticeFill fill_lattice(const TargetSpec& t, const SourceLocation& where) {
         L.depth.push_back(surface_depth(t.shape, p));
       }
   if (L.cell.empty())
-    throw InputError(where, "target.shape", "the shape contains no lattice points: it is empty or smaller than the spacing");
+    throw InputError(where, "target.shape",
+                     "the shape contains no lattice points: it is empty or smaller than the spacing");
   if (L.cell.size() > 0xFFFFFFF0u) throw InputError(where, "target.spacing", "more than 4e9 particles");
   order_along_longest_runs(L);
   return L;

@@ -11,11 +11,11 @@
 namespace pdlee {
 
 struct LatticeFill {
-  Vec3 origin;                          // centre of lattice cell (0,0,0)
-  std::array<int, 3> dims{0, 0, 0};     // lattice cells of the bounding box
+  Vec3 origin;                               // centre of lattice cell (0,0,0)
+  std::array<int, 3> dims{0, 0, 0};          // lattice cells of the bounding box
   std::vector<std::array<int32_t, 3>> cell;  // lattice coordinates of each particle
-  std::vector<double> depth;            // inward distance from the impact surface
-  std::vector<uint8_t> surface_mask;    // unused until bonds are known
+  std::vector<double> depth;                 // inward distance from the impact surface
+  std::vector<uint8_t> surface_mask;         // unused until bonds are known
 };
 
 // Inside test and inward depth for every shape.

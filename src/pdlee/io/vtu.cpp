@@ -98,7 +98,8 @@ void write_piece(const std::string& path, const Piece& p) {
   xml += "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n";
   xml += "  <UnstructuredGrid>\n    <FieldData>\n";
   xml += fmt::format(
-      "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">{:.17g}</DataArray>\n",
+      "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" "
+      "format=\"ascii\">{:.17g}</DataArray>\n",
       p.time);
   for (const auto& [name, values] : p.field_strings) xml += string_array(name, values);
   xml += "    </FieldData>\n";
@@ -161,9 +162,10 @@ void write_vtu(const std::string& path, const Simulation& sim, const Fields& f) 
   const auto& sc = sim.scenario();
   std::vector<std::string> materials;
   for (const auto& m : sc.materials) materials.push_back(m.name);
-  p.field_strings = {{"material_names", materials},
-                     {"layer_names", b.layer_names.empty() ? std::vector<std::string>{sc.target.material} : b.layer_names},
-                     {"units", units}};
+  p.field_strings = {
+      {"material_names", materials},
+      {"layer_names", b.layer_names.empty() ? std::vector<std::string>{sc.target.material} : b.layer_names},
+      {"units", units}};
   auto wanted = [&](const char* name) { return std::find(want.begin(), want.end(), name) != want.end(); };
   p.point_data_attributes = fmt::format("{}{}", wanted("damage") ? " Scalars=\"damage\"" : "",
                                         wanted("displacement") ? " Vectors=\"displacement\"" : "");
@@ -176,10 +178,11 @@ void write_grains_vtu(const std::string& path, const Simulation& sim) {
   p.n = s.size();
   p.time = sim.system().time;
   auto vec = [&](const char* name, const char* unit, auto&& get) {
-    p.point_data.push_back(
-        with_meta(make<double>(name, "Float64", 3, s.size(), [&](size_t i, int c) { return get(s[i])[c]; }), unit, xyz()));
+    p.point_data.push_back(with_meta(
+        make<double>(name, "Float64", 3, s.size(), [&](size_t i, int c) { return get(s[i])[c]; }), unit, xyz()));
   };
-  p.point_data.push_back(with_meta(make<int32_t>("id", "Int32", 1, s.size(), [](size_t i, int) { return int(i); }), "1"));
+  p.point_data.push_back(
+      with_meta(make<int32_t>("id", "Int32", 1, s.size(), [](size_t i, int) { return int(i); }), "1"));
   p.point_data.push_back(
       with_meta(make<double>("radius", "Float64", 1, s.size(), [&](size_t i, int) { return s[i].radius; }), "m"));
   p.point_data.push_back(
@@ -198,8 +201,11 @@ void write_grains_vtu(const std::string& path, const Simulation& sim) {
 
 void PvdCollection::add(double time, const std::string& file) {
   entries_.emplace_back(time, file);
-  std::string s = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n";
-  for (auto& [t, f] : entries_) s += fmt::format("    <DataSet timestep=\"{:.12g}\" group=\"\" part=\"0\" file=\"{}\"/>\n", t, f);
+  std::string s =
+      "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  "
+      "<Collection>\n";
+  for (auto& [t, f] : entries_)
+    s += fmt::format("    <DataSet timestep=\"{:.12g}\" group=\"\" part=\"0\" file=\"{}\"/>\n", t, f);
   s += "  </Collection>\n</VTKFile>\n";
   write_text_atomic(path_, s);
 }

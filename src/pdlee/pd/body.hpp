@@ -19,10 +19,10 @@ namespace pdlee {
 
 // Parameters of the bond law for one material pair (symmetric).
 struct BondParams {
-  double c = 0;                  // micromodulus (N/m^6), after calibration
+  double c = 0;  // micromodulus (N/m^6), after calibration
   double critical_stretch = std::numeric_limits<double>::infinity();
   double yield_stretch = -std::numeric_limits<double>::infinity();  // s_yc (Eq. 6), <= 0
-  double contact_k = 0;          // short-range repulsion stiffness per V_i V_j (N/m per m^6)
+  double contact_k = 0;  // short-range repulsion stiffness per V_i V_j (N/m per m^6)
 };
 
 // What was derived for one material or interface, reported in summary.json and resolved.yaml.
@@ -41,10 +41,10 @@ constexpr size_t kTile = 8;  // particles per tile of the tiled bond kernel
 // One entry of the tiled bond kernel: the bonds of stencil offset q from the (up to) kTile
 // consecutive particles of a tile to their partners, each bond owned by its lower-index end.
 struct TileEntry {
-  uint32_t j;         // partner of lane 0, lane t's being j + t; or, gathered, a slot of gather_j
-  uint16_t q;         // stencil index
-  uint8_t mask;       // lanes whose bond is intact (cleared when it breaks)
-  uint8_t flags;      // kGathered, kOnePair
+  uint32_t j;     // partner of lane 0, lane t's being j + t; or, gathered, a slot of gather_j
+  uint16_t q;     // stencil index
+  uint8_t mask;   // lanes whose bond is intact (cleared when it breaks)
+  uint8_t flags;  // kGathered, kOnePair
   // partners not consecutive (periodic wrap): lane t's is gather_j[8 j + t]
   static constexpr uint8_t kGathered = 1;
   // every lane's bond joins the same two materials (the law's constants are broadcast, not gathered)
@@ -117,9 +117,11 @@ struct PdBody {
   std::vector<int64_t> stencil_step;    // linear cell offset of each stencil entry
   [[nodiscard]] uint32_t partner(size_t i, size_t k) const {
     if (!bond_j.empty()) return bond_j[k];
-    return cell_particle[static_cast<size_t>(static_cast<int64_t>(cell_of[i]) + stencil_step[bond_code[k] & ~kBondBroken])];
+    return cell_particle[static_cast<size_t>(static_cast<int64_t>(cell_of[i]) +
+                                             stencil_step[bond_code[k] & ~kBondBroken])];
   }
-  std::vector<uint16_t> bond_code;    // stencil index | kBondBroken; a row's codes ascend, each once (pd/contact.hpp relies on it)
+  std::vector<uint16_t>
+      bond_code;  // stencil index | kBondBroken; a row's codes ascend, each once (pd/contact.hpp relies on it)
   // The first directed bond of i's row whose stencil entry is q or later (q: an index into stencil,
   // without kBondBroken; broken bonds count): a full row holds entry q at position q, any other is
   // searched (its codes ascend).
@@ -128,7 +130,8 @@ struct PdBody {
     const uint32_t k0 = bond_offset[i], k1 = bond_offset[i + 1];
     if (k1 - k0 == stencil.size()) return k0 + q;
     const uint16_t* c = bond_code.data();
-    return static_cast<uint32_t>(std::partition_point(c + k0, c + k1, [q](uint16_t code) { return (code & ~kBondBroken) < q; }) - c);
+    return static_cast<uint32_t>(
+        std::partition_point(c + k0, c + k1, [q](uint16_t code) { return (code & ~kBondBroken) < q; }) - c);
   }
   // The particles [first, second) that thread t of a team of nthreads takes in the per-particle
   // loops (integrator, contact pass): those of the bond-kernel chunks the thread starts with
@@ -148,9 +151,9 @@ struct PdBody {
     const uint32_t k = first_bond_from(i, q), k1 = bond_offset[i + 1];
     return k < k1 && (bond_code[k] & ~kBondBroken) == q ? k : k1;
   }
-  std::vector<float> bond_scale;      // partial volume x surface correction
-  bool per_bond_scale = false;        // false: bond_scale equals the stencil's volume factor
-  std::vector<float> bond_plastic;    // plastic stretch (Compression::Plastic only)
+  std::vector<float> bond_scale;    // partial volume x surface correction
+  bool per_bond_scale = false;      // false: bond_scale equals the stencil's volume factor
+  std::vector<float> bond_plastic;  // plastic stretch (Compression::Plastic only)
   // The tiled bond kernel's copy of the intact bonds, each undirected bond once (pd/bond_tiles.cpp);
   // derived from the rows above on first use. Code that changes bond_code outside the kernels must
   // call invalidate_tiles().

@@ -39,9 +39,9 @@ inline double half_released_energy(double c, double sb, double r0, double w, dou
 // releases what it held at s_c, 1/2 c s_c^2 (what Eq. 5 calibrates against G_c; a step's overshoot
 // past s_c was never exerted, so booking it would create energy).
 struct ElasticBond {
-  static constexpr bool uses_yield = false;            // reads s_yc
-  static constexpr bool breaks_before_acting = true;   // own rule; false: the LAMMPS rule
-  static constexpr bool plastic_history = false;       // per-bond plastic stretch (row kernels only)
+  static constexpr bool uses_yield = false;           // reads s_yc
+  static constexpr bool breaks_before_acting = true;  // own rule; false: the LAMMPS rule
+  static constexpr bool plastic_history = false;      // per-bond plastic stretch (row kernels only)
   template <class V>
   static V force_stretch(V s, V /*s_yc*/) {
     return s;

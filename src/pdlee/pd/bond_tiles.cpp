@@ -5,20 +5,20 @@
 // they are not (periodic wrap), they are gathered. Chunks of tiles, each run by one thread in tile
 // order, follow the colour order of ChunkQueue (core/chunk_queue.hpp), so every particle sums its
 // terms in the same order for any number of threads.
+#include <omp.h>
 #include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <limits>
-#include <omp.h>
 #if defined(__AVX512F__) && defined(__AVX512VL__)  // (the tile kernels use 256-bit masked forms too)
 #include <immintrin.h>
 #endif
 
 #include "pdlee/core/chunk_queue.hpp"
 #include "pdlee/core/parallel.hpp"
+#include "pdlee/pd/bond_law.hpp"
 #include "pdlee/pd/constants.hpp"
 #include "pdlee/pd/kernels.hpp"
-#include "pdlee/pd/bond_law.hpp"
 
 namespace pdlee {
 
@@ -28,7 +28,8 @@ void build_bond_tiles(PdBody& b) {
   T.reverse.assign(ns, 0);
   for (size_t q = 0; q < ns; ++q)
     for (size_t r = 0; r < ns; ++r)
-      if (b.stencil[r].n[0] == -b.stencil[q].n[0] && b.stencil[r].n[1] == -b.stencil[q].n[1] && b.stencil[r].n[2] == -b.stencil[q].n[2])
+      if (b.stencil[r].n[0] == -b.stencil[q].n[0] && b.stencil[r].n[1] == -b.stencil[q].n[1] &&
+          b.stencil[r].n[2] == -b.stencil[q].n[2])
         T.reverse[q] = static_cast<uint16_t>(r);
   // Lattice cell of each particle, and the axis along which consecutive particles are most often
   // lattice neighbours (the numbering's fast axis, geometry/shapes.cpp).
@@ -37,8 +38,10 @@ void build_bond_tiles(PdBody& b) {
     int axis = -1;
     for (int d = 0; d < 3; ++d) {
       const long diff = cell(i, d) - cell(i - 1, d);
-      if (diff == 1 && axis < 0) axis = d;
-      else if (diff != 0) return -1;
+      if (diff == 1 && axis < 0)
+        axis = d;
+      else if (diff != 0)
+        return -1;
     }
     return axis;
   };
@@ -60,13 +63,19 @@ void build_bond_tiles(PdBody& b) {
   // overlapping one still in flight would stall the next load).
   std::vector<uint16_t> qorder(ns);
   for (size_t q = 0; q < ns; ++q) qorder[q] = static_cast<uint16_t>(q);
-  std::stable_sort(qorder.begin(), qorder.end(), [&](uint16_t a, uint16_t c) { return b.stencil[a].n[fast] < b.stencil[c].n[fast]; });
+  std::stable_sort(qorder.begin(), qorder.end(),
+                   [&](uint16_t a, uint16_t c) { return b.stencil[a].n[fast] < b.stencil[c].n[fast]; });
   std::vector<int> rank(ns);
   for (size_t r = 0; r < ns; ++r) rank[qorder[r]] = static_cast<int>(r);
   T.entry_offset.assign(nt + 1, 0);
   T.tile_uniform.assign(nt, 1);
   size_t max_offset = 1;
-  struct Bond { uint16_t q; uint8_t t; uint32_t j; uint32_t k; };
+  struct Bond {
+    uint16_t q;
+    uint8_t t;
+    uint32_t j;
+    uint32_t k;
+  };
   std::vector<Bond> bonds;
   for (size_t tile = 0; tile < nt; ++tile) {
     const size_t i0 = T.tile_i0[tile];
@@ -92,7 +101,8 @@ void build_bond_tiles(PdBody& b) {
       for (size_t r = p; r < e; ++r) {
         en.mask |= static_cast<uint8_t>(1u << bonds[r].t);
         contiguous = contiguous && bonds[r].j - bonds[r].t == bonds[p].j - bonds[p].t;
-        one_pair = one_pair && b.material[i0 + bonds[r].t] == b.material[i0 + bonds[p].t] && b.material[bonds[r].j] == b.material[bonds[p].j];
+        one_pair = one_pair && b.material[i0 + bonds[r].t] == b.material[i0 + bonds[p].t] &&
+                   b.material[bonds[r].j] == b.material[bonds[p].j];
       }
       if (one_pair) en.flags |= TileEntry::kOnePair;
       if (contiguous) {
@@ -127,7 +137,8 @@ void build_bond_tiles(PdBody& b) {
   if (span == 1) nchunk = nchunk >= 4 ? nchunk / 4 * 4 : nchunk >= 2 ? nchunk / 2 * 2 : 1;
   T.chunk_span = span;
   std::vector<size_t> work(nt + 1, 0);  // work of the tiles before each tile
-  for (size_t tile = 0; tile < nt; ++tile) work[tile + 1] = work[tile] + (T.entry_offset[tile + 1] - T.entry_offset[tile]) + 1;
+  for (size_t tile = 0; tile < nt; ++tile)
+    work[tile + 1] = work[tile] + (T.entry_offset[tile + 1] - T.entry_offset[tile]) + 1;
   T.chunk_offset.push_back(0);
   for (size_t k = 1, tile = 0; k < nchunk; ++k) {
     // Boundary k: the first tile from which the work before it reaches k / nchunk of the whole,
@@ -161,7 +172,7 @@ struct TileCtx {
   const double* s0;  // LAMMPS rule: s0 of the previous step
   double* smin;      // LAMMPS rule: smallest stretch of each particle's intact bonds
   double V2;
-  bool update;       // LAMMPS rule: false on the set-up call (no bond fails, s0 untouched)
+  bool update;        // LAMMPS rule: false on the set-up call (no bond fails, s0 untouched)
   const double* pck;  // nm x nm: contact stiffness x V^2; null: no bonded contact
   const double* sd0;  // per stencil entry: contact distance of the pair
   std::vector<std::pair<uint32_t, uint32_t>>* broken;  // this thread's log of broken bonds
@@ -204,7 +215,8 @@ static_assert(kTile == 8, "one AVX-512 vector of doubles per tile");
 // cost several times more here; Eq. 2 needs 1/r and Eq. 4 r = d2/r).
 inline __m512d inv_sqrt(__m512d d2) {
   const __m512d half = _mm512_set1_pd(0.5), three_halves = _mm512_set1_pd(1.5);
-  __m512d y = _mm512_mask_rsqrt14_pd(_mm512_setzero_pd(), 0xFF, d2);  // (the unmasked form trips GCC 12 -Wmaybe-uninitialized)
+  __m512d y =
+      _mm512_mask_rsqrt14_pd(_mm512_setzero_pd(), 0xFF, d2);  // (the unmasked form trips GCC 12 -Wmaybe-uninitialized)
   const __m512d hd2 = _mm512_mul_pd(half, d2);
   y = _mm512_mul_pd(y, _mm512_fnmadd_pd(hd2, _mm512_mul_pd(y, y), three_halves));
   return _mm512_mul_pd(y, _mm512_fnmadd_pd(hd2, _mm512_mul_pd(y, y), three_halves));
@@ -212,11 +224,14 @@ inline __m512d inv_sqrt(__m512d d2) {
 
 // The partners' values of one entry: contiguous from p + j, or gathered.
 inline __m512d load_j(__mmask8 m, const double* p, const TileEntry& en, __m256i idx) {
-  return en.gathered() ? _mm512_mask_i32gather_pd(_mm512_setzero_pd(), m, idx, p, 8) : _mm512_maskz_loadu_pd(m, p + en.j);
+  return en.gathered() ? _mm512_mask_i32gather_pd(_mm512_setzero_pd(), m, idx, p, 8)
+                       : _mm512_maskz_loadu_pd(m, p + en.j);
 }
 inline void store_j(__mmask8 m, double* p, const TileEntry& en, __m256i idx, __m512d v) {
-  if (en.gathered()) _mm512_mask_i32scatter_pd(p, m, idx, v, 8);
-  else _mm512_mask_storeu_pd(p + en.j, m, v);
+  if (en.gathered())
+    _mm512_mask_i32scatter_pd(p, m, idx, v, 8);
+  else
+    _mm512_mask_storeu_pd(p + en.j, m, v);
 }
 
 // What the force and the observer kernels share (their contexts, TileCtx and ObsCtx, name the same
@@ -233,8 +248,13 @@ template <class Ctx>
 inline TileStart tile_start(const BondTiles& T, const Ctx& c, size_t tile) {
   const size_t i0 = T.tile_i0[tile];
   const auto lanes = static_cast<__mmask8>((1u << T.tile_lanes[tile]) - 1u);
-  return {i0, lanes, _mm512_maskz_loadu_pd(lanes, c.ux + i0), _mm512_maskz_loadu_pd(lanes, c.uy + i0), _mm512_maskz_loadu_pd(lanes, c.uz + i0),
-          _mm256_maskz_loadu_epi32(lanes, c.mat + i0), size_t(c.mat[i0]) * c.nm + c.mat[i0]};
+  return {i0,
+          lanes,
+          _mm512_maskz_loadu_pd(lanes, c.ux + i0),
+          _mm512_maskz_loadu_pd(lanes, c.uy + i0),
+          _mm512_maskz_loadu_pd(lanes, c.uz + i0),
+          _mm256_maskz_loadu_epi32(lanes, c.mat + i0),
+          size_t(c.mat[i0]) * c.nm + c.mat[i0]};
 }
 // Per entry: the partners' indices where gathered, and the lanes' bond vectors, Eq. 4 (the
 // reference vector plus the displacement difference).
@@ -245,7 +265,8 @@ struct EntryBonds {
 template <class Ctx>
 inline EntryBonds entry_bonds(const Ctx& c, const TileEntry& en, __mmask8 m, __m512d xi, __m512d yi, __m512d zi) {
   const size_t q = en.q;
-  const __m256i idx = en.gathered() ? _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.gj + kTile * en.j)) : _mm256_setzero_si256();
+  const __m256i idx = en.gathered() ? _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.gj + kTile * en.j))
+                                    : _mm256_setzero_si256();
   return {idx, _mm512_add_pd(_mm512_set1_pd(c.sx[q]), _mm512_sub_pd(load_j(m, c.ux, en, idx), xi)),
           _mm512_add_pd(_mm512_set1_pd(c.sy[q]), _mm512_sub_pd(load_j(m, c.uy, en, idx), yi)),
           _mm512_add_pd(_mm512_set1_pd(c.sz[q]), _mm512_sub_pd(load_j(m, c.uz, en, idx), zi))};
@@ -261,7 +282,7 @@ inline size_t entry_pair(const Ctx& c, const TileEntry& en, __mmask8 m, size_t i
 template <class Ctx>
 inline __m256i entry_pairs(const Ctx& c, const TileEntry& en, __mmask8 m, __m256i idx, __m256i mi) {
   const __m256i mj = en.gathered() ? _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), m, idx, c.mat, 4)
-                                 : _mm256_maskz_loadu_epi32(m, c.mat + en.j);
+                                   : _mm256_maskz_loadu_epi32(m, c.mat + en.j);
   return _mm256_add_epi32(_mm256_mullo_epi32(mi, _mm256_set1_epi32(c.nm)), mj);
 }
 
@@ -284,7 +305,8 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
     const auto [idx, dx, dy, dz] = entry_bonds(c, en, m, xi, yi, zi);
     const __m512d d2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
     const __m512d y = inv_sqrt(d2);
-    const __m512d s = _mm512_mul_pd(_mm512_sub_pd(_mm512_mul_pd(d2, y), _mm512_set1_pd(c.sr0[q])), _mm512_set1_pd(c.sinv[q]));
+    const __m512d s =
+        _mm512_mul_pd(_mm512_sub_pd(_mm512_mul_pd(d2, y), _mm512_set1_pd(c.sr0[q])), _mm512_set1_pd(c.sinv[q]));
     __m512d cvv = ccvv, sc = csc, ys = cys;
     size_t pair = p0;  // the material pair of every lane, when they share one
     const bool one_pair = Uniform || (en.flags & TileEntry::kOnePair);
@@ -324,7 +346,8 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
       const __mmask8 touch = _mm512_mask_cmp_pd_mask(static_cast<__mmask8>(m & ~brk), r, d0, _CMP_LT_OQ);
       if (touch) {
         const __m512d k = one_pair ? _mm512_set1_pd(c.pck[pair]) : _mm512_mask_i32gather_pd(zero, m, pi, c.pck, 8);
-        fm = _mm512_mask_sub_pd(fm, touch, fm, _mm512_mul_pd(LinearRepulsion::force_magnitude(Lanes(k), Lanes(d0), Lanes(r)).v, y));
+        fm = _mm512_mask_sub_pd(fm, touch, fm,
+                                _mm512_mul_pd(LinearRepulsion::force_magnitude(Lanes(k), Lanes(d0), Lanes(r)).v, y));
         act = static_cast<__mmask8>(act | touch);
       }
     }
@@ -345,7 +368,8 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
   _mm512_mask_storeu_pd(c.fy + i0, lanes, _mm512_add_pd(_mm512_maskz_loadu_pd(lanes, c.fy + i0), ay));
   _mm512_mask_storeu_pd(c.fz + i0, lanes, _mm512_add_pd(_mm512_maskz_loadu_pd(lanes, c.fz + i0), az));
   if constexpr (lammps)
-    if (c.update) _mm512_mask_storeu_pd(c.smin + i0, lanes, _mm512_min_pd(_mm512_maskz_loadu_pd(lanes, c.smin + i0), smin_i));
+    if (c.update)
+      _mm512_mask_storeu_pd(c.smin + i0, lanes, _mm512_min_pd(_mm512_maskz_loadu_pd(lanes, c.smin + i0), smin_i));
   return broken;
 }
 
@@ -370,7 +394,8 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
     for (size_t t = 0; t < L; ++t) {
       if (!((m >> t) & 1u)) continue;
       const size_t i = i0 + t, j = en.gathered() ? c.gj[kTile * en.j + t] : en.j + t;
-      const double dx = c.sx[q] + (c.ux[j] - c.ux[i]), dy = c.sy[q] + (c.uy[j] - c.uy[i]), dz = c.sz[q] + (c.uz[j] - c.uz[i]);  // Eq. 4
+      const double dx = c.sx[q] + (c.ux[j] - c.ux[i]), dy = c.sy[q] + (c.uy[j] - c.uy[i]),
+                   dz = c.sz[q] + (c.uz[j] - c.uz[i]);  // Eq. 4
       const double r = std::sqrt(length2(dx, dy, dz));
       const double s = (r - c.sr0[q]) * c.sinv[q];
       sv[t] = s;
@@ -388,20 +413,26 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
         acts = false;
       }
       const double sf = Law::force_stretch(s, Law::uses_yield ? c.pys[p] : 0.0);  // Eq. 6
-      double fm = acts ? bond_force_magnitude(c.pcvv[p], sf, w) / r : 0.0;  // Eq. 2
+      double fm = acts ? bond_force_magnitude(c.pcvv[p], sf, w) / r : 0.0;        // Eq. 2
       if (c.pck && r < c.sd0[q] && !((brk >> t) & 1u)) {
         // short-range repulsion of a crushed bonded pair (not one breaking now)
         fm -= LinearRepulsion::force_magnitude(c.pck[p], c.sd0[q], r) / r;
         acts = true;
       }
       if (!acts) continue;
-      ax[t] += fm * dx; ay[t] += fm * dy; az[t] += fm * dz;
-      c.fx[j] -= fm * dx; c.fy[j] -= fm * dy; c.fz[j] -= fm * dz;
+      ax[t] += fm * dx;
+      ay[t] += fm * dy;
+      az[t] += fm * dz;
+      c.fx[j] -= fm * dx;
+      c.fy[j] -= fm * dy;
+      c.fz[j] -= fm * dz;
     }
     if (brk) broken += break_lanes<Law>(b, c, e, i0, brk, sv);
   }
   for (size_t t = 0; t < L; ++t) {
-    c.fx[i0 + t] += ax[t]; c.fy[i0 + t] += ay[t]; c.fz[i0 + t] += az[t];
+    c.fx[i0 + t] += ax[t];
+    c.fy[i0 + t] += ay[t];
+    c.fz[i0 + t] += az[t];
     if (lammps && c.update) c.smin[i0 + t] = std::min(c.smin[i0 + t], smin_i[t]);
   }
   return broken;
@@ -453,9 +484,12 @@ void tile_observe(const BondTiles& T, const ObsCtx& c, size_t tile) {
       const __mmask8 touch = _mm512_mask_cmp_pd_mask(m, r, d0, _CMP_LT_OQ);
       if (touch) {
         __m512d k;
-        if (Uniform) k = _mm512_set1_pd(c.pck[p0]);
-        else if (en.flags & TileEntry::kOnePair) k = _mm512_set1_pd(c.pck[entry_pair(c, en, m, i0)]);
-        else k = _mm512_mask_i32gather_pd(zero, m, entry_pairs(c, en, m, idx, mi), c.pck, 8);
+        if (Uniform)
+          k = _mm512_set1_pd(c.pck[p0]);
+        else if (en.flags & TileEntry::kOnePair)
+          k = _mm512_set1_pd(c.pck[entry_pair(c, en, m, i0)]);
+        else
+          k = _mm512_mask_i32gather_pd(zero, m, entry_pairs(c, en, m, idx, mi), c.pck, 8);
         ac = _mm512_mask_add_pd(ac, touch, ac, LinearRepulsion::energy(Lanes(k), Lanes(d0), Lanes(r)).v);
       }
     }
@@ -477,8 +511,12 @@ void tile_observe(const BondTiles& T, const ObsCtx& c, size_t tile) {
     const Lanes sf = Law::force_stretch(Lanes(s), Lanes(ys)), g = Law::energy(Lanes(s), Lanes(ys));  // Eq. 6
     const __m512d fm = _mm512_maskz_mul_pd(m, bond_force_magnitude(Lanes(cvv), sf, Lanes(w)).v, y);  // Eq. 2, |f| / r
     const __m512d fx = _mm512_mul_pd(fm, dx), fy = _mm512_mul_pd(fm, dy), fz = _mm512_mul_pd(fm, dz);
-    const __m512d t[8] = {_mm512_mul_pd(dx, fx), _mm512_mul_pd(dy, fy), _mm512_mul_pd(dz, fz), _mm512_mul_pd(dx, fy),
-                          _mm512_mul_pd(dy, fz), _mm512_mul_pd(dx, fz),
+    const __m512d t[8] = {_mm512_mul_pd(dx, fx),
+                          _mm512_mul_pd(dy, fy),
+                          _mm512_mul_pd(dz, fz),
+                          _mm512_mul_pd(dx, fy),
+                          _mm512_mul_pd(dy, fz),
+                          _mm512_mul_pd(dx, fz),
                           _mm512_maskz_mov_pd(m, half_bond_energy(Lanes(cvv), Lanes(w), g, Lanes(c.sr0[q])).v),
                           load_j(m, c.vol, en, idx)};
     for (int k = 0; k < 7; ++k) {
@@ -496,7 +534,8 @@ void tile_observe(const BondTiles& T, const ObsCtx& c, size_t tile) {
     double* col = c.col[k] + i0;
     _mm512_mask_storeu_pd(col, lanes, _mm512_add_pd(_mm512_maskz_loadu_pd(lanes, col), a[k]));
   }
-  if (c.contact) _mm512_mask_storeu_pd(c.contact + i0, lanes, _mm512_add_pd(_mm512_maskz_loadu_pd(lanes, c.contact + i0), ac));
+  if (c.contact)
+    _mm512_mask_storeu_pd(c.contact + i0, lanes, _mm512_add_pd(_mm512_maskz_loadu_pd(lanes, c.contact + i0), ac));
 }
 #endif
 
@@ -524,11 +563,33 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact, ChunkWo
   auto& logs = scratch.logs;
   logs.resize(static_cast<size_t>(nthreads));
   for (auto& l : logs) l.clear();
-  TileCtx c{b.u[0].data(), b.u[1].data(), b.u[2].data(), b.f[0].data(), b.f[1].data(), b.f[2].data(), b.material32.data(),
-            static_cast<int>(nm), tab.data(), tab.data() + np, tab.data() + 2 * np, tab.data() + 3 * np, soa.data(),
-            soa.data() + ns, soa.data() + 2 * ns, soa.data() + 3 * ns, soa.data() + 4 * ns, soa.data() + 5 * ns,
-            b.tiles.scale.data(), b.tiles.gather_j.data(), b.s0.data(), b.s0_next.data(), V2, update,
-            contact ? tab.data() + 4 * np : nullptr, soa.data() + 6 * ns, nullptr};
+  TileCtx c{b.u[0].data(),
+            b.u[1].data(),
+            b.u[2].data(),
+            b.f[0].data(),
+            b.f[1].data(),
+            b.f[2].data(),
+            b.material32.data(),
+            static_cast<int>(nm),
+            tab.data(),
+            tab.data() + np,
+            tab.data() + 2 * np,
+            tab.data() + 3 * np,
+            soa.data(),
+            soa.data() + ns,
+            soa.data() + 2 * ns,
+            soa.data() + 3 * ns,
+            soa.data() + 4 * ns,
+            soa.data() + 5 * ns,
+            b.tiles.scale.data(),
+            b.tiles.gather_j.data(),
+            b.s0.data(),
+            b.s0_next.data(),
+            V2,
+            update,
+            contact ? tab.data() + 4 * np : nullptr,
+            soa.data() + 6 * ns,
+            nullptr};
   const auto& chunk = b.tiles.chunk_offset;
   const size_t nchunk = chunk.size() - 1;
   uint64_t broken = 0;
@@ -582,7 +643,6 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact, ChunkWo
   return broken;
 }
 
-
 template <class Law>
 double observe_tiles(const PdBody& b, std::vector<double>& damage, std::vector<double>& s6, std::vector<double>& vm,
                      const BondedContact* contact, double* contact_energy) {
@@ -594,7 +654,8 @@ double observe_tiles(const PdBody& b, std::vector<double>& damage, std::vector<d
   s6.assign(6 * n, 0.0);
   vm.assign(n, 0.0);
   damage.assign(n, 0.0);
-  double* col[8] = {s6.data(), s6.data() + n, s6.data() + 2 * n, s6.data() + 3 * n, s6.data() + 4 * n, s6.data() + 5 * n, vm.data(), damage.data()};
+  double* col[8] = {s6.data(),         s6.data() + n,     s6.data() + 2 * n, s6.data() + 3 * n,
+                    s6.data() + 4 * n, s6.data() + 5 * n, vm.data(),         damage.data()};
   const double V2 = b.volume.empty() ? 0.0 : b.volume[0] * b.volume[0];
   const size_t nm = b.nmat, np = nm * nm, ns = b.stencil.size();
   std::vector<double> tab(3 * np);
@@ -613,9 +674,23 @@ double observe_tiles(const PdBody& b, std::vector<double>& damage, std::vector<d
   }
 #if defined(__AVX512F__) && defined(__AVX512VL__)
   const std::vector<double> soa = stencil_columns(b);
-  ObsCtx c{b.u[0].data(), b.u[1].data(), b.u[2].data(), b.volume.data(), b.material32.data(), static_cast<int>(nm),
-           tab.data(), tab.data() + np, soa.data(), soa.data() + ns, soa.data() + 2 * ns, soa.data() + 3 * ns,
-           soa.data() + 4 * ns, soa.data() + 5 * ns, T.scale.data(), T.gather_j.data(), {col[0], col[1], col[2], col[3], col[4], col[5], col[6], col[7]}};
+  ObsCtx c{b.u[0].data(),
+           b.u[1].data(),
+           b.u[2].data(),
+           b.volume.data(),
+           b.material32.data(),
+           static_cast<int>(nm),
+           tab.data(),
+           tab.data() + np,
+           soa.data(),
+           soa.data() + ns,
+           soa.data() + 2 * ns,
+           soa.data() + 3 * ns,
+           soa.data() + 4 * ns,
+           soa.data() + 5 * ns,
+           T.scale.data(),
+           T.gather_j.data(),
+           {col[0], col[1], col[2], col[3], col[4], col[5], col[6], col[7]}};
   if (!pair_contact.empty()) {
     c.pck = tab.data() + 2 * np;
     c.sd0 = sd0.data();
@@ -629,13 +704,19 @@ double observe_tiles(const PdBody& b, std::vector<double>& damage, std::vector<d
 #else
   auto bond = [&](size_t i, size_t j, size_t q, double w) {
     const StencilEntry& e = b.stencil[q];
-    const double dx = e.xi[0] + (b.u[0][j] - b.u[0][i]), dy = e.xi[1] + (b.u[1][j] - b.u[1][i]), dz = e.xi[2] + (b.u[2][j] - b.u[2][i]);
+    const double dx = e.xi[0] + (b.u[0][j] - b.u[0][i]), dy = e.xi[1] + (b.u[1][j] - b.u[1][i]),
+                 dz = e.xi[2] + (b.u[2][j] - b.u[2][i]);
     const double r = std::sqrt(length2(dx, dy, dz));  // (make_stencil's rounding: s = 0 at rest)
     const double s = (r - e.r0) * e.inv_r0;
     const BondParams& p = b.params(b.material[i], b.material[j]);
     const double cvv = p.c * V2, g = Law::energy(s, p.yield_stretch);
     const double fm = bond_force_magnitude(cvv, Law::force_stretch(s, p.yield_stretch), w) / r;  // Eq. 2, 6
-    const double t[7] = {dx * fm * dx, dy * fm * dy, dz * fm * dz, dx * fm * dy, dy * fm * dz, dx * fm * dz,
+    const double t[7] = {dx * fm * dx,
+                         dy * fm * dy,
+                         dz * fm * dz,
+                         dx * fm * dy,
+                         dy * fm * dz,
+                         dx * fm * dz,
                          half_bond_energy(cvv, w, g, e.r0)};
     for (int k = 0; k < 7; ++k) {
       col[k][i] += t[k];
@@ -652,7 +733,8 @@ double observe_tiles(const PdBody& b, std::vector<double>& damage, std::vector<d
       for (unsigned t = 0; t < kTile; ++t) {
         if (!((en.mask >> t) & 1u)) continue;
         const size_t j = en.gathered() ? T.gather_j[kTile * en.j + t] : en.j + t;
-        bond(T.tile_i0[tl] + t, j, en.q, b.per_bond_scale ? static_cast<double>(T.scale[kTile * e + t]) : b.stencil[en.q].volume_factor);
+        bond(T.tile_i0[tl] + t, j, en.q,
+             b.per_bond_scale ? static_cast<double>(T.scale[kTile * e + t]) : b.stencil[en.q].volume_factor);
       }
     }
   };
@@ -668,7 +750,8 @@ double observe_tiles(const PdBody& b, std::vector<double>& damage, std::vector<d
       for (size_t t = chunk[ch]; t < chunk[ch + 1]; ++t) tile(t);
   }
   const double energy = deterministic_sum(n, [&](size_t i) { return vm[i]; });
-  if (contact_energy) *contact_energy = pair_contact.empty() ? 0.0 : deterministic_sum(n, [&](size_t i) { return pair_contact[i]; });
+  if (contact_energy)
+    *contact_energy = pair_contact.empty() ? 0.0 : deterministic_sum(n, [&](size_t i) { return pair_contact[i]; });
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < n; ++i) {
     damage[i] = b.family_volume[i] == 0 ? 0.0 : 1.0 - damage[i] / b.family_volume[i];  // Eq. 7; never bonded: 0
@@ -706,8 +789,8 @@ uint64_t bond_forces(PdBody& b, Compression law, const BondedContact* contact, C
       if (rows.run || then.run) {
 #pragma omp parallel
         {
-          const auto [lo, hi] = b.thread_share(static_cast<size_t>(omp_get_thread_num()),
-                                               static_cast<size_t>(omp_get_num_threads()));
+          const auto [lo, hi] =
+              b.thread_share(static_cast<size_t>(omp_get_thread_num()), static_cast<size_t>(omp_get_num_threads()));
           if (rows.run) rows.run(rows.ctx, lo, hi);
           if (then.run) then.run(then.ctx, lo, hi);  // (the same share: it reads only what this thread wrote)
         }

@@ -55,7 +55,8 @@ void build_pair_table(const Scenario& sc, PdBody& b) {
   const bool calibrate = o.calibration == Calibration::Lattice;
   // Interior bonds are scaled by 1/uniaxial_ratio by the lattice calibration (in c) or by the
   // energy surface correction (in the per-bond factor); either way the bulk has the continuum E.
-  const double bulk_scale = (calibrate || o.surface_correction == SurfaceCorrection::Energy) ? 1.0 / b.sums.uniaxial_ratio : 1.0;
+  const double bulk_scale =
+      (calibrate || o.surface_correction == SurfaceCorrection::Energy) ? 1.0 / b.sums.uniaxial_ratio : 1.0;
   std::vector<BondParams> own(nm);
   for (int a = 0; a < nm; ++a) {
     const auto& m = sc.materials[a];
@@ -67,7 +68,8 @@ void build_pair_table(const Scenario& sc, PdBody& b) {
     p.c = c0 * (calibrate ? bulk_scale : 1.0);
     if (m.fracture_energy) p.critical_stretch = stretch_for_energy(*m.fracture_energy, p.c, o, b);
     if (m.critical_stretch) p.critical_stretch = *m.critical_stretch;
-    if (m.compressive_yield_stretch && o.compression != Compression::Elastic) p.yield_stretch = *m.compressive_yield_stretch;
+    if (m.compressive_yield_stretch && o.compression != Compression::Elastic)
+      p.yield_stretch = *m.compressive_yield_stretch;
     own[a] = p;
   }
   auto effective = [&](const BondParams& p, DerivedPair& d) {
@@ -76,9 +78,10 @@ void build_pair_table(const Scenario& sc, PdBody& b) {
     d.yield_stretch = p.yield_stretch;
     const double g = o.surface_correction == SurfaceCorrection::Energy ? bulk_scale : 1.0;  // interior bond factor
     d.effective_youngs_modulus = b.sums.uniaxial_ratio * g * pmb_youngs_modulus(p.c, b.horizon);
-    d.effective_fracture_energy = std::isfinite(p.critical_stretch)
-                                      ? g * p.c * p.critical_stretch * p.critical_stretch * b.sums.plane_energy_per_c_sc2
-                                      : std::numeric_limits<double>::infinity();
+    d.effective_fracture_energy =
+        std::isfinite(p.critical_stretch)
+            ? g * p.c * p.critical_stretch * p.critical_stretch * b.sums.plane_energy_per_c_sc2
+            : std::numeric_limits<double>::infinity();
   };
   for (int a = 0; a < nm; ++a)
     for (int c = 0; c < nm; ++c) {
@@ -95,7 +98,8 @@ void build_pair_table(const Scenario& sc, PdBody& b) {
         p.critical_stretch = std::min(pa.critical_stretch, pc.critical_stretch);
         const InterfaceSpec* is = nullptr;
         for (const auto& i : sc.interfaces)
-          if ((i.a == sc.materials[a].name && i.b == sc.materials[c].name) || (i.b == sc.materials[a].name && i.a == sc.materials[c].name))
+          if ((i.a == sc.materials[a].name && i.b == sc.materials[c].name) ||
+              (i.b == sc.materials[a].name && i.a == sc.materials[c].name))
             is = &i;
         if (is && o.interface_strength == InterfaceStrength::FractureEnergy) {
           if (is->fracture_energy) p.critical_stretch = stretch_for_energy(*is->fracture_energy, p.c, o, b);
@@ -113,7 +117,10 @@ void build_pair_table(const Scenario& sc, PdBody& b) {
       effective(p, d);
       if (a == c && sc.materials[a].fracture_energy) d.input_fracture_energy = *sc.materials[a].fracture_energy;
       for (const auto& i : sc.interfaces)
-        if (a != c && ((i.a == sc.materials[a].name && i.b == sc.materials[c].name) || (i.b == sc.materials[a].name && i.a == sc.materials[c].name)) && i.fracture_energy)
+        if (a != c &&
+            ((i.a == sc.materials[a].name && i.b == sc.materials[c].name) ||
+             (i.b == sc.materials[a].name && i.a == sc.materials[c].name)) &&
+            i.fracture_energy)
           d.input_fracture_energy = *i.fracture_energy;
       b.derived.push_back(d);
     }
@@ -126,7 +133,8 @@ PdBody build_body(const Scenario& sc) {
   b.horizon = t.horizon;
   b.periodic = t.periodic;
   b.stencil = make_stencil(t.spacing, t.horizon, sc.pd.partial_volume);
-  if (b.stencil.size() >= 0x7FFF) throw InputError({sc.source_file}, "target.horizon", "horizon too large for the stencil");
+  if (b.stencil.size() >= 0x7FFF)
+    throw InputError({sc.source_file}, "target.horizon", "horizon too large for the stencil");
   b.sums = lattice_sums(b.stencil, t.spacing, t.horizon);
   for (const auto& m : sc.materials) b.material_names.push_back(m.name);
   for (const auto& l : t.layers) b.layer_names.push_back(l.name);
@@ -206,7 +214,8 @@ PdBody build_body(const Scenario& sc) {
   // neighbour's linear cell is the particle's plus the stencil entry's offset), unless the plastic
   // law's row kernel needs them per bond or the box's cell map would rival the partner list.
   const bool wraps = t.periodic[0] || t.periodic[1] || t.periodic[2];
-  const bool lattice_partners = !wraps && sc.pd.compression != Compression::Plastic && grid.size() + n < n * b.stencil.size() / 4;
+  const bool lattice_partners =
+      !wraps && sc.pd.compression != Compression::Plastic && grid.size() + n < n * b.stencil.size() / 4;
   if (lattice_partners) {
     b.cell_of.resize(n);
     for (size_t p = 0; p < n; ++p) b.cell_of[p] = static_cast<uint32_t>(gidx(L.cell[p][0], L.cell[p][1], L.cell[p][2]));
@@ -224,7 +233,10 @@ PdBody build_body(const Scenario& sc) {
       for (int d = 0; d < 3; ++d) {
         c[d] = L.cell[p][d] + b.stencil[s].n[d];
         if (c[d] < 0 || c[d] >= L.dims[d]) {
-          if (!t.periodic[d]) { ok = false; break; }
+          if (!t.periodic[d]) {
+            ok = false;
+            break;
+          }
           c[d] = (c[d] + L.dims[d]) % L.dims[d];
         }
       }
@@ -232,11 +244,14 @@ PdBody build_body(const Scenario& sc) {
       int32_t q = grid[gidx(c[0], c[1], c[2])];
       if (q < 0) continue;
       if (!t.precracks.empty() && crosses_precrack(t.precracks, b, p, b.stencil[s])) continue;
-      if (!lattice_partners) b.bond_j.push_back(static_cast<uint32_t>(q));
-      else if (int64_t(b.cell_of[p]) + b.stencil_step[s] != int64_t(gidx(c[0], c[1], c[2])))  // (cannot happen without a wrap)
+      if (!lattice_partners)
+        b.bond_j.push_back(static_cast<uint32_t>(q));
+      else if (int64_t(b.cell_of[p]) + b.stencil_step[s] !=
+               int64_t(gidx(c[0], c[1], c[2])))  // (cannot happen without a wrap)
         throw std::logic_error("pdlee: the lattice's partner map disagrees with the grid");
       b.bond_code.push_back(static_cast<uint16_t>(s));
-      if (sc.pd.surface_correction == SurfaceCorrection::Energy) b.bond_scale.push_back(static_cast<float>(b.stencil[s].volume_factor));
+      if (sc.pd.surface_correction == SurfaceCorrection::Energy)
+        b.bond_scale.push_back(static_cast<float>(b.stencil[s].volume_factor));
       b.family_volume[p] += b.volume[q];
       ++total;
     }

@@ -12,8 +12,12 @@ std::vector<StencilEntry> make_stencil(double dx, double delta, PartialVolume pv
       for (int i = -m; i <= m; ++i) {
         if (i == 0 && j == 0 && k == 0) continue;
         StencilEntry e{};
-        e.n[0] = i; e.n[1] = j; e.n[2] = k;
-        e.xi[0] = i * dx; e.xi[1] = j * dx; e.xi[2] = k * dx;
+        e.n[0] = i;
+        e.n[1] = j;
+        e.n[2] = k;
+        e.xi[0] = i * dx;
+        e.xi[1] = j * dx;
+        e.xi[2] = k * dx;
         e.r0 = std::sqrt(length2(e.xi[0], e.xi[1], e.xi[2]));  // (the observers' order of rounding)
         if (e.r0 > delta) continue;
         e.inv_r0 = 1.0 / e.r0;

@@ -35,7 +35,7 @@ inline double partial_volume_linear(double r0, double delta, double dx) {
 
 struct StencilEntry {
   int n[3];
-  double xi[3];   // reference bond vector
+  double xi[3];  // reference bond vector
   double r0, inv_r0;
   double volume_factor;  // partial-volume factor (1 without)
 };
@@ -58,10 +58,10 @@ std::vector<StencilEntry> make_stencil(double dx, double delta, PartialVolume pv
 
 // Sums over a bulk (interior) lattice point, per unit c, giving the discrete/continuum ratios.
 struct LatticeSums {
-  double isotropic_ratio;  // W_lattice / W_continuum under isotropic strain
-  double uniaxial_ratio;   // same under uniaxial strain (long-wave P-wave modulus)
+  double isotropic_ratio;         // W_lattice / W_continuum under isotropic strain
+  double uniaxial_ratio;          // same under uniaxial strain (long-wave P-wave modulus)
   double plane_energy_per_c_sc2;  // G_lattice = c s_c^2 * this (energy to cut every bond crossing a plane)
-  double stiffness_per_c;  // sum_j V_j nu_j / |xi| (Silling-Askari time step)
+  double stiffness_per_c;         // sum_j V_j nu_j / |xi| (Silling-Askari time step)
 };
 LatticeSums lattice_sums(const std::vector<StencilEntry>& stencil, double dx, double delta);
 

@@ -46,12 +46,17 @@ double ShortRangeContact::scan_displacements(const PdBody& b) {
     mine.clear();
 #pragma omp for schedule(static) nowait
     for (size_t i = 0; i < b.n; ++i) {
-      const double dx = b.u[0][i] - u_at_build_[0][i], dy = b.u[1][i] - u_at_build_[1][i], dz = b.u[2][i] - u_at_build_[2][i];
+      const double dx = b.u[0][i] - u_at_build_[0][i], dy = b.u[1][i] - u_at_build_[1][i],
+                   dz = b.u[2][i] - u_at_build_[2][i];
       const double r2 = dx * dx + dy * dy + dz * dz;
       m2 = std::max(m2, r2);
       if (r2 > th2 && mine.size() <= limit) mine.push_back(static_cast<uint32_t>(i));
-      lo[0] = std::min(lo[0], dx); lo[1] = std::min(lo[1], dy); lo[2] = std::min(lo[2], dz);
-      hi[0] = std::max(hi[0], dx); hi[1] = std::max(hi[1], dy); hi[2] = std::max(hi[2], dz);
+      lo[0] = std::min(lo[0], dx);
+      lo[1] = std::min(lo[1], dy);
+      lo[2] = std::min(lo[2], dz);
+      hi[0] = std::max(hi[0], dx);
+      hi[1] = std::max(hi[1], dy);
+      hi[2] = std::max(hi[2], dz);
     }
     found[omp_get_thread_num()] = std::move(mine);
   }
@@ -89,8 +94,10 @@ size_t ShortRangeContact::cell_ranges(const PdBody& b, const std::array<int, 3>&
         bool ok = true;
         for (int d = 0; d < 3 && ok; ++d) {
           if (q[d] >= 0 && q[d] < nc[d]) continue;
-          if (!b.periodic[d]) ok = false;
-          else q[d] = (q[d] + nc[d]) % nc[d];
+          if (!b.periodic[d])
+            ok = false;
+          else
+            q[d] = (q[d] + nc[d]) % nc[d];
         }
         if (!ok) continue;
         const size_t c = (size_t(q[2]) * nc[1] + q[1]) * nc[0] + q[0];
@@ -194,7 +201,8 @@ void ShortRangeContact::build(const PdBody& b) {
           nc[d] = static_cast<int>(std::clamp(std::floor((hi[d] - lo[d]) / cut), 1.0, double(1 << 20)));
           width[d] = (hi[d] - lo[d]) / nc[d];
         } else {
-          nc[d] = static_cast<int>(std::clamp(std::floor((hi[d] - lo[d]) / cut) + 1, 1.0, double(1 << 20)));  // (clamped before the cast)
+          nc[d] = static_cast<int>(
+              std::clamp(std::floor((hi[d] - lo[d]) / cut) + 1, 1.0, double(1 << 20)));  // (clamped before the cast)
           width[d] = cut;
         }
       }
@@ -262,7 +270,8 @@ void ShortRangeContact::build(const PdBody& b) {
 #if defined(__AVX512F__) && defined(__AVX512VL__)
       if (!periodic) {
         // 8 candidates at a time; the indices of those within the cut-off compressed in a register
-        const __m512d vx = _mm512_set1_pd(xi), vy = _mm512_set1_pd(yi), vz = _mm512_set1_pd(zi), vc = _mm512_set1_pd(cut2);
+        const __m512d vx = _mm512_set1_pd(xi), vy = _mm512_set1_pd(yi), vz = _mm512_set1_pd(zi),
+                      vc = _mm512_set1_pd(cut2);
         for (size_t a = 0; a < nr; a += 2)
           for (size_t p = ranges[a]; p < ranges[a + 1]; p += 8) {
             const size_t left = ranges[a + 1] - p;
@@ -278,13 +287,13 @@ void ShortRangeContact::build(const PdBody& b) {
           }
       } else
 #endif
-      for (size_t a = 0; a < nr; a += 2)
-        for (size_t p = ranges[a]; p < ranges[a + 1]; ++p) {
-          double ddx = xs[0][p] - xi, ddy = xs[1][p] - yi, ddz = xs[2][p] - zi;
-          if (periodic) minimum_image(b, ddx, ddy, ddz);
-          cd[nc_in] = order[p];
-          nc_in += (ddx * ddx + ddy * ddy + ddz * ddz <= cut2);
-        }
+        for (size_t a = 0; a < nr; a += 2)
+          for (size_t p = ranges[a]; p < ranges[a + 1]; ++p) {
+            double ddx = xs[0][p] - xi, ddy = xs[1][p] - yi, ddz = xs[2][p] - zi;
+            if (periodic) minimum_image(b, ddx, ddy, ddz);
+            cd[nc_in] = order[p];
+            nc_in += (ddx * ddx + ddy * ddy + ddz * ddz <= cut2);
+          }
       const size_t row_start = out.size();
       for (size_t m = 0; m < nc_in; ++m)
         if (cd[m] != i && !(bonded_by_kernel_ && stamp[cd[m]] == i)) out.push_back(cd[m]);
@@ -324,7 +333,6 @@ double ShortRangeContact::pair_distance(const PdBody& b, size_t i, size_t j) con
   return pair_contact_distance(std::sqrt(dx * dx + dy * dy + dz * dz), distance_, true);
 }
 
-
 template <bool Periodic, bool Lammps>
 void ShortRangeContact::add_rows(PdBody& b, size_t lo, size_t hi) const {
   const double *X = b.X[0].data(), *Y = b.X[1].data(), *Z = b.X[2].data();
@@ -354,11 +362,14 @@ void ShortRangeContact::add_rows(PdBody& b, size_t lo, size_t hi) const {
 
 void ShortRangeContact::add_rows(PdBody& b, size_t lo, size_t hi) const {
   const bool periodic = b.periodic[0] || b.periodic[1] || b.periodic[2];
-  if (lammps_) periodic ? add_rows<true, true>(b, lo, hi) : add_rows<false, true>(b, lo, hi);
-  else periodic ? add_rows<true, false>(b, lo, hi) : add_rows<false, false>(b, lo, hi);
+  if (lammps_)
+    periodic ? add_rows<true, true>(b, lo, hi) : add_rows<false, true>(b, lo, hi);
+  else
+    periodic ? add_rows<true, false>(b, lo, hi) : add_rows<false, false>(b, lo, hi);
 }
 
-double ShortRangeContact::pair_force(const PdBody& b, uint32_t i, uint32_t j, double d0, double& dx, double& dy, double& dz) const {
+double ShortRangeContact::pair_force(const PdBody& b, uint32_t i, uint32_t j, double d0, double& dx, double& dy,
+                                     double& dz) const {
   const double r2 = separation(b, i, j, dx, dy, dz);
   if (r2 >= d0 * d0 || r2 == 0) return 0.0;
   const double r = std::sqrt(r2);
@@ -416,7 +427,9 @@ void ShortRangeContact::prepare(PdBody& b, double moved) {
 
 bool ShortRangeContact::listed(const PdBody& b, uint32_t i, uint32_t j) const {
   if (std::binary_search(nbr_.begin() + offset_[i], nbr_.begin() + offset_[i + 1], j)) return true;  // (rows ascend)
-  if (std::binary_search(broken_since_build_.begin(), broken_since_build_.end(), std::pair{std::min(i, j), std::max(i, j)})) return true;
+  if (std::binary_search(broken_since_build_.begin(), broken_since_build_.end(),
+                         std::pair{std::min(i, j), std::max(i, j)}))
+    return true;
   if (near_.empty()) return false;
   double dx = b.X[0][j] - b.X[0][i], dy = b.X[1][j] - b.X[1][i], dz = b.X[2][j] - b.X[2][i];
   minimum_image(b, dx, dy, dz);
@@ -430,7 +443,8 @@ double ShortRangeContact::mover_gap(const PdBody& b) const {
   // A particle that is not a mover lies within skin / 2 of its place at the build; one that lies
   // within distance + skin / 2 of a mover's present place lay, at the build, in one of the cells
   // around the mover's cell (cells are at least distance + skin wide). The others are farther.
-  const double cap = 0.5 * skin_, reach2 = (distance_ + cap) * (distance_ + cap);  // (the largest of the pairs' distances)
+  const double cap = 0.5 * skin_,
+               reach2 = (distance_ + cap) * (distance_ + cap);  // (the largest of the pairs' distances)
   double gap = cap;
   auto test = [&](uint32_t i, uint32_t j) {
     double dx, dy, dz;
@@ -456,21 +470,27 @@ void ShortRangeContact::take_broken(PdBody& b) {
     // the kernel's bonds broken in this step leave it: the list takes the pairs until the next build
     const size_t old = broken_since_build_.size();
     broken_since_build_.insert(broken_since_build_.end(), b.tiles.broken_log.begin(), b.tiles.broken_log.end());
-    std::inplace_merge(broken_since_build_.begin(), broken_since_build_.begin() + static_cast<std::ptrdiff_t>(old), broken_since_build_.end());
+    std::inplace_merge(broken_since_build_.begin(), broken_since_build_.begin() + static_cast<std::ptrdiff_t>(old),
+                       broken_since_build_.end());
   }
   b.tiles.broken_log.clear();
 }
 
 void ShortRangeContact::add_broken_pairs(PdBody& b, size_t lo, size_t hi) const {
   // bonds broken since the build: both ends, in pair order (few)
-  const auto first = std::lower_bound(broken_since_build_.begin(), broken_since_build_.end(), std::pair{static_cast<uint32_t>(lo), uint32_t(0)});
+  const auto first = std::lower_bound(broken_since_build_.begin(), broken_since_build_.end(),
+                                      std::pair{static_cast<uint32_t>(lo), uint32_t(0)});
   for (auto it = first; it != broken_since_build_.end() && it->first < hi; ++it) {
     const auto [i, j] = *it;
     double dx, dy, dz;
     const double fm = pair_force(b, i, j, pair_distance(b, i, j), dx, dy, dz);
     if (fm == 0) continue;
-    b.f[0][i] += fm * dx; b.f[1][i] += fm * dy; b.f[2][i] += fm * dz;
-    b.f[0][j] -= fm * dx; b.f[1][j] -= fm * dy; b.f[2][j] -= fm * dz;
+    b.f[0][i] += fm * dx;
+    b.f[1][i] += fm * dy;
+    b.f[2][i] += fm * dz;
+    b.f[0][j] -= fm * dx;
+    b.f[1][j] -= fm * dy;
+    b.f[2][j] -= fm * dz;
   }
 }
 
@@ -480,7 +500,8 @@ void ShortRangeContact::compute(PdBody& b, double moved) {
   // holds; blocks dealt out in turn were slower, docs/performance.md)
 #pragma omp parallel
   {
-    const auto [lo, hi] = b.thread_share(static_cast<size_t>(omp_get_thread_num()), static_cast<size_t>(omp_get_num_threads()));
+    const auto [lo, hi] =
+        b.thread_share(static_cast<size_t>(omp_get_thread_num()), static_cast<size_t>(omp_get_num_threads()));
     add_rows(b, lo, hi);
   }
   take_broken(b);
@@ -502,7 +523,8 @@ double ShortRangeContact::energy(const PdBody& b, bool bonded_pairs) const {
       ei += 0.5 * pair_energy(static_cast<uint32_t>(i), nbr_[p], lammps_ ? dist_[p] : distance_);  // half at each end
     if (bonded_by_kernel_ && bonded_pairs)  // the intact bonded pairs whose repulsion the bond kernel applies
       for_each_near_bond(b, i, [&](uint32_t k) {
-        ei += 0.5 * pair_energy(static_cast<uint32_t>(i), b.partner(i, k), bonded_contact.of(b.stencil[b.bond_code[k]].r0));
+        ei += 0.5 *
+              pair_energy(static_cast<uint32_t>(i), b.partner(i, k), bonded_contact.of(b.stencil[b.bond_code[k]].r0));
       });
     return ei;
   });

@@ -39,7 +39,7 @@ class ShortRangeContact {
   void set_bonded_by_kernel(bool on, double spacing) {
     bonded_by_kernel_ = on;
     bonded_reach_ = 1.75 * spacing;  // the nearest 26 neighbours (|n| <= sqrt 3)
-    offset_.clear();  // rebuild (with the near-bond tables of this reach)
+    offset_.clear();                 // rebuild (with the near-bond tables of this reach)
   }
   [[nodiscard]] bool bonded_by_kernel() const { return bonded_by_kernel_; }
   [[nodiscard]] double bonded_reach() const { return bonded_reach_; }
@@ -125,7 +125,7 @@ class ShortRangeContact {
   double bonded_reach_ = 0;
   std::vector<uint16_t> near_;      // stencil entries within the bonded reach, ascending
   std::vector<uint8_t> near_flag_;  // per stencil entry: 1 if within it (both set by each build)
-  uint64_t tiles_generation_ = 0;  // b.tiles.generation at the last build
+  uint64_t tiles_generation_ = 0;   // b.tiles.generation at the last build
   // the pairs whose bond broke since the last build (bonded_by_kernel), i < j, sorted
   std::vector<std::pair<uint32_t, uint32_t>> broken_since_build_;
   // Linear repulsion k (d - r) along the line of centres, k = factor * c V_i V_j / delta.
@@ -140,7 +140,8 @@ class ShortRangeContact {
     minimum_image(b, dx, dy, dz);
     return dx * dx + dy * dy + dz * dz;
   }
-  [[nodiscard]] double pair_force(const PdBody& b, uint32_t i, uint32_t j, double d0, double& dx, double& dy, double& dz) const;
+  [[nodiscard]] double pair_force(const PdBody& b, uint32_t i, uint32_t j, double d0, double& dx, double& dy,
+                                  double& dz) const;
   double pair_distance(const PdBody& b, size_t i, size_t j) const;
   std::vector<uint32_t> offset_, nbr_;
   std::vector<double> dist_;  // contact distance of each candidate pair (LAMMPS rule only)

@@ -4,8 +4,8 @@
 #include <type_traits>
 
 #include "pdlee/core/parallel.hpp"
-#include "pdlee/pd/constants.hpp"
 #include "pdlee/pd/bond_law.hpp"
+#include "pdlee/pd/constants.hpp"
 
 namespace pdlee {
 
@@ -28,7 +28,6 @@ inline void for_intact_bonds(const PdBody& b, size_t i, F&& fn) {
   }
 }
 
-
 // Law constants with the lattice cell volume folded in: all particles of a lattice body have the
 // same volume V, so V_i V_j = V^2 (kept in the table, not loaded per bond).
 struct KernelParams {
@@ -43,11 +42,12 @@ struct KernelParams {
 template <class Law, bool Multi, bool PerBond, bool Full>
 inline int intact_bonds_force(size_t k0, size_t k1, double uxi, double uyi, double uzi, const double* __restrict ux,
                               const double* __restrict uy, const double* __restrict uz, const uint32_t* __restrict bj,
-                              const uint16_t* __restrict code, const float* __restrict scale, const int32_t* __restrict mat,
-                              const double* __restrict pcvv, const double* __restrict psc, const double* __restrict pys,
-                              const double* __restrict sx, const double* __restrict sy,
-                              const double* __restrict sz, const double* __restrict sr0, const double* __restrict sinv,
-                              const double* __restrict sfac, double& fx, double& fy, double& fz) {
+                              const uint16_t* __restrict code, const float* __restrict scale,
+                              const int32_t* __restrict mat, const double* __restrict pcvv,
+                              const double* __restrict psc, const double* __restrict pys, const double* __restrict sx,
+                              const double* __restrict sy, const double* __restrict sz, const double* __restrict sr0,
+                              const double* __restrict sinv, const double* __restrict sfac, double& fx, double& fy,
+                              double& fz) {
   double ax = 0, ay = 0, az = 0;
   int breaking = 0;
   // Single material: the law constants are loop invariants (loading them through the pointers
@@ -160,8 +160,9 @@ uint64_t bond_forces_impl(PdBody& b) {
       auto run = [&](auto multi, auto full) {
         constexpr bool M = decltype(multi)::value, F = decltype(full)::value;
         const size_t o = M ? ro : own;
-        return intact_bonds_force<Law, M, PerBond, F>(k0, k1, uxi, uyi, uzi, ux, uy, uz, bj, code, scale, mat32, pcvv + o,
-                                                      psc + o, pys + o, sx, sy, sz, sr0, sinv, sfac, ax, ay, az);
+        return intact_bonds_force<Law, M, PerBond, F>(k0, k1, uxi, uyi, uzi, ux, uy, uz, bj, code, scale, mat32,
+                                                      pcvv + o, psc + o, pys + o, sx, sy, sz, sr0, sinv, sfac, ax, ay,
+                                                      az);
       };
       using T = std::true_type;
       using Fa = std::false_type;
@@ -169,34 +170,37 @@ uint64_t bond_forces_impl(PdBody& b) {
       const int breaking = mixed ? (full ? run(T{}, T{}) : run(T{}, Fa{})) : (full ? run(Fa{}, T{}) : run(Fa{}, Fa{}));
       if (breaking) {
         double released = 0;
-        for_intact_bonds(b, i, [&](uint32_t k, uint32_t j, const StencilEntry& e, double s, double, double, double, double) {
-          const KernelParams& p = Multi ? row[mat[j]] : row[0];
-          if (!Law::breaks(s, p.critical_stretch)) return;
-          code[k] |= kBondBroken;
-          released += released_at_break(p, e, k, s);
-          ++broken;
-        });
+        for_intact_bonds(b, i,
+                         [&](uint32_t k, uint32_t j, const StencilEntry& e, double s, double, double, double, double) {
+                           const KernelParams& p = Multi ? row[mat[j]] : row[0];
+                           if (!Law::breaks(s, p.critical_stretch)) return;
+                           code[k] |= kBondBroken;
+                           released += released_at_break(p, e, k, s);
+                           ++broken;
+                         });
         b.released_energy[i] += released;
       }
     } else {
       double released = 0, dissipated = 0;
-      for_intact_bonds(b, i, [&](uint32_t k, uint32_t j, const StencilEntry& e, double s, double r, double dx, double dy, double dz) {
-        const KernelParams& p = Multi ? row[mat[j]] : row[0];
-        const double w = PerBond ? static_cast<double>(scale[k]) : e.volume_factor;
-        if (Law::breaks(s - plastic[k], p.critical_stretch)) {
-          code[k] |= kBondBroken;
-          released += released_at_break(p, e, k, s - plastic[k]);
-          ++broken;
-          return;
-        }
-        double diss = 0;
-        const double se = Law::yield(s, plastic[k], p.yield_stretch, p.c, diss);  // elastic part, Eq. 6 with a set
-        dissipated += 0.5 * diss * e.r0 * w * V2;
-        const double fm = bond_force_magnitude(p.cvv, Law::force_stretch(se, p.yield_stretch), w) / r;
-        ax += fm * dx;
-        ay += fm * dy;
-        az += fm * dz;
-      });
+      for_intact_bonds(
+          b, i,
+          [&](uint32_t k, uint32_t j, const StencilEntry& e, double s, double r, double dx, double dy, double dz) {
+            const KernelParams& p = Multi ? row[mat[j]] : row[0];
+            const double w = PerBond ? static_cast<double>(scale[k]) : e.volume_factor;
+            if (Law::breaks(s - plastic[k], p.critical_stretch)) {
+              code[k] |= kBondBroken;
+              released += released_at_break(p, e, k, s - plastic[k]);
+              ++broken;
+              return;
+            }
+            double diss = 0;
+            const double se = Law::yield(s, plastic[k], p.yield_stretch, p.c, diss);  // elastic part, Eq. 6 with a set
+            dissipated += 0.5 * diss * e.r0 * w * V2;
+            const double fm = bond_force_magnitude(p.cvv, Law::force_stretch(se, p.yield_stretch), w) / r;
+            ax += fm * dx;
+            ay += fm * dy;
+            az += fm * dz;
+          });
       b.released_energy[i] += released;
       b.plastic_work[i] += dissipated;
     }
@@ -227,8 +231,12 @@ void stencil_columns(const PdBody& b, size_t extra, std::vector<double>& soa) {
   soa.assign((6 + extra) * ns, 0.0);
   for (size_t q = 0; q < ns; ++q) {
     const auto& e = b.stencil[q];
-    soa[q] = e.xi[0]; soa[ns + q] = e.xi[1]; soa[2 * ns + q] = e.xi[2];
-    soa[3 * ns + q] = e.r0; soa[4 * ns + q] = e.inv_r0; soa[5 * ns + q] = e.volume_factor;
+    soa[q] = e.xi[0];
+    soa[ns + q] = e.xi[1];
+    soa[2 * ns + q] = e.xi[2];
+    soa[3 * ns + q] = e.r0;
+    soa[4 * ns + q] = e.inv_r0;
+    soa[5 * ns + q] = e.volume_factor;
   }
 }
 
@@ -240,29 +248,33 @@ uint64_t bond_forces_lammps_directed(PdBody& b, bool update_s0) {
     const BondParams* row = &b.pair[b.material[i] * b.nmat];
     double ax = 0, ay = 0, az = 0, released = 0, smin = std::numeric_limits<double>::infinity();
     bool any = false;
-    for_intact_bonds(b, i, [&](uint32_t k, uint32_t j, const StencilEntry& e, double s, double r, double dx, double dy, double dz) {
-      const double w = b.bond_factor(k), c = row[b.material[j]].c;
-      const double fm = bond_force_magnitude(c * V2, LammpsBond::force_stretch(s, 0.0), w) / r;  // Eq. 2, acting first
-      ax += fm * dx;
-      ay += fm * dy;
-      az += fm * dz;
-      any = true;
-      smin = std::min(smin, s);
-      if (LammpsBond::breaks(s, b.s0[i], b.s0[j])) {
-        b.bond_code[k] |= kBondBroken;
-        released += half_released_energy(c, LammpsBond::released_stretch(s, 0.0), e.r0, w, V2);
-        ++broken;
-      }
-    });
+    for_intact_bonds(
+        b, i, [&](uint32_t k, uint32_t j, const StencilEntry& e, double s, double r, double dx, double dy, double dz) {
+          const double w = b.bond_factor(k), c = row[b.material[j]].c;
+          const double fm =
+              bond_force_magnitude(c * V2, LammpsBond::force_stretch(s, 0.0), w) / r;  // Eq. 2, acting first
+          ax += fm * dx;
+          ay += fm * dy;
+          az += fm * dz;
+          any = true;
+          smin = std::min(smin, s);
+          if (LammpsBond::breaks(s, b.s0[i], b.s0[j])) {
+            b.bond_code[k] |= kBondBroken;
+            released += half_released_energy(c, LammpsBond::released_stretch(s, 0.0), e.r0, w, V2);
+            ++broken;
+          }
+        });
     b.f[0][i] += ax;
     b.f[1][i] += ay;
     b.f[2][i] += az;
     b.released_energy[i] += released;
     const double s00 = row[b.material[i]].critical_stretch;
-    b.s0_next[i] = any ? LammpsBond::next_s0(s00, b.alpha[b.material[i]], smin) : std::numeric_limits<double>::infinity();
+    b.s0_next[i] =
+        any ? LammpsBond::next_s0(s00, b.alpha[b.material[i]], smin) : std::numeric_limits<double>::infinity();
   }
   if (update_s0) std::swap(b.s0, b.s0_next);
-  std::fill(b.s0_next.begin(), b.s0_next.end(), std::numeric_limits<double>::infinity());  // (as the tiled kernel leaves it)
+  std::fill(b.s0_next.begin(), b.s0_next.end(),
+            std::numeric_limits<double>::infinity());  // (as the tiled kernel leaves it)
   return broken;
 }
 
@@ -275,7 +287,6 @@ double kinetic_energy(const PdBody& b) {
     return 0.5 * b.mass[i] * (b.v[0][i] * b.v[0][i] + b.v[1][i] * b.v[1][i] + b.v[2][i] * b.v[2][i]);
   });
 }
-
 
 // The stretch bond k of i acts with under the law: its elastic part s - s_p where the law keeps a set.
 template <class Law>
@@ -327,7 +338,8 @@ uint64_t broken_bond_count(const PdBody& b) {
 namespace {
 
 template <class Law>
-double observe_directed(const PdBody& b, std::vector<double>& damage, std::vector<double>& s6, std::vector<double>& vm) {
+double observe_directed(const PdBody& b, std::vector<double>& damage, std::vector<double>& s6,
+                        std::vector<double>& vm) {
   damage.resize(b.n);
   s6.assign(6 * b.n, 0.0);
   vm.assign(b.n, 0.0);
@@ -336,16 +348,21 @@ double observe_directed(const PdBody& b, std::vector<double>& damage, std::vecto
   for (size_t i = 0; i < b.n; ++i) {
     double t[6] = {0, 0, 0, 0, 0, 0}, en = 0, intact = 0;
     const BondParams* row = &b.pair[b.material[i] * b.nmat];
-    for_intact_bonds(b, i, [&](uint32_t k, uint32_t j, const StencilEntry& e, double s, double r, double dx, double dy, double dz) {
-      const BondParams& p = row[b.material[j]];
-      const double cvv = p.c * b.volume[i] * b.volume[j], w = b.bond_factor(k), sa = acting_stretch<Law>(b, k, s);
-      intact += b.volume[j];
-      en += half_bond_energy(cvv, w, Law::energy(sa, p.yield_stretch), e.r0);
-      const double fm = bond_force_magnitude(cvv, Law::force_stretch(sa, p.yield_stretch), w) / r;
-      const double f[3] = {fm * dx, fm * dy, fm * dz};
-      t[0] += dx * f[0]; t[1] += dy * f[1]; t[2] += dz * f[2];
-      t[3] += dx * f[1]; t[4] += dy * f[2]; t[5] += dx * f[2];
-    });
+    for_intact_bonds(
+        b, i, [&](uint32_t k, uint32_t j, const StencilEntry& e, double s, double r, double dx, double dy, double dz) {
+          const BondParams& p = row[b.material[j]];
+          const double cvv = p.c * b.volume[i] * b.volume[j], w = b.bond_factor(k), sa = acting_stretch<Law>(b, k, s);
+          intact += b.volume[j];
+          en += half_bond_energy(cvv, w, Law::energy(sa, p.yield_stretch), e.r0);
+          const double fm = bond_force_magnitude(cvv, Law::force_stretch(sa, p.yield_stretch), w) / r;
+          const double f[3] = {fm * dx, fm * dy, fm * dz};
+          t[0] += dx * f[0];
+          t[1] += dy * f[1];
+          t[2] += dz * f[2];
+          t[3] += dx * f[1];
+          t[4] += dy * f[2];
+          t[5] += dx * f[2];
+        });
     damage[i] = b.family_volume[i] == 0 ? 0.0 : 1.0 - intact / b.family_volume[i];  // Eq. 7; never bonded: 0
     energy[i] = en;
     // virial stress sigma_i = 1/(2 V_i) sum_j (x_j - x_i) (x) f_ij
@@ -363,8 +380,6 @@ double observe_bonds_directed(const PdBody& b, Compression law, std::vector<doub
                               std::vector<double>& vm) {
   return with_bond_law(law, [&](auto l) { return observe_directed<decltype(l)>(b, damage, s6, vm); });
 }
-
-
 
 double stable_time_step(const PdBody& b) {
   double dt = std::numeric_limits<double>::infinity();

@@ -18,7 +18,9 @@ namespace pdlee {
 // pairs out.
 // A pair's contact distance: `distance`, or under the LAMMPS rule min(0.9 r0, distance), r0 its
 // reference length (LAMMPS's peri styles).
-inline double pair_contact_distance(double r0, double distance, bool lammps) { return lammps ? std::min(0.9 * r0, distance) : distance; }
+inline double pair_contact_distance(double r0, double distance, bool lammps) {
+  return lammps ? std::min(0.9 * r0, distance) : distance;
+}
 struct BondedContact {
   double distance = 0;
   bool lammps = false;
@@ -40,7 +42,8 @@ struct ChunkWork {
   void* ctx = nullptr;
 };
 
-uint64_t bond_forces(PdBody& b, Compression law, const BondedContact* contact = nullptr, ChunkWork rows = {}, ChunkWork then = {});
+uint64_t bond_forces(PdBody& b, Compression law, const BondedContact* contact = nullptr, ChunkWork rows = {},
+                     ChunkWork then = {});
 
 // LAMMPS peri/pmb (pd.failure: lammps, elastic bonds): every intact bond acts first, then breaks if
 // s > min(s0_i, s0_j) of the previous step; afterwards s0_i = s00 - alpha * (smallest stretch of the
@@ -73,7 +76,8 @@ double bond_energy(const PdBody& b, Compression law);
 
 // The von Mises stress of a symmetric tensor (xx yy zz xy yz xz).
 inline double von_mises(const double* q) {
-  return std::sqrt(0.5 * ((q[0] - q[1]) * (q[0] - q[1]) + (q[1] - q[2]) * (q[1] - q[2]) + (q[2] - q[0]) * (q[2] - q[0])) +
+  return std::sqrt(0.5 *
+                       ((q[0] - q[1]) * (q[0] - q[1]) + (q[1] - q[2]) * (q[1] - q[2]) + (q[2] - q[0]) * (q[2] - q[0])) +
                    3.0 * (q[3] * q[3] + q[4] * q[4] + q[5] * q[5]));
 }
 
@@ -89,19 +93,29 @@ uint64_t broken_bond_count(const PdBody& b);
 // crushed pairs joined by an intact bond within contact->reach (which the tiled force kernels
 // apply), into *contact_energy; NaN where the rows were used (then ShortRangeContact::energy has it).
 double observe_bonds(const PdBody& b, Compression law, std::vector<double>& damage, std::vector<double>& stress6,
-                     std::vector<double>& von_mises, const BondedContact* contact = nullptr, double* contact_energy = nullptr);
+                     std::vector<double>& von_mises, const BondedContact* contact = nullptr,
+                     double* contact_energy = nullptr);
 // The same row by row, each bond from both ends: the reference.
-double observe_bonds_directed(const PdBody& b, Compression law, std::vector<double>& damage, std::vector<double>& stress6,
-                              std::vector<double>& von_mises);
+double observe_bonds_directed(const PdBody& b, Compression law, std::vector<double>& damage,
+                              std::vector<double>& stress6, std::vector<double>& von_mises);
 
 // Silling-Askari stable step: min_i sqrt(2 m_i / sum_j c_ij V_i V_j nu_ij / |xi_ij|).
 double stable_time_step(const PdBody& b);
 
 // Minimum-image correction for periodic boxes.
 inline void minimum_image(const PdBody& b, double& dx, double& dy, double& dz) {
-  if (b.periodic[0]) { double L = b.dims[0] * b.spacing; dx -= L * std::nearbyint(dx / L); }
-  if (b.periodic[1]) { double L = b.dims[1] * b.spacing; dy -= L * std::nearbyint(dy / L); }
-  if (b.periodic[2]) { double L = b.dims[2] * b.spacing; dz -= L * std::nearbyint(dz / L); }
+  if (b.periodic[0]) {
+    double L = b.dims[0] * b.spacing;
+    dx -= L * std::nearbyint(dx / L);
+  }
+  if (b.periodic[1]) {
+    double L = b.dims[1] * b.spacing;
+    dy -= L * std::nearbyint(dy / L);
+  }
+  if (b.periodic[2]) {
+    double L = b.dims[2] * b.spacing;
+    dz -= L * std::nearbyint(dz / L);
+  }
 }
 
 }  // namespace pdlee

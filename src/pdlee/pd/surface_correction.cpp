@@ -18,8 +18,7 @@ void apply_surface_correction(PdBody& b) {
       for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k) {
         const auto& e = b.stencil[b.bond_code[k] & ~kBondBroken];
         const double nd = e.xi[d] * e.inv_r0;
-        w += 0.25 * nd * nd * nd * nd * e.r0 *
-             b.volume[b.partner(i, k)] * b.bond_scale[k];
+        w += 0.25 * nd * nd * nd * nd * e.r0 * b.volume[b.partner(i, k)] * b.bond_scale[k];
       }
       m[3 * i + d] = w > 0 ? w_cont / w : 1.0;
     }

@@ -14,20 +14,29 @@ namespace pdlee {
 void view_basis(const std::string& view, Vec3& cam, Vec3& up) {
   // y is up (the blade's apex points to +y and grains arrive along -y); z runs along the blade.
   up = {0, 1, 0};
-  if (view == "top") { cam = {0, 1, 0}; up = {0, 0, -1}; }
-  else if (view == "bottom") { cam = {0, -1, 0}; up = {0, 0, 1}; }
-  else if (view == "front") cam = {0, 0, 1};
-  else if (view == "back") cam = {0, 0, -1};
-  else if (view == "left") cam = {-1, 0, 0};
-  else if (view == "right") cam = {1, 0, 0};
-  else cam = normalized(Vec3{1, 0.8, 1.2});
+  if (view == "top") {
+    cam = {0, 1, 0};
+    up = {0, 0, -1};
+  } else if (view == "bottom") {
+    cam = {0, -1, 0};
+    up = {0, 0, 1};
+  } else if (view == "front")
+    cam = {0, 0, 1};
+  else if (view == "back")
+    cam = {0, 0, -1};
+  else if (view == "left")
+    cam = {-1, 0, 0};
+  else if (view == "right")
+    cam = {1, 0, 0};
+  else
+    cam = normalized(Vec3{1, 0.8, 1.2});
 }
 
 void colormap(double t, double& r, double& g, double& b) {
   // Jet-like anchors (dark blue to dark red), as in the paper's contour figures.
-  static const double c[9][3] = {{0.00, 0.00, 0.55}, {0.00, 0.10, 1.00}, {0.00, 0.55, 1.00}, {0.05, 0.95, 0.95},
-                                 {0.50, 1.00, 0.50}, {0.95, 0.95, 0.05}, {1.00, 0.55, 0.00}, {1.00, 0.10, 0.00},
-                                 {0.55, 0.00, 0.00}};
+  static const double c[9][3] = {{0.00, 0.00, 0.55}, {0.00, 0.10, 1.00}, {0.00, 0.55, 1.00},
+                                 {0.05, 0.95, 0.95}, {0.50, 1.00, 0.50}, {0.95, 0.95, 0.05},
+                                 {1.00, 0.55, 0.00}, {1.00, 0.10, 0.00}, {0.55, 0.00, 0.00}};
   t = std::clamp(std::isfinite(t) ? t : 0.0, 0.0, 1.0) * 8.0;
   const int k = std::min(7, static_cast<int>(t));
   const double w = t - k;
@@ -39,7 +48,7 @@ void colormap(double t, double& r, double& g, double& b) {
 void render_png(const RenderRequest& q, const std::string& path) {
   Vec3 cam, up;
   if (q.section_normal) {
-    cam = normalized(*q.section_normal);  // look at the cut face from the removed side
+    cam = normalized(*q.section_normal);                         // look at the cut face from the removed side
     up = std::abs(cam.y) > 0.9 ? Vec3{0, 0, 1} : Vec3{0, 1, 0};  // a cut normal to y: z up
   } else {
     view_basis(q.view, cam, up);
@@ -62,8 +71,14 @@ void render_png(const RenderRequest& q, const std::string& path) {
 
   double vmin = q.vmin.value_or(0), vmax = q.vmax.value_or(1);
   if (!idx.empty()) {
-    if (!q.vmin) { vmin = q.values[idx[0]]; for (auto i : idx) vmin = std::min(vmin, q.values[i]); }
-    if (!q.vmax) { vmax = q.values[idx[0]]; for (auto i : idx) vmax = std::max(vmax, q.values[i]); }
+    if (!q.vmin) {
+      vmin = q.values[idx[0]];
+      for (auto i : idx) vmin = std::min(vmin, q.values[i]);
+    }
+    if (!q.vmax) {
+      vmax = q.values[idx[0]];
+      for (auto i : idx) vmax = std::max(vmax, q.values[i]);
+    }
   }
   if (!(vmax > vmin)) vmax = vmin + (vmin == 0 ? 1.0 : std::abs(vmin) * 1e-6);
 
@@ -77,15 +92,20 @@ void render_png(const RenderRequest& q, const std::string& path) {
       pu[k] = dot(p, right);
       pv[k] = dot(p, upv);
       pd[k] = dot(p, cam);
-      ulo = std::min(ulo, pu[k]); uhi = std::max(uhi, pu[k]);
-      vlo = std::min(vlo, pv[k]); vhi = std::max(vhi, pv[k]);
-      dlo = std::min(dlo, pd[k]); dhi = std::max(dhi, pd[k]);
+      ulo = std::min(ulo, pu[k]);
+      uhi = std::max(uhi, pu[k]);
+      vlo = std::min(vlo, pv[k]);
+      vhi = std::max(vhi, pv[k]);
+      dlo = std::min(dlo, pd[k]);
+      dhi = std::max(dhi, pd[k]);
     }
     for (const auto& bl : q.balls) {  // grains drawn are part of the picture: keep them in the frame
       if (q.section_normal && dot(bl.centre - *q.section_point, *q.section_normal) > bl.radius) continue;
       const double u = dot(bl.centre, right), v = dot(bl.centre, upv);
-      ulo = std::min(ulo, u - bl.radius); uhi = std::max(uhi, u + bl.radius);
-      vlo = std::min(vlo, v - bl.radius); vhi = std::max(vhi, v + bl.radius);
+      ulo = std::min(ulo, u - bl.radius);
+      uhi = std::max(uhi, u + bl.radius);
+      vlo = std::min(vlo, v - bl.radius);
+      vhi = std::max(vhi, v + bl.radius);
     }
     const double pad = q.particle_diameter;
     const double scale = std::min((x1 - x0) / (uhi - ulo + 2 * pad), (y1 - y0) / (vhi - vlo + 2 * pad));
@@ -121,8 +141,10 @@ void render_png(const RenderRequest& q, const std::string& path) {
       const double shade = 0.7 + 0.3 * (pd[k] - dlo) / dr;  // nearer is brighter
       cairo_set_source_rgb(cr, r * shade, g * shade, b * shade);
       const double X = xm + (pu[k] - cu) * scale, Y = ym - (pv[k] - cv) * scale;
-      if (rad < 2.0) cairo_rectangle(cr, X - rad, Y - rad, 2 * rad, 2 * rad);
-      else cairo_arc(cr, X, Y, rad, 0, 2 * M_PI);
+      if (rad < 2.0)
+        cairo_rectangle(cr, X - rad, Y - rad, 2 * rad, 2 * rad);
+      else
+        cairo_arc(cr, X, Y, rad, 0, 2 * M_PI);
       cairo_fill(cr);
     }
   }

@@ -16,7 +16,7 @@ struct RenderRequest {
   std::string view = "iso";  // iso, top, bottom, front, back, left, right
   std::optional<Vec3> section_point, section_normal;
   std::optional<double> vmin, vmax;
-  std::string title, label;  // label: colour-bar caption with unit
+  std::string title, label;             // label: colour-bar caption with unit
   std::vector<std::string> categories;  // non-empty: values are indices 0..n-1, legend shows these names
   int width = 900, height = 700;
   // Rigid spheres (sand grains), drawn grey with an outline, in depth order with the particles; in a

@@ -50,7 +50,10 @@ std::string did_you_mean(const std::string& word, const std::vector<std::string>
   size_t best_d = std::string::npos;
   for (const auto& o : options) {
     size_t d = edit_distance(word, o);
-    if (d < best_d) { best_d = d; best = o; }
+    if (d < best_d) {
+      best_d = d;
+      best = o;
+    }
   }
   std::string list;
   for (size_t i = 0; i < options.size(); ++i) list += (i ? ", " : "") + options[i];
@@ -84,7 +87,11 @@ class MapReader {
   // missing required key, point there); empty for the top level and for list elements.
   MapReader(Loader& l, YAML::Node node, std::string path, std::string pattern, YAML::Node out,
             SourceLocation anchor = {})
-      : l_(l), node_(std::move(node)), path_(std::move(path)), pattern_(std::move(pattern)), out_(std::move(out)),
+      : l_(l),
+        node_(std::move(node)),
+        path_(std::move(path)),
+        pattern_(std::move(pattern)),
+        out_(std::move(out)),
         anchor_(std::move(anchor)) {
     check_keys();
   }
@@ -110,7 +117,7 @@ class MapReader {
   MapReader map(const std::string& k);
   std::vector<MapReader> list(const std::string& k);
   std::vector<std::pair<std::string, MapReader>> named_maps();  // for "materials.*"
-  void finish();  // unknown keys -> error with "did you mean"
+  void finish();                                                // unknown keys -> error with "did you mean"
 
   [[nodiscard]] const std::string& path() const { return path_; }
   [[nodiscard]] YAML::Node out() const { return out_; }
@@ -216,10 +223,11 @@ void MapReader::check_keys() const {
     }
     const std::string k = key.Scalar();
     if (auto [prev, fresh] = seen.emplace(k, key.Mark()); !fresh)
-      throw InputError(l_.loc(key, key_path(k)), key_path(k),
-                       prev->second.line >= 0
-                           ? fmt::format("given twice (first at line {}); YAML would silently keep only one", prev->second.line + 1)
-                           : "given twice; YAML would silently keep only one");
+      throw InputError(
+          l_.loc(key, key_path(k)), key_path(k),
+          prev->second.line >= 0
+              ? fmt::format("given twice (first at line {}); YAML would silently keep only one", prev->second.line + 1)
+              : "given twice; YAML would silently keep only one");
     if (!user_names && std::find(allowed.begin(), allowed.end(), k) == allowed.end())
       throw InputError(l_.loc(key, key_path(k)), key_path(k), "unknown key" + did_you_mean(k, allowed));
   }
@@ -248,7 +256,8 @@ double MapReader::check_range(const std::string& k, const KeySpec& s, double v, 
       const std::string text = n.Scalar();
       const std::string number = text.substr(0, text.find_first_of(" \t"));
       shown = text;
-      if (number != text && number != fmt::format("{:g}", v)) shown += fmt::format(" (= {:g} {} in SI)", v, s.dimension.str());
+      if (number != text && number != fmt::format("{:g}", v))
+        shown += fmt::format(" (= {:g} {} in SI)", v, s.dimension.str());
     }
     const bool with_unit = b != 0 && !(s.dimension == dim::none);
     fail(k, fmt::format("value {} is not allowed: it must be {} {:g}{} ({})", shown, rel, b,
@@ -263,7 +272,9 @@ std::optional<double> MapReader::opt_quantity(const std::string& k) {
   const auto& s = spec(k);
   auto n = value_node(k, s);
   if (!n || n.IsNull()) return std::nullopt;
-  if (!n.IsScalar()) fail(k, fmt::format("expected a quantity with unit {} (e.g. {}), got a {}", s.dimension.str(), example_of(s.dimension), n.IsMap() ? "map" : "list"));
+  if (!n.IsScalar())
+    fail(k, fmt::format("expected a quantity with unit {} (e.g. {}), got a {}", s.dimension.str(),
+                        example_of(s.dimension), n.IsMap() ? "map" : "list"));
   std::string why;
   auto qv = parse_quantity(n.Scalar(), &why);
   if (!qv) fail(k, why);
@@ -271,7 +282,8 @@ std::optional<double> MapReader::opt_quantity(const std::string& k) {
   std::string text = n.Scalar();
   bool has_unit = qv->dimension != dim::none;
   if (has_unit && qv->dimension != s.dimension)
-    fail(k, fmt::format("'{}' has unit {} but {} needs {} (e.g. {})", text, qv->dimension.str(), k, s.dimension.str(), example_of(s.dimension)));
+    fail(k, fmt::format("'{}' has unit {} but {} needs {} (e.g. {})", text, qv->dimension.str(), k, s.dimension.str(),
+                        example_of(s.dimension)));
   double v = check_range(k, s, qv->value, n);
   out_[k] = fmt_si(v);
   return v;
@@ -285,7 +297,8 @@ std::optional<double> MapReader::opt_number(const std::string& k) {
   std::string why;
   auto qv = parse_quantity(n.Scalar(), &why);
   if (!qv) fail(k, why);
-  if (qv->dimension != dim::none) fail(k, fmt::format("expected a plain number, got '{}' with unit {}", n.Scalar(), qv->dimension.str()));
+  if (qv->dimension != dim::none)
+    fail(k, fmt::format("expected a plain number, got '{}' with unit {}", n.Scalar(), qv->dimension.str()));
   double v = check_range(k, s, qv->value, n);
   out_[k] = fmt_si(v);
   return v;
@@ -342,7 +355,8 @@ std::optional<Vec3> MapReader::opt_vec3(const std::string& k) {
     auto qv = parse_quantity(n[i].Scalar(), &why);
     if (!qv) fail(k, why);
     if (qv->dimension != dim::none && qv->dimension != s.dimension)
-      fail(k, fmt::format("component '{}' has unit {} but needs {}", n[i].Scalar(), qv->dimension.str(), s.dimension.str()));
+      fail(k, fmt::format("component '{}' has unit {} but needs {}", n[i].Scalar(), qv->dimension.str(),
+                          s.dimension.str()));
     v[i] = qv->value;
     o.push_back(fmt_si(v[i]));
   }
@@ -450,7 +464,8 @@ RegionSpec read_region(MapReader r, const Scenario& sc) {
   g.where = r.where();
   auto t = r.enumeration("type");
   using T = RegionSpec::Type;
-  if (t == "all") g.type = T::All;
+  if (t == "all")
+    g.type = T::All;
   else if (t == "box") {
     g.type = T::Box;
     g.min = r.vec3("min");
@@ -477,7 +492,10 @@ RegionSpec read_region(MapReader r, const Scenario& sc) {
       names.push_back(sc.target.layers[l].name);
       if (sc.target.layers[l].name == g.layer || std::to_string(l) == g.layer) found = true;
     }
-    if (!found) r.fail("layer", fmt::format("no layer named '{}'{}", g.layer, names.empty() ? std::string(" (the target has no layers)") : did_you_mean(g.layer, names)));
+    if (!found)
+      r.fail("layer",
+             fmt::format("no layer named '{}'{}", g.layer,
+                         names.empty() ? std::string(" (the target has no layers)") : did_you_mean(g.layer, names)));
   } else if (t == "material") {
     g.type = T::Material;
     g.material = r.opt_string("material").value_or("");
@@ -513,20 +531,25 @@ void check_lattice(const MapReader& t, const MapReader& s, const Scenario& sc) {
     const double ext = hi[d] - lo[d];
     if (ext < 0.5 * dx)
       s.fail("", fmt::format("the shape is {:g} m across along {}, less than half the spacing ({:g} m), so no "
-                             "lattice of that spacing fits in it (check the units)", ext, "xyz"[d], dx));
+                             "lattice of that spacing fits in it (check the units)",
+                             ext, "xyz"[d], dx));
     const double n = box.cells[d];
     if (tg.periodic[d] && tg.lattice_origin)
-      t.fail("lattice_origin", "periodic directions need the default lattice (cells centred in the box): leave out lattice_origin");
+      t.fail("lattice_origin",
+             "periodic directions need the default lattice (cells centred in the box): leave out lattice_origin");
     if (tg.periodic[d] && std::abs(ext / dx - n) > 1e-6)
       t.fail("periodic", fmt::format("the body is {:g} m long along {}, not a whole number of spacings ({:g}): the "
-                                     "period would silently become {:g} m", ext, "xyz"[d], ext / dx, n * dx));
+                                     "period would silently become {:g} m",
+                                     ext, "xyz"[d], ext / dx, n * dx));
     if (n > 1e5)
-      t.fail("spacing", fmt::format("{:g} lattice cells along {}: the spacing is too small for the shape", n, "xyz"[d]));
+      t.fail("spacing",
+             fmt::format("{:g} lattice cells along {}: the spacing is too small for the shape", n, "xyz"[d]));
     dims[d] = static_cast<long>(n);
   }
   if (double(dims[0]) * double(dims[1]) * double(dims[2]) > 2e9)
     t.fail("spacing", fmt::format("{} x {} x {} lattice cells in the bounding box, more than the supported 2e9: the "
-                                  "spacing is too small for the shape", dims[0], dims[1], dims[2]));
+                                  "spacing is too small for the shape",
+                                  dims[0], dims[1], dims[2]));
   const long reach = static_cast<long>(std::floor(tg.horizon / dx + 1e-9));
   for (int d = 0; d < 3; ++d)
     if (tg.periodic[d] && dims[d] <= 2 * reach)
@@ -554,7 +577,9 @@ void read_target(MapReader t, Scenario& sc) {
   tg.lattice_origin = t.opt_vec3("lattice_origin");
   {
     auto n = t.raw("horizon");
-    if (!n->IsScalar()) t.fail("horizon", fmt::format("expected a length ('1.5 mm') or a multiple of the spacing ('3.0001 dx'), got a {}", n->IsMap() ? "map" : "list"));
+    if (!n->IsScalar())
+      t.fail("horizon", fmt::format("expected a length ('1.5 mm') or a multiple of the spacing ('3.0001 dx'), got a {}",
+                                    n->IsMap() ? "map" : "list"));
     std::string text = n->Scalar();
     std::string why;
     auto pos = text.find("dx");
@@ -651,8 +676,14 @@ void read_target(MapReader t, Scenario& sc) {
         body = sh.thickness;
         what = "the shell thickness";
         break;
-      case ST::Sphere: body = sh.radius; what = "the sphere radius"; break;
-      case ST::Cylinder: body = sh.radius; what = "the cylinder radius"; break;
+      case ST::Sphere:
+        body = sh.radius;
+        what = "the sphere radius";
+        break;
+      case ST::Cylinder:
+        body = sh.radius;
+        what = "the cylinder radius";
+        break;
       default: {
         // Layers are measured inward from the face whose outward normal is `normal` (+z for a box).
         Vec3 ext = sh.max - sh.min;
@@ -680,7 +711,8 @@ void read_target(MapReader t, Scenario& sc) {
     p.min = c.vec3("min");
     p.max = c.vec3("max");
     for (int d = 0; d < 3; ++d)
-      if (d != p.axis && !(p.max[d] > p.min[d])) c.fail("max", "the crack rectangle needs max > min in its two in-plane components");
+      if (d != p.axis && !(p.max[d] > p.min[d]))
+        c.fail("max", "the crack rectangle needs max > min in its two in-plane components");
     c.finish();
     tg.precracks.push_back(p);
   }
@@ -763,7 +795,8 @@ void read_output(MapReader o, OutputSpec& out) {
   out.snapshots = o.boolean("snapshots");
   out.fields = o.string_list("fields");
   for (const auto& f : out.fields)
-    if (!find_field(f)) o.fail("fields", fmt::format("'{}' is not a snapshot field{}", f, did_you_mean(f, field_names())));
+    if (!find_field(f))
+      o.fail("fields", fmt::format("'{}' is not a snapshot field{}", f, did_you_mean(f, field_names())));
   for (auto& im : o.list("images")) {
     ImageSpec is;
     is.field = im.enumeration("field");
@@ -772,7 +805,8 @@ void read_output(MapReader o, OutputSpec& out) {
     is.section_point = im.opt_vec3("section_point");
     is.section_normal = im.opt_vec3("section_normal");
     if (is.section_point.has_value() != is.section_normal.has_value())
-      im.fail(is.section_point ? "section_normal" : "section_point", "a section needs both section_point and section_normal");
+      im.fail(is.section_point ? "section_normal" : "section_point",
+              "a section needs both section_point and section_normal");
     if (is.section_normal && norm(*is.section_normal) == 0) im.fail("section_normal", "normal must not be zero");
     is.width = static_cast<int>(im.integer("width"));
     is.height = static_cast<int>(im.integer("height"));
@@ -789,7 +823,8 @@ void read_output(MapReader o, OutputSpec& out) {
     is.at = im.opt_quantity("at");
     is.name = im.opt_string("name").value_or(is.field + "_" + is.view + (is.section_point ? "_section" : ""));
     for (char c : is.name)
-      if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) im.fail("name", "use letters, digits, '_' and '-' only");
+      if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'))
+        im.fail("name", "use letters, digits, '_' and '-' only");
     im.finish();
     out.images.push_back(is);
   }
@@ -844,11 +879,14 @@ void apply_override(YAML::Node root, const Override& o, Loader& l) {
         throw InputError(s, o.path, fmt::format("index {} is past the end: '{}' {}", p, concrete, has));
       }
       concrete += fmt::format("[{}]", idx);
-      if (last) cur[idx] = value;
-      else chain.push_back(cur[idx]);
+      if (last)
+        cur[idx] = value;
+      else
+        chain.push_back(cur[idx]);
     } else {
       concrete += (concrete.empty() ? "" : ".") + p;
-      if (last) cur[p] = value;
+      if (last)
+        cur[p] = value;
       else {
         if (!cur[p] || !(cur[p].IsMap() || cur[p].IsSequence())) cur[p] = YAML::Node(YAML::NodeType::Map);
         chain.push_back(cur[p]);
@@ -876,7 +914,8 @@ Override parse_override(const std::string& arg) {
 
 // The loader proper; load_scenario_text turns any yaml-cpp exception that escapes it into an
 // InputError with the YAML position, so that no malformed input ends as an internal error.
-static Scenario load_text(const std::string& text, const std::string& display_name, const std::vector<Override>& overrides) {
+static Scenario load_text(const std::string& text, const std::string& display_name,
+                          const std::vector<Override>& overrides) {
   Loader l;
   l.file = display_name;
   YAML::Node root;
@@ -886,8 +925,11 @@ static Scenario load_text(const std::string& text, const std::string& display_na
     SourceLocation s{display_name, e.mark.line + 1, e.mark.column + 1, ""};
     throw InputError(s, "", fmt::format("YAML syntax: {}", e.msg));
   }
-  if (!root || root.IsNull()) throw InputError(SourceLocation{display_name}, "", "the file is empty (no keys; a scenario needs at least materials, target and time)");
-  if (!root.IsMap()) throw InputError(l.loc(root, ""), "", "a scenario must be a map of keys (materials, target, time, ...)");
+  if (!root || root.IsNull())
+    throw InputError(SourceLocation{display_name}, "",
+                     "the file is empty (no keys; a scenario needs at least materials, target and time)");
+  if (!root.IsMap())
+    throw InputError(l.loc(root, ""), "", "a scenario must be a map of keys (materials, target, time, ...)");
   for (const auto& o : overrides) apply_override(root, o, l);
 
   Scenario sc;
@@ -899,7 +941,8 @@ static Scenario load_text(const std::string& text, const std::string& display_na
   sc.description = top.opt_string("description").value_or("");
   (void)top.raw("derived");  // resolved.yaml can be run again
 
-  if (!top.has("materials")) top.fail("materials", fmt::format("required key is missing ({})", find_key("materials")->help));
+  if (!top.has("materials"))
+    top.fail("materials", fmt::format("required key is missing ({})", find_key("materials")->help));
   auto mats = top.map("materials");
   for (auto& [name, m] : mats.named_maps()) {
     MaterialSpec ms;
@@ -910,7 +953,8 @@ static Scenario load_text(const std::string& text, const std::string& display_na
     ms.poisson_ratio = m.number("poisson_ratio");
     ms.fracture_energy = m.opt_quantity("fracture_energy");
     ms.critical_stretch = m.opt_number("critical_stretch");
-    if (ms.fracture_energy && ms.critical_stretch) m.fail("critical_stretch", "give fracture_energy or critical_stretch, not both");
+    if (ms.fracture_energy && ms.critical_stretch)
+      m.fail("critical_stretch", "give fracture_energy or critical_stretch, not both");
     ms.micromodulus = m.opt_quantity("micromodulus");
     ms.compressive_yield_stretch = m.opt_number("compressive_yield_stretch");
     ms.alpha = m.number("alpha");
@@ -932,16 +976,19 @@ static Scenario load_text(const std::string& text, const std::string& display_na
         for (auto& m : sc.materials) known.push_back(m.name);
         i.fail("between", fmt::format("unknown material '{}'{}", n, did_you_mean(n, known)));
       }
-    if (names[0] == names[1]) i.fail("between", fmt::format("'{}' is given twice: an interface joins two different materials", names[0]));
+    if (names[0] == names[1])
+      i.fail("between", fmt::format("'{}' is given twice: an interface joins two different materials", names[0]));
     for (const auto& prev : sc.interfaces)
       if ((prev.a == names[0] && prev.b == names[1]) || (prev.a == names[1] && prev.b == names[0]))
-        i.fail("between", fmt::format("the interface {}/{} is already given{}", names[0], names[1],
-                                      prev.where.line > 0 ? fmt::format(" at line {}", prev.where.line) : std::string()));
+        i.fail("between",
+               fmt::format("the interface {}/{} is already given{}", names[0], names[1],
+                           prev.where.line > 0 ? fmt::format(" at line {}", prev.where.line) : std::string()));
     is.a = names[0];
     is.b = names[1];
     is.fracture_energy = i.opt_quantity("fracture_energy");
     is.critical_stretch = i.opt_number("critical_stretch");
-    if (is.fracture_energy && is.critical_stretch) i.fail("critical_stretch", "give fracture_energy or critical_stretch, not both");
+    if (is.fracture_energy && is.critical_stretch)
+      i.fail("critical_stretch", "give fracture_energy or critical_stretch, not both");
     i.finish();
     sc.interfaces.push_back(is);
   }
@@ -986,7 +1033,8 @@ static Scenario load_text(const std::string& text, const std::string& display_na
       if (r.has("velocity")) r.fail("velocity", "aim sets the velocity; leave velocity out");
       auto a = r.map("aim");
       const ShapeSpec& sh = sc.target.shape;
-      if (sh.type != ShapeSpec::Type::LeadingEdge) a.fail("", "aim needs a leading_edge target (give position and velocity otherwise)");
+      if (sh.type != ShapeSpec::Type::LeadingEdge)
+        a.fail("", "aim needs a leading_edge target (give position and velocity otherwise)");
       AimSpec aim;
       aim.speed = a.quantity("speed");
       aim.angle = a.quantity("angle");
@@ -1030,8 +1078,9 @@ static Scenario load_text(const std::string& text, const std::string& display_na
     sc.contact.damping = c.enumeration("damping");
     sc.contact.tangential = c.enumeration("tangential");
     sc.contact.rolling = c.enumeration("rolling");
-    sc.contact.averaging = c.enumeration("averaging") == "spheres_per_particle" ? ContactSpec::Averaging::SpheresPerParticle
-                                                                                 : ContactSpec::Averaging::ParticlesPerSphere;
+    sc.contact.averaging = c.enumeration("averaging") == "spheres_per_particle"
+                               ? ContactSpec::Averaging::SpheresPerParticle
+                               : ContactSpec::Averaging::ParticlesPerSphere;
     sc.contact.rolling_friction = c.number("rolling_friction");
     sc.contact.skin = c.number("skin");
     if (const auto bad = ContactLaw::rejects(sc.contact)) c.fail(bad->key, bad->message);
@@ -1050,7 +1099,8 @@ static Scenario load_text(const std::string& text, const std::string& display_na
   return sc;
 }
 
-Scenario load_scenario_text(const std::string& text, const std::string& display_name, const std::vector<Override>& overrides) {
+Scenario load_scenario_text(const std::string& text, const std::string& display_name,
+                            const std::vector<Override>& overrides) {
   try {
     return load_text(text, display_name, overrides);
   } catch (const YAML::Exception& e) {
@@ -1065,7 +1115,8 @@ Scenario load_scenario_text(const std::string& text, const std::string& display_
 
 Scenario load_scenario(const std::string& path, const std::vector<Override>& overrides) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw InputError(SourceLocation{path}, "", "this is a folder, not a scenario file");
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError(SourceLocation{path}, "", "this is a folder, not a scenario file");
   std::ifstream in(path);
   if (!in) throw InputError(SourceLocation{path, 0, 0, ""}, "", "cannot open the scenario file");
   std::stringstream ss;

@@ -38,7 +38,8 @@ struct ShapeSpec {
   Vec3 min, max, center, normal{0, 0, 1};
   double radius = 0, height = 0;
   int axis = 2;
-  // leading edge: outer surface y = apex_height - x^2 / (2 apex_radius), |x| <= half_width, y >= y_min, 0 <= z <= length
+  // leading edge: outer surface y = apex_height - x^2 / (2 apex_radius), |x| <= half_width, y >= y_min, 0 <= z <=
+  // length
   double apex_radius = 0, apex_height = 0.02, half_width = 0.02, y_min = -0.02, length = 0.04, thickness = 0;
 };
 
@@ -73,7 +74,7 @@ struct TargetSpec {
   ShapeSpec shape;
   double spacing = 0;
   std::optional<Vec3> lattice_origin;  // points at origin + i dx (LAMMPS); default: cells centred in the box
-  double horizon = 0;  // absolute, resolved
+  double horizon = 0;                  // absolute, resolved
   std::string material;
   std::vector<LayerSpec> layers;
   std::array<bool, 3> periodic{false, false, false};
@@ -111,25 +112,27 @@ std::vector<std::string> choice_names(const Choice<E> (&choices)[N]) {
   return names;
 }
 inline constexpr Choice<MicromodulusForm> kMicromodulusChoices[] = {{"paper", MicromodulusForm::Paper},
-                                                                   {"bulk", MicromodulusForm::Bulk}};
+                                                                    {"bulk", MicromodulusForm::Bulk}};
 inline constexpr Choice<PartialVolume> kPartialVolumeChoices[] = {{"none", PartialVolume::None},
-                                                                 {"linear", PartialVolume::Linear}};
+                                                                  {"linear", PartialVolume::Linear}};
 inline constexpr Choice<SurfaceCorrection> kSurfaceCorrectionChoices[] = {{"none", SurfaceCorrection::None},
-                                                                         {"energy", SurfaceCorrection::Energy}};
-inline constexpr Choice<Calibration> kCalibrationChoices[] = {{"none", Calibration::None}, {"lattice", Calibration::Lattice}};
+                                                                          {"energy", SurfaceCorrection::Energy}};
+inline constexpr Choice<Calibration> kCalibrationChoices[] = {{"none", Calibration::None},
+                                                              {"lattice", Calibration::Lattice}};
 inline constexpr Choice<MassMode> kMassChoices[] = {{"cell", MassMode::Cell}, {"sphere", MassMode::Sphere}};
 // the bond law below s_yc (pd/bond_law.hpp, with_bond_law maps each to its type)
 inline constexpr Choice<Compression> kCompressionChoices[] = {
     {"elastic", Compression::Elastic}, {"capped", Compression::Capped}, {"plastic", Compression::Plastic}};
-inline constexpr Choice<InterfaceStiffness> kInterfaceStiffnessChoices[] = {{"series", InterfaceStiffness::Series},
-                                                                           {"arithmetic", InterfaceStiffness::Arithmetic},
-                                                                           {"weaker", InterfaceStiffness::Weaker}};
+inline constexpr Choice<InterfaceStiffness> kInterfaceStiffnessChoices[] = {
+    {"series", InterfaceStiffness::Series},
+    {"arithmetic", InterfaceStiffness::Arithmetic},
+    {"weaker", InterfaceStiffness::Weaker}};
 inline constexpr Choice<InterfaceStrength> kInterfaceStrengthChoices[] = {
     {"fracture_energy", InterfaceStrength::FractureEnergy}, {"weaker", InterfaceStrength::Weaker}};
 inline constexpr Choice<Failure> kFailureChoices[] = {{"critical_stretch", Failure::CriticalStretch},
-                                                     {"lammps", Failure::Lammps}};
+                                                      {"lammps", Failure::Lammps}};
 inline constexpr Choice<ContactRule> kContactRuleChoices[] = {{"uniform", ContactRule::Uniform},
-                                                             {"lammps", ContactRule::Lammps}};
+                                                              {"lammps", ContactRule::Lammps}};
 
 struct PdOptions {
   MicromodulusForm micromodulus = MicromodulusForm::Paper;
@@ -142,7 +145,7 @@ struct PdOptions {
   InterfaceStrength interface_strength = InterfaceStrength::FractureEnergy;
   Failure failure = Failure::CriticalStretch;
   ContactRule contact_rule = ContactRule::Uniform;
-  double contact_distance = 0.9;   // in spacings
+  double contact_distance = 0.9;    // in spacings
   double contact_stiffness = 15.0;  // k = factor * c V_i V_j / delta
 };
 
@@ -151,7 +154,7 @@ struct TimeSpec {
   std::optional<double> max_step, step;
   double safety = 0.8;
   bool allow_unstable_step = false;
-  bool contact_aware = false;     // time.adaptive
+  bool contact_aware = false;  // time.adaptive
   double steps_per_contact = 100;
   SourceLocation step_where, safety_where;
 };

@@ -25,10 +25,21 @@ KeySpec q(std::string path, Dimension d, std::string def, std::string help) {
   k.default_value = std::move(def);
   return k;
 }
-KeySpec req(KeySpec k) { k.required = true; return k; }
-KeySpec positive(KeySpec k) { k.min = 0.0; k.min_exclusive = true; return k; }
+KeySpec req(KeySpec k) {
+  k.required = true;
+  return k;
+}
+KeySpec positive(KeySpec k) {
+  k.min = 0.0;
+  k.min_exclusive = true;
+  return k;
+}
 KeySpec range(KeySpec k, double lo, double hi, bool lo_ex = false, bool hi_ex = false) {
-  k.min = lo; k.max = hi; k.min_exclusive = lo_ex; k.max_exclusive = hi_ex; return k;
+  k.min = lo;
+  k.max = hi;
+  k.min_exclusive = lo_ex;
+  k.max_exclusive = hi_ex;
+  return k;
 }
 KeySpec e(std::string path, std::vector<std::string> choices, std::string def, std::string help) {
   auto k = key(std::move(path), KT::Enum, std::move(help));
@@ -41,13 +52,16 @@ KeySpec v3(std::string path, Dimension d, std::string help) {
   k.dimension = d;
   return k;
 }
-KeySpec def(KeySpec k, std::string d) { k.default_value = std::move(d); return k; }
+KeySpec def(KeySpec k, std::string d) {
+  k.default_value = std::move(d);
+  return k;
+}
 
 // Region keys are shared by boundary conditions, initial velocities and reports.
 void add_region(std::vector<KeySpec>& s, const std::string& p) {
   s.push_back(key(p, KT::Map, "Region selecting particles"));
-  s.push_back(req(e(p + ".type", {"all", "box", "sphere", "half_space", "layer", "material", "surface"}, "",
-                    "Region kind")));
+  s.push_back(
+      req(e(p + ".type", {"all", "box", "sphere", "half_space", "layer", "material", "surface"}, "", "Region kind")));
   s.push_back(v3(p + ".min", dim::length, "box: lower corner"));
   s.push_back(v3(p + ".max", dim::length, "box: upper corner"));
   s.push_back(v3(p + ".center", dim::length, "sphere: centre"));
@@ -71,16 +85,28 @@ std::vector<KeySpec> build() {
   s.push_back(req(key("materials.*", KT::Map, "One material")));
   s.push_back(req(positive(q("materials.*.density", dim::density, "", "Mass density"))));
   s.push_back(req(positive(q("materials.*.youngs_modulus", dim::pressure, "", "Young's modulus E (Eq. 3)"))));
-  s.push_back(req(range(key("materials.*.poisson_ratio", KT::Number, "Poisson's ratio nu (Eq. 3); bond-based PD behaves with 1/4"), -1.0, 0.5, true, true)));
-  s.push_back(positive(q("materials.*.fracture_energy", dim::fracture_energy, "", "Fracture energy G_c; gives the critical stretch by Eq. 5")));
-  s.push_back(positive(key("materials.*.critical_stretch", KT::Number, "Critical stretch s_c given directly (instead of fracture_energy)")));
-  s.push_back(positive(q("materials.*.micromodulus", dim::micromodulus, "", "Micromodulus c given directly (overrides pd.micromodulus)")));
-  s.push_back(def(range(key("materials.*.alpha", KT::Number, "pd.failure: lammps: s0 = s00 - alpha * min stretch, s00 = the critical stretch (LAMMPS peri/pmb)"), 0.0, 10.0), "0.25"));
-  s.push_back(range(key("materials.*.compressive_yield_stretch", KT::Number, "s_yc of Eq. 6 (negative); absent = no compressive plateau"), -1.0, 0.0, true, true));
+  s.push_back(req(
+      range(key("materials.*.poisson_ratio", KT::Number, "Poisson's ratio nu (Eq. 3); bond-based PD behaves with 1/4"),
+            -1.0, 0.5, true, true)));
+  s.push_back(positive(q("materials.*.fracture_energy", dim::fracture_energy, "",
+                         "Fracture energy G_c; gives the critical stretch by Eq. 5")));
+  s.push_back(positive(key("materials.*.critical_stretch", KT::Number,
+                           "Critical stretch s_c given directly (instead of fracture_energy)")));
+  s.push_back(positive(q("materials.*.micromodulus", dim::micromodulus, "",
+                         "Micromodulus c given directly (overrides pd.micromodulus)")));
+  s.push_back(
+      def(range(key("materials.*.alpha", KT::Number,
+                    "pd.failure: lammps: s0 = s00 - alpha * min stretch, s00 = the critical stretch (LAMMPS peri/pmb)"),
+                0.0, 10.0),
+          "0.25"));
+  s.push_back(range(key("materials.*.compressive_yield_stretch", KT::Number,
+                        "s_yc of Eq. 6 (negative); absent = no compressive plateau"),
+                    -1.0, 0.0, true, true));
 
   s.push_back(key("interfaces", KT::List, "Interface (delamination) properties between two materials"));
   s.push_back(req(key("interfaces[].between", KT::StringList, "The two material names")));
-  s.push_back(positive(q("interfaces[].fracture_energy", dim::fracture_energy, "", "Interface fracture energy G_int -> interface critical stretch")));
+  s.push_back(positive(q("interfaces[].fracture_energy", dim::fracture_energy, "",
+                         "Interface fracture energy G_int -> interface critical stretch")));
   s.push_back(positive(key("interfaces[].critical_stretch", KT::Number, "Interface critical stretch given directly")));
 
   s.push_back(req(key("target", KT::Map, "The peridynamic body")));
@@ -108,15 +134,22 @@ std::vector<KeySpec> build() {
                          "leading_edge: radius of curvature at the apex of the outer surface, "
                          "the parabola y = apex_height - x^2/(2 apex_radius)")));
   s.push_back(q("target.shape.apex_height", dim::length, "20 mm", "leading_edge: y of the apex (outer surface)"));
-  s.push_back(positive(q("target.shape.half_width", dim::length, "20 mm", "leading_edge: the section spans x in [-half_width, half_width]")));
-  s.push_back(q("target.shape.y_min", dim::length, "-20 mm", "leading_edge: the section spans y in [y_min, apex_height]"));
-  s.push_back(positive(q("target.shape.length", dim::length, "40 mm", "leading_edge: extent along the blade (z in [0, length])")));
-  s.push_back(positive(q("target.shape.thickness", dim::length, "", "leading_edge: shell thickness (default: sum of the layers)")));
-  s.push_back(req(positive(q("target.spacing", dim::length, "", "Lattice constant = PD particle diameter (section 4.2)"))));
+  s.push_back(positive(q("target.shape.half_width", dim::length, "20 mm",
+                         "leading_edge: the section spans x in [-half_width, half_width]")));
+  s.push_back(
+      q("target.shape.y_min", dim::length, "-20 mm", "leading_edge: the section spans y in [y_min, apex_height]"));
+  s.push_back(positive(
+      q("target.shape.length", dim::length, "40 mm", "leading_edge: extent along the blade (z in [0, length])")));
+  s.push_back(positive(
+      q("target.shape.thickness", dim::length, "", "leading_edge: shell thickness (default: sum of the layers)")));
+  s.push_back(
+      req(positive(q("target.spacing", dim::length, "", "Lattice constant = PD particle diameter (section 4.2)"))));
   s.push_back(v3("target.lattice_origin", dim::length,
                  "Put lattice points at this point plus whole multiples of the spacing, boundary points included "
                  "(LAMMPS's `lattice sc`); default: cells centred in the shape's bounding box"));
-  s.push_back(def(key("target.horizon", KT::Horizon, "Horizon delta: a length ('1.5 mm') or a multiple of the spacing ('3.0001 dx')"), "3.0001 dx"));
+  s.push_back(def(key("target.horizon", KT::Horizon,
+                      "Horizon delta: a length ('1.5 mm') or a multiple of the spacing ('3.0001 dx')"),
+                  "3.0001 dx"));
   s.push_back(key("target.material", KT::String, "Material of a single-material body (instead of layers)"));
   s.push_back(key("target.layers", KT::List,
                   "Layer stack, outermost first, measured inward from the shape's impact surface (see "
@@ -130,71 +163,110 @@ std::vector<KeySpec> build() {
   s.push_back(key("target.precracks", KT::List, "Initial cracks: bonds crossing these rectangles are never created"));
   s.push_back(req(e("target.precracks[].normal", {"x", "y", "z"}, "", "Axis normal to the crack plane")));
   s.push_back(req(q("target.precracks[].at", dim::length, "", "Position of the crack plane along its normal")));
-  s.push_back(req(v3("target.precracks[].min", dim::length, "Lower corner of the crack rectangle (the normal component is ignored)")));
-  s.push_back(req(v3("target.precracks[].max", dim::length, "Upper corner of the crack rectangle (the normal component is ignored)")));
+  s.push_back(req(v3("target.precracks[].min", dim::length,
+                     "Lower corner of the crack rectangle (the normal component is ignored)")));
+  s.push_back(req(v3("target.precracks[].max", dim::length,
+                     "Upper corner of the crack rectangle (the normal component is ignored)")));
   s.push_back(key("target.boundary", KT::List, "Boundary conditions"));
-  s.push_back(req(e("target.boundary[].type", {"clamped", "velocity"}, "", "clamped: u = v = 0; velocity: prescribed velocity")));
+  s.push_back(req(
+      e("target.boundary[].type", {"clamped", "velocity"}, "", "clamped: u = v = 0; velocity: prescribed velocity")));
   add_region(s, "target.boundary[].region");
   s.push_back(v3("target.boundary[].velocity", dim::velocity, "velocity: the prescribed velocity"));
   s.push_back(def(key("target.boundary[].components", KT::StringList,
-                      "Components the condition prescribes (the others move freely), e.g. [y]"), "[x, y, z]"));
+                      "Components the condition prescribes (the others move freely), e.g. [y]"),
+                  "[x, y, z]"));
   s.push_back(key("target.initial_velocity", KT::List, "Initial velocity fields, applied in order"));
-  s.push_back(def(e("target.initial_velocity[].type", {"uniform", "pulse"}, "uniform",
-                    "uniform: v in the region; pulse: v = amplitude*exp(-((x-center).direction/width)^2) along direction"), "uniform"));
+  s.push_back(
+      def(e("target.initial_velocity[].type", {"uniform", "pulse"}, "uniform",
+            "uniform: v in the region; pulse: v = amplitude*exp(-((x-center).direction/width)^2) along direction"),
+          "uniform"));
   add_region(s, "target.initial_velocity[].region");
   s.push_back(v3("target.initial_velocity[].velocity", dim::velocity, "uniform: velocity"));
   s.push_back(v3("target.initial_velocity[].center", dim::length, "pulse: centre"));
-  s.push_back(v3("target.initial_velocity[].direction", dim::none, "pulse: propagation direction (unit after normalisation)"));
+  s.push_back(
+      v3("target.initial_velocity[].direction", dim::none, "pulse: propagation direction (unit after normalisation)"));
   s.push_back(positive(q("target.initial_velocity[].width", dim::length, "", "pulse: Gaussian width")));
-  s.push_back(q("target.initial_velocity[].amplitude", dim::velocity, "", "pulse: peak particle velocity along the direction"));
+  s.push_back(
+      q("target.initial_velocity[].amplitude", dim::velocity, "", "pulse: peak particle velocity along the direction"));
 
   s.push_back(key("pd", KT::Map, "Peridynamic model options (docs/model.md)"));
-  s.push_back(e("pd.micromodulus", choice_names(kMicromodulusChoices), "paper", "paper: c = 15E/(pi delta^4 (1+nu)) (Eq. 3); bulk: c = 18K/(pi delta^4)"));
-  s.push_back(e("pd.partial_volume", choice_names(kPartialVolumeChoices), "none", "Partial-volume factor for bonds cut by the horizon (linear = LAMMPS's)"));
-  s.push_back(e("pd.surface_correction", choice_names(kSurfaceCorrectionChoices), "none", "Energy-based surface correction (Le & Bobaru 2018)"));
-  s.push_back(e("pd.calibration", choice_names(kCalibrationChoices), "none", "lattice: scale c and s_c so the discrete lattice has the input E and G_c"));
-  s.push_back(e("pd.mass", choice_names(kMassChoices), "cell", "Particle mass rho*dx^3 (cell) or rho*pi/6*dx^3 (sphere, Table 3)"));
+  s.push_back(e("pd.micromodulus", choice_names(kMicromodulusChoices), "paper",
+                "paper: c = 15E/(pi delta^4 (1+nu)) (Eq. 3); bulk: c = 18K/(pi delta^4)"));
+  s.push_back(e("pd.partial_volume", choice_names(kPartialVolumeChoices), "none",
+                "Partial-volume factor for bonds cut by the horizon (linear = LAMMPS's)"));
+  s.push_back(e("pd.surface_correction", choice_names(kSurfaceCorrectionChoices), "none",
+                "Energy-based surface correction (Le & Bobaru 2018)"));
+  s.push_back(e("pd.calibration", choice_names(kCalibrationChoices), "none",
+                "lattice: scale c and s_c so the discrete lattice has the input E and G_c"));
+  s.push_back(e("pd.mass", choice_names(kMassChoices), "cell",
+                "Particle mass rho*dx^3 (cell) or rho*pi/6*dx^3 (sphere, Table 3)"));
   s.push_back(e("pd.compression", choice_names(kCompressionChoices), "capped",
-                "Bond law below s_yc (Eq. 6): elastic = none; capped = force c*s_yc (as printed); plastic = plastic stretch state"));
-  s.push_back(e("pd.interface_stiffness", choice_names(kInterfaceStiffnessChoices), "series", "Micromodulus of bonds joining two materials"));
+                "Bond law below s_yc (Eq. 6): elastic = none; capped = force c*s_yc (as printed); plastic = plastic "
+                "stretch state"));
+  s.push_back(e("pd.interface_stiffness", choice_names(kInterfaceStiffnessChoices), "series",
+                "Micromodulus of bonds joining two materials"));
   s.push_back(e("pd.interface_strength", choice_names(kInterfaceStrengthChoices), "fracture_energy",
                 "Interface critical stretch from the interface fracture energy, or the weaker side's"));
   s.push_back(e("pd.failure", choice_names(kFailureChoices), "critical_stretch",
-                "critical_stretch: break when s > s_c, before acting; lammps: LAMMPS peri/pmb's s0 rule (issue 3), after acting"));
+                "critical_stretch: break when s > s_c, before acting; lammps: LAMMPS peri/pmb's s0 rule (issue 3), "
+                "after acting"));
   s.push_back(e("pd.contact_rule", choice_names(kContactRuleChoices), "uniform",
-                "uniform: every pair repels below pd.contact_distance; lammps: below min(0.9 |X_i - X_j|, 1.35 dx) (LAMMPS's peri styles)"));
-  s.push_back(def(range(key("pd.contact_distance", KT::Number, "Short-range repulsion acts below this distance, in spacings (below 1: neighbours at rest must not repel)"), 0.0, 1.0, true, true), "0.9"));
-  s.push_back(def(range(key("pd.contact_stiffness", KT::Number, "Repulsion stiffness k = factor * c * V_i V_j / delta"), 0.0, 1e6, false, false), "15"));
+                "uniform: every pair repels below pd.contact_distance; lammps: below min(0.9 |X_i - X_j|, 1.35 dx) "
+                "(LAMMPS's peri styles)"));
+  s.push_back(def(range(key("pd.contact_distance", KT::Number,
+                            "Short-range repulsion acts below this distance, in spacings (below 1: neighbours at rest "
+                            "must not repel)"),
+                        0.0, 1.0, true, true),
+                  "0.9"));
+  s.push_back(def(range(key("pd.contact_stiffness", KT::Number, "Repulsion stiffness k = factor * c * V_i V_j / delta"),
+                        0.0, 1e6, false, false),
+                  "15"));
 
   s.push_back(req(key("time", KT::Map, "Time integration (velocity Verlet)")));
   s.push_back(req(positive(q("time.end", dim::time, "", "End time"))));
   s.push_back(positive(q("time.max_step", dim::time, "", "Largest step allowed (e.g. 1e-8 s as in the paper)")));
-  s.push_back(def(range(key("time.safety", KT::Number, "Step = safety * stable step (Silling-Askari), unless max_step is smaller"), 0.0, 2.0, true, false), "0.8"));
-  s.push_back(positive(q("time.step", dim::time, "", "Fixed step; refused when above the stable step unless allow_unstable_step")));
+  s.push_back(def(
+      range(key("time.safety", KT::Number, "Step = safety * stable step (Silling-Askari), unless max_step is smaller"),
+            0.0, 2.0, true, false),
+      "0.8"));
+  s.push_back(positive(
+      q("time.step", dim::time, "", "Fixed step; refused when above the stable step unless allow_unstable_step")));
   s.push_back(def(key("time.allow_unstable_step", KT::Bool, "Accept a fixed step above the stable one"), "false"));
   s.push_back(e("time.adaptive", {"paper", "contact_aware"}, "paper",
-                "paper: every step is min(max_step, safety x stable, contact limit) (the paper's 1e-8 s cap throughout); contact_aware: "
+                "paper: every step is min(max_step, safety x stable, contact limit) (the paper's 1e-8 s cap "
+                "throughout); contact_aware: "
                 "the same while a sphere is in or near contact, safety x stable otherwise"));
-  s.push_back(def(range(key("time.steps_per_contact", KT::Number, "Contact limit: the step resolves each Hertz contact (closed-form duration at the current speed) with this many steps"), 1.0, 1e9), "100"));
+  s.push_back(def(range(key("time.steps_per_contact", KT::Number,
+                            "Contact limit: the step resolves each Hertz contact (closed-form duration at the current "
+                            "speed) with this many steps"),
+                        1.0, 1e9),
+                  "100"));
 
   s.push_back(key("output", KT::Map, "What is written to results/<name>/"));
-  s.push_back(def(range(key("output.interval", KT::Integer, "Steps between snapshots (0 = first and last only)"), 0, 1e12), "0"));
-  s.push_back(def(range(key("output.timeseries_interval", KT::Integer, "Steps between timeseries.csv rows (0 = about 100 rows, at most one per 5 steps)"), 0, 1e12), "0"));
+  s.push_back(def(
+      range(key("output.interval", KT::Integer, "Steps between snapshots (0 = first and last only)"), 0, 1e12), "0"));
+  s.push_back(def(range(key("output.timeseries_interval", KT::Integer,
+                            "Steps between timeseries.csv rows (0 = about 100 rows, at most one per 5 steps)"),
+                        0, 1e12),
+                  "0"));
   s.push_back(def(key("output.snapshots", KT::Bool, "Write VTU snapshots and the .pvd collection"), "true"));
   const std::vector<std::string> fields = field_names();
   std::string all;
   for (const auto& f : fields) all += (all.empty() ? "" : ", ") + f;
-  s.push_back(def(key("output.fields", KT::StringList,
-                      "Point fields in the VTU snapshots (table of fields below), any of: " + all),
-                  "[" + all + "]"));
+  s.push_back(def(
+      key("output.fields", KT::StringList, "Point fields in the VTU snapshots (table of fields below), any of: " + all),
+      "[" + all + "]"));
   s.push_back(key("output.images", KT::List, "PNG pictures of the final state"));
-  s.push_back(req(e("output.images[].field", fields, "",
-                    "Field to colour by (table of fields below): a vector by its magnitude, the stress by its von Mises "
-                    "value; max_contact_force is the largest contact force each particle has felt (Fig. 10)")));
-  s.push_back(e("output.images[].view", {"iso", "top", "bottom", "front", "back", "left", "right"}, "iso", "Viewing direction"));
+  s.push_back(
+      req(e("output.images[].field", fields, "",
+            "Field to colour by (table of fields below): a vector by its magnitude, the stress by its von Mises "
+            "value; max_contact_force is the largest contact force each particle has felt (Fig. 10)")));
+  s.push_back(e("output.images[].view", {"iso", "top", "bottom", "front", "back", "left", "right"}, "iso",
+                "Viewing direction"));
   s.push_back(key("output.images[].title", KT::String, "Title (default: field and time)"));
   s.push_back(v3("output.images[].section_point", dim::length, "Section view: a point on the cut plane"));
-  s.push_back(v3("output.images[].section_normal", dim::none, "Section view: particles with (x-point).normal > 0 are cut away"));
+  s.push_back(v3("output.images[].section_normal", dim::none,
+                 "Section view: particles with (x-point).normal > 0 are cut away"));
   s.push_back(def(range(key("output.images[].width", KT::Integer, "Picture width in pixels"), 64, 8192), "900"));
   s.push_back(def(range(key("output.images[].height", KT::Integer, "Picture height in pixels"), 64, 8192), "700"));
   s.push_back(key("output.images[].min", KT::Number, "Colour scale minimum (SI; default: data range)"));
@@ -202,44 +274,67 @@ std::vector<KeySpec> build() {
   s.push_back(key("output.images[].name", KT::String, "File name without extension (default: field, view)"));
   s.push_back(def(key("output.images[].deformed", KT::Bool, "Draw particles at their current positions"), "true"));
   s.push_back(def(key("output.images[].hide_removed", KT::Bool,
-                      "Leave out particles with damage above metrics.damage_threshold (the removed material, Fig. 12)"), "false"));
-  s.push_back(v3("output.images[].zoom_center", dim::length, "Zoom: draw only the particles in a cube around this point (reference positions)"));
+                      "Leave out particles with damage above metrics.damage_threshold (the removed material, Fig. 12)"),
+                  "false"));
+  s.push_back(v3("output.images[].zoom_center", dim::length,
+                 "Zoom: draw only the particles in a cube around this point (reference positions)"));
   s.push_back(positive(q("output.images[].zoom_size", dim::length, "", "Zoom: edge of that cube")));
-  s.push_back(positive(q("output.images[].at", dim::time, "", "Draw at this time instead of at the end (e.g. during an impact)")));
+  s.push_back(positive(
+      q("output.images[].at", dim::time, "", "Draw at this time instead of at the end (e.g. during an impact)")));
   s.push_back(def(key("output.images[].show_impactors", KT::Bool, "Draw the DEM spheres (grey, outlined)"), "true"));
 
-  s.push_back(key("indenters", KT::List, "Rigid spherical indenters of LAMMPS's `fix indent` form (force density K (R - r)^2)"));
+  s.push_back(key("indenters", KT::List,
+                  "Rigid spherical indenters of LAMMPS's `fix indent` form (force density K (R - r)^2)"));
   s.push_back(req(v3("indenters[].center", dim::length, "Centre at t = 0")));
   s.push_back(def(v3("indenters[].velocity", dim::velocity, "Prescribed velocity of the centre"), "[0, 0, 0]"));
   s.push_back(req(positive(q("indenters[].radius", dim::length, "", "Radius R"))));
-  s.push_back(req(positive(q("indenters[].stiffness", dim::indenter_stiffness, "", "K of the force density K (R - r)^2 (N/m^5; LAMMPS's value, e.g. 1e17)"))));
+  s.push_back(req(positive(q("indenters[].stiffness", dim::indenter_stiffness, "",
+                             "K of the force density K (R - r)^2 (N/m^5; LAMMPS's value, e.g. 1e17)"))));
   s.push_back(key("impactors", KT::List, "Rigid DEM spheres (sand grains, Eq. 8-9)"));
-  s.push_back(req(key("impactors[].material", KT::String, "Material (density, youngs_modulus, poisson_ratio are used)")));
+  s.push_back(
+      req(key("impactors[].material", KT::String, "Material (density, youngs_modulus, poisson_ratio are used)")));
   s.push_back(req(positive(q("impactors[].diameter", dim::length, "", "Diameter"))));
   s.push_back(v3("impactors[].position", dim::length, "Centre at t = 0 (or give `aim`)"));
-  s.push_back(key("impactors[].aim", KT::Map, "Aim at the leading edge's surface instead of giving position and velocity"));
+  s.push_back(
+      key("impactors[].aim", KT::Map, "Aim at the leading edge's surface instead of giving position and velocity"));
   s.push_back(req(positive(q("impactors[].aim.speed", dim::velocity, "", "Impact speed"))));
-  s.push_back(range(q("impactors[].aim.angle", dim::angle, "90 deg", "Impact angle to the surface (90 deg = normal, section 5.4)"), 1e-3, 1.5707963267948966));
-  s.push_back(e("impactors[].aim.line", {"across", "along"}, "across", "Plane of impact: across the blade (x-y) or along it (z)"));
-  s.push_back(q("impactors[].aim.offset", dim::length, "0", "Aim point: arc length from the apex along the surface (section 5.4.3)"));
+  s.push_back(range(
+      q("impactors[].aim.angle", dim::angle, "90 deg", "Impact angle to the surface (90 deg = normal, section 5.4)"),
+      1e-3, 1.5707963267948966));
+  s.push_back(e("impactors[].aim.line", {"across", "along"}, "across",
+                "Plane of impact: across the blade (x-y) or along it (z)"));
+  s.push_back(q("impactors[].aim.offset", dim::length, "0",
+                "Aim point: arc length from the apex along the surface (section 5.4.3)"));
   s.push_back(positive(q("impactors[].aim.gap", dim::length, "10 um", "Normal distance to the surface at t = 0")));
-  s.push_back(range(q("impactors[].aim.launch_time", dim::time, "0", "Time of first contact is delayed by this (free flight)"), 0.0, 1.0));
+  s.push_back(
+      range(q("impactors[].aim.launch_time", dim::time, "0", "Time of first contact is delayed by this (free flight)"),
+            0.0, 1.0));
   s.push_back(def(v3("impactors[].velocity", dim::velocity, "Velocity at t = 0"), "[0, 0, 0]"));
   s.push_back(def(v3("impactors[].spin", dim::angular_velocity, "Angular velocity at t = 0 (rad/s)"), "[0, 0, 0]"));
   s.push_back(key("walls", KT::List, "Immovable planes that spheres hit with the same contact law (for validation)"));
   s.push_back(req(v3("walls[].point", dim::length, "A point on the plane")));
   s.push_back(req(v3("walls[].normal", dim::none, "Normal pointing to the side where spheres are")));
   s.push_back(req(key("walls[].material", KT::String, "Material (youngs_modulus, poisson_ratio)")));
-  s.push_back(key("contact", KT::Map, "Sphere-PD contact: Hertz + Mindlin with damping and Coulomb friction (Eq. 10-12)"));
-  s.push_back(def(range(key("contact.restitution", KT::Number, "Coefficient of restitution of the damping (1 = elastic)"), 0.0, 1.0, true, false), "1"));
-  s.push_back(def(range(key("contact.friction", KT::Number, "Coulomb friction coefficient lambda (Eq. 12)"), 0.0, 10.0), "0.3"));
+  s.push_back(
+      key("contact", KT::Map, "Sphere-PD contact: Hertz + Mindlin with damping and Coulomb friction (Eq. 10-12)"));
+  s.push_back(
+      def(range(key("contact.restitution", KT::Number, "Coefficient of restitution of the damping (1 = elastic)"), 0.0,
+                1.0, true, false),
+          "1"));
+  s.push_back(def(range(key("contact.friction", KT::Number, "Coulomb friction coefficient lambda (Eq. 12)"), 0.0, 10.0),
+                  "0.3"));
   s.push_back(e("contact.effective_radius", {"pair", "sphere"}, "pair",
                 "R* of a sphere-PD-particle pair: R_s r_p/(R_s + r_p) (pair) or R_s (sphere, flat target)"));
   s.push_back(e("contact.effective_mass", {"pair", "sphere"}, "pair",
-                "m* in the damping of a sphere-PD-particle pair: m_s m_p/(m_s + m_p) (pair, as LAMMPS) or m_s (sphere: the target taken as a "
+                "m* in the damping of a sphere-PD-particle pair: m_s m_p/(m_s + m_p) (pair, as LAMMPS) or m_s (sphere: "
+                "the target taken as a "
                 "half-space, so that e refers to the grain's rebound)"));
-  s.push_back(def(key("contact.clip_attraction", KT::Bool, "Never let the damped normal force pull (contacts push only; the damping is set so that the restitution obtained still equals "
-                      "contact.restitution). false: the damped force may pull at the end of a contact, as in LAMMPS without limit_damping"), "true"));
+  s.push_back(def(key("contact.clip_attraction", KT::Bool,
+                      "Never let the damped normal force pull (contacts push only; the damping is set so that the "
+                      "restitution obtained still equals "
+                      "contact.restitution). false: the damped force may pull at the end of a contact, as in LAMMPS "
+                      "without limit_damping"),
+                  "true"));
   // The sub-model choices are the registry's names (dem/contact_law.hpp); the help says what each is.
   s.push_back(e("contact.damping", ContactLaw::names<ContactLaw::Damping>(), "restitution",
                 "restitution: damping from e, recovered exactly (method.md option 1); tsuji_lammps2021: LAMMPS "
@@ -251,16 +346,26 @@ std::vector<KeySpec> build() {
                 "LAMMPS 29Sep2021's `tangential mindlin` (cap on the magnitude of the total normal force, spring "
                 "reset with the damping force, contact point at R), for side-by-side checks"));
   s.push_back(e("contact.averaging", {"spheres_per_particle", "particles_per_sphere"}, "spheres_per_particle",
-                "N_k of Eq. 10-11: the pair force on a PD particle is averaged over the spheres touching it (reading A; one sphere: plain sum), "
+                "N_k of Eq. 10-11: the pair force on a PD particle is averaged over the spheres touching it (reading "
+                "A; one sphere: plain sum), "
                 "or over the PD particles touching the sphere (reading B); both sides get the same 1/N_k"));
   s.push_back(e("contact.rolling", ContactLaw::names<ContactLaw::Rolling>(), "none",
                 "Rolling resistance. none: off; constant_torque: mu_r R* F_n against the rolling, limited so it "
                 "cannot reverse it within a step"));
   s.push_back(def(range(key("contact.rolling_friction", KT::Number,
-                            "Rolling resistance coefficient mu_r of rolling: constant_torque"), 0.0, 10.0), "0"));
-  s.push_back(def(range(key("contact.skin", KT::Number, "Skin of the sphere-PD candidate lists, in spacings (rebuilt when something moved half of it)"), 0.0, 10.0, true, false), "0.3"));
+                            "Rolling resistance coefficient mu_r of rolling: constant_torque"),
+                        0.0, 10.0),
+                  "0"));
+  s.push_back(
+      def(range(key("contact.skin", KT::Number,
+                    "Skin of the sphere-PD candidate lists, in spacings (rebuilt when something moved half of it)"),
+                0.0, 10.0, true, false),
+          "0.3"));
   s.push_back(key("metrics", KT::Map, "Reported metrics"));
-  s.push_back(def(range(key("metrics.damage_threshold", KT::Number, "Particles with damage above this count as removed (mass loss)"), 0.0, 1.0, false, true), "0.8"));
+  s.push_back(def(range(key("metrics.damage_threshold", KT::Number,
+                            "Particles with damage above this count as removed (mass loss)"),
+                        0.0, 1.0, false, true),
+                  "0.8"));
   return s;
 }
 
@@ -315,7 +420,8 @@ std::string schema_markdown() {
       "| key | type | unit | default | range / choices | meaning |\n|---|---|---|---|---|---|\n";
   for (const auto& k : schema()) {
     std::string unit = (k.type == KeyType::Quantity || (k.type == KeyType::Vec3 && !(k.dimension == dim::none)))
-                           ? k.dimension.str() : "";
+                           ? k.dimension.str()
+                           : "";
     std::string rng;
     if (!k.choices.empty()) {
       for (size_t i = 0; i < k.choices.size(); ++i) rng += (i ? ", " : "") + std::string("`") + k.choices[i] + "`";

@@ -14,10 +14,10 @@ enum class KeyType { Quantity, Number, Integer, Bool, String, Enum, Vec3, String
 struct KeySpec {
   std::string path;  // dotted; '*' = any user name (materials.*), '[]' = list element
   KeyType type;
-  Dimension dimension = dim::none;   // for Quantity / Vec3
-  std::string default_value;         // "" = no default (see `required`)
+  Dimension dimension = dim::none;  // for Quantity / Vec3
+  std::string default_value;        // "" = no default (see `required`)
   bool required = false;
-  std::optional<double> min, max;    // inclusive bounds in SI
+  std::optional<double> min, max;  // inclusive bounds in SI
   bool min_exclusive = false, max_exclusive = false;
   std::vector<std::string> choices;  // for Enum
   std::string help;

@@ -39,7 +39,8 @@ TimeStepInfo choose_time_step(const Scenario& sc, double stable) {
     if (sc.time.safety > 1 && !sc.time.allow_unstable_step)
       throw InputError(sc.time.safety_where, "time.safety",
                        fmt::format("safety {:g} puts the step above the stable one; use at most 1, or set "
-                                   "time.allow_unstable_step: true to run it anyway", sc.time.safety));
+                                   "time.allow_unstable_step: true to run it anyway",
+                                   sc.time.safety));
     dt = sc.time.safety * stable;
     t.rule = "safety x stable";
     if (sc.time.max_step && *sc.time.max_step < dt) {
@@ -65,7 +66,8 @@ void Simulation::setup() {
   PdBody& b = sys_.body;
   const double dc = sc_.pd.contact_distance * b.spacing;
   contact_ = sc_.pd.contact_rule == ContactRule::Lammps
-                 ? ShortRangeContact::lammps(b.spacing, ShortRangeContact::lattice_skin(ShortRangeContact::kLammpsDistance) * b.spacing)
+                 ? ShortRangeContact::lammps(
+                       b.spacing, ShortRangeContact::lattice_skin(ShortRangeContact::kLammpsDistance) * b.spacing)
                  : ShortRangeContact(dc, ShortRangeContact::lattice_skin(sc_.pd.contact_distance) * b.spacing);
   // The tiled bond kernels (every law but the plastic one) repel crushed bonded pairs themselves.
   contact_.set_bonded_by_kernel(sc_.pd.compression != Compression::Plastic, b.spacing);
@@ -174,9 +176,11 @@ double Simulation::contact_limit() const {
   const auto& sp = sys_.spheres;
   for (size_t s = 0; s < sp.size(); ++s) {
     const double v = norm(sp[s].v);
-    for (int m : target_materials_) t = std::min(t, t_hertz(estar(sphere_material_[s], m), sp[s].radius, sp[s].mass, v));
+    for (int m : target_materials_)
+      t = std::min(t, t_hertz(estar(sphere_material_[s], m), sp[s].radius, sp[s].mass, v));
     for (size_t q = s + 1; q < sp.size(); ++q)
-      t = std::min(t, t_hertz(estar(sphere_material_[s], sphere_material_[q]), sp[s].radius * sp[q].radius / (sp[s].radius + sp[q].radius),
+      t = std::min(t, t_hertz(estar(sphere_material_[s], sphere_material_[q]),
+                              sp[s].radius * sp[q].radius / (sp[s].radius + sp[q].radius),
                               sp[s].mass * sp[q].mass / (sp[s].mass + sp[q].mass), norm(sp[s].v - sp[q].v)));
   }
   return t / sc_.time.steps_per_contact;
@@ -190,7 +194,8 @@ bool Simulation::contact_near() const {
   for (const auto& sp : sys_.spheres) vs = std::max(vs, norm(sp.v));
   const PdBody& b = sys_.body;
 #pragma omp parallel for reduction(max : vp2)
-  for (size_t i = 0; i < b.n; ++i) vp2 = std::max(vp2, b.v[0][i] * b.v[0][i] + b.v[1][i] * b.v[1][i] + b.v[2][i] * b.v[2][i]);
+  for (size_t i = 0; i < b.n; ++i)
+    vp2 = std::max(vp2, b.v[0][i] * b.v[0][i] + b.v[1][i] * b.v[1][i] + b.v[2][i] * b.v[2][i]);
   return sphere_contact_.min_gap() <= 3.0 * (2.0 * vs + std::sqrt(vp2)) * dt_free_;
 }
 
@@ -235,9 +240,10 @@ double kick(PdBody& b, double h, double dt) {
   double moved2 = 0;
 #pragma omp parallel reduction(max : moved2)
   {
-    const auto [lo, hi] = b.thread_share(static_cast<size_t>(omp_get_thread_num()), static_cast<size_t>(omp_get_num_threads()));
-    moved2 = kick_range(lo, hi, h, dt, b.mass.data(), b.f[0].data(), b.f[1].data(), b.f[2].data(), b.v[0].data(), b.v[1].data(),
-                        b.v[2].data(), b.u[0].data(), b.u[1].data(), b.u[2].data());
+    const auto [lo, hi] =
+        b.thread_share(static_cast<size_t>(omp_get_thread_num()), static_cast<size_t>(omp_get_num_threads()));
+    moved2 = kick_range(lo, hi, h, dt, b.mass.data(), b.f[0].data(), b.f[1].data(), b.f[2].data(), b.v[0].data(),
+                        b.v[1].data(), b.v[2].data(), b.u[0].data(), b.u[1].data(), b.u[2].data());
   }
   return moved2;
 }
@@ -249,8 +255,8 @@ struct HalfKick {
   static void run(void* ctx, size_t lo, size_t hi) {
     const auto* k = static_cast<const HalfKick*>(ctx);
     PdBody& b = *k->b;
-    kick_range(lo, hi, k->h, 0.0, b.mass.data(), b.f[0].data(), b.f[1].data(), b.f[2].data(), b.v[0].data(), b.v[1].data(),
-               b.v[2].data(), b.u[0].data(), b.u[1].data(), b.u[2].data());
+    kick_range(lo, hi, k->h, 0.0, b.mass.data(), b.f[0].data(), b.f[1].data(), b.f[2].data(), b.v[0].data(),
+               b.v[1].data(), b.v[2].data(), b.u[0].data(), b.u[1].data(), b.u[2].data());
   }
 };
 
@@ -284,7 +290,8 @@ void Simulation::compute_forces(double t, double moved, double then_kick) {
     for (auto& sp : sys_.spheres) sp.force = sp.torque = Vec3{};
     sphere_contact_.compute(b, sys_.spheres, ts_.dt, moved);
     if (max_contact_force_.size() != b.n) max_contact_force_.assign(b.n, 0.0);
-    for (const auto& [i, f] : sphere_contact_.particle_forces()) max_contact_force_[i] = std::max(max_contact_force_[i], norm(f));
+    for (const auto& [i, f] : sphere_contact_.particle_forces())
+      max_contact_force_[i] = std::max(max_contact_force_[i], norm(f));
   }
   lap(phases_.spheres);
   const ChunkWork rows{[](void* c, size_t i0, size_t i1) {
@@ -381,8 +388,10 @@ void Simulation::step(double t_end) {
     }
     // land on t_end: a step that would leave a sliver behind is shortened to end there
     const double left = t_end - sys_.time;
-    if (left < ts_.dt * (1 + 1e-9)) ts_.dt = left;
-    else if (left < 1.5 * ts_.dt) ts_.dt = 0.5 * left;
+    if (left < ts_.dt * (1 + 1e-9))
+      ts_.dt = left;
+    else if (left < 1.5 * ts_.dt)
+      ts_.dt = 0.5 * left;
   }
   const double dt = ts_.dt, h = 0.5 * dt;
   const double start = omp_get_wtime();
@@ -404,7 +413,10 @@ void Simulation::step(double t_end) {
   // their prescribed velocity from t = 0.
   const double t1 = sys_.time + dt;
   for (uint32_t i : clamped_)
-    for (int d = 0; d < 3; ++d) { b.u[d][i] = 0; b.v[d][i] = 0; }
+    for (int d = 0; d < 3; ++d) {
+      b.u[d][i] = 0;
+      b.v[d][i] = 0;
+    }
   for (size_t k = 0; k < driven_.size(); ++k) {
     const uint32_t i = driven_[k];
     double m2 = 0;
@@ -453,11 +465,15 @@ Energies Simulation::energies(double known_bond_energy, double known_bonded_cont
   e.bond = known_bond_energy;
   e.contact = std::isnan(known_bonded_contact) ? contact_.energy(b) : contact_.energy(b, false) + known_bonded_contact;
   double rel = 0, pl = 0;
-  for (size_t i = 0; i < b.n; ++i) { rel += b.released_energy[i]; pl += b.plastic_work[i]; }
+  for (size_t i = 0; i < b.n; ++i) {
+    rel += b.released_energy[i];
+    pl += b.plastic_work[i];
+  }
   e.released = rel;
   e.plastic = pl;
   e.indenter = indenter_energy_;
-  for (const auto& sp : sys_.spheres) e.kinetic += 0.5 * sp.mass * dot(sp.v, sp.v) + 0.5 * sp.inertia * dot(sp.omega, sp.omega);
+  for (const auto& sp : sys_.spheres)
+    e.kinetic += 0.5 * sp.mass * dot(sp.v, sp.v) + 0.5 * sp.inertia * dot(sp.omega, sp.omega);
   e.contact += sphere_contact_.stored();
   e.dissipated = sphere_contact_.dissipated();
   return e;

@@ -21,9 +21,9 @@ struct System {
 };
 
 struct TimeStepInfo {
-  double stable = 0;  // Silling-Askari
-  double dt = 0;      // the step: the current one once the run is under way
-  long steps = 0;     // steps to time.end at the first step (with spheres the step adapts: an estimate)
+  double stable = 0;      // Silling-Askari
+  double dt = 0;          // the step: the current one once the run is under way
+  long steps = 0;         // steps to time.end at the first step (with spheres the step adapts: an estimate)
   const char* rule = "";  // which limit set dt
 };
 
@@ -62,7 +62,8 @@ class Simulation {
   Energies energies() const;
   // when an observer already summed the bonds (and, unless NaN, the crushed bonded pairs'
   // repulsion energy, observe_bonds)
-  Energies energies(double known_bond_energy, double known_bonded_contact = std::numeric_limits<double>::quiet_NaN()) const;
+  Energies energies(double known_bond_energy,
+                    double known_bonded_contact = std::numeric_limits<double>::quiet_NaN()) const;
   [[nodiscard]] double external_work() const { return external_work_; }
 
   System& system() { return sys_; }
@@ -100,7 +101,8 @@ class Simulation {
   std::vector<int> target_materials_;  // PD and wall materials a sphere may hit
   std::vector<int> sphere_material_;
   std::vector<Vec3> aim_contact_;
-  std::vector<double> max_contact_force_;  // per impactor: where an aimed one will first touch the particles (else its start)
+  std::vector<double>
+      max_contact_force_;  // per impactor: where an aimed one will first touch the particles (else its start)
   std::vector<uint32_t> clamped_;
   std::vector<uint32_t> driven_;
   std::vector<Vec3> driven_v_;

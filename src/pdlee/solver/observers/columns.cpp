@@ -32,8 +32,8 @@ const std::vector<ColumnSpec> kColumns = {
      [](const Sample& s, size_t) { return s.energy.released; }, "energy the broken bonds held when they broke"},
     {"plastic_energy", "J", F::Real10, S::Final, "energy", kOne,
      [](const Sample& s, size_t) { return s.energy.plastic; }, "work of the plastic compression law"},
-    {"external_work", "J", F::Real10, S::Final, "energy", kOne,
-     [](const Sample& s, size_t) { return s.external_work; }, "work of the driven boundaries and indenters"},
+    {"external_work", "J", F::Real10, S::Final, "energy", kOne, [](const Sample& s, size_t) { return s.external_work; },
+     "work of the driven boundaries and indenters"},
     {"total_energy", "J", F::Real10, S::Final, "energy", kOne,
      [](const Sample& s, size_t) { return s.energy.total() - s.external_work; },
      "sum of the energies less `external_work`: constant but for rounding and the time step's error"},
@@ -45,8 +45,7 @@ const std::vector<ColumnSpec> kColumns = {
     {"removed_particles", "-", F::Count, S::Final, "metrics", kOne,
      [](const Sample& s, size_t) { return double(s.removed_particles); },
      "particles with damage > `metrics.damage_threshold`"},
-    {"mass_removed", "kg", F::Real10, S::Final, "metrics", kOne,
-     [](const Sample& s, size_t) { return s.mass_removed; },
+    {"mass_removed", "kg", F::Real10, S::Final, "metrics", kOne, [](const Sample& s, size_t) { return s.mass_removed; },
      "mass of the removed particles (the paper's mass loss, section 5)"},
     {"mean_displacement", "m", F::Real10, S::Final, "metrics", kOne,
      [](const Sample& s, size_t) { return s.mean_displacement; }, "mean displacement magnitude over all particles"},
@@ -57,15 +56,14 @@ const std::vector<ColumnSpec> kColumns = {
      "largest von Mises stress of any particle (virial stress)"},
     {"indenter_energy", "J", F::Real10, S::Final, "energy", kOne,
      [](const Sample& s, size_t) { return s.energy.indenter; }, "potential energy of the indenters"},
-    {"indenter_fx", "N", F::Real10, S::No, "metrics", kOne,
-     [](const Sample& s, size_t) { return s.indenter_force.x; }, "force of the body on all indenters, x"},
-    {"indenter_fy", "N", F::Real10, S::No, "metrics", kOne,
-     [](const Sample& s, size_t) { return s.indenter_force.y; }, "the same, y"},
-    {"indenter_fz", "N", F::Real10, S::No, "metrics", kOne,
-     [](const Sample& s, size_t) { return s.indenter_force.z; }, "the same, z"},
+    {"indenter_fx", "N", F::Real10, S::No, "metrics", kOne, [](const Sample& s, size_t) { return s.indenter_force.x; },
+     "force of the body on all indenters, x"},
+    {"indenter_fy", "N", F::Real10, S::No, "metrics", kOne, [](const Sample& s, size_t) { return s.indenter_force.y; },
+     "the same, y"},
+    {"indenter_fz", "N", F::Real10, S::No, "metrics", kOne, [](const Sample& s, size_t) { return s.indenter_force.z; },
+     "the same, z"},
     {"dissipated_energy", "J", F::Real10, S::Final, "energy", kOne,
-     [](const Sample& s, size_t) { return s.energy.dissipated; },
-     "damping and friction losses of the grain contacts"},
+     [](const Sample& s, size_t) { return s.energy.dissipated; }, "damping and friction losses of the grain contacts"},
     {"broken_bonds_{}", "-", F::Count, S::Final, "metrics", Fam::PerInterface,
      [](const Sample& s, size_t k) { return double(s.interface_broken[k]); },
      "broken directed bonds joining the interface's two materials"},
@@ -124,8 +122,9 @@ std::string columns_markdown() {
     std::string name = c.name;
     if (const auto p = name.find("{}"); p != std::string::npos)
       name.replace(p, 2, c.family == Fam::PerInterface ? "<interface>" : "<layer>");
-    const std::string where = c.summary == S::No ? "" : fmt::format("`{}.{}` ({})", c.section, name,
-                                                                    c.summary == S::Final ? "last row" : "largest row");
+    const std::string where = c.summary == S::No ? ""
+                                                 : fmt::format("`{}.{}` ({})", c.section, name,
+                                                               c.summary == S::Final ? "last row" : "largest row");
     s += fmt::format("| `{}` | {} | {} | {} |\n", name, c.unit, where, c.description);
   }
   return s;

@@ -31,7 +31,7 @@ struct Column {
   const ColumnSpec* spec;
   size_t member;
   [[nodiscard]] double value(const Sample& s) const { return spec->get(s, member); }
-  [[nodiscard]] std::string text(double v) const;           // as timeseries.csv writes it
+  [[nodiscard]] std::string text(double v) const;             // as timeseries.csv writes it
   [[nodiscard]] nlohmann::ordered_json json(double v) const;  // as summary.json writes it
 };
 // The table's columns for a body: the families expanded over its interfaces and layers.

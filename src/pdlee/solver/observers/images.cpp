@@ -19,7 +19,8 @@ namespace {
 
 // Draws the pictures whose time has come: `due(image)` says which.
 template <class Due>
-void write_images(const Simulation& sim, const Fields& f, const std::string& dir, std::vector<std::string>& written, Due&& due) {
+void write_images(const Simulation& sim, const Fields& f, const std::string& dir, std::vector<std::string>& written,
+                  Due&& due) {
   const auto& sc = sim.scenario();
   const PdBody& b = sim.body();
   const FieldSource src = make_field_source(sim, f);
@@ -33,11 +34,13 @@ void write_images(const Simulation& sim, const Fields& f, const std::string& dir
       r.positions[i] = im.deformed ? b.position(i) : Vec3{b.X[0][i], b.X[1][i], b.X[2][i]};
       const double val = picture_value(field, src, i);
       // removed material (damage above the threshold) is drawn as a gap: NaN values are skipped
-      r.values[i] = im.hide_removed && f.damage[i] > sc.damage_threshold ? std::numeric_limits<double>::quiet_NaN() : val;
+      r.values[i] =
+          im.hide_removed && f.damage[i] > sc.damage_threshold ? std::numeric_limits<double>::quiet_NaN() : val;
       if (im.zoom_center) {
         const Vec3 X{b.X[0][i], b.X[1][i], b.X[2][i]};
         for (int d = 0; d < 3; ++d)
-          if (std::abs(X[d] - (*im.zoom_center)[d]) > 0.5 * *im.zoom_size) r.values[i] = std::numeric_limits<double>::quiet_NaN();
+          if (std::abs(X[d] - (*im.zoom_center)[d]) > 0.5 * *im.zoom_size)
+            r.values[i] = std::numeric_limits<double>::quiet_NaN();
       }
     }
     r.particle_diameter = b.spacing;
@@ -45,7 +48,8 @@ void write_images(const Simulation& sim, const Fields& f, const std::string& dir
       for (const auto& s : sim.system().spheres) {
         bool in = true;  // in a zoomed picture, only the grains inside the window
         if (im.zoom_center)
-          for (int d = 0; d < 3; ++d) in = in && std::abs(s.x[d] - (*im.zoom_center)[d]) < 0.5 * *im.zoom_size + s.radius;
+          for (int d = 0; d < 3; ++d)
+            in = in && std::abs(s.x[d] - (*im.zoom_center)[d]) < 0.5 * *im.zoom_size + s.radius;
         if (in) r.balls.push_back({s.x, s.radius});
       }
     r.view = im.view;

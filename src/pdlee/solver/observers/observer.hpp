@@ -53,8 +53,8 @@ struct Run {
   const double build_s;
   double loop_s = 0;  // in Simulation::step
   Sampler sampler;
-  const std::vector<Column> columns;  // of the time series, for this body's interfaces and layers
-  std::string status = "running";     // then completed, interrupted, numerical_failure
+  const std::vector<Column> columns;                     // of the time series, for this body's interfaces and layers
+  std::string status = "running";                        // then completed, interrupted, numerical_failure
   bool last_step = false, stop = false, failed = false;  // of the step just taken; failed: a row is not finite
   std::vector<OutputFile> files;
 

@@ -21,7 +21,8 @@ class Snapshots : public Observer {
   }
   void finish(Run& run) override {
     if (!run.failed) write(run);  // the final state (skipped if it holds NaN: the last good one stays)
-    if (count_) run.files.push_back({"ParaView", run.dir + "/run.pvd", fmt::format("({})", counted(count_, "snapshot"))});
+    if (count_)
+      run.files.push_back({"ParaView", run.dir + "/run.pvd", fmt::format("({})", counted(count_, "snapshot"))});
     if (grains_) run.files.push_back({"ParaView", run.dir + "/grains.pvd", "(the grains)"});
   }
   void summarize(const Run&, nlohmann::ordered_json& j) const override { j["outputs"]["snapshots"] = count_; }

@@ -132,8 +132,11 @@ void Summary::timing(const Run& run, Json& t) {
   t["contact_list_scans"] = sim.contact().displacement_scans();
   t["contact_mover_checks"] = sim.contact().mover_checks();
   const auto& ph = sim.phase_times();  // the parts of loop_s (plus the time-step choice)
-  t["phases_s"] = {{"bonds", ph.bonds}, {"short_range_contact", ph.short_range_contact}, {"indenters", ph.indenters},
-                   {"spheres", ph.spheres}, {"integrate", ph.integrate}};
+  t["phases_s"] = {{"bonds", ph.bonds},
+                   {"short_range_contact", ph.short_range_contact},
+                   {"indenters", ph.indenters},
+                   {"spheres", ph.spheres},
+                   {"integrate", ph.integrate}};
   // how the bond kernel shares out its work (0: the row kernels)
   t["bond_chunks"] = b.tiles.built ? b.tiles.chunk_offset.size() - 1 : 0;
   t["ns_per_bond_step"] = run.ns_per_bond_step();
