@@ -438,7 +438,9 @@ std::string schema_markdown() {
       "component names; the field data hold `material_names`, `layer_names` and `units`) and of\n"
       "`output.images[].field`, from the field table in `src/pdlee/analysis/field_table.cpp`. With DEM spheres\n"
       "each snapshot also writes `snapshots/grains_step_*.vtu` (series `grains.pvd`: id, radius, mass, velocity,\n"
-      "angular_velocity, force, torque per grain).\n\n";
+      "angular_velocity, force, torque per grain). The time-series columns and the summary's metrics (per interface\n"
+      "`broken_bonds_<a>_<b>`, `delaminated_area_<a>_<b>`, per layer `damage_layer_<name>` ...) are listed in\n"
+      "`docs/outputs.md` (`pdlee columns`).\n\n";
   out += fields_markdown();
   return out;
 }
