@@ -96,8 +96,8 @@ MUTATIONS = [
              "s_yc * fmadd(V(0.5), s_yc, s_yc - s)",
              "the capped law's energy below s_yc grows the wrong way (every kernel and observer reads it)"),
     Mutation("tile-observe-energy-is-force-stretch", "src/pdlee/pd/bond_tiles.cpp",
-             "half_bond_energy(Lanes(cvv), Lanes(w), g, Lanes(c.sr0[q]))",
-             "half_bond_energy(Lanes(cvv), Lanes(w), sf, Lanes(c.sr0[q]))",
+             "half_bond_energy(Lanes(cvv), Lanes(w), g, Lanes(c.st.sr0[q]))",
+             "half_bond_energy(Lanes(cvv), Lanes(w), sf, Lanes(c.st.sr0[q]))",
              "tiled observers: the bond energy booked from the force stretch instead of the law's energy"),
     # --- DEM ----------------------------------------------------------------------------------------
     Mutation("hertz-energy-4-15", "src/pdlee/dem/hertz_normal.hpp",

@@ -159,6 +159,15 @@ void build_bond_tiles(PdBody& b) {
 
 namespace {
 
+// The stencil columns of stencil_columns() (ns each): xi_x, xi_y, xi_z, |xi|, 1/|xi|, volume factor.
+struct StencilCols {
+  const double *sx, *sy, *sz, *sr0, *sinv, *sfac;
+  static StencilCols of(const std::vector<double>& soa, size_t ns) {
+    const double* p = soa.data();
+    return {p, p + ns, p + 2 * ns, p + 3 * ns, p + 4 * ns, p + 5 * ns};
+  }
+};
+
 // What a tile kernel reads: flat pointers, so that the compiler sees no aliasing through the body.
 struct TileCtx {
   const double *ux, *uy, *uz;
@@ -166,7 +175,7 @@ struct TileCtx {
   const int32_t* mat;
   int nm;
   const double *pcvv, *psc, *pys, *pc;  // nm x nm: c V^2, critical stretch, yield stretch, c
-  const double *sx, *sy, *sz, *sr0, *sinv, *sfac;
+  StencilCols st;
   const float* scale;
   const uint32_t* gj;
   const double* s0;  // LAMMPS rule: s0 of the previous step
@@ -267,9 +276,9 @@ inline EntryBonds entry_bonds(const Ctx& c, const TileEntry& en, __mmask8 m, __m
   const size_t q = en.q;
   const __m256i idx = en.gathered() ? _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.gj + kTile * en.j))
                                     : _mm256_setzero_si256();
-  return {idx, _mm512_add_pd(_mm512_set1_pd(c.sx[q]), _mm512_sub_pd(load_j(m, c.ux, en, idx), xi)),
-          _mm512_add_pd(_mm512_set1_pd(c.sy[q]), _mm512_sub_pd(load_j(m, c.uy, en, idx), yi)),
-          _mm512_add_pd(_mm512_set1_pd(c.sz[q]), _mm512_sub_pd(load_j(m, c.uz, en, idx), zi))};
+  return {idx, _mm512_add_pd(_mm512_set1_pd(c.st.sx[q]), _mm512_sub_pd(load_j(m, c.ux, en, idx), xi)),
+          _mm512_add_pd(_mm512_set1_pd(c.st.sy[q]), _mm512_sub_pd(load_j(m, c.uy, en, idx), yi)),
+          _mm512_add_pd(_mm512_set1_pd(c.st.sz[q]), _mm512_sub_pd(load_j(m, c.uz, en, idx), zi))};
 }
 // The material pair of an entry whose lanes all join the same two materials (TileEntry::kOnePair;
 // layers are slabs across the runs, so an entry's partners are mostly of one material).
@@ -306,7 +315,7 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
     const __m512d d2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
     const __m512d y = inv_sqrt(d2);
     const __m512d s =
-        _mm512_mul_pd(_mm512_sub_pd(_mm512_mul_pd(d2, y), _mm512_set1_pd(c.sr0[q])), _mm512_set1_pd(c.sinv[q]));
+        _mm512_mul_pd(_mm512_sub_pd(_mm512_mul_pd(d2, y), _mm512_set1_pd(c.st.sr0[q])), _mm512_set1_pd(c.st.sinv[q]));
     __m512d cvv = ccvv, sc = csc, ys = cys;
     size_t pair = p0;  // the material pair of every lane, when they share one
     const bool one_pair = Uniform || (en.flags & TileEntry::kOnePair);
@@ -322,7 +331,7 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
       sc = _mm512_set1_pd(c.psc[pair]);
       ys = _mm512_set1_pd(c.pys[pair]);
     }
-    const __m512d w = PerBond ? _mm512_cvtps_pd(_mm256_loadu_ps(c.scale + kTile * e)) : _mm512_set1_pd(c.sfac[q]);
+    const __m512d w = PerBond ? _mm512_cvtps_pd(_mm256_loadu_ps(c.scale + kTile * e)) : _mm512_set1_pd(c.st.sfac[q]);
     __mmask8 act = m, brk = 0;
     if constexpr (lammps) {
       // every intact bond acts this step; it breaks afterwards (LammpsBond::breaks)
@@ -394,13 +403,13 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
     for (size_t t = 0; t < L; ++t) {
       if (!((m >> t) & 1u)) continue;
       const size_t i = i0 + t, j = en.gathered() ? c.gj[kTile * en.j + t] : en.j + t;
-      const double dx = c.sx[q] + (c.ux[j] - c.ux[i]), dy = c.sy[q] + (c.uy[j] - c.uy[i]),
-                   dz = c.sz[q] + (c.uz[j] - c.uz[i]);  // Eq. 4
+      const double dx = c.st.sx[q] + (c.ux[j] - c.ux[i]), dy = c.st.sy[q] + (c.uy[j] - c.uy[i]),
+                   dz = c.st.sz[q] + (c.uz[j] - c.uz[i]);  // Eq. 4
       const double r = std::sqrt(length2(dx, dy, dz));
-      const double s = (r - c.sr0[q]) * c.sinv[q];
+      const double s = (r - c.st.sr0[q]) * c.st.sinv[q];
       sv[t] = s;
       const size_t p = size_t(c.mat[i]) * c.nm + c.mat[j];
-      const double w = PerBond ? static_cast<double>(c.scale[kTile * e + t]) : c.sfac[q];
+      const double w = PerBond ? static_cast<double>(c.scale[kTile * e + t]) : c.st.sfac[q];
       bool acts = true;
       if constexpr (lammps) {
         smin_i[t] = std::min(smin_i[t], s);
@@ -448,7 +457,7 @@ struct ObsCtx {
   const int32_t* mat;
   int nm;
   const double *pcvv, *pys;  // nm x nm: c V^2, yield stretch
-  const double *sx, *sy, *sz, *sr0, *sinv, *sfac;
+  StencilCols st;
   const float* scale;
   const uint32_t* gj;
   double* col[8];
@@ -494,7 +503,7 @@ void tile_observe(const BondTiles& T, const ObsCtx& c, size_t tile) {
       }
     }
     const __m512d y = _mm512_div_pd(_mm512_set1_pd(1.0), r);
-    const __m512d s = _mm512_mul_pd(_mm512_sub_pd(r, _mm512_set1_pd(c.sr0[q])), _mm512_set1_pd(c.sinv[q]));
+    const __m512d s = _mm512_mul_pd(_mm512_sub_pd(r, _mm512_set1_pd(c.st.sr0[q])), _mm512_set1_pd(c.st.sinv[q]));
     __m512d cvv = ccvv, ys = cys;
     if constexpr (!Uniform) {
       if (en.flags & TileEntry::kOnePair) {
@@ -507,7 +516,7 @@ void tile_observe(const BondTiles& T, const ObsCtx& c, size_t tile) {
         if constexpr (Law::uses_yield) ys = _mm512_mask_i32gather_pd(zero, m, pi, c.pys, 8);
       }
     }
-    const __m512d w = PerBond ? _mm512_cvtps_pd(_mm256_loadu_ps(c.scale + kTile * e)) : _mm512_set1_pd(c.sfac[q]);
+    const __m512d w = PerBond ? _mm512_cvtps_pd(_mm256_loadu_ps(c.scale + kTile * e)) : _mm512_set1_pd(c.st.sfac[q]);
     const Lanes sf = Law::force_stretch(Lanes(s), Lanes(ys)), g = Law::energy(Lanes(s), Lanes(ys));  // Eq. 6
     const __m512d fm = _mm512_maskz_mul_pd(m, bond_force_magnitude(Lanes(cvv), sf, Lanes(w)).v, y);  // Eq. 2, |f| / r
     const __m512d fx = _mm512_mul_pd(fm, dx), fy = _mm512_mul_pd(fm, dy), fz = _mm512_mul_pd(fm, dz);
@@ -517,7 +526,7 @@ void tile_observe(const BondTiles& T, const ObsCtx& c, size_t tile) {
                           _mm512_mul_pd(dx, fy),
                           _mm512_mul_pd(dy, fz),
                           _mm512_mul_pd(dx, fz),
-                          _mm512_maskz_mov_pd(m, half_bond_energy(Lanes(cvv), Lanes(w), g, Lanes(c.sr0[q])).v),
+                          _mm512_maskz_mov_pd(m, half_bond_energy(Lanes(cvv), Lanes(w), g, Lanes(c.st.sr0[q])).v),
                           load_j(m, c.vol, en, idx)};
     for (int k = 0; k < 7; ++k) {
       a[k] = _mm512_add_pd(a[k], t[k]);
@@ -575,12 +584,7 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact, ChunkWo
             tab.data() + np,
             tab.data() + 2 * np,
             tab.data() + 3 * np,
-            soa.data(),
-            soa.data() + ns,
-            soa.data() + 2 * ns,
-            soa.data() + 3 * ns,
-            soa.data() + 4 * ns,
-            soa.data() + 5 * ns,
+            StencilCols::of(soa, ns),
             b.tiles.scale.data(),
             b.tiles.gather_j.data(),
             b.s0.data(),
@@ -674,23 +678,10 @@ double observe_tiles(const PdBody& b, std::vector<double>& damage, std::vector<d
   }
 #if defined(__AVX512F__) && defined(__AVX512VL__)
   const std::vector<double> soa = stencil_columns(b);
-  ObsCtx c{b.u[0].data(),
-           b.u[1].data(),
-           b.u[2].data(),
-           b.volume.data(),
-           b.material32.data(),
-           static_cast<int>(nm),
-           tab.data(),
-           tab.data() + np,
-           soa.data(),
-           soa.data() + ns,
-           soa.data() + 2 * ns,
-           soa.data() + 3 * ns,
-           soa.data() + 4 * ns,
-           soa.data() + 5 * ns,
-           T.scale.data(),
-           T.gather_j.data(),
-           {col[0], col[1], col[2], col[3], col[4], col[5], col[6], col[7]}};
+  ObsCtx c{b.u[0].data(),   b.u[1].data(),       b.u[2].data(),
+           b.volume.data(), b.material32.data(), static_cast<int>(nm),
+           tab.data(),      tab.data() + np,     StencilCols::of(soa, ns),
+           T.scale.data(),  T.gather_j.data(),   {col[0], col[1], col[2], col[3], col[4], col[5], col[6], col[7]}};
   if (!pair_contact.empty()) {
     c.pck = tab.data() + 2 * np;
     c.sd0 = sd0.data();
