@@ -58,7 +58,7 @@ TEST(BondLaw, FailureRulesBreakPastTheThresholdOnly) {
   EXPECT_FALSE(LammpsBond::breaks(2e-3, 2.5e-3, 3e-3));
   EXPECT_DOUBLE_EQ(LammpsBond::released_stretch(1.3e-3, 1e-3), 1.3e-3);  // LAMMPS: at its stretch
   EXPECT_DOUBLE_EQ(LammpsBond::next_s0(5e-4, 0.25, -2e-3), 1e-3);
-  EXPECT_FALSE(ElasticBond::breaks_before_acting == LammpsBond::breaks_before_acting);
+  static_assert(ElasticBond::breaks_before_acting && !LammpsBond::breaks_before_acting);
   // 1/2 c s_b^2 |xi| V V w, half of it per end
   EXPECT_DOUBLE_EQ(half_released_energy(2.0, 3.0, 5.0, 0.5, 7.0), 0.25 * 2 * 9 * 5 * 0.5 * 7);
   EXPECT_DOUBLE_EQ(half_bond_energy(2.0, 0.5, 3.0, 5.0), 0.5 * 5 * 2 * 0.5 * 3);

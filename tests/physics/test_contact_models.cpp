@@ -65,11 +65,15 @@ TEST(ContactModels, RestitutionDampingIsBuiltFromTheRestitution) {
 }
 
 TEST(ContactModels, TsujiDampingIsLammps2021s) {
-  // alpha(e) of granular_formulas.md section 3 (1.0 -> 0.0003, 0.9 -> 0.0529, 0.5 -> 0.3407),
-  // eta_n = alpha sqrt(m* (4/3) E* a) with the secant stiffness, eta_t = eta_n
-  EXPECT_NEAR(TsujiLammps2021Damping::alpha_of(1.0), 0.0003, 5e-5);
-  EXPECT_NEAR(TsujiLammps2021Damping::alpha_of(0.9), 0.0529, 5e-5);
-  EXPECT_NEAR(TsujiLammps2021Damping::alpha_of(0.5), 0.3407, 5e-5);
+  // alpha(e) of granular_formulas.md section 3, the fit's coefficients summed by hand: at e = 1 their
+  // sum, 0.0003; at 0.9 and 0.5 the powers written out. eta_n = alpha sqrt(m* (4/3) E* a), eta_t = eta_n
+  const double c9[7] = {1.2728,          -4.2783 * 0.9,     11.087 * 0.81,    -22.348 * 0.729,
+                        27.467 * 0.6561, -18.022 * 0.59049, 4.8218 * 0.531441};
+  double a9 = 0;
+  for (double t : c9) a9 += t;
+  EXPECT_NEAR(TsujiLammps2021Damping::alpha_of(1.0) / 0.0003, 1.0, 1e-9);
+  EXPECT_NEAR(TsujiLammps2021Damping::alpha_of(0.9) / a9, 1.0, 1e-12);
+  EXPECT_NEAR(TsujiLammps2021Damping::alpha_of(0.5) / 0.340740625, 1.0, 1e-12);
   ContactSpec c;
   c.restitution = 0.5;
   const auto d = TsujiLammps2021Damping::from(c);

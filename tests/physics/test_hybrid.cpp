@@ -460,7 +460,7 @@ TEST(Hybrid, GrainOnAFreeParticleReboundsWithTheInputRestitution) {
     EXPECT_NEAR(vrel / (5 * e), 1.0, 0.01) << "e = " << e;
     EXPECT_NEAR(ms * s.v.z + mp * b.v[2][0], ms * -5, 1e-12 * ms * 5) << "e = " << e;
     if (e == 1) {
-      EXPECT_LT(worst, 3e-3 * k_rel);
+      EXPECT_LT(worst, 1.5e-3 * k_rel);
     } else {
       EXPECT_NEAR(sim.sphere_contact().dissipated() / (k_rel * (1 - e * e)), 1.0, 0.01) << "e = " << e;
     }

@@ -47,9 +47,9 @@ std::vector<FieldInfo> make_table() {
 
 }  // namespace
 
-FieldSource make_field_source(const Simulation& sim, const Fields& fields) {
+FieldSource make_field_source(const Simulation& sim, const Fields& fields, bool with_contact_force) {
   FieldSource s{sim, fields, {}};
-  if (!sim.system().spheres.empty()) {
+  if (with_contact_force && !sim.system().spheres.empty()) {
     s.contact_force.assign(3 * sim.body().n, 0.0);
     for (const auto& [i, fi] : sim.sphere_contact().particle_forces())
       for (int c = 0; c < 3; ++c) s.contact_force[3 * i + c] += fi[c];

@@ -20,7 +20,8 @@ struct FieldSource {
   const Fields& fields;
   std::vector<double> contact_force;
 };
-FieldSource make_field_source(const Simulation& sim, const Fields& fields);
+// with_contact_force: sum the spheres' force per particle (only for the fields that read it)
+FieldSource make_field_source(const Simulation& sim, const Fields& fields, bool with_contact_force);
 
 struct FieldInfo {
   std::string_view name;         // the scenario's choice and the VTU array's name

@@ -12,13 +12,6 @@ void compute_fields(const Simulation& sim, Fields& f) {
   const BondedContact bonded = sim.contact().bonded();
   f.bond_energy = observe_bonds(b, sim.scenario().pd.compression, f.damage, f.stress6, f.von_mises,
                                 sim.contact().bonded_by_kernel() ? &bonded : nullptr, &f.bonded_contact_energy);
-  f.displacement_magnitude.resize(b.n);
-  f.force_magnitude.resize(b.n);
-#pragma omp parallel for schedule(static)
-  for (size_t i = 0; i < b.n; ++i) {
-    f.displacement_magnitude[i] = std::sqrt(b.u[0][i] * b.u[0][i] + b.u[1][i] * b.u[1][i] + b.u[2][i] * b.u[2][i]);
-    f.force_magnitude[i] = std::sqrt(b.f[0][i] * b.f[0][i] + b.f[1][i] * b.f[1][i] + b.f[2][i] * b.f[2][i]);
-  }
 }
 
 BodyGroups body_groups(const PdBody& b) {
@@ -64,7 +57,7 @@ std::vector<size_t> particles_per_material(const PdBody& b) {
 }
 
 BrokenBonds count_broken_bonds(const PdBody& b, const BodyGroups& g) {
-  // The bond codes in blocks, counted by one vector loop like broken_bond_count; only a block that
+  // The bond codes in blocks, counted by one vector loop; only a block that
   // holds a broken bond (rare but in a fragmented body) finds its particles and their materials.
   constexpr size_t kBlock = 256;
   BrokenBonds r;
@@ -80,6 +73,7 @@ BrokenBonds count_broken_bonds(const PdBody& b, const BodyGroups& g) {
     for (size_t k0 = 0; k0 < nb; k0 += kBlock) {
       const size_t k1 = std::min(nb, k0 + kBlock);
       uint32_t c = 0;
+      static_assert(kBondBroken == 0x8000, "the broken bit is the top bit");
       for (size_t k = k0; k < k1; ++k) c += code[k] >> 15;  // the kBondBroken bit
       total += c;
       if (c == 0 || ni == 0 || b.mixed_family.empty()) continue;
@@ -114,6 +108,7 @@ std::vector<double> layer_mean_damage(const PdBody& b, const BodyGroups& g, cons
 Sample take_sample(const Simulation& sim, double threshold, const Fields& f, const BodyGroups& g) {
   const PdBody& b = sim.body();
   Sample s;
+  double max_f2 = 0;  // the largest |f_i|^2
   s.time = sim.system().time;
   s.step = sim.system().step;
   s.dt = sim.time_step().dt;
@@ -129,10 +124,15 @@ Sample take_sample(const Simulation& sim, double threshold, const Fields& f, con
       ++s.removed_particles;
       s.mass_removed += b.mass[i];
     }
-    s.max_force = std::max(s.max_force, f.force_magnitude[i]);
+    max_f2 = std::max(max_f2, b.f[0][i] * b.f[0][i] + b.f[1][i] * b.f[1][i] + b.f[2][i] * b.f[2][i]);
     s.max_von_mises = std::max(s.max_von_mises, f.von_mises[i]);
   }
-  s.mean_displacement = deterministic_sum(b.n, [&](size_t i) { return f.displacement_magnitude[i]; }) / double(b.n);
+  s.max_force = std::sqrt(max_f2);  // (sqrt is monotone: the largest |f_i|)
+  s.mean_displacement =
+      deterministic_sum(
+          b.n,
+          [&](size_t i) { return std::sqrt(b.u[0][i] * b.u[0][i] + b.u[1][i] * b.u[1][i] + b.u[2][i] * b.u[2][i]); }) /
+      double(b.n);
   s.layer_damage = layer_mean_damage(b, g, f.damage);
   for (const auto& fi : sim.indenter_forces()) s.indenter_force += fi;
   return s;

@@ -10,7 +10,7 @@ namespace pdlee {
 
 struct Fields {
   // stress6: component c of particle i at c n + i
-  std::vector<double> damage, stress6, von_mises, displacement_magnitude, force_magnitude;
+  std::vector<double> damage, stress6, von_mises;
   double bond_energy = 0;            // summed by observe_bonds on the way
   double bonded_contact_energy = 0;  // the crushed bonded pairs' repulsion (observe_bonds; NaN: not summed)
 };

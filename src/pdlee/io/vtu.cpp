@@ -140,7 +140,8 @@ void write_piece(const std::string& path, const Piece& p) {
 void write_vtu(const std::string& path, const Simulation& sim, const Fields& f) {
   const PdBody& b = sim.body();
   const auto& want = sim.scenario().output.fields;
-  const FieldSource src = make_field_source(sim, f);
+  const FieldSource src =
+      make_field_source(sim, f, std::find(want.begin(), want.end(), std::string("contact_force")) != want.end());
   const bool spheres = !sim.system().spheres.empty();
   Piece p;
   p.n = b.n;

@@ -328,13 +328,6 @@ void compute_damage(const PdBody& b, std::vector<double>& damage) {
   for (size_t i = 0; i < b.n; ++i) damage[i] = particle_damage(b, i);
 }
 
-uint64_t broken_bond_count(const PdBody& b) {
-  uint64_t c = 0;
-#pragma omp parallel for reduction(+ : c)
-  for (size_t k = 0; k < b.bond_code.size(); ++k) c += (b.bond_code[k] & kBondBroken) ? 1 : 0;
-  return c;
-}
-
 namespace {
 
 template <class Law>

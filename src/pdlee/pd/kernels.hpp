@@ -83,7 +83,6 @@ inline double von_mises(const double* q) {
 
 // Eq. 7 (with V_j weights): 0 intact, 1 isolated.
 void compute_damage(const PdBody& b, std::vector<double>& damage);
-uint64_t broken_bond_count(const PdBody& b);
 
 // One pass over the bonds for the observers: damage (Eq. 7), virial stress
 // sigma_i = 1/(2 V_i) sum_j (x_j - x_i) (x) f_ij (6 components: xx yy zz xy yz xz, component c of

@@ -755,12 +755,6 @@ void read_target(MapReader t, Scenario& sc) {
   t.finish();
 }
 
-template <class E>
-E pick(const std::string& v, std::initializer_list<std::pair<const char*, E>> m) {
-  for (auto& [k, e] : m)
-    if (v == k) return e;
-  throw std::logic_error("enum value not mapped: " + v);
-}
 // (the value was checked against the same table's names by the schema)
 template <class E, size_t N>
 E pick(const std::string& v, const Choice<E> (&choices)[N]) {

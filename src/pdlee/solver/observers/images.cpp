@@ -23,7 +23,10 @@ void write_images(const Simulation& sim, const Fields& f, const std::string& dir
                   Due&& due) {
   const auto& sc = sim.scenario();
   const PdBody& b = sim.body();
-  const FieldSource src = make_field_source(sim, f);
+  // (due() marks a picture drawn: it is called once per picture, below)
+  const bool contact = std::any_of(sc.output.images.begin(), sc.output.images.end(),
+                                   [](const ImageSpec& im) { return im.field == "contact_force"; });
+  const FieldSource src = make_field_source(sim, f, contact);
   for (const auto& im : sc.output.images) {
     if (!due(im)) continue;
     const FieldInfo& field = *find_field(im.field);  // (the loader checked the name)
