@@ -178,3 +178,76 @@ TEST(Energy, FreeVibrationConservesEnergy) {
   std::printf("max relative energy deviation over 10,000 steps: %.3g\n", worst);
   EXPECT_LT(worst, 1e-3);
 }
+
+namespace {
+
+// The largest |v_z| of the slabs within [lo, hi] (m).
+double peak_speed(const PdBody& b, double lo, double hi) {
+  auto v = slab_velocity(b);
+  double best = 0;
+  for (size_t k = 0; k < v.size(); ++k) {
+    const double z = b.origin.z + k * b.spacing;
+    if (z >= lo && z <= hi) best = std::max(best, std::abs(v[k]));
+  }
+  return best;
+}
+
+// A one-way pulse (width w) runs down a glass/epoxy bar towards the free end z = 0; returns the
+// reflected pulse's peak speed over the incident one's, and the worst energy balance error.
+std::pair<double, double> reflection_off_the_end(const std::string& boundary) {
+  // 2 mm lattice, a pulse ten spacings wide (little dispersion); the bar runs on far enough that
+  // what moves +z is not back in the window when the reflection from z = 0 is measured.
+  const double L = 0.8, w = 0.02, z0 = 0.3;
+  auto yaml = fmt::format(R"({}
+target:
+  shape: {{type: box, min: [0, 0, 0], max: [14 mm, 14 mm, {}]}}
+  spacing: 2 mm
+  material: glass_epoxy
+  periodic: [x, y]
+{}
+time: {{end: 1 ms}}
+)",
+                          test::kLaminateMaterials, L, boundary);
+  Scenario sc = test::scenario(yaml);
+  Simulation sim(sc);
+  PdBody& b = sim.body();
+  const double c = 3603, A = 1e-7;  // the lattice P-wave speed (test above)
+  for (size_t i = 0; i < b.n; ++i) {
+    const double x = (b.X[2][i] - z0) / w, f = std::exp(-x * x);
+    b.u[2][i] = A * f;
+    b.v[2][i] = c * A * (-2 * x / w) * f;
+  }
+  sim.refresh_forces();
+  const double incident = peak_speed(b, z0 - 4 * w, z0 + 4 * w);
+  const double e0 = sim.energies().total();
+  double worst = 0;
+  // back at z0 after 2 z0 / c: the reflection, if any, is then within z0 +- z0 / 2
+  while (sim.system().time < 2 * z0 / c) {
+    sim.step();
+    if (sim.system().step % 100 == 0) {  // (a bond pass each)
+      worst = std::max(worst, std::abs(sim.energies().total() / e0 - 1));
+    }
+  }
+  const double reflected = peak_speed(b, 0.5 * z0, 1.5 * z0);
+  std::printf("%s: reflected/incident %.4f, energy balance %.2g, absorbed %.3g of %.3g J\n",
+              boundary.empty() ? "free end" : "absorbing end", reflected / incident, worst, sim.energies().absorbed,
+              e0);
+  return {reflected / incident, worst};
+}
+
+}  // namespace
+
+TEST(Waves, AbsorbingLayerTakesUpAPulseInsteadOfReflectingIt) {
+  // A free end returns the whole pulse; a sponge six pulse widths deep with the default damping
+  // returns 6% of it (exp(-12 / 3) = 1.8% crosses the layer twice, the rest is reflected by the
+  // layer's gradient), and the energy it takes out is booked (to 3e-3: the damping is split
+  // from the Verlet step, so the booking is exact for the kinetic energy but the step's own
+  // energy error grows by O((omega dt)^2) of what is absorbed).
+  const auto [free_end, free_balance] = reflection_off_the_end("");
+  EXPECT_GT(free_end, 0.9);
+  EXPECT_LT(free_balance, 3e-3);
+  const auto [sponge, balance] = reflection_off_the_end(
+      "  boundary:\n    - {type: absorbing, point: [0, 0, 0], normal: [0, 0, 1], thickness: 120 mm}");
+  EXPECT_LT(sponge, 0.08);
+  EXPECT_LT(balance, 3e-3);
+}

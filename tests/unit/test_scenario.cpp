@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "pdlee/scenario/scenario.hpp"
@@ -357,4 +359,139 @@ TEST(ScenarioErrors, GeometryErrorsHaveALine) {
   // Periodic with enough cells is fine.
   EXPECT_NO_THROW((void)load(replace(replace(kSingle, "max: [6 mm, 6 mm, 6 mm]", "max: [7 mm, 6 mm, 6 mm]"),
                                      "  material: steel", "  material: steel\n  periodic: [x]")));
+}
+
+// --- include: parameter sets merged under a scenario ----------------------------------------------
+namespace {
+
+struct IncludeDir {
+  std::filesystem::path dir;
+  IncludeDir() {
+    dir = std::filesystem::temp_directory_path() /
+          ("pdlee_include_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
+           ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir / "sets");
+  }
+  ~IncludeDir() { std::filesystem::remove_all(dir); }
+  std::string write(const std::string& name, const std::string& text) const {
+    std::ofstream(dir / name) << text;
+    return (dir / name).string();
+  }
+};
+
+// A parameter set: two materials, an interface and pd options; line 3 is gelcoat's density.
+const char* kSet = R"(# a parameter set
+materials:
+  gelcoat: {density: 1400 kg/m^3, youngs_modulus: 7 GPa, poisson_ratio: 0.33, critical_stretch: 5e-4, alpha: 0.25}
+  csm: {density: 1100 kg/m^3, youngs_modulus: 3.5 GPa, poisson_ratio: 0.33, critical_stretch: 6e-4}
+pd: {failure: lammps, compression: elastic, contact_distance: 0.8}
+)";
+
+const char* kUsesSet = R"(include: sets/replication.yaml
+materials:
+  csm: {critical_stretch: 7e-4}
+  sand: {density: 2650 kg/m^3, youngs_modulus: 90 GPa, poisson_ratio: 0.2}
+target:
+  shape: {type: box, min: [0, 0, 0], max: [4 mm, 4 mm, 4 mm]}
+  spacing: 1 mm
+  layers:
+    - {name: skin, material: gelcoat, thickness: 2 mm}
+    - {name: core, material: csm, thickness: 2 mm}
+pd: {contact_distance: 0.7}
+time: {end: 1 us}
+)";
+
+}  // namespace
+
+TEST(Include, MergesUnderTheScenarioWhichWins) {
+  IncludeDir d;
+  d.write("sets/replication.yaml", kSet);
+  const Scenario sc = load_scenario(d.write("case.yaml", kUsesSet));
+  ASSERT_EQ(sc.materials.size(), 3u);
+  EXPECT_EQ(sc.materials[0].name, "gelcoat");  // the included file's keys come first
+  EXPECT_EQ(sc.materials[2].name, "sand");
+  EXPECT_DOUBLE_EQ(*sc.materials[0].critical_stretch, 5e-4);
+  EXPECT_DOUBLE_EQ(*sc.materials[1].critical_stretch, 7e-4);  // the scenario's value wins ...
+  EXPECT_DOUBLE_EQ(sc.materials[1].density, 1100);            // ... and the rest of the map stays
+  EXPECT_EQ(sc.pd.failure, Failure::Lammps);
+  EXPECT_EQ(sc.pd.compression, Compression::Elastic);
+  EXPECT_DOUBLE_EQ(sc.pd.contact_distance, 0.7);
+  ASSERT_EQ(sc.included_files.size(), 1u);
+  EXPECT_NE(sc.included_files[0].find("sets/replication.yaml"), std::string::npos);
+  // resolved.yaml stands alone: it runs again without the include and gives the same scenario
+  EXPECT_EQ(sc.resolved_yaml.find("include"), std::string::npos);
+  const Scenario again = load_scenario_text(sc.resolved_yaml, "resolved.yaml");
+  EXPECT_EQ(again.resolved_yaml, sc.resolved_yaml);
+}
+
+TEST(Include, SetIncludeReplacesTheFileAndSetStillWins) {
+  IncludeDir d;
+  d.write("sets/replication.yaml", kSet);
+  const std::string other =
+      d.write("sets/other.yaml", replace(kSet, "critical_stretch: 5e-4", "critical_stretch: 9e-4"));
+  const std::string path = d.write("case.yaml", kUsesSet);
+  const Scenario sc = load_scenario(path, {{"include", other}, {"materials.gelcoat.alpha", "0.1"}});
+  EXPECT_DOUBLE_EQ(*sc.materials[0].critical_stretch, 9e-4);
+  EXPECT_DOUBLE_EQ(sc.materials[0].alpha, 0.1);
+}
+
+TEST(Include, NestedAndLaterFilesWin) {
+  IncludeDir d;
+  d.write("sets/base.yaml", kSet);
+  d.write("sets/replication.yaml", "include: base.yaml\npd: {contact_distance: 0.6}\n");
+  d.write("sets/tweak.yaml", "materials:\n  gelcoat: {alpha: 0.5}\n");
+  const std::string text =
+      replace(kUsesSet, "include: sets/replication.yaml", "include: [sets/replication.yaml, sets/tweak.yaml]");
+  const Scenario sc = load_scenario(d.write("case.yaml", replace(text, "pd: {contact_distance: 0.7}\n", "")));
+  EXPECT_DOUBLE_EQ(sc.pd.contact_distance, 0.6);  // base.yaml is found next to replication.yaml
+  EXPECT_EQ(sc.pd.failure, Failure::Lammps);
+  EXPECT_DOUBLE_EQ(sc.materials[0].alpha, 0.5);
+  EXPECT_EQ(sc.included_files.size(), 3u);
+}
+
+TEST(Include, ErrorsNameTheFileTheValueCameFrom) {
+  IncludeDir d;
+  d.write("sets/replication.yaml", replace(kSet, "density: 1400 kg/m^3", "density: -1400 kg/m^3"));
+  const std::string path = d.write("case.yaml", kUsesSet);
+  try {
+    (void)load_scenario(path);
+    ADD_FAILURE() << "negative density in the included file was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(e.where().file.find("sets/replication.yaml"), std::string::npos) << e.what();
+    EXPECT_EQ(e.where().line, 3) << e.what();
+    EXPECT_EQ(e.key(), "materials.gelcoat.density");
+  }
+  // a value the scenario gives is still located in the scenario
+  d.write("sets/replication.yaml", kSet);
+  try {
+    (void)load_scenario(d.write("case.yaml", replace(kUsesSet, "critical_stretch: 7e-4", "critical_stretch: -7e-4")));
+    ADD_FAILURE() << "negative critical stretch was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(e.where().file.find("case.yaml"), std::string::npos) << e.what();
+    EXPECT_EQ(e.where().line, 3) << e.what();
+  }
+}
+
+TEST(Include, MissingCyclicAndDuplicateAreRefused) {
+  IncludeDir d;
+  const std::string path = d.write("case.yaml", kUsesSet);
+  auto error_of = [&](const std::string& p) -> std::string {
+    try {
+      (void)load_scenario(p);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  const std::string missing = error_of(path);
+  EXPECT_NE(missing.find("case.yaml:1:"), std::string::npos) << missing;
+  EXPECT_NE(missing.find("cannot open the included file"), std::string::npos) << missing;
+  d.write("sets/replication.yaml", "include: ../case.yaml\n");
+  EXPECT_NE(error_of(path).find("includes itself"), std::string::npos) << error_of(path);
+  d.write("sets/replication.yaml", std::string(kSet) + "pd: {failure: critical_stretch}\n");
+  const std::string dup = error_of(path);
+  EXPECT_NE(dup.find("replication.yaml:6:"), std::string::npos) << dup;
+  EXPECT_NE(dup.find("given twice"), std::string::npos) << dup;
+  d.write("sets/replication.yaml", "- a list\n");
+  EXPECT_NE(error_of(path).find("must be a map"), std::string::npos) << error_of(path);
 }

@@ -69,7 +69,10 @@ void build_bond_tiles(PdBody& b);
 struct Energies {
   double kinetic = 0, bond = 0, contact = 0, released = 0, plastic = 0, indenter = 0;
   double dissipated = 0;  // damping and friction of DEM contacts
-  [[nodiscard]] double total() const { return kinetic + bond + contact + released + plastic + indenter + dissipated; }
+  double absorbed = 0;    // taken out by absorbing boundaries
+  [[nodiscard]] double total() const {
+    return kinetic + bond + contact + released + plastic + indenter + dissipated + absorbed;
+  }
 };
 double kinetic_energy(const PdBody& b);
 double bond_energy(const PdBody& b, Compression law);

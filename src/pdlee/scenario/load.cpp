@@ -148,13 +148,34 @@ class MapReader {
   std::set<std::string> used_;
 };
 
+// True when n is tree or one of its descendants (the same node, not an equal one).
+bool holds(const YAML::Node& tree, const YAML::Node& n) {
+  if (tree.is(n)) return true;
+  if (tree.IsMap()) {
+    for (auto it = tree.begin(); it != tree.end(); ++it)
+      if (holds(it->first, n) || holds(it->second, n)) return true;
+  } else if (tree.IsSequence()) {
+    for (const auto& c : tree)
+      if (holds(c, n)) return true;
+  }
+  return false;
+}
+
 class Loader {
  public:
   std::string file;
   std::map<std::string, std::string> overridden;  // concrete key path -> the path as given to --set
+  // The trees read from included files: their nodes' marks are lines of those files.
+  std::vector<std::pair<YAML::Node, std::string>> included;
+  [[nodiscard]] std::string file_of(const YAML::Node& n) const {
+    if (n)
+      for (const auto& [tree, f] : included)
+        if (holds(tree, n)) return f;
+    return file;
+  }
   SourceLocation loc(const YAML::Node& n, const std::string& path) const {
     SourceLocation s;
-    s.file = file;
+    s.file = file_of(n);
     if (auto it = overridden.find(path); it != overridden.end()) {
       s.origin = "--set " + it->second;
       return s;
@@ -719,9 +740,23 @@ void read_target(MapReader t, Scenario& sc) {
   for (auto& b : t.list("boundary")) {
     BoundarySpec bs;
     auto bt = b.enumeration("type");
-    bs.type = bt == "clamped" ? BoundarySpec::Type::Clamped : BoundarySpec::Type::Velocity;
-    bs.region = read_region(b.map("region"), sc);
+    bs.type = bt == "clamped"    ? BoundarySpec::Type::Clamped
+              : bt == "velocity" ? BoundarySpec::Type::Velocity
+                                 : BoundarySpec::Type::Absorbing;
+    if (bs.type != BoundarySpec::Type::Absorbing || b.has("region"))  // a sponge: the whole face by default
+      bs.region = read_region(b.map("region"), sc);
     if (bs.type == BoundarySpec::Type::Velocity) bs.velocity = b.vec3("velocity");
+    if (bs.type == BoundarySpec::Type::Absorbing) {
+      bs.point = b.vec3("point");
+      bs.normal = b.vec3("normal");
+      if (norm(bs.normal) == 0) b.fail("normal", "the normal must not be zero");
+      bs.normal = normalized(bs.normal);
+      bs.thickness = b.quantity("thickness");
+      bs.damping = b.number("damping");
+    } else {
+      for (const char* k : {"point", "normal", "thickness"})
+        if (b.has(k)) b.fail(k, "only an absorbing boundary has a face (point, normal, thickness)");
+    }
     {
       auto comps = b.string_list("components");
       if (comps.empty()) b.fail("components", "name at least one of x, y, z");
@@ -890,6 +925,102 @@ void apply_override(YAML::Node root, const Override& o, Loader& l) {
   l.overridden[concrete] = o.path;
 }
 
+// --- include: files merged under the scenario ------------------------------------------------
+
+// Duplicate keys are reported per file, before merging could hide one of them.
+void check_unique_keys(const YAML::Node& n, const Loader& l, const std::string& path) {
+  if (n.IsSequence()) {
+    for (size_t i = 0; i < n.size(); ++i) check_unique_keys(n[i], l, fmt::format("{}[{}]", path, i));
+    return;
+  }
+  if (!n.IsMap()) return;
+  std::map<std::string, int> seen;
+  for (auto it = n.begin(); it != n.end(); ++it) {
+    if (!it->first.IsScalar()) continue;  // check_keys reports non-scalar keys
+    const std::string k = it->first.Scalar(), kp = path.empty() ? k : path + "." + k;
+    if (auto [prev, fresh] = seen.emplace(k, it->first.Mark().line + 1); !fresh)
+      throw InputError(l.loc(it->first, kp), kp,
+                       fmt::format("given twice (first at line {}); YAML would silently keep only one", prev->second));
+    check_unique_keys(it->second, l, kp);
+  }
+}
+
+// base's keys first, in its order, then top's own; where both have a key, top's value wins, and two
+// maps are merged key by key. Lists and single values are replaced whole. The nodes are shared, not
+// copied, so every value keeps the line of the file it came from.
+YAML::Node merge_under(const YAML::Node& base, const YAML::Node& top) {
+  YAML::Node out(YAML::NodeType::Map);
+  std::set<std::string> taken;
+  for (auto b = base.begin(); b != base.end(); ++b) {
+    const std::string k = b->first.Scalar();
+    auto t = std::find_if(top.begin(), top.end(), [&](const auto& kv) { return kv.first.Scalar() == k; });
+    if (t == top.end()) {
+      out.force_insert(b->first, b->second);
+      continue;
+    }
+    taken.insert(k);
+    out.force_insert(t->first, b->second.IsMap() && t->second.IsMap() ? merge_under(b->second, t->second) : t->second);
+  }
+  for (auto t = top.begin(); t != top.end(); ++t)
+    if (!taken.count(t->first.Scalar())) out.force_insert(t->first, t->second);
+  return out;
+}
+
+YAML::Node read_yaml_file(const std::string& path, const SourceLocation& from) {
+  std::error_code ec;
+  std::ifstream in(path);
+  if (std::filesystem::is_directory(path, ec) || !in)
+    throw InputError(from, "include", fmt::format("cannot open the included file '{}'", path));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  try {
+    return YAML::Load(ss.str());
+  } catch (const YAML::ParserException& e) {
+    throw InputError(SourceLocation{path, e.mark.line + 1, e.mark.column + 1, ""}, "",
+                     fmt::format("YAML syntax: {}", e.msg));
+  }
+}
+
+// Replaces root's `include` by the files it names, merged under root (root's own keys win; of two
+// included files the later wins). Paths are relative to the including file; includes may nest.
+YAML::Node expand_includes(YAML::Node root, const std::string& file, Loader& l, std::vector<std::string>& chain,
+                           std::vector<std::string>& files) {
+  check_unique_keys(root, l, "");
+  const YAML::Node inc = root["include"];
+  if (!inc) return root;
+  const SourceLocation where = l.loc(inc, "include");
+  std::vector<std::string> names;
+  if (inc.IsScalar())
+    names.push_back(inc.Scalar());
+  else if (inc.IsSequence())
+    for (const auto& n : inc) {
+      if (!n.IsScalar()) throw InputError(where, "include", "expected a file name or a list of file names");
+      names.push_back(n.Scalar());
+    }
+  else
+    throw InputError(where, "include", "expected a file name or a list of file names");
+  root.remove("include");
+  YAML::Node base(YAML::NodeType::Map);
+  for (const auto& name : names) {
+    namespace fs = std::filesystem;
+    const fs::path p = fs::path(name).is_absolute() ? fs::path(name) : fs::path(file).parent_path() / name;
+    const std::string path = p.lexically_normal().string();
+    if (std::find(chain.begin(), chain.end(), path) != chain.end())
+      throw InputError(where, "include",
+                       fmt::format("'{}' includes itself (through {})", path, fmt::join(chain, " -> ")));
+    if (chain.size() >= 8) throw InputError(where, "include", "includes nest more than 8 deep");
+    YAML::Node child = read_yaml_file(path, where);
+    if (!child.IsMap()) throw InputError(SourceLocation{path}, "", "an included file must be a map of keys");
+    l.included.emplace_back(child, path);
+    chain.push_back(path);
+    child = expand_includes(child, path, l, chain, files);
+    chain.pop_back();
+    files.push_back(path);
+    base = merge_under(base, child);
+  }
+  return merge_under(base, root);
+}
+
 }  // namespace
 
 Override parse_override(const std::string& arg) {
@@ -912,6 +1043,7 @@ static Scenario load_text(const std::string& text, const std::string& display_na
                           const std::vector<Override>& overrides) {
   Loader l;
   l.file = display_name;
+  Scenario sc;
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -924,9 +1056,35 @@ static Scenario load_text(const std::string& text, const std::string& display_na
                      "the file is empty (no keys; a scenario needs at least materials, target and time)");
   if (!root.IsMap())
     throw InputError(l.loc(root, ""), "", "a scenario must be a map of keys (materials, target, time, ...)");
-  for (const auto& o : overrides) apply_override(root, o, l);
+  // `--set include=FILE` replaces the scenario's include; its paths are relative to the working folder.
+  std::vector<Override> rest;
+  for (const auto& o : overrides) {
+    if (o.path != "include") {
+      rest.push_back(o);
+      continue;
+    }
+    YAML::Node v;
+    try {
+      v = YAML::Load(o.value);
+    } catch (const YAML::Exception& e) {
+      throw InputError(SourceLocation{display_name, 0, 0, "--set include"}, "include",
+                       fmt::format("cannot read value '{}': {}", o.value, e.msg));
+    }
+    YAML::Node abs = v.IsSequence() ? YAML::Node(YAML::NodeType::Sequence) : YAML::Node();
+    auto absolute = [](const YAML::Node& n) {
+      return n.IsScalar() ? YAML::Node(std::filesystem::absolute(n.Scalar()).lexically_normal().string()) : n;
+    };
+    if (v.IsSequence())
+      for (const auto& n : v) abs.push_back(absolute(n));
+    else
+      abs = absolute(v);
+    root["include"] = abs;
+    l.overridden["include"] = "include";
+  }
+  std::vector<std::string> chain{std::filesystem::path(display_name).lexically_normal().string()};
+  root = expand_includes(root, display_name, l, chain, sc.included_files);
+  for (const auto& o : rest) apply_override(root, o, l);
 
-  Scenario sc;
   sc.source_file = display_name;
   YAML::Node out(YAML::NodeType::Map);
   MapReader top(l, root, "", "", out);

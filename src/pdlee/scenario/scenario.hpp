@@ -49,10 +49,14 @@ struct LayerSpec {
 };
 
 struct BoundarySpec {
-  enum class Type { Clamped, Velocity } type = Type::Clamped;
+  enum class Type { Clamped, Velocity, Absorbing } type = Type::Clamped;
   RegionSpec region;
   Vec3 velocity;
   std::array<bool, 3> components{true, true, true};  // which components are prescribed
+  // absorbing: a sponge along a cut face (point, inward normal): within `thickness` of the face the
+  // velocity decays at the rate c = damping * c_p / thickness * (1 - d / thickness)^2, c_p = sqrt(E / rho)
+  Vec3 point, normal{0, 0, 1};
+  double thickness = 0, damping = 12;  // exp(-12 / 3) = 1.8% comes back
 };
 
 struct InitialVelocitySpec {
@@ -230,7 +234,8 @@ struct Scenario {
   TimeSpec time;
   OutputSpec output;
   double damage_threshold = 0.8;
-  std::string resolved_yaml;  // the input with all defaults filled (SI), without derived values
+  std::string resolved_yaml;                // the input with all defaults filled (SI), without derived values
+  std::vector<std::string> included_files;  // the files `include` merged in, innermost first
 
   [[nodiscard]] int material_index(const std::string& name) const;
 };

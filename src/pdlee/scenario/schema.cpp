@@ -79,6 +79,10 @@ std::vector<KeySpec> build() {
   std::vector<KeySpec> s;
   s.push_back(key("name", KT::String, "Scenario name; names the results folder (default: file name)"));
   s.push_back(key("description", KT::String, "Free text, echoed into the summary"));
+  s.push_back(key("include", KT::StringList,
+                  "Files merged under this one (e.g. a parameter set): their keys first, this file's keys win, "
+                  "maps merge key by key, lists are replaced whole; paths relative to this file "
+                  "(to --set include=FILE: to the working folder)"));
   s.push_back(key("derived", KT::Map, "Written by pdlee into resolved.yaml (derived values); ignored on input"));
 
   s.push_back(key("materials", KT::Map, "Materials by name"));
@@ -168,10 +172,22 @@ std::vector<KeySpec> build() {
   s.push_back(req(v3("target.precracks[].max", dim::length,
                      "Upper corner of the crack rectangle (the normal component is ignored)")));
   s.push_back(key("target.boundary", KT::List, "Boundary conditions"));
-  s.push_back(req(
-      e("target.boundary[].type", {"clamped", "velocity"}, "", "clamped: u = v = 0; velocity: prescribed velocity")));
+  s.push_back(
+      req(e("target.boundary[].type", {"clamped", "velocity", "absorbing"}, "",
+            "clamped: u = v = 0; velocity: prescribed velocity; absorbing: a damping layer (sponge) along a cut face, "
+            "so that waves leave the section instead of reflecting (docs/blade-model.md)")));
   add_region(s, "target.boundary[].region");
   s.push_back(v3("target.boundary[].velocity", dim::velocity, "velocity: the prescribed velocity"));
+  s.push_back(v3("target.boundary[].point", dim::length, "absorbing: a point of the cut face"));
+  s.push_back(v3("target.boundary[].normal", dim::none, "absorbing: the face's normal, pointing into the body"));
+  s.push_back(
+      positive(q("target.boundary[].thickness", dim::length, "", "absorbing: depth of the layer from the face")));
+  s.push_back(def(range(key("target.boundary[].damping", KT::Number,
+                            "absorbing: peak damping rate D at the face in units of c_p / thickness (c_p = "
+                            "sqrt(E / rho) of the particle's material); the rate falls as (1 - d / thickness)^2, so a "
+                            "wave that crosses the layer and comes back keeps exp(-D / 3) of its amplitude"),
+                        0.0, 1e3, true),
+                  "12"));
   s.push_back(def(key("target.boundary[].components", KT::StringList,
                       "Components the condition prescribes (the others move freely), e.g. [y]"),
                   "[x, y, z]"));

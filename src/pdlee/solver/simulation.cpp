@@ -115,8 +115,29 @@ void Simulation::apply_initial_conditions() {
   }
   // Boundary conditions: later entries win where regions overlap.
   std::vector<int> owner(b.n, -1);
-  for (size_t k = 0; k < sc_.target.boundary.size(); ++k)
-    for (uint32_t i : select_region(sc_.target.boundary[k].region, b, sc_)) owner[i] = static_cast<int>(k);
+  std::vector<double> rate(b.n, 0.0);
+  for (size_t k = 0; k < sc_.target.boundary.size(); ++k) {
+    const auto& bc = sc_.target.boundary[k];
+    if (bc.type == BoundarySpec::Type::Absorbing) {
+      // A sponge: the rate grows quadratically towards the face, so that the layer's impedance
+      // changes smoothly and a wave entering it is damped out instead of reflected (overlapping
+      // sponges take the larger rate).
+      for (uint32_t i : select_region(bc.region, b, sc_)) {
+        const double d = dot(Vec3{b.X[0][i], b.X[1][i], b.X[2][i]} - bc.point, bc.normal);
+        if (d >= bc.thickness) continue;
+        const auto& m = sc_.materials[b.material[i]];
+        const double w = 1.0 - std::max(d, 0.0) / bc.thickness;
+        rate[i] = std::max(rate[i], bc.damping * std::sqrt(m.youngs_modulus / m.density) / bc.thickness * w * w);
+      }
+      continue;
+    }
+    for (uint32_t i : select_region(bc.region, b, sc_)) owner[i] = static_cast<int>(k);
+  }
+  for (size_t i = 0; i < b.n; ++i)
+    if (rate[i] > 0 && owner[i] < 0) {  // (a constrained particle needs no damping)
+      sponge_.push_back(static_cast<uint32_t>(i));
+      sponge_rate_.push_back(rate[i]);
+    }
   for (size_t i = 0; i < b.n; ++i) {
     if (owner[i] < 0) continue;
     const auto& bc = sc_.target.boundary[owner[i]];
@@ -451,6 +472,22 @@ void Simulation::step(double t_end) {
   // The constraint force is minus the internal force on a driven particle (its acceleration is
   // zero), so its power is -f . v. Clamped particles do not move: no work.
   external_work_ += work;
+  // Absorbing layers: dv/dt = -c v over the step, exactly (v *= exp(-c dt)); the kinetic energy
+  // taken out is booked so that the energy balance still closes.
+  double absorbed = 0;
+  const long ns = static_cast<long>(sponge_.size());
+#pragma omp parallel for reduction(+ : absorbed) schedule(static)
+  for (long k = 0; k < ns; ++k) {
+    const uint32_t i = sponge_[k];
+    const double f = std::exp(-sponge_rate_[k] * dt);
+    double v2 = 0;
+    for (int d = 0; d < 3; ++d) {
+      v2 += b.v[d][i] * b.v[d][i];
+      b.v[d][i] *= f;
+    }
+    absorbed += 0.5 * b.mass[i] * v2 * (1.0 - f * f);
+  }
+  absorbed_energy_ += absorbed;
   phases_.integrate += omp_get_wtime() - resume;
   sys_.time = t1;
   ++sys_.step;
@@ -476,6 +513,7 @@ Energies Simulation::energies(double known_bond_energy, double known_bonded_cont
     e.kinetic += 0.5 * sp.mass * dot(sp.v, sp.v) + 0.5 * sp.inertia * dot(sp.omega, sp.omega);
   e.contact += sphere_contact_.stored();
   e.dissipated = sphere_contact_.dissipated();
+  e.absorbed = absorbed_energy_;
   return e;
 }
 

@@ -65,6 +65,9 @@ class Simulation {
   Energies energies(double known_bond_energy,
                     double known_bonded_contact = std::numeric_limits<double>::quiet_NaN()) const;
   [[nodiscard]] double external_work() const { return external_work_; }
+  // the kinetic energy the absorbing boundaries took out of the body so far
+  [[nodiscard]] double absorbed_energy() const { return absorbed_energy_; }
+  [[nodiscard]] size_t sponge_particles() const { return sponge_.size(); }
 
   System& system() { return sys_; }
   const System& system() const { return sys_; }
@@ -104,6 +107,10 @@ class Simulation {
   std::vector<double>
       max_contact_force_;  // per impactor: where an aimed one will first touch the particles (else its start)
   std::vector<uint32_t> clamped_;
+  // absorbing boundaries: the sponge particles and their damping rates (1/s)
+  std::vector<uint32_t> sponge_;
+  std::vector<double> sponge_rate_;
+  double absorbed_energy_ = 0;
   std::vector<uint32_t> driven_;
   std::vector<Vec3> driven_v_;
   std::vector<std::array<bool, 3>> driven_mask_;

@@ -66,6 +66,7 @@ Json Summary::header(const Run& run) {
   j["pdlee_version"] = kVersion;
   j["scenario"] = run.sc.name;
   j["source"] = run.sc.source_file;
+  j["included_files"] = run.sc.included_files;
   j["status"] = run.status;
   j["particles"] = b.n;
   j["bonds"] = b.bonds();
