@@ -18,6 +18,7 @@ add_test(NAME cli.bad_inputs COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DI
 add_test(NAME cli.run_outputs COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_run_outputs.py $<TARGET_FILE:pdlee> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.thread_determinism COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_determinism.py $<TARGET_FILE:pdlee> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.schema_doc_current COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_schema_doc.py $<TARGET_FILE:pdlee> ${PROJECT_SOURCE_DIR}/docs/scenario-reference.md)
+add_test(NAME cli.blade_replication COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_blade_replication.py $<TARGET_FILE:pdlee> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.vtu_fields COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_vtu_fields.py $<TARGET_FILE:pdlee> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.columns_doc_current COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_schema_doc.py $<TARGET_FILE:pdlee> ${PROJECT_SOURCE_DIR}/docs/outputs.md columns)
 set_tests_properties(cli.bad_inputs cli.run_outputs cli.thread_determinism cli.schema_doc_current cli.columns_doc_current

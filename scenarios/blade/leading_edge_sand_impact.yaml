@@ -7,15 +7,10 @@
 name: leading_edge_sand_impact
 description: Layered leading edge (Table 3), 2 mm sand grain at 70 m/s normal to the apex (section 5.1)
 
+include: parameters/paper_replication.yaml   # or parameters/literature.yaml (docs/blade-model.md)
+
 materials:
   sand:        {density: 2650 kg/m^3, youngs_modulus: 90 GPa,  poisson_ratio: 0.2}
-  gelcoat:     {density: 1400 kg/m^3, youngs_modulus: 7 GPa,   poisson_ratio: 0.33, fracture_energy: 150 J/m^2,  compressive_yield_stretch: -0.02}
-  csm:         {density: 1100 kg/m^3, youngs_modulus: 3.5 GPa, poisson_ratio: 0.33, fracture_energy: 1000 J/m^2, compressive_yield_stretch: -0.03}
-  glass_epoxy: {density: 2540 kg/m^3, youngs_modulus: 26 GPa,  poisson_ratio: 0.25, fracture_energy: 1000 J/m^2, compressive_yield_stretch: -0.015}
-
-interfaces:                     # delamination toughness (materials.md section 3)
-  - {between: [gelcoat, csm],     fracture_energy: 150 J/m^2}
-  - {between: [csm, glass_epoxy], fracture_energy: 500 J/m^2}
 
 target:
   shape:
@@ -36,13 +31,20 @@ target:
     # The section is cut out of a blade. Where the laminate continues into the pressure and
     # suction sides it is clamped, one horizon deep: the bottom cut (y < -18.5 mm) and the side
     # cuts (|x| > 18.5 mm; the outer surface leaves the section through x = +-20 mm at
-    # y = 3 mm). The span-wise faces z = 0 and 40 mm stay free, as on a coupon cut from a blade.
+    # y = 3 mm). Along every cut face, the span-wise faces z = 0 and 40 mm included, an 8 mm
+    # absorbing layer takes up the stress waves, so that they neither reflect back into the
+    # section nor break bonds at the cuts (docs/blade-model.md measures both).
     - type: clamped
       region: {type: box, min: [-25 mm, -25 mm, -1 mm], max: [25 mm, -18.5 mm, 41 mm]}
     - type: clamped
       region: {type: box, min: [-25 mm, -25 mm, -1 mm], max: [-18.5 mm, 25 mm, 41 mm]}
     - type: clamped
       region: {type: box, min: [18.5 mm, -25 mm, -1 mm], max: [25 mm, 25 mm, 41 mm]}
+    - {type: absorbing, point: [-20 mm, 0, 0], normal: [1, 0, 0], thickness: 8 mm}
+    - {type: absorbing, point: [20 mm, 0, 0], normal: [-1, 0, 0], thickness: 8 mm}
+    - {type: absorbing, point: [0, -20 mm, 0], normal: [0, 1, 0], thickness: 8 mm}
+    - {type: absorbing, point: [0, 0, 0], normal: [0, 0, 1], thickness: 8 mm}
+    - {type: absorbing, point: [0, 0, 40 mm], normal: [0, 0, -1], thickness: 8 mm}
 
 impactors:
   # normal to the surface at the apex, mid-span, starting 50 um from the particles' envelope
