@@ -43,7 +43,8 @@ FIXTURE = os.path.join(SRC, "tests", "fixtures", "good", "fracture_plate.yaml")
 
 # What the fixture asks for (keep in sync with fracture_plate.yaml).
 BOX_MIN, BOX_MAX = np.zeros(3), np.array([20e-3, 10e-3, 20e-3])
-IMAGES = {"damage_iso": (400, 300), "damage_section": (480, 360)}
+# (stress_sequence: a montage of 2 x 2 panels of 200 x 150 with a 170 px colour bar, 58 px title, 48 px scale bar)
+IMAGES = {"damage_iso": (400, 300), "damage_section": (480, 360), "stress_sequence": (2 * 200 + 170, 58 + 2 * 150 + 48)}
 MATERIALS = ["gelcoat", "csm", "glass_epoxy"]
 LAYERS = 3
 LAYER_NAMES = ["gelcoat", "csm", "glass_epoxy"]

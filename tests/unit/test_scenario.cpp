@@ -43,7 +43,8 @@ time:
   end: 2 us
 output:
   images:
-    - {field: damage, view: front, section_point: [0, 3 mm, 0], section_normal: [0, 1, 0]}
+    - {field: damage, view: iso, section_point: [0, 3 mm, 0], section_normal: [0, 1, 0]}
+    - {field: stress, section_point: [0, 3 mm, 0], section_normal: [0, 1, 0], at: [1 us, 1.5 us], colormap: rainbow}
 )";
 
 const char* kSingle = R"(materials:
@@ -152,7 +153,9 @@ TEST(ScenarioLoad, DefaultsAreFilledInResolvedYaml) {
   const YAML::Node rl = YAML::Load(l.resolved_yaml);
   EXPECT_EQ(rl["target"]["layers"][1]["name"].as<std::string>(), "csm");
   EXPECT_EQ(rl["output"]["images"][0]["width"].as<int>(), 900);
-  EXPECT_EQ(rl["output"]["images"][0]["view"].as<std::string>(), "front");
+  EXPECT_EQ(rl["output"]["images"][0]["view"].as<std::string>(), "iso");
+  EXPECT_FALSE(rl["output"]["images"][1]["view"]) << "a section without a view looks along its normal";
+  EXPECT_EQ(rl["output"]["colormap"].as<std::string>(), "viridis");
   EXPECT_EQ(rl["target"]["initial_velocity"][0]["type"].as<std::string>(), "uniform");
 }
 
@@ -196,6 +199,9 @@ TEST(ScenarioLoad, ResolvedYamlReloadsToTheSameScenario) {
     for (size_t i = 0; i < a.output.images.size(); ++i) {
       EXPECT_EQ(b.output.images[i].name, a.output.images[i].name);
       EXPECT_EQ(b.output.images[i].section_point.has_value(), a.output.images[i].section_point.has_value());
+      EXPECT_EQ(b.output.images[i].view, a.output.images[i].view);
+      EXPECT_EQ(b.output.images[i].at, a.output.images[i].at);
+      EXPECT_EQ(b.output.images[i].colormap, a.output.images[i].colormap);
     }
     // Loading the resolved file again changes nothing more.
     EXPECT_EQ(b.resolved_yaml, a.resolved_yaml);

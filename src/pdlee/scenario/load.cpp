@@ -16,6 +16,7 @@
 #include "pdlee/dem/contact_law.hpp"
 #include "pdlee/geometry/regions.hpp"
 #include "pdlee/geometry/shapes.hpp"
+#include "pdlee/render/render.hpp"
 #include "pdlee/scenario/scenario.hpp"
 #include "pdlee/scenario/schema.hpp"
 
@@ -103,6 +104,7 @@ class MapReader {
 
   std::optional<double> opt_quantity(const std::string& k);
   double quantity(const std::string& k) { return must(k, opt_quantity(k)); }
+  std::vector<double> quantity_list(const std::string& k);  // one quantity or a list of them
   std::optional<double> opt_number(const std::string& k);
   double number(const std::string& k) { return must(k, opt_number(k)); }
   long integer(const std::string& k);
@@ -286,6 +288,39 @@ std::optional<double> MapReader::opt_quantity(const std::string& k) {
                         example_of(s.dimension)));
   double v = check_range(k, s, qv->value, n);
   out_[k] = fmt_si(v);
+  return v;
+}
+
+std::vector<double> MapReader::quantity_list(const std::string& k) {
+  const auto& s = spec(k);
+  auto n = value_node(k, s);
+  if (!n || n.IsNull()) return {};
+  if (n.IsScalar()) return {*opt_quantity(k)};
+  if (!n.IsSequence() || n.size() == 0)
+    fail(k, fmt::format("expected a quantity with unit {} or a list of them (e.g. [{}, ...]), got {}",
+                        s.dimension.str(), example_of(s.dimension), n.IsMap() ? "a map" : "an empty list"));
+  std::vector<double> v;
+  YAML::Node o;
+  for (size_t i = 0; i < n.size(); ++i) {
+    const YAML::Node e = n[i];
+    auto bad = [&](const std::string& msg) {
+      SourceLocation w = l_.loc(e, key_path(k));
+      if (w.line == 0 && w.origin.empty()) w = where(k);
+      throw InputError(w, key_path(k), fmt::format("element {}: {}", i + 1, msg));
+    };
+    if (!e.IsScalar())
+      bad(fmt::format("expected a quantity with unit {} (e.g. {})", s.dimension.str(), example_of(s.dimension)));
+    std::string why;
+    auto qv = parse_quantity(e.Scalar(), &why);
+    if (!qv) bad(why);
+    if (qv->dimension != dim::none && qv->dimension != s.dimension)
+      bad(fmt::format("'{}' has unit {} but {} needs {} (e.g. {})", e.Scalar(), qv->dimension.str(), k,
+                      s.dimension.str(), example_of(s.dimension)));
+    v.push_back(check_range(k, s, qv->value, e));
+    o.push_back(fmt_si(v.back()));
+  }
+  o.SetStyle(YAML::EmitterStyle::Flow);
+  out_[k] = o;
   return v;
 }
 
@@ -791,10 +826,11 @@ void read_output(MapReader o, OutputSpec& out) {
   for (const auto& f : out.fields)
     if (!find_field(f))
       o.fail("fields", fmt::format("'{}' is not a snapshot field{}", f, did_you_mean(f, field_names())));
+  out.colormap = o.enumeration("colormap");
+  std::set<std::string> names;
   for (auto& im : o.list("images")) {
     ImageSpec is;
     is.field = im.enumeration("field");
-    is.view = im.enumeration("view");
     is.title = im.opt_string("title").value_or("");
     is.section_point = im.opt_vec3("section_point");
     is.section_normal = im.opt_vec3("section_normal");
@@ -802,6 +838,31 @@ void read_output(MapReader o, OutputSpec& out) {
       im.fail(is.section_point ? "section_normal" : "section_point",
               "a section needs both section_point and section_normal");
     if (is.section_normal && norm(*is.section_normal) == 0) im.fail("section_normal", "normal must not be zero");
+    // A section is seen along its normal unless a view is given; that view must see the cut face.
+    if (im.has("view")) {
+      is.view = im.enumeration("view");
+      if (is.section_normal) {
+        const Vec3 n = normalized(*is.section_normal);
+        auto sees = [&](const std::string& v) {
+          Vec3 cam, up;
+          view_basis(v, cam, up);
+          return dot(cam, n);
+        };
+        if (const double c = sees(is.view); c < 0.2) {
+          std::string fine;
+          for (const auto& v : find_key("output.images[].view")->choices)
+            if (sees(v) >= 0.2) fine += (fine.empty() ? "" : ", ") + v;
+          im.fail("view", fmt::format("view '{}' {} the cut face of the section (normal [{:g}, {:g}, {:g}]): give a "
+                                      "view that sees it ({}) or leave view out to look along the normal",
+                                      is.view, c < -0.2 ? "looks at the uncut side, not at" : "looks edge-on at", n.x,
+                                      n.y, n.z, fine));
+        }
+      }
+    } else {
+      is.view = is.section_normal ? "" : "iso";
+      if (!is.section_normal) im.set_out("view", "iso");
+    }
+    is.colormap = im.has("colormap") ? im.enumeration("colormap") : out.colormap;
     is.width = static_cast<int>(im.integer("width"));
     is.height = static_cast<int>(im.integer("height"));
     is.min = im.opt_number("min");
@@ -814,11 +875,20 @@ void read_output(MapReader o, OutputSpec& out) {
     if (is.zoom_center.has_value() != is.zoom_size.has_value())
       im.fail(is.zoom_center ? "zoom_size" : "zoom_center", "a zoom needs both zoom_center and zoom_size");
     is.show_impactors = im.boolean("show_impactors");
-    is.at = im.opt_quantity("at");
-    is.name = im.opt_string("name").value_or(is.field + "_" + is.view + (is.section_point ? "_section" : ""));
+    is.at = im.quantity_list("at");
+    for (size_t k = 1; k < is.at.size(); ++k)
+      if (!(is.at[k] > is.at[k - 1]))
+        im.fail("at", fmt::format("the times must increase: element {} ({:g} s) is not after element {} ({:g} s)",
+                                  k + 1, is.at[k], k, is.at[k - 1]));
+    if (is.at.size() > 16) im.fail("at", fmt::format("{} times: a montage takes at most 16 panels", is.at.size()));
+    is.name = im.opt_string("name").value_or(
+        is.field + "_" + (is.view.empty() ? "section" : is.view + (is.section_point ? "_section" : "")));
     for (char c : is.name)
       if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'))
         im.fail("name", "use letters, digits, '_' and '-' only");
+    if (!names.insert(is.name).second)
+      im.fail(im.has("name") ? "name" : "field",
+              fmt::format("a second picture named '{}' would overwrite the first: give each a distinct name", is.name));
     im.finish();
     out.images.push_back(is);
   }

@@ -160,7 +160,9 @@ struct TimeSpec {
 };
 
 struct ImageSpec {
+  // view: empty with a section: look along its normal
   std::string field = "damage", view = "iso", title, name;
+  std::string colormap = "viridis";  // render/render.hpp colormap_names()
   std::optional<Vec3> section_point, section_normal;
   int width = 900, height = 700;
   std::optional<double> min, max;
@@ -168,7 +170,7 @@ struct ImageSpec {
   bool hide_removed = false;
   std::optional<Vec3> zoom_center;
   std::optional<double> zoom_size;
-  std::optional<double> at;  // time to draw it (default: the end)
+  std::vector<double> at;  // times to draw it, increasing (empty: the end; several: one montage)
   bool show_impactors = true;
 };
 
@@ -177,6 +179,7 @@ struct OutputSpec {
   long interval = 0;
   long timeseries_interval = 0;
   bool snapshots = true;
+  std::string colormap = "viridis";  // the images' default
   std::vector<ImageSpec> images;
 };
 

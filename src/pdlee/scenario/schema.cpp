@@ -4,6 +4,7 @@
 
 #include "pdlee/analysis/field_table.hpp"
 #include "pdlee/dem/contact_law.hpp"
+#include "pdlee/render/render.hpp"
 #include "pdlee/scenario/scenario.hpp"
 
 namespace pdlee {
@@ -256,21 +257,31 @@ std::vector<KeySpec> build() {
   s.push_back(def(
       key("output.fields", KT::StringList, "Point fields in the VTU snapshots (table of fields below), any of: " + all),
       "[" + all + "]"));
-  s.push_back(key("output.images", KT::List, "PNG pictures of the final state"));
+  s.push_back(e("output.colormap", colormap_names(), "viridis",
+                "The pictures' colour map: viridis (perceptually uniform, readable in grey and with colour-vision "
+                "deficiencies) or rainbow (the jet-like map of the paper's figures)"));
+  s.push_back(
+      key("output.images", KT::List, "PNG pictures (docs/pictures.md: views, sections, colour maps, time sequences)"));
   s.push_back(
       req(e("output.images[].field", fields, "",
             "Field to colour by (table of fields below): a vector by its magnitude, the stress by its von Mises "
             "value; max_contact_force is the largest contact force each particle has felt (Fig. 10)")));
-  s.push_back(e("output.images[].view", {"iso", "top", "bottom", "front", "back", "left", "right"}, "iso",
-                "Viewing direction"));
+  s.push_back(e("output.images[].view", {"iso", "top", "bottom", "front", "back", "left", "right"}, "",
+                "Viewing direction (default: iso; with a section: along its normal, onto the cut face; a view "
+                "given with a section must see the cut face, else the scenario is refused)"));
+  s.push_back(
+      e("output.images[].colormap", colormap_names(), "", "This picture's colour map (default: output.colormap)"));
   s.push_back(key("output.images[].title", KT::String, "Title (default: field and time)"));
   s.push_back(v3("output.images[].section_point", dim::length, "Section view: a point on the cut plane"));
   s.push_back(v3("output.images[].section_normal", dim::none,
                  "Section view: particles with (x-point).normal > 0 are cut away"));
   s.push_back(def(range(key("output.images[].width", KT::Integer, "Picture width in pixels"), 64, 8192), "900"));
   s.push_back(def(range(key("output.images[].height", KT::Integer, "Picture height in pixels"), 64, 8192), "700"));
-  s.push_back(key("output.images[].min", KT::Number, "Colour scale minimum (SI; default: data range)"));
-  s.push_back(key("output.images[].max", KT::Number, "Colour scale maximum (SI; default: data range)"));
+  s.push_back(key("output.images[].min", KT::Number,
+                  "Colour scale minimum (SI; default: the field's fixed range (damage: 0), else 0, or the smallest "
+                  "value if one is negative)"));
+  s.push_back(key("output.images[].max", KT::Number,
+                  "Colour scale maximum (SI; default: the field's fixed range (damage: 1), else the largest value)"));
   s.push_back(key("output.images[].name", KT::String, "File name without extension (default: field, view)"));
   s.push_back(def(key("output.images[].deformed", KT::Bool, "Draw particles at their current positions"), "true"));
   s.push_back(def(key("output.images[].hide_removed", KT::Bool,
@@ -279,8 +290,10 @@ std::vector<KeySpec> build() {
   s.push_back(v3("output.images[].zoom_center", dim::length,
                  "Zoom: draw only the particles in a cube around this point (reference positions)"));
   s.push_back(positive(q("output.images[].zoom_size", dim::length, "", "Zoom: edge of that cube")));
-  s.push_back(positive(
-      q("output.images[].at", dim::time, "", "Draw at this time instead of at the end (e.g. during an impact)")));
+  s.push_back(positive(q("output.images[].at", dim::time, "",
+                         "Draw at this time instead of at the end (e.g. during an impact); a list of increasing times "
+                         "([2 us, 4 us, 6 us]) draws one montage, a panel per time with one colour range (Fig. 14); "
+                         "width and height are then each panel's")));
   s.push_back(def(key("output.images[].show_impactors", KT::Bool, "Draw the DEM spheres (grey, outlined)"), "true"));
 
   s.push_back(key("indenters", KT::List,
