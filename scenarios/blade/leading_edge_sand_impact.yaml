@@ -58,17 +58,29 @@ time:
 output:
   interval: 300                 # steps between ParaView snapshots (about 20 MB each)
   fields: [displacement, velocity, damage, von_mises, layer, contact_force, max_contact_force]
-  images:
+  images:                       # the pictures of section 5.1 (docs/pictures.md); section: the plane z = 20 mm through the impact point
+    # Fig. 8, damage
     - {field: damage, view: iso}
-    - {field: damage, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], name: damage_section}
-    - {field: damage, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], zoom_center: [0, 18 mm, 20 mm], zoom_size: 9 mm, name: damage_section_zoom}
-    # during the impact (the grain is in contact from 0.7 to 9.5 us; peak force near 4 us)
-    - {field: damage, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], zoom_center: [0, 18 mm, 20 mm], zoom_size: 9 mm, at: 4 us, name: damage_section_zoom_4us}
-    - {field: stress, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], zoom_center: [0, 18 mm, 20 mm], zoom_size: 9 mm, at: 4 us, name: stress_section_zoom_4us}
-    - {field: displacement, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], zoom_center: [0, 18 mm, 20 mm], zoom_size: 9 mm, at: 4 us, name: displacement_section_zoom_4us}
+    - {field: damage, view: top, zoom_center: [0, 18 mm, 20 mm], zoom_size: 12 mm, name: damage_top_zoom}
+    # Fig. 9, von Mises stress at the peak contact force (the grain touches from 0.7 to 9.5 us; peak near 4 us); the
+    # body view capped at 5 MPa as Fig. 14 below (the contact spot's 55 MPa would leave the rest one colour)
+    - {field: stress, view: iso, at: 4 us, max: 5e6, name: stress_iso_4us}
+    - {field: stress, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], zoom_center: [0, 18 mm, 20 mm], zoom_size: 9 mm, at: 4 us, name: stress_section_zoom_4us}
+    # Fig. 10, the largest contact force each particle felt
     - {field: max_contact_force, view: top, zoom_center: [0, 20 mm, 20 mm], zoom_size: 5 mm, show_impactors: false, name: contact_force_top}
+    # Fig. 11, displacement
     - {field: displacement, view: iso}
-    - {field: layer, view: front, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], name: layers_section}
+    - {field: displacement, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], zoom_center: [0, 18 mm, 20 mm], zoom_size: 9 mm, at: 4 us, name: displacement_section_zoom_4us}
+    # Fig. 12, particles with damage > metrics.damage_threshold (0.8) removed
+    - {field: damage, view: iso, hide_removed: true, zoom_center: [0, 18 mm, 20 mm], zoom_size: 12 mm, name: damage_removed_iso_zoom}
+    # Fig. 13, the section through the impact point: the layers, and the damage across their interfaces (b: > 0.8 removed)
+    - {field: damage, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], name: damage_section}
+    - {field: layer, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], zoom_center: [0, 16 mm, 20 mm], zoom_size: 12 mm, name: layers_section_zoom}
+    - {field: damage, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], zoom_center: [0, 16 mm, 20 mm], zoom_size: 12 mm, name: damage_section_zoom}
+    - {field: damage, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], zoom_center: [0, 16 mm, 20 mm], zoom_size: 12 mm, hide_removed: true, name: damage_section_removed_zoom}
+    # Fig. 14 a-f, the stress rings spreading from the impact: von Mises on the surface seen from above, one colour
+    # range for all, capped at 5 MPa (the contact spot reaches 55 MPa at 0.5 mm and would leave the rings one colour)
+    - {field: stress, view: top, at: [1 us, 2 us, 4 us, 6 us, 8 us, 10 us], max: 5e6, width: 460, height: 400, name: stress_rings_top}
 
 metrics:
   damage_threshold: 0.8
