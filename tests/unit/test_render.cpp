@@ -193,9 +193,15 @@ TEST(Render, VelocityArrowPointsTheGrainsWay) {
     render_png(r, p);
     Png png(p);
     int n;
-    ASSERT_TRUE(centroid(png, [](int r_, int g, int b) { return std::abs(r_ - 158) <= 1 && std::abs(g - 153) <= 1 && std::abs(b - 140) <= 1; }, bx, by, n))
+    ASSERT_TRUE(centroid(
+        png,
+        [](int r_, int g, int b) {
+          return std::abs(r_ - 158) <= 1 && std::abs(g - 153) <= 1 && std::abs(b - 140) <= 1;
+        },
+        bx, by, n))
         << "the grain's grey";
-    ASSERT_TRUE(centroid(png, [](int r_, int g, int b) { return r_ < 20 && g < 20 && b < 20; }, ax, ay, dark))
+    ASSERT_TRUE(centroid(
+        png, [](int r_, int g, int b) { return r_ < 20 && g < 20 && b < 20; }, ax, ay, dark))
         << "the arrow's black";
   };
   double bx, by, ax, ay;
@@ -219,4 +225,24 @@ TEST(Render, NamesTimesAndSections) {
   EXPECT_EQ(describe_section({0.001, 0, 0}, {-2, 0, 0}), "section x = 1 mm");
   EXPECT_EQ(colormap_from_name("rainbow"), Colormap::Rainbow);
   EXPECT_THROW(colormap_from_name("jet"), std::invalid_argument);
+}
+
+TEST(Render, LongCaptionsWrapInsideThePicture) {
+  // A caption wider than the colour bar's band: wrapped (and if need be shrunk), never cut off at
+  // the picture's right edge.
+  RenderRequest r = sheet([](int i) { return 1.0 * i; });
+  r.label = "the largest contact force any grain has exerted on this particle so far (N)";
+  r.unit = "N";
+  const std::string p = tmp_png("long_caption");
+  const RenderInfo info = render_png(r, p);
+  Png png(p);
+  int inked = 0;  // dark pixels in the last 6 columns, above the bar (where the caption is)
+  for (int y = 0; y < static_cast<int>(info.bar_y0) - 2; ++y)
+    for (int x = png.width() - 6; x < png.width(); ++x) {
+      int cr, cg, cb;
+      png.rgb(x, y, cr, cg, cb);
+      inked += cr < 128;
+    }
+  EXPECT_EQ(inked, 0) << "the caption runs to the right edge";
+  EXPECT_GT(info.bar_y0, 58 + 3 * 12) << "wrapped onto several lines above the bar";
 }
