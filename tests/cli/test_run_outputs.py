@@ -266,8 +266,10 @@ def check_vtus(out, entries, s, label, ts=None):
     md = float(np.linalg.norm(a["displacement"], axis=1).mean())
     check(math.isclose(md, m["mean_displacement"], rel_tol=1e-9),
           f"{label}: last snapshot mean |u| == metrics.mean_displacement", f"{md} vs {m['mean_displacement']}")
-    check(float(a["von_mises"].max()) <= m["max_von_mises_per_particle"] * (1 + 1e-12),
-          f"{label}: last snapshot von_mises <= metrics.max_von_mises_per_particle")
+    check(math.isclose(float(a["von_mises"].max()), m["max_von_mises_per_particle"], rel_tol=1e-9),
+          f"{label}: last snapshot max von_mises == metrics.max_von_mises_per_particle (the end of the run)")
+    check(float(a["von_mises"].max()) <= m["peak_von_mises_per_particle"] * (1 + 1e-9),
+          f"{label}: last snapshot von_mises <= metrics.peak_von_mises_per_particle")
     if ts is not None:
         check(math.isclose(float(a["von_mises"].max()), ts["max_von_mises_per_particle"][-1], rel_tol=1e-9),
               f"{label}: last snapshot max von_mises == last timeseries row")
@@ -388,10 +390,16 @@ def test_full_run(tmp):
           "metrics.mass_removed == last timeseries row")
     check(math.isclose(ts["mean_displacement"][-1], s["metrics"]["mean_displacement"], rel_tol=1e-9),
           "metrics.mean_displacement == last timeseries row")
-    check(math.isclose(max(ts["max_force_per_particle"]), s["metrics"]["max_force_per_particle"], rel_tol=1e-9),
-          "metrics.max_force_per_particle == max over the timeseries")
-    check(math.isclose(max(ts["max_von_mises_per_particle"]), s["metrics"]["max_von_mises_per_particle"], rel_tol=1e-9),
-          "metrics.max_von_mises_per_particle == max over the timeseries")
+    # max_*: the last row (the end of the run); peak_*: every step's peak, at least every row's value
+    for name in ("force", "von_mises", "contact_force"):
+        mx, pk = f"max_{name}_per_particle", f"peak_{name}_per_particle"
+        check(math.isclose(ts[mx][-1], s["metrics"][mx], rel_tol=1e-9, abs_tol=1e-300),
+              f"metrics.{mx} == last timeseries row")
+        check(all(b >= a * (1 - 1e-9) for a, b in zip(ts[mx], ts[pk])), f"timeseries {pk} >= {mx} on every row")
+        check(all(b >= a for a, b in zip(ts[pk], ts[pk][1:])), f"timeseries {pk} never decreases")
+        check(math.isclose(ts[pk][-1], s["metrics"][pk], rel_tol=1e-9, abs_tol=1e-300),
+              f"metrics.{pk} == last timeseries row")
+    check(s["metrics"]["mass_convention"] == "particle", "metrics.mass_convention names the default")
     check(all(math.isclose(v, s["derived"]["dt_initial"], rel_tol=1e-5) for v in ts["dt"]),
           "timeseries dt == derived.dt_initial")
     check_column_table(s, ts)
@@ -428,6 +436,9 @@ def test_full_run(tmp):
     for k in ["broken_bonds", "damaged_particles", "removed_particles"]:
         check(m2[k] == m1[k], f"re-run of resolved.yaml: metrics.{k} identical", f"{m2[k]} vs {m1[k]}")
     for k in m1:
+        if isinstance(m1[k], str):  # (metrics.mass_convention)
+            check(m2[k] == m1[k], f"re-run of resolved.yaml: metrics.{k} identical", f"{m2[k]} vs {m1[k]}")
+            continue
         check(math.isclose(m2[k], m1[k], rel_tol=1e-9, abs_tol=1e-300),
               f"re-run of resolved.yaml: metrics.{k} equal (1e-9 relative)", f"{m2[k]} vs {m1[k]}")
     for k in ["dt_stable", "dt_initial", "steps_planned", "horizon", "spacing"]:

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "pdlee/core/parallel.hpp"
 
@@ -107,6 +108,7 @@ std::vector<double> layer_mean_damage(const PdBody& b, const BodyGroups& g, cons
 
 Sample take_sample(const Simulation& sim, double threshold, const Fields& f, const BodyGroups& g) {
   const PdBody& b = sim.body();
+  const MetricMass mass(sim);
   Sample s;
   double max_f2 = 0;  // the largest |f_i|^2
   s.time = sim.system().time;
@@ -122,7 +124,7 @@ Sample take_sample(const Simulation& sim, double threshold, const Fields& f, con
     if (f.damage[i] > 0) ++s.damaged_particles;
     if (f.damage[i] > threshold) {
       ++s.removed_particles;
-      s.mass_removed += b.mass[i];
+      s.mass_removed += mass(i);
     }
     max_f2 = std::max(max_f2, b.f[0][i] * b.f[0][i] + b.f[1][i] * b.f[1][i] + b.f[2][i] * b.f[2][i]);
     s.max_von_mises = std::max(s.max_von_mises, f.von_mises[i]);
@@ -135,7 +137,93 @@ Sample take_sample(const Simulation& sim, double threshold, const Fields& f, con
       double(b.n);
   s.layer_damage = layer_mean_damage(b, g, f.damage);
   for (const auto& fi : sim.indenter_forces()) s.indenter_force += fi;
+  for (const auto& pf : sim.sphere_contact().particle_forces())
+    s.max_contact_force = std::max(s.max_contact_force, norm(pf.second));
   return s;
+}
+
+MetricMass::MetricMass(const Simulation& sim) : b_(sim.body()) {
+  const Scenario& sc = sim.scenario();
+  if (sc.mass_convention == MassConvention::Particle) return;
+  const double shape = sc.mass_convention == MassConvention::Sphere ? std::numbers::pi / 6.0 : 1.0;
+  for (const auto& m : sc.materials) per_volume_.push_back(m.density * shape);
+}
+
+double mean_free_displacement(const PdBody& b, const std::vector<uint8_t>& constrained) {
+  size_t free = 0;
+  for (size_t i = 0; i < b.n; ++i) free += constrained[i] == 0;
+  if (free == 0) return 0.0;
+  return deterministic_sum(
+             b.n,
+             [&](size_t i) {
+               return constrained[i] ? 0.0
+                                     : std::sqrt(b.u[0][i] * b.u[0][i] + b.u[1][i] * b.u[1][i] + b.u[2][i] * b.u[2][i]);
+             }) /
+         double(free);
+}
+
+Detached detached_fragments(const PdBody& b, const std::vector<uint8_t>& anchor, const MetricMass& mass) {
+  // union-find over the intact bonds (each from its lower end), the root the lower index
+  std::vector<uint32_t> up(b.n);
+  for (size_t i = 0; i < b.n; ++i) up[i] = static_cast<uint32_t>(i);
+  auto root = [&](uint32_t i) {
+    while (up[i] != i) i = up[i] = up[up[i]];  // (path halving)
+    return i;
+  };
+  for (size_t i = 0; i < b.n; ++i)
+    for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k) {
+      if (b.bond_code[k] & kBondBroken) continue;
+      const uint32_t j = b.partner(i, k);
+      if (j <= i) continue;
+      const uint32_t ri = root(static_cast<uint32_t>(i)), rj = root(j);
+      if (ri != rj) up[std::max(ri, rj)] = std::min(ri, rj);
+    }
+  std::vector<uint32_t> size(b.n, 0);
+  std::vector<uint8_t> body(b.n, 0);
+  bool anchored = false;
+  for (size_t i = 0; i < b.n; ++i) {
+    const uint32_t r = root(static_cast<uint32_t>(i));
+    ++size[r];
+    if (!anchor.empty() && anchor[i]) body[r] = 1, anchored = true;
+  }
+  if (!anchored && b.n > 0) {
+    uint32_t big = 0;
+    for (uint32_t r = 0; r < b.n; ++r)
+      if (size[r] > size[big]) big = r;
+    body[big] = 1;
+  }
+  Detached d;
+  for (size_t i = 0; i < b.n; ++i)
+    if (!body[up[i]]) {  // (after root() on every particle, up[i] is its root)
+      ++d.particles;
+      d.mass += mass(i);
+    }
+  return d;
+}
+
+double crater_depth(const PdBody& b, const std::vector<double>& damage, double threshold) {
+  std::vector<uint32_t> todo;
+  std::vector<uint8_t> seen(b.n, 0);
+  for (size_t i = 0; i < b.n; ++i)
+    if (damage[i] > threshold && b.depth[i] < b.spacing) {
+      todo.push_back(static_cast<uint32_t>(i));
+      seen[i] = 1;
+    }
+  if (todo.empty()) return 0.0;
+  double deepest = 0;
+  while (!todo.empty()) {
+    const uint32_t i = todo.back();
+    todo.pop_back();
+    deepest = std::max(deepest, b.depth[i]);
+    for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k) {
+      const uint32_t j = b.partner(i, k);
+      if (!seen[j] && damage[j] > threshold) {
+        seen[j] = 1;
+        todo.push_back(j);
+      }
+    }
+  }
+  return deepest + 0.5 * b.spacing;
 }
 
 }  // namespace pdlee

@@ -56,7 +56,50 @@ struct Sample {
   std::vector<uint64_t> interface_broken;  // per interface of BodyGroups: broken directed bonds
   std::vector<double> interface_area;      // per interface: delaminated_area (m^2)
   std::vector<double> layer_damage;        // per layer: mean damage
+  // Filled by the Sampler (observers/observer.cpp), which keeps what they need between rows:
+  double max_contact_force = 0;  // max over particles of |sphere contact force| at this step (N)
+  // The run's peaks up to this row, taken at every step (Simulation::StepPeaks) and at the rows
+  double peak_force = 0, peak_von_mises = 0, peak_contact_force = 0;
+  double mean_displacement_free = 0;          // mean |u_i| over the particles neither clamped nor driven
+  double mean_displacement_free_average = 0;  // its time average over metrics.average_window so far
+  double detached_mass = 0;                   // detached_fragments
+  uint64_t detached_particles = 0;
+  double crater_depth = 0;  // crater_depth
 };
+
+// The mass a metric gives particle i (metrics.mass): its mass in the dynamics, rho V or rho pi/6 V.
+class MetricMass {
+ public:
+  explicit MetricMass(const Simulation& sim);
+  [[nodiscard]] double operator()(size_t i) const {
+    return per_volume_.empty() ? b_.mass[i] : per_volume_[b_.material[i]] * b_.volume[i];
+  }
+
+ private:
+  const PdBody& b_;
+  std::vector<double> per_volume_;  // per material; empty: the dynamics' mass
+};
+
+// The mean |u_i| over the particles with constrained[i] == 0 (0 without any).
+double mean_free_displacement(const PdBody& b, const std::vector<uint8_t>& constrained);
+
+// Fragments no longer bonded to the body: the connected components over the intact bonds; the
+// body is every component that holds an anchor (a clamped or driven particle) or, without anchors,
+// the largest one (most particles; of two as large, the one holding the lower index). The rest is
+// detached (a particle that never had a bond is a fragment of its own).
+struct Detached {
+  uint64_t particles = 0;
+  double mass = 0;
+};
+Detached detached_fragments(const PdBody& b, const std::vector<uint8_t>& anchor, const MetricMass& mass);
+
+// The crater: the particles with damage above the threshold that are joined (through their
+// reference families, bonds broken or not) by such particles to one within a spacing of the impact
+// surface (PdBody::depth < spacing). Its depth is the largest depth of such a particle below the
+// undeformed impact surface (along the inward normal, PdBody::depth) plus half a spacing, the
+// bottom of the particle's cell: k damaged lattice layers under a plane surface give k spacings.
+// 0 without a crater.
+double crater_depth(const PdBody& b, const std::vector<double>& damage, double threshold);
 
 // Fills the fields, with the bond energy found on the way.
 void compute_fields(const Simulation& sim, Fields& f);

@@ -185,6 +185,10 @@ struct TileCtx {
   const double* pck;  // nm x nm: contact stiffness x V^2; null: no bonded contact
   const double* sd0;  // per stencil entry: contact distance of the pair
   std::vector<std::pair<uint32_t, uint32_t>>* broken;  // this thread's log of broken bonds
+  // Optional (null: none): per particle the bonds' virial sum_j (x_j - x_i) (x) f_ij, component c
+  // (xx yy zz xy yz xz) of particle i at s6[c n + i], added to; the bond part only, as observe_bonds
+  double* s6 = nullptr;
+  size_t n = 0;
 };
 
 // Breaks the bonds of entry e in lanes `lanes` (stretches s[t]): both directed copies in the rows,
@@ -305,6 +309,7 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
   __m512d s0i = zero, smin_i = _mm512_set1_pd(std::numeric_limits<double>::infinity());
   if constexpr (lammps) s0i = _mm512_maskz_loadu_pd(lanes, c.s0 + i0);
   __m512d ax = zero, ay = zero, az = zero;
+  __m512d a6[6] = {zero, zero, zero, zero, zero, zero};  // the virial of the tile's particles (c.s6)
   uint64_t broken = 0;
   for (uint32_t e = T.entry_offset[tile]; e < T.entry_offset[tile + 1]; ++e) {
     const TileEntry& en = T.entry[e];
@@ -348,6 +353,19 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
     const __m512d sf = Law::force_stretch(Lanes(s), Lanes(ys)).v;  // Eq. 6
     // Eq. 2: f = c s (xi + eta) / r, times V^2 and the volume factor
     __m512d fm = _mm512_maskz_mul_pd(act, bond_force_magnitude(Lanes(cvv), Lanes(sf), Lanes(w)).v, y);
+    if (c.s6) {
+      // the virial, as tile_observe takes it after the step: the bonds intact then, at both ends
+      const auto keep = static_cast<__mmask8>(m & ~brk);
+      const __m512d fb = _mm512_maskz_mov_pd(keep, fm);
+      const __m512d fx = _mm512_mul_pd(fb, dx), fy = _mm512_mul_pd(fb, dy), fz = _mm512_mul_pd(fb, dz);
+      const __m512d t[6] = {_mm512_mul_pd(dx, fx), _mm512_mul_pd(dy, fy), _mm512_mul_pd(dz, fz),
+                            _mm512_mul_pd(dx, fy), _mm512_mul_pd(dy, fz), _mm512_mul_pd(dx, fz)};
+      for (int k = 0; k < 6; ++k) {
+        a6[k] = _mm512_add_pd(a6[k], t[k]);
+        double* col = c.s6 + k * c.n;
+        store_j(keep, col, en, idx, _mm512_add_pd(load_j(keep, col, en, idx), t[k]));
+      }
+    }
     if (c.pck) {
       // short-range repulsion of a crushed bonded pair (pd/contact.hpp)
       const __m512d d0 = _mm512_set1_pd(c.sd0[q]), r = _mm512_mul_pd(d2, y);
@@ -376,6 +394,11 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
   _mm512_mask_storeu_pd(c.fx + i0, lanes, _mm512_add_pd(_mm512_maskz_loadu_pd(lanes, c.fx + i0), ax));
   _mm512_mask_storeu_pd(c.fy + i0, lanes, _mm512_add_pd(_mm512_maskz_loadu_pd(lanes, c.fy + i0), ay));
   _mm512_mask_storeu_pd(c.fz + i0, lanes, _mm512_add_pd(_mm512_maskz_loadu_pd(lanes, c.fz + i0), az));
+  if (c.s6)
+    for (int k = 0; k < 6; ++k) {
+      double* col = c.s6 + k * c.n + i0;
+      _mm512_mask_storeu_pd(col, lanes, _mm512_add_pd(_mm512_maskz_loadu_pd(lanes, col), a6[k]));
+    }
   if constexpr (lammps)
     if (c.update)
       _mm512_mask_storeu_pd(c.smin + i0, lanes, _mm512_min_pd(_mm512_maskz_loadu_pd(lanes, c.smin + i0), smin_i));
@@ -423,6 +446,14 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
       }
       const double sf = Law::force_stretch(s, Law::uses_yield ? c.pys[p] : 0.0);  // Eq. 6
       double fm = acts ? bond_force_magnitude(c.pcvv[p], sf, w) / r : 0.0;        // Eq. 2
+      if (c.s6 && !((brk >> t) & 1u)) {  // the virial of the bonds intact after the step, at both ends
+        const double fx = fm * dx, fy = fm * dy, fz = fm * dz;
+        const double v6[6] = {dx * fx, dy * fy, dz * fz, dx * fy, dy * fz, dx * fz};
+        for (size_t k = 0; k < 6; ++k) {
+          c.s6[k * c.n + i] += v6[k];
+          c.s6[k * c.n + j] += v6[k];
+        }
+      }
       if (c.pck && r < c.sd0[q] && !((brk >> t) & 1u)) {
         // short-range repulsion of a crushed bonded pair (not one breaking now)
         fm -= LinearRepulsion::force_magnitude(c.pck[p], c.sd0[q], r) / r;
@@ -549,7 +580,8 @@ void tile_observe(const BondTiles& T, const ObsCtx& c, size_t tile) {
 #endif
 
 template <class Law>
-uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact, ChunkWork rows, ChunkWork then) {
+uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact, ChunkWork rows, ChunkWork then,
+                   double* stress6) {
   if (!b.tiles.built) build_bond_tiles(b);
   const size_t nm = b.nmat, np = nm * nm;
   const double V2 = b.volume.empty() ? 0.0 : b.volume[0] * b.volume[0];  // one cell volume on the lattice
@@ -593,7 +625,9 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact, ChunkWo
             update,
             contact ? tab.data() + 4 * np : nullptr,
             soa.data() + 6 * ns,
-            nullptr};
+            nullptr,
+            stress6,
+            b.n};
   const auto& chunk = b.tiles.chunk_offset;
   const size_t nchunk = chunk.size() - 1;
   uint64_t broken = 0;
@@ -770,11 +804,16 @@ double observe_bonds(const PdBody& b, Compression law, std::vector<double>& dama
   });
 }
 
-uint64_t bond_forces(PdBody& b, Compression law, const BondedContact* contact, ChunkWork rows, ChunkWork then) {
+bool bond_forces_sum_stress(Compression law) {
+  return with_bond_law(law, [](auto l) { return !decltype(l)::plastic_history; });
+}
+
+uint64_t bond_forces(PdBody& b, Compression law, const BondedContact* contact, ChunkWork rows, ChunkWork then,
+                     double* stress6) {
   return with_bond_law(law, [&](auto l) -> uint64_t {
     using Law = decltype(l);
     if constexpr (!Law::plastic_history) {
-      return run_tiles<Law>(b, true, contact, rows, then);
+      return run_tiles<Law>(b, true, contact, rows, then, stress6);
     } else {  // per-bond history: the directed rows
       const uint64_t broken = bond_forces_directed(b, law);
       if (rows.run || then.run) {
@@ -791,8 +830,9 @@ uint64_t bond_forces(PdBody& b, Compression law, const BondedContact* contact, C
   });
 }
 
-uint64_t bond_forces_lammps(PdBody& b, bool update_s0, const BondedContact* contact, ChunkWork rows, ChunkWork then) {
-  return run_tiles<LammpsBond>(b, update_s0, contact, rows, then);
+uint64_t bond_forces_lammps(PdBody& b, bool update_s0, const BondedContact* contact, ChunkWork rows, ChunkWork then,
+                            double* stress6) {
+  return run_tiles<LammpsBond>(b, update_s0, contact, rows, then, stress6);
 }
 
 }  // namespace pdlee

@@ -42,15 +42,20 @@ struct ChunkWork {
   void* ctx = nullptr;
 };
 
+// stress6 (optional, 6 n, zeroed by the caller): the bonds' virial sum_j (x_j - x_i) (x) f_ij per
+// particle, component c of i at stress6[c n + i] (observe_bonds' sums before the 1/(2 V_i)), summed
+// on the way by the tiled kernels, over the bonds intact after the call; bond_forces_sum_stress
+// says whether the law runs on them (the plastic law's rows leave stress6 untouched).
 uint64_t bond_forces(PdBody& b, Compression law, const BondedContact* contact = nullptr, ChunkWork rows = {},
-                     ChunkWork then = {});
+                     ChunkWork then = {}, double* stress6 = nullptr);
+bool bond_forces_sum_stress(Compression law);
 
 // LAMMPS peri/pmb (pd.failure: lammps, elastic bonds): every intact bond acts first, then breaks if
 // s > min(s0_i, s0_j) of the previous step; afterwards s0_i = s00 - alpha * (smallest stretch of the
 // bonds intact at the start of the step), +inf without bonds. update_s0 = false on the set-up call,
 // where LAMMPS has no bonds yet (so no bond can fail on the first step).
 uint64_t bond_forces_lammps(PdBody& b, bool update_s0, const BondedContact* contact = nullptr, ChunkWork rows = {},
-                            ChunkWork then = {});
+                            ChunkWork then = {}, double* stress6 = nullptr);
 
 // The same two laws computed per directed bond, row by row (each bond twice, once from each end):
 // the reference the tiled kernels (pd/bond_tiles.cpp) are tested against, and the path of the

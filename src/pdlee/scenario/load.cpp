@@ -831,10 +831,52 @@ std::string base_name(const std::string& path) {
   return dot == std::string::npos ? s : s.substr(0, dot);
 }
 
+constexpr const char* kSetForms = "--set key.path=value, a list element as key[i].sub or key.i.sub";
+
+// A --set key path into its parts: "impactors[0].diameter" and "impactors.0.diameter" both give
+// impactors, 0, diameter. An index in brackets must be a whole number right after a key and be
+// followed by '.', '[' or the end (empty parts are left to apply_override, which names them).
+std::vector<std::string> split_key_path(const std::string& path) {
+  auto refuse = [&](const std::string& why) {
+    SourceLocation s;
+    s.origin = "--set " + path;
+    throw InputError(s, path, fmt::format("{} (expected {})", why, kSetForms));
+  };
+  std::vector<std::string> parts{""};
+  bool closed = false;  // just after "[i]": the last part is complete
+  for (size_t i = 0; i < path.size(); ++i) {
+    const char ch = path[i];
+    if (ch == '.') {
+      parts.emplace_back();
+      closed = false;
+    } else if (ch == '[') {
+      const size_t close = path.find(']', i);
+      if (close == std::string::npos) refuse("an unclosed '['");
+      const std::string idx = path.substr(i + 1, close - i - 1);
+      if (parts.back().empty() && !closed) refuse("'[' without a key before it");
+      if (idx.empty() || !std::all_of(idx.begin(), idx.end(), ::isdigit))
+        refuse(fmt::format("the list index '{}' is not a whole number", idx));
+      if (close + 1 < path.size() && path[close + 1] != '.' && path[close + 1] != '[')
+        refuse(fmt::format("'{}' after ']'", path[close + 1]));
+      parts.push_back(idx);
+      i = close;
+      closed = true;
+      if (i + 1 < path.size() && path[i + 1] == '.') {  // "[0].x": the '.' only separates
+        ++i;
+        parts.emplace_back();
+        closed = false;
+      }
+    } else if (ch == ']') {
+      refuse("a ']' without its '['");
+    } else {
+      parts.back() += ch;
+    }
+  }
+  return parts;
+}
+
 void apply_override(YAML::Node root, const Override& o, Loader& l) {
-  std::vector<std::string> parts;
-  std::stringstream ss(o.path);
-  for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
+  const std::vector<std::string> parts = split_key_path(o.path);
   YAML::Node value;
   try {
     value = YAML::Load(o.value);
@@ -897,13 +939,15 @@ Override parse_override(const std::string& arg) {
   if (eq == std::string::npos || eq == 0) {
     SourceLocation s;
     s.origin = "--set";
-    throw InputError(s, arg, "expected --set key.path=value");
+    throw InputError(s, arg, fmt::format("expected {}", kSetForms));
   }
   auto trim = [](std::string v) {
     const auto b = v.find_first_not_of(" \t"), e = v.find_last_not_of(" \t");
     return b == std::string::npos ? std::string() : v.substr(b, e - b + 1);
   };
-  return {trim(arg.substr(0, eq)), arg.substr(eq + 1)};
+  Override o{trim(arg.substr(0, eq)), arg.substr(eq + 1)};
+  split_key_path(o.path);  // (a malformed path is refused here, before any file is read)
+  return o;
 }
 
 // The loader proper; load_scenario_text turns any yaml-cpp exception that escapes it into an
@@ -1084,6 +1128,11 @@ static Scenario load_text(const std::string& text, const std::string& display_na
   {
     auto m = top.map("metrics");
     sc.damage_threshold = m.number("damage_threshold");
+    const std::string mass = m.enumeration("mass");
+    sc.mass_convention = mass == "sphere" ? MassConvention::Sphere
+                         : mass == "cell" ? MassConvention::Cell
+                                          : MassConvention::Particle;
+    sc.average_window = m.number("average_window");
     m.finish();
   }
   top.finish();

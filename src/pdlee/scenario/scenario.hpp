@@ -217,6 +217,10 @@ struct ContactSpec {
   double skin = 0.3;  // in spacings
 };
 
+// metrics.mass: the mass per particle in the mass metrics: the dynamics' (pd.mass), rho dx^3 or the
+// paper's rho pi/6 dx^3 (Table 3).
+enum class MassConvention { Particle, Cell, Sphere };
+
 struct Scenario {
   std::string name, description, source_file;
   std::vector<MaterialSpec> materials;
@@ -230,6 +234,8 @@ struct Scenario {
   TimeSpec time;
   OutputSpec output;
   double damage_threshold = 0.8;
+  MassConvention mass_convention = MassConvention::Particle;  // metrics.mass
+  double average_window = 0.2;                                // metrics.average_window, a fraction of time.end
   std::string resolved_yaml;  // the input with all defaults filled (SI), without derived values
 
   [[nodiscard]] int material_index(const std::string& name) const;

@@ -366,6 +366,15 @@ std::vector<KeySpec> build() {
                             "Particles with damage above this count as removed (mass loss)"),
                         0.0, 1.0, false, true),
                   "0.8"));
+  s.push_back(e("metrics.mass", {"particle", "cell", "sphere"}, "particle",
+                "Mass of a particle in mass_removed and detached_mass: particle = its mass in the dynamics "
+                "(pd.mass); cell = rho dx^3; sphere = rho pi/6 dx^3 (the paper's Table 3 mass per particle, for "
+                "comparisons with its Figs. 16 and 19)"));
+  s.push_back(def(range(key("metrics.average_window", KT::Number,
+                            "Fraction of time.end at the end of the run over which mean_displacement_free is "
+                            "averaged in time (mean_displacement_free_average)"),
+                        0.0, 1.0, true, false),
+                  "0.2"));
   return s;
 }
 

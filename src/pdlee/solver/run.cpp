@@ -132,6 +132,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     const auto t0 = Clock::now();
     run.sim.step(t_end);
     run.loop_s += std::chrono::duration<double>(Clock::now() - t0).count();
+    run.sampler.step();  // (the peaks of every step, not only of the rows)
     run.last_step = run.sim.system().time >= t_end * (1 - 1e-12);
     run.stop = g_stop_requested.load();
     if (clock.due(run.sim) || run.last_step || run.stop) {

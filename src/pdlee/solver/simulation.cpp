@@ -248,15 +248,40 @@ double kick(PdBody& b, double h, double dt) {
   return moved2;
 }
 
-// The second half kick as the bond kernel's closing work (ChunkWork).
+// The second half kick as the bond kernel's closing work (ChunkWork); with `peaks` (one slot of
+// two per thread) also the step's largest |f_i|^2 and, with the kernel's virial sums s6, the
+// largest von Mises stress, clearing s6 for the next step (each thread its own share, once every
+// bond is in).
 struct HalfKick {
   PdBody* b;
   double h;
+  double* peaks = nullptr;
+  double* s6 = nullptr;
   static void run(void* ctx, size_t lo, size_t hi) {
     const auto* k = static_cast<const HalfKick*>(ctx);
     PdBody& b = *k->b;
     kick_range(lo, hi, k->h, 0.0, b.mass.data(), b.f[0].data(), b.f[1].data(), b.f[2].data(), b.v[0].data(),
                b.v[1].data(), b.v[2].data(), b.u[0].data(), b.u[1].data(), b.u[2].data());
+    if (!k->peaks) return;
+    double f2 = 0, vm = 0;
+    const double *fx = b.f[0].data(), *fy = b.f[1].data(), *fz = b.f[2].data();
+#pragma omp simd reduction(max : f2)
+    for (size_t i = lo; i < hi; ++i) f2 = std::max(f2, fx[i] * fx[i] + fy[i] * fy[i] + fz[i] * fz[i]);
+    if (double* s6 = k->s6) {
+      const size_t n = b.n;
+      for (size_t i = lo; i < hi; ++i) {
+        const double inv = 0.5 / b.volume[i];  // sigma_i = 1/(2 V_i) sum_j (x_j - x_i) (x) f_ij, as observe_bonds
+        double q[6];
+        for (size_t c = 0; c < 6; ++c) {
+          q[c] = s6[c * n + i] * inv;
+          s6[c * n + i] = 0.0;
+        }
+        vm = std::max(vm, von_mises(q));
+      }
+    }
+    double* slot = k->peaks + 2 * static_cast<size_t>(omp_get_thread_num());
+    slot[0] = std::max(slot[0], f2);
+    slot[1] = std::max(slot[1], vm);
   }
 };
 
@@ -290,8 +315,12 @@ void Simulation::compute_forces(double t, double moved, double then_kick) {
     for (auto& sp : sys_.spheres) sp.force = sp.torque = Vec3{};
     sphere_contact_.compute(b, sys_.spheres, ts_.dt, moved);
     if (max_contact_force_.size() != b.n) max_contact_force_.assign(b.n, 0.0);
-    for (const auto& [i, f] : sphere_contact_.particle_forces())
-      max_contact_force_[i] = std::max(max_contact_force_[i], norm(f));
+    step_peaks_.contact_force = 0;
+    for (const auto& [i, f] : sphere_contact_.particle_forces()) {
+      const double fi = norm(f);
+      max_contact_force_[i] = std::max(max_contact_force_[i], fi);
+      step_peaks_.contact_force = std::max(step_peaks_.contact_force, fi);
+    }
   }
   lap(phases_.spheres);
   const ChunkWork rows{[](void* c, size_t i0, size_t i1) {
@@ -303,12 +332,32 @@ void Simulation::compute_forces(double t, double moved, double then_kick) {
                        this};
   HalfKick kick{&b, then_kick};
   const ChunkWork then = then_kick > 0 ? ChunkWork{&HalfKick::run, &kick} : ChunkWork{};
+  // The step's peaks (track_peaks), taken by the second half kick; the virial by the tiled kernel.
+  const bool peaks = track_peaks_ && then_kick > 0;
+  double* s6 = nullptr;
+  if (peaks) {
+    peak_slots_.assign(2 * static_cast<size_t>(omp_get_max_threads()), 0.0);
+    kick.peaks = peak_slots_.data();
+    if (bond_forces_sum_stress(sc_.pd.compression)) {
+      if (stress6_.size() != 6 * b.n) stress6_.assign(6 * b.n, 0.0);  // (then the kick clears it after each use)
+      kick.s6 = s6 = stress6_.data();
+    }
+  }
   if (sc_.pd.failure == Failure::Lammps) {
     // LAMMPS builds the bonds after its set-up force call: that call leaves s0 at +inf.
-    broken_total_ += bond_forces_lammps(b, /*update_s0=*/bonds_exist_, by_kernel, rows, then);
+    broken_total_ += bond_forces_lammps(b, /*update_s0=*/bonds_exist_, by_kernel, rows, then, s6);
     bonds_exist_ = true;
   } else
-    broken_total_ += bond_forces(b, sc_.pd.compression, by_kernel, rows, then);
+    broken_total_ += bond_forces(b, sc_.pd.compression, by_kernel, rows, then, s6);
+  if (peaks) {
+    double f2 = 0, vm = 0;
+    for (size_t k = 0; k < peak_slots_.size(); k += 2) {
+      f2 = std::max(f2, peak_slots_[k]);
+      vm = std::max(vm, peak_slots_[k + 1]);
+    }
+    step_peaks_.force = std::sqrt(f2);
+    step_peaks_.von_mises = s6 ? vm : std::numeric_limits<double>::quiet_NaN();
+  }
   lap(phases_.bonds);  // (with the contact list's rows and the second half kick)
   contact_.take_broken(b);
   lap(phases_.short_range_contact);

@@ -50,6 +50,18 @@ class Simulation {
   [[nodiscard]] const SpherePdContact& sphere_contact() const { return sphere_contact_; }
   // Per PD particle: the largest magnitude of the spheres' contact force so far (N); empty without spheres.
   [[nodiscard]] const std::vector<double>& max_contact_force() const { return max_contact_force_; }
+  // The largest values on one particle at the last step (track_peaks): |f_i| (N), the bond-virial
+  // von Mises stress (Pa; NaN where the bond law's kernel does not sum the virial: the plastic
+  // law's rows) and |sphere contact force| (N). Taken every step, so that a run's peak does not
+  // depend on which steps the outputs sample.
+  struct StepPeaks {
+    double force = 0, von_mises = std::numeric_limits<double>::quiet_NaN(), contact_force = 0;
+  };
+  void track_peaks(bool on) { track_peaks_ = on; }
+  [[nodiscard]] const StepPeaks& step_peaks() const { return step_peaks_; }
+  // The clamped particles and those with a prescribed velocity (target.boundary).
+  [[nodiscard]] const std::vector<uint32_t>& clamped() const { return clamped_; }
+  [[nodiscard]] const std::vector<uint32_t>& driven() const { return driven_; }
   // Per impactor: the predicted first contact point with the undeformed particles (aimed ones).
   [[nodiscard]] const std::vector<Vec3>& aim_contact_points() const { return aim_contact_; }
   // Recomputes forces from the current state (after a caller edited u or v directly).
@@ -119,6 +131,9 @@ class Simulation {
   uint64_t broken_total_ = 0;
   PhaseTimes phases_;
   bool bonds_exist_ = false;  // pd.failure: lammps: false during the set-up force call
+  bool track_peaks_ = false;
+  StepPeaks step_peaks_;
+  std::vector<double> stress6_, peak_slots_;  // the kernel's virial sums (6 n); per thread: max |f|^2, max von Mises
 };
 
 }  // namespace pdlee

@@ -3,14 +3,63 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "pdlee/core/error.hpp"
 
 namespace pdlee {
 
-Sampler::Sampler(const Simulation& sim, double damage_threshold)
-    : sim_(sim), threshold_(damage_threshold), groups_(body_groups(sim.body())) {}
+Sampler::Sampler(Simulation& sim, double damage_threshold)
+    : sim_(sim),
+      threshold_(damage_threshold),
+      groups_(body_groups(sim.body())),
+      constrained_(sim.body().n, 0),
+      window_start_((1 - sim.scenario().average_window) * sim.scenario().time.end) {
+  sim.track_peaks(true);
+  for (uint32_t i : sim.clamped()) constrained_[i] = 1;
+  for (uint32_t i : sim.driven()) constrained_[i] = 1;
+}
+
+void Sampler::step() {
+  const Simulation::StepPeaks& p = sim_.step_peaks();
+  peak_force_ = std::max(peak_force_, p.force);
+  peak_contact_force_ = std::max(peak_contact_force_, p.contact_force);
+  if (!std::isnan(p.von_mises)) {
+    peak_von_mises_ = std::max(peak_von_mises_, p.von_mises);
+  } else {  // the kernel does not sum the virial (the plastic law's rows): the observers' pass, every step
+    const std::vector<double>& vm = fields().von_mises;
+    for (double v : vm) peak_von_mises_ = std::max(peak_von_mises_, v);
+  }
+  // the time average over the window: each step's value weighted by its length (the part of the
+  // step inside the window)
+  const double t = sim_.system().time, dt = std::min(sim_.time_step().dt, t - window_start_);
+  if (dt > 0) {
+    window_integral_ += dt * mean_free_displacement(sim_.body(), constrained_);
+    window_time_ += dt;
+  }
+}
+
+const Sample& Sampler::take_row() {
+  last_ = take_sample(sim_, threshold_, fields(), groups_);
+  Sample& s = last_;
+  peak_force_ = std::max(peak_force_, s.max_force);
+  peak_von_mises_ = std::max(peak_von_mises_, s.max_von_mises);
+  peak_contact_force_ = std::max(peak_contact_force_, s.max_contact_force);
+  s.peak_force = peak_force_;
+  s.peak_von_mises = peak_von_mises_;
+  s.peak_contact_force = peak_contact_force_;
+  s.mean_displacement_free = mean_free_displacement(sim_.body(), constrained_);
+  s.mean_displacement_free_average = window_time_ > 0 ? window_integral_ / window_time_ : 0.0;
+  if (s.broken_bonds != detached_broken_) {
+    detached_ = detached_fragments(sim_.body(), constrained_, MetricMass(sim_));
+    detached_broken_ = s.broken_bonds;
+  }
+  s.detached_mass = detached_.mass;
+  s.detached_particles = detached_.particles;
+  s.crater_depth = crater_depth(sim_.body(), fields().damage, threshold_);
+  return last_;
+}
 
 const Fields& Sampler::fields() {
   if (fields_step_ != sim_.system().step) {
@@ -18,11 +67,6 @@ const Fields& Sampler::fields() {
     fields_step_ = sim_.system().step;
   }
   return fields_;
-}
-
-const Sample& Sampler::take_row() {
-  last_ = take_sample(sim_, threshold_, fields(), groups_);
-  return last_;
 }
 
 namespace {

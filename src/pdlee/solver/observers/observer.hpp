@@ -19,11 +19,16 @@ using Clock = std::chrono::steady_clock;
 
 // The per-particle fields and the time-series sample of the current step, each computed at most
 // once per step, whichever observer asks first (the fields are a pass over all bonds).
+// It also keeps what the rows need between them: the peaks of every step (step(), after each step;
+// the simulation takes them in its force call once track_peaks is on), the time average of the free
+// particles' mean displacement over the last metrics.average_window of the run, and the fragments
+// (recounted only when bonds broke since the last row: bonds do not heal).
 class Sampler {
  public:
-  Sampler(const Simulation& sim, double damage_threshold);
+  Sampler(Simulation& sim, double damage_threshold);
   const Fields& fields();
   const Sample& take_row();  // a time-series row of the current step (after fields())
+  void step();               // after every step, before its row (if any)
   [[nodiscard]] const Sample& last_row() const { return last_; }
   [[nodiscard]] const BodyGroups& groups() const { return groups_; }
 
@@ -34,6 +39,11 @@ class Sampler {
   Fields fields_;
   Sample last_;
   long fields_step_ = -1;
+  std::vector<uint8_t> constrained_;  // clamped or driven: excluded from the free mean, the body's anchors
+  double peak_force_ = 0, peak_von_mises_ = 0, peak_contact_force_ = 0;
+  double window_start_ = 0, window_integral_ = 0, window_time_ = 0;  // of mean_displacement_free
+  uint64_t detached_broken_ = UINT64_MAX;                            // broken bonds at the last count (none yet)
+  Detached detached_;
 };
 
 struct OutputFile {

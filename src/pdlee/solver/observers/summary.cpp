@@ -108,6 +108,11 @@ void Summary::derived(const Run& run, Json& d) const {
 // Every column the table puts in the summary, under its own name; then what is not a column.
 void Summary::metrics(const Run& run, Json& j) const {
   j["metrics"]["damage_threshold"] = run.sc.damage_threshold;
+  const MassConvention mc = run.sc.mass_convention;
+  j["metrics"]["mass_convention"] = mc == MassConvention::Sphere ? "sphere"
+                                    : mc == MassConvention::Cell ? "cell"
+                                                                 : "particle";
+  j["metrics"]["average_window"] = run.sc.average_window;
   const Sample& last = run.sampler.last_row();
   for (size_t k = 0; k < run.columns.size(); ++k) {
     const Column& c = run.columns[k];
