@@ -192,10 +192,27 @@ def main():
         set_case("key below a single value", ["target.initial_velocity.0.velocity.0.x=1"], "target.initial_velocity.0.velocity.0.x",
                  ["holds a single value"])
         set_case("empty path part", ["target..spacing=1 mm"], "target..spacing", ["empty part"])
+        # key[i].sub, the same element as key.i.sub; malformed brackets name the accepted forms
+        set_case("bracket index into a region", ["target.initial_velocity[0].region.type=bx"],
+                 "target.initial_velocity[0].region.type",
+                 ["(--set target.initial_velocity[0].region.type)", "did you mean 'box'"])
+        set_case("bracket index past the end", ["target.initial_velocity[3].type=uniform"],
+                 "target.initial_velocity[3].type", ["past the end", "has only 1 element"])
+        forms = "key[i].sub or key.i.sub"
+        for path, why in (("target.initial_velocity[x].type", "the list index 'x' is not a whole number"),
+                          ("target.initial_velocity[].type", "the list index '' is not a whole number"),
+                          ("target.initial_velocity[0.type", "an unclosed '['"),
+                          ("target.initial_velocity0].type", "a ']' without its '['"),
+                          ("target.initial_velocity[0]type", "'t' after ']'"),
+                          ("[0].type", "'[' without a key before it")):
+            set_case(path, [path + "=uniform"], path, [why, forms], label="--set " + path)
+        set_case("no = after a bracket path", ["target.initial_velocity[0].type"], "target.initial_velocity[0].type",
+                 ["expected --set key.path=value", forms], label="--set")
 
         # Valid overrides still work (the --set machinery itself, including list indices).
         for sets in (["target.spacing=2 mm"], ["target.initial_velocity.0.velocity=[0, 0, -2 m/s]"],
-                     ["target.initial_velocity.0.velocity.2=-3 m/s", "time.end=1 us"]):
+                     ["target.initial_velocity.0.velocity.2=-3 m/s", "time.end=1 us"],
+                     ["target.initial_velocity[0].velocity[2]=-3 m/s"], ["target.initial_velocity[0].region.type=all"]):
             checks += 1
             args = ["check", GOOD]
             for s in sets:

@@ -584,6 +584,28 @@ def test_grain(tmp):
           "derived.dt_min / dt_max == the extremes of impactors.csv's dt (every step in contact and some others)")
 
 
+def test_peaks_every_step(tmp):
+    """The peaks per particle are taken at every step: the same whichever steps are rows."""
+    grain = os.path.join(SRC, "tests", "fixtures", "good", "grain_on_plate.yaml")
+    got = {}
+    for every in (0, 1):  # the default rows (every 20 steps in contact), every step
+        out = os.path.join(tmp, f"peaks{every}")
+        r, _ = run(["run", grain, "-o", out, "--progress", "none", "--no-images", "--set", "output.snapshots=false",
+                    "--set", f"output.timeseries_interval={every}"], timeout=300)
+        check(r.returncode == 0, f"grain run, output.timeseries_interval={every}, exits 0", r.stderr[-2000:])
+        got[every] = (json.load(open(os.path.join(out, "summary.json")))["metrics"],
+                      list(csv.DictReader(open(os.path.join(out, "timeseries.csv")))))
+    (sparse, rows_sparse), (dense, rows_dense) = got[0], got[1]
+    check(len(rows_dense) > 2 * len(rows_sparse), "every step a row: more rows", f"{len(rows_dense)} vs {len(rows_sparse)}")
+    for name in ("force", "von_mises", "contact_force"):
+        pk, mx = f"peak_{name}_per_particle", f"max_{name}_per_particle"
+        check(sparse[pk] > 0 and math.isclose(sparse[pk], dense[pk], rel_tol=1e-10),
+              f"metrics.{pk} does not depend on output.timeseries_interval", f"{sparse[pk]} vs {dense[pk]}")
+        best = max(float(x[mx]) for x in rows_dense)
+        check(math.isclose(best, dense[pk], rel_tol=1e-9), f"every step a row: metrics.{pk} == the largest {mx}",
+              f"{best} vs {dense[pk]}")
+
+
 def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__)
@@ -597,9 +619,10 @@ def main():
         test_interrupt_on_snapshot_step(tmp)
         t3 = time.monotonic()
         test_grain(tmp)
+        test_peaks_every_step(tmp)
         t4 = time.monotonic()
     print(f"PASS: {checks.count} checks (full run {t1 - t0:.1f} s, interrupt {t2 - t1:.1f} s, "
-          f"interrupt on a snapshot step {t3 - t2:.1f} s, grain {t4 - t3:.1f} s)")
+          f"interrupt on a snapshot step {t3 - t2:.1f} s, grain and peaks {t4 - t3:.1f} s)")
 
 
 if __name__ == "__main__":

@@ -57,7 +57,8 @@ TEST(PaperMetrics, TheKernelsStepPeaksAreTheObserversMaxima) {
       EXPECT_NEAR(p.von_mises / max_of(f.von_mises), 1.0, 1e-9) << failure << " step " << sim.system().step;
       const PdBody& b = sim.body();
       double f2 = 0;
-      for (size_t i = 0; i < b.n; ++i) f2 = std::max(f2, b.f[0][i] * b.f[0][i] + b.f[1][i] * b.f[1][i] + b.f[2][i] * b.f[2][i]);
+      for (size_t i = 0; i < b.n; ++i)
+        f2 = std::max(f2, b.f[0][i] * b.f[0][i] + b.f[1][i] * b.f[1][i] + b.f[2][i] * b.f[2][i]);
       EXPECT_EQ(p.force, std::sqrt(f2)) << failure << " step " << sim.system().step;
       if (broke_at < 0 && sim.broken_this_run() > 0) broke_at = sim.system().step;
     }
@@ -96,8 +97,9 @@ TEST(PaperMetrics, ThePeaksDoNotDependOnWhichStepsAreRows) {
 TEST(PaperMetrics, TheFreeParticlesMeanDisplacementLeavesTheClampedOnesOut) {
   // Every free particle displaced by exactly a, every clamped one (z < 1 mm, the bottom layer) by
   // 5 a (by hand; the step would hold them at 0): the free mean is a, the mean over all particles is not.
-  const Scenario sc = test::scenario(test::box_yaml(
-      4, 4, 4, kDx, "gelcoat", "  boundary: [{type: clamped, region: {type: box, min: [-1, -1, -1], max: [1, 1, 1 mm]}}]"));
+  const Scenario sc = test::scenario(
+      test::box_yaml(4, 4, 4, kDx, "gelcoat",
+                     "  boundary: [{type: clamped, region: {type: box, min: [-1, -1, -1], max: [1, 1, 1 mm]}}]"));
   Simulation sim(sc);
   Sampler sampler(sim, sc.damage_threshold);
   PdBody& b = sim.body();
@@ -170,6 +172,7 @@ TEST(PaperMetrics, DetachedMassIsWhatNoLongerHangsOnTheBody) {
     const Scenario sc = test::scenario(test::box_yaml(6, 6, 6, kDx, "gelcoat", boundary, "", "1.5001 dx"));
     Simulation sim(sc);
     Sampler sampler(sim, sc.damage_threshold);
+    EXPECT_EQ(sampler.take_row().detached_particles, 0u) << "intact";
     PdBody& b = sim.body();
     break_bonds(b, [&](size_t i, size_t j) {
       if ((b.X[2][i] > 2e-3) == (b.X[2][j] > 2e-3)) return false;
@@ -183,7 +186,8 @@ TEST(PaperMetrics, DetachedMassIsWhatNoLongerHangsOnTheBody) {
   const auto free = detached("", false);
   EXPECT_EQ(free.first, 72u);
   EXPECT_NEAR(free.second / (72 * m), 1.0, 1e-12);
-  const auto held = detached("  boundary: [{type: clamped, region: {type: box, min: [-1, -1, -1], max: [1, 1, 1 mm]}}]", false);
+  const auto held =
+      detached("  boundary: [{type: clamped, region: {type: box, min: [-1, -1, -1], max: [1, 1, 1 mm]}}]", false);
   EXPECT_EQ(held.first, 144u);
   EXPECT_EQ(detached("", true).first, 0u);
 }
