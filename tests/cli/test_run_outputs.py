@@ -267,8 +267,10 @@ def check_vtus(out, entries, s, label, ts=None):
     md = float(np.linalg.norm(a["displacement"], axis=1).mean())
     check(math.isclose(md, m["mean_displacement"], rel_tol=1e-9),
           f"{label}: last snapshot mean |u| == metrics.mean_displacement", f"{md} vs {m['mean_displacement']}")
-    check(float(a["von_mises"].max()) <= m["max_von_mises_per_particle"] * (1 + 1e-12),
-          f"{label}: last snapshot von_mises <= metrics.max_von_mises_per_particle")
+    check(math.isclose(float(a["von_mises"].max()), m["max_von_mises_per_particle"], rel_tol=1e-9),
+          f"{label}: last snapshot max von_mises == metrics.max_von_mises_per_particle (the end of the run)")
+    check(float(a["von_mises"].max()) <= m["peak_von_mises_per_particle"] * (1 + 1e-9),
+          f"{label}: last snapshot von_mises <= metrics.peak_von_mises_per_particle")
     if ts is not None:
         check(math.isclose(float(a["von_mises"].max()), ts["max_von_mises_per_particle"][-1], rel_tol=1e-9),
               f"{label}: last snapshot max von_mises == last timeseries row")
@@ -389,10 +391,16 @@ def test_full_run(tmp):
           "metrics.mass_removed == last timeseries row")
     check(math.isclose(ts["mean_displacement"][-1], s["metrics"]["mean_displacement"], rel_tol=1e-9),
           "metrics.mean_displacement == last timeseries row")
-    check(math.isclose(max(ts["max_force_per_particle"]), s["metrics"]["max_force_per_particle"], rel_tol=1e-9),
-          "metrics.max_force_per_particle == max over the timeseries")
-    check(math.isclose(max(ts["max_von_mises_per_particle"]), s["metrics"]["max_von_mises_per_particle"], rel_tol=1e-9),
-          "metrics.max_von_mises_per_particle == max over the timeseries")
+    # max_*: the last row (the end of the run); peak_*: every step's peak, at least every row's value
+    for name in ("force", "von_mises", "contact_force"):
+        mx, pk = f"max_{name}_per_particle", f"peak_{name}_per_particle"
+        check(math.isclose(ts[mx][-1], s["metrics"][mx], rel_tol=1e-9, abs_tol=1e-300),
+              f"metrics.{mx} == last timeseries row")
+        check(all(b >= a * (1 - 1e-9) for a, b in zip(ts[mx], ts[pk])), f"timeseries {pk} >= {mx} on every row")
+        check(all(b >= a for a, b in zip(ts[pk], ts[pk][1:])), f"timeseries {pk} never decreases")
+        check(math.isclose(ts[pk][-1], s["metrics"][pk], rel_tol=1e-9, abs_tol=1e-300),
+              f"metrics.{pk} == last timeseries row")
+    check(s["metrics"]["mass_convention"] == "particle", "metrics.mass_convention names the default")
     check(all(math.isclose(v, s["derived"]["dt_initial"], rel_tol=1e-5) for v in ts["dt"]),
           "timeseries dt == derived.dt_initial")
     check_column_table(s, ts)
@@ -429,6 +437,9 @@ def test_full_run(tmp):
     for k in ["broken_bonds", "damaged_particles", "removed_particles"]:
         check(m2[k] == m1[k], f"re-run of resolved.yaml: metrics.{k} identical", f"{m2[k]} vs {m1[k]}")
     for k in m1:
+        if isinstance(m1[k], str):  # (metrics.mass_convention)
+            check(m2[k] == m1[k], f"re-run of resolved.yaml: metrics.{k} identical", f"{m2[k]} vs {m1[k]}")
+            continue
         check(math.isclose(m2[k], m1[k], rel_tol=1e-9, abs_tol=1e-300),
               f"re-run of resolved.yaml: metrics.{k} equal (1e-9 relative)", f"{m2[k]} vs {m1[k]}")
     for k in ["dt_stable", "dt_initial", "steps_planned", "horizon", "spacing"]:
@@ -574,6 +585,28 @@ def test_grain(tmp):
           "derived.dt_min / dt_max == the extremes of impactors.csv's dt (every step in contact and some others)")
 
 
+def test_peaks_every_step(tmp):
+    """The peaks per particle are taken at every step: the same whichever steps are rows."""
+    grain = os.path.join(SRC, "tests", "fixtures", "good", "grain_on_plate.yaml")
+    got = {}
+    for every in (0, 1):  # the default rows (every 20 steps in contact), every step
+        out = os.path.join(tmp, f"peaks{every}")
+        r, _ = run(["run", grain, "-o", out, "--progress", "none", "--no-images", "--set", "output.snapshots=false",
+                    "--set", f"output.timeseries_interval={every}"], timeout=300)
+        check(r.returncode == 0, f"grain run, output.timeseries_interval={every}, exits 0", r.stderr[-2000:])
+        got[every] = (json.load(open(os.path.join(out, "summary.json")))["metrics"],
+                      list(csv.DictReader(open(os.path.join(out, "timeseries.csv")))))
+    (sparse, rows_sparse), (dense, rows_dense) = got[0], got[1]
+    check(len(rows_dense) > 2 * len(rows_sparse), "every step a row: more rows", f"{len(rows_dense)} vs {len(rows_sparse)}")
+    for name in ("force", "von_mises", "contact_force"):
+        pk, mx = f"peak_{name}_per_particle", f"max_{name}_per_particle"
+        check(sparse[pk] > 0 and math.isclose(sparse[pk], dense[pk], rel_tol=1e-10),
+              f"metrics.{pk} does not depend on output.timeseries_interval", f"{sparse[pk]} vs {dense[pk]}")
+        best = max(float(x[mx]) for x in rows_dense)
+        check(math.isclose(best, dense[pk], rel_tol=1e-9), f"every step a row: metrics.{pk} == the largest {mx}",
+              f"{best} vs {dense[pk]}")
+
+
 def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__)
@@ -587,9 +620,10 @@ def main():
         test_interrupt_on_snapshot_step(tmp)
         t3 = time.monotonic()
         test_grain(tmp)
+        test_peaks_every_step(tmp)
         t4 = time.monotonic()
     print(f"PASS: {checks.count} checks (full run {t1 - t0:.1f} s, interrupt {t2 - t1:.1f} s, "
-          f"interrupt on a snapshot step {t3 - t2:.1f} s, grain {t4 - t3:.1f} s)")
+          f"interrupt on a snapshot step {t3 - t2:.1f} s, grain and peaks {t4 - t3:.1f} s)")
 
 
 if __name__ == "__main__":
