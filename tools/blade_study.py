@@ -112,8 +112,8 @@ def plot(rows, path):
     ax[0].set_yscale("symlog", linthresh=1e-4)
     ax[0].set_title("mean damage per layer")
     ax[0].legend(fontsize=8)
-    ax[1].bar(x, [r["mass_removed"] * 1e9 for r in rows], color="0.3")
-    ax[1].set_title("mass removed (µg, damage > threshold)")
+    ax[1].bar(x, [r["mass_removed"] * 1e6 for r in rows], color="0.3")
+    ax[1].set_title("mass removed (mg; particles with damage > 0.8)")
     ax[2].bar(x, [r["damaged_near_boundary"] or 0 for r in rows], color="tab:red")
     ax[2].set_title("damaged particles near the cut faces")
     for a in ax:

@@ -86,3 +86,4 @@ output:
 
 metrics:
   damage_threshold: 0.8
+  mass: sphere                  # mass removed with Table 3's particle masses, rho pi/6 dx^3, whatever pd.mass
