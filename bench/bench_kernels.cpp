@@ -78,10 +78,13 @@ void BM_BondForcesLammpsRule(benchmark::State& state) {
   bonds(state, "pd: {failure: lammps, compression: elastic}", [](PdBody& b) { bond_forces_lammps(b, true); });
 }
 
-// The leading-edge shell of section 5.1 (157k particles, four materials and their interfaces).
-void BM_BondForcesBlade(benchmark::State& state) {
+// The leading-edge shell of section 5.1 (157k particles, four materials and their interfaces),
+// under its own law or another (the plastic law: no bond yields under the small shear, so this is
+// the cost of carrying the set).
+void blade_bonds(benchmark::State& state, bool plastic) {
   omp_set_num_threads(static_cast<int>(state.range(0)));
-  const Scenario sc = load_scenario(PDLEE_SOURCE_DIR "/scenarios/blade/leading_edge_sand_impact.yaml");
+  Scenario sc = load_scenario(PDLEE_SOURCE_DIR "/scenarios/blade/leading_edge_sand_impact.yaml");
+  if (plastic) sc.pd.compression = Compression::Plastic;
   PdBody b = sheared_block(sc);
   ShortRangeContact list(0.9 * b.spacing, ShortRangeContact::lattice_skin(0.9) * b.spacing);
   list.set_bonded_by_kernel(true, b.spacing);
@@ -94,6 +97,8 @@ void BM_BondForcesBlade(benchmark::State& state) {
   state.counters["particles"] = static_cast<double>(b.n);
   state.counters["ns_per_bond_step"] = ns_per(static_cast<double>(b.bonds()), state);
 }
+void BM_BondForcesBlade(benchmark::State& state) { blade_bonds(state, false); }
+void BM_BondForcesBladePlastic(benchmark::State& state) { blade_bonds(state, true); }
 
 // The observers of an output step (damage, virial stress, bond energy: one pass over the tiles) on
 // the leading-edge shell.
@@ -185,6 +190,7 @@ void BM_SpherePdContact(benchmark::State& state) {
 
 BENCHMARK(BM_BondForces)->Args({46, 1})->Args({46, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BondForcesBlade)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BondForcesBladePlastic)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BondForcesCylinder)->ArgsProduct({{0, 1, 2}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ObserveBonds)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BondForcesDirected)->Args({46, 1})->Args({46, 2})->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -68,21 +68,26 @@ TEST(BondLaw, FailureRulesBreakPastTheThresholdOnly) {
 }
 
 TEST(PlasticBond, YieldHoldsTheElasticStretchAtTheYieldStretchAndBooksItsWork) {
-  const double c = 2.0, ys = -1e-3;
-  float sp = 0;
-  double dissipated = 0;
+  const double ys = -1e-3;
+  double sp = 0, work = 0;
   // loading to s = -4e-3 in steps: the elastic part stops at s_yc, the set takes the rest
   for (int k = 1; k <= 40; ++k) {
     const double s = -1e-4 * k;
-    const double e = PlasticBond::yield(s, sp, ys, c, dissipated);
-    EXPECT_GE(e, ys - 1e-9) << s;
+    const auto y = PlasticBond::yield(s, sp, ys);
+    EXPECT_EQ(y.sp, round_to_float(y.sp)) << "the set is a float value";
+    EXPECT_EQ(y.elastic, s - y.sp);
+    EXPECT_GE(y.elastic, ys - 1e-9) << s;
+    EXPECT_GE(y.work, 0.0);
+    sp = y.sp;
+    work += y.work;
   }
   EXPECT_NEAR(sp, -3e-3, 1e-9);
-  EXPECT_NEAR(dissipated, c * 1e-3 * 3e-3, 1e-12);  // c |s_yc| |s_p|: the plateau's work
-  // unloading is elastic about the set: no further work
-  const double before = dissipated;
-  EXPECT_NEAR(PlasticBond::yield(0.0, sp, ys, c, dissipated), 3e-3, 1e-9);
-  EXPECT_EQ(dissipated, before);
+  EXPECT_NEAR(work, 1e-3 * 3e-3, 1e-12);  // |s_yc| |s_p| per unit c: the plateau's work
+  // unloading is elastic about the set: no further work, the set stays
+  const auto y = PlasticBond::yield(0.0, sp, ys);
+  EXPECT_NEAR(y.elastic, 3e-3, 1e-9);
+  EXPECT_EQ(y.sp, sp);
+  EXPECT_EQ(y.work, 0.0);
 }
 
 TEST(BondLaw, WithBondLawMapsEachCompressionChoiceToItsType) {
@@ -146,6 +151,31 @@ TEST(BondLaw, LanesGiveTheScalarFormsBitsForEveryLaw) {
   expect_lanes_match_scalar<ElasticBond>(rng);
   expect_lanes_match_scalar<CappedBond>(rng);
   expect_lanes_match_scalar<LammpsBond>(rng);
+  expect_lanes_match_scalar<PlasticBond>(rng);
+}
+
+// The plastic law's yield (its set, elastic stretch and work) in the tiles is the rows', to the bit.
+TEST(BondLaw, LanesGiveTheScalarYieldsBits) {
+  std::mt19937_64 rng(43);
+  std::uniform_real_distribution<double> st(-8e-3, 8e-3);
+  size_t moved = 0;
+  for (int rep = 0; rep < 200; ++rep) {
+    std::array<double, 8> s, sp, ys;
+    for (int t = 0; t < 8; ++t) {
+      s[t] = st(rng);
+      sp[t] = round_to_float(-std::abs(st(rng)));
+      ys[t] = -std::abs(st(rng));
+    }
+    const auto v = PlasticBond::yield(lanes_from(s), lanes_from(sp), lanes_from(ys));
+    for (int t = 0; t < 8; ++t) {
+      const auto y = PlasticBond::yield(s[t], sp[t], ys[t]);
+      EXPECT_TRUE(same_bits(lanes_of(v.sp)[t], y.sp));
+      EXPECT_TRUE(same_bits(lanes_of(v.elastic)[t], y.elastic));
+      EXPECT_TRUE(same_bits(lanes_of(v.work)[t], y.work));
+      moved += y.sp != sp[t];
+    }
+  }
+  EXPECT_GT(moved, 100u) << "sets moved";
 }
 #endif
 

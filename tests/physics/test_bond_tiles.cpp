@@ -397,8 +397,8 @@ TEST(BondTiles, ObserversSumTheCrushedBondedPairsRepulsion) {
 }
 
 // At rest every bond has s = 0 exactly: no bond energy, no stress, no damage (what a user reads
-// off the first output row), for every material pair and each law, tiled and from the rows (the
-// plastic law's observers, and bond_energy), before and after the tiles are built.
+// off the first output row), for every material pair and each law, tiled and from the rows
+// (bond_energy), before and after the tiles are built.
 TEST(BondTiles, ObserversOfAnUndeformedBodyAreExactlyZero) {
   for (const char* pd : {"pd: {compression: capped}", "pd: {compression: elastic, surface_correction: energy}",
                          "pd: {compression: plastic}"}) {
@@ -409,7 +409,7 @@ TEST(BondTiles, ObserversOfAnUndeformedBodyAreExactlyZero) {
     PdBody b = build_body(test::scenario(layered_box(pd)));
     EXPECT_EQ(bond_energy(b, law), 0.0) << pd << ": from the rows";
     bond_forces(b, law);
-    ASSERT_EQ(b.tiles.built, law != Compression::Plastic);
+    ASSERT_TRUE(b.tiles.built) << pd;
     EXPECT_EQ(bond_energy(b, law), 0.0) << pd;
     std::vector<double> d, s6, vm;
     EXPECT_EQ(observe_bonds(b, law, d, s6, vm), 0.0) << pd;
@@ -427,8 +427,8 @@ TEST(BondTiles, ObserversOfAnUndeformedBodyAreExactlyZero) {
 namespace pdlee {
 namespace {
 
-// The partners come from the lattice (PdBody::partner) unless an axis wraps or the plastic law's
-// row kernel needs them stored: each is the particle at the bond's reference vector.
+// The partners come from the lattice (PdBody::partner) unless an axis wraps: each is the particle
+// at the bond's reference vector.
 TEST(BondTiles, PartnersFromTheLatticeSitAtTheReferenceVector) {
   const std::string cylinder = fmt::format(R"({}
 target:
@@ -478,8 +478,8 @@ time: {{end: 1e-6}}
     }
   }
   EXPECT_GT(full_rows, 0u) << "interior rows are full (find_bond's shortcut)";
-  EXPECT_FALSE(build_body(test::scenario(layered_box("pd: {compression: plastic}"))).bond_j.empty())
-      << "the plastic law keeps them";
+  EXPECT_TRUE(build_body(test::scenario(layered_box("pd: {compression: plastic}"))).bond_j.empty())
+      << "the plastic law too (its set lives in the tiles)";
   EXPECT_FALSE(
       build_body(test::scenario(test::box_yaml(10, 7, 6, 1e-3, "gelcoat", "  periodic: [x, y]"))).bond_j.empty())
       << "a periodic body keeps them";
@@ -527,8 +527,9 @@ namespace {
 TEST(BondTiles, ThreadCountsGiveTheSameBits) {
   struct Case {
     std::string name, yaml;
-    bool lammps;    // the LAMMPS rule, else the capped law
+    bool lammps;    // the LAMMPS rule, else `law`
     bool periodic;  // gathered partners expected
+    Compression law = Compression::Capped;
   };
   const std::vector<Case> cases = {
       {"layers, surface correction, bonded contact",
@@ -537,6 +538,10 @@ TEST(BondTiles, ThreadCountsGiveTheSameBits) {
        layered_box("pd: {failure: lammps, compression: elastic, contact_rule: lammps}", "", 32, 4, 31), true, false},
       {"periodic along the runs",
        test::box_yaml(32, 4, 31, 1e-3, "csm", "  periodic: [x]", "pd: {compression: capped}"), false, true},
+      {"plastic law, each layer's s_yc, surface correction, bonded contact",
+       layered_box("pd: {compression: plastic, surface_correction: energy}", "", 32, 4, 31,
+                   test::with_yield_stretches(-1e-3, -2e-3, -1.5e-3)),
+       false, false, Compression::Plastic},
   };
   const int saved = omp_get_max_threads();
   for (const Case& cs : cases) {
@@ -564,10 +569,9 @@ TEST(BondTiles, ThreadCountsGiveTheSameBits) {
       for (int step = 0; step < 3; ++step) {
         o.b.u = shakes[step];
         for (int d = 0; d < 3; ++d) std::fill(o.b.f[d].begin(), o.b.f[d].end(), 0.0);
-        o.broken +=
-            cs.lammps ? bond_forces_lammps(o.b, step > 0, &bonded) : bond_forces(o.b, Compression::Capped, &bonded);
+        o.broken += cs.lammps ? bond_forces_lammps(o.b, step > 0, &bonded) : bond_forces(o.b, cs.law, &bonded);
       }
-      o.energy = observe_bonds(o.b, Compression::Capped, o.damage, o.s6, o.vm);
+      o.energy = observe_bonds(o.b, cs.law, o.damage, o.s6, o.vm);
       return o;
     };
     const Out one = run(1);
@@ -575,6 +579,12 @@ TEST(BondTiles, ThreadCountsGiveTheSameBits) {
     EXPECT_GT(one.broken, 0u) << cs.name;
     if (cs.periodic) {
       EXPECT_FALSE(one.b.tiles.gather_j.empty());
+    }
+    if (cs.law == Compression::Plastic) {
+      size_t yielded = 0;
+      for (float v : plastic_set(one.b)) yielded += v != 0.0f;
+      EXPECT_GT(yielded, one.b.bonds() / 10) << cs.name << ": bonds yielded";
+      EXPECT_GT(*std::max_element(one.b.plastic_work.begin(), one.b.plastic_work.end()), 0.0) << cs.name;
     }
     for (int threads : {2, 3, 5}) {
       const Out o = run(threads);
@@ -589,6 +599,8 @@ TEST(BondTiles, ThreadCountsGiveTheSameBits) {
       };
       for (int d = 0; d < 3; ++d) same(o.b.f[d], one.b.f[d], "forces");
       same(o.b.released_energy, one.b.released_energy, "released energy");
+      same(o.b.plastic_work, one.b.plastic_work, "plastic work");
+      EXPECT_EQ(plastic_set(o.b), plastic_set(one.b)) << cs.name << ", " << threads << " threads: the set";
       same(o.b.s0, one.b.s0, "s0");
       same(o.damage, one.damage, "damage");
       same(o.s6, one.s6, "stress");
@@ -670,6 +682,187 @@ TEST(BondTiles, ChunkWorkRunsOnceOnEveryParticle) {
     EXPECT_EQ(w.seen, w1.seen) << threads << " threads";
   }
   omp_set_num_threads(saved);
+}
+
+}  // namespace
+}  // namespace pdlee
+
+namespace pdlee {
+namespace {
+
+// The plastic law (Eq. 6 with a permanent set) on the layered box with each layer's own s_yc
+// (yielding_layers: gelcoat -1e-3, CSM -2e-3, glass/epoxy -1.5e-3), layers along or across the
+// runs, or with per-bond factors and partners across a periodic wrap.
+std::vector<std::pair<std::string, std::string>> plastic_cases() {
+  const std::string yielding = test::with_yield_stretches(-1e-3, -2e-3, -1.5e-3);
+  return {{"layers along the runs", layered_box("pd: {compression: plastic}", "", 11, 9, 10, yielding)},
+          {"layers across the runs", layered_box("pd: {compression: plastic}", "", 11, 9, 10, yielding, true)},
+          {"surface correction, periodic along y", layered_box("pd: {compression: plastic, surface_correction: energy}",
+                                                               "  periodic: [y]", 11, 9, 10, yielding)}};
+}
+
+// What the set did over a run: directed bonds with a set, of them those unloaded off the plateau
+// (elastic stretch above s_yc by a tenth of it) at the end.
+struct SetCount {
+  size_t bonds = 0, yielded = 0, unloaded = 0;
+};
+SetCount count_sets(const PdBody& b, const std::vector<float>& sp) {
+  SetCount n;
+  for (size_t i = 0; i < b.n; ++i)
+    for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k) {
+      if (b.bond_code[k] & kBondBroken) continue;
+      ++n.bonds;
+      if (sp[k] == 0.0f) continue;
+      ++n.yielded;
+      const uint32_t j = b.partner(i, k);
+      const StencilEntry& e = b.stencil[b.bond_code[k]];
+      const double dx = e.xi[0] + (b.u[0][j] - b.u[0][i]), dy = e.xi[1] + (b.u[1][j] - b.u[1][i]),
+                   dz = e.xi[2] + (b.u[2][j] - b.u[2][i]);
+      const double s = (std::sqrt(length2(dx, dy, dz)) - e.r0) * e.inv_r0;
+      n.unloaded += s - sp[k] > 0.9 * b.params(b.material[i], b.material[j]).yield_stretch;
+    }
+  return n;
+}
+
+void expect_near_columns(const std::vector<double>& t, const std::vector<double>& r, const std::string& what) {
+  double scale = 0;
+  for (double v : r) scale = std::max(scale, std::abs(v));
+  ASSERT_GT(scale, 0.0) << what;
+  for (size_t i = 0; i < r.size(); ++i) ASSERT_NEAR(t[i], r[i], 1e-12 * scale) << what << " of " << i;
+}
+
+// Tiles against rows under a prescribed history, the same displacements for both every step: a
+// uniaxial squeeze along z to 4e-3 and back to none over 24 steps, with fresh random shaking of 0.4
+// of the smallest s_c on top (bonds load and unload every step; unloaded bonds whose set exceeds s_c
+// break in tension). Every step: the set of every directed bond bit for bit, the same bonds broken,
+// forces, plastic work and released energy per particle to rounding (each bond once against twice:
+// sums in other orders), bond energy, stress and damage of the tiled observers against the rows'.
+TEST(BondTiles, PlasticLawMatchesTheRowsUnderLoadingAndUnloading) {
+  for (const auto& [what, yaml] : plastic_cases()) {
+    PdBody t = build_body(test::scenario(yaml));
+    ASSERT_TRUE(t.bond_plastic.empty()) << "no set stored before it is needed";
+    PdBody r = t;
+    std::mt19937 rng(21);
+    const double a = 0.4 * smallest_critical_stretch(t) * t.spacing;
+    uint64_t broken_t = 0, broken_r = 0;
+    size_t most_yielded = 0;
+    const int steps = 24;
+    for (int step = 1; step <= steps; ++step) {
+      const double eps = 4e-3 * (1.0 - std::abs(2.0 * step / steps - 1.0));
+      shake(t, rng, a);
+      for (size_t i = 0; i < t.n; ++i) t.u[2][i] -= eps * (t.X[2][i] - t.X[2][0]);
+      r.u = t.u;
+      for (int d = 0; d < 3; ++d) {
+        std::fill(t.f[d].begin(), t.f[d].end(), 0.0);
+        std::fill(r.f[d].begin(), r.f[d].end(), 0.0);
+      }
+      broken_t += bond_forces(t, Compression::Plastic);
+      broken_r += bond_forces_directed(r, Compression::Plastic);
+      const std::string at = what + ", step " + std::to_string(step);
+      ASSERT_TRUE(t.tiles.holds_plastic()) << at;
+      ASSERT_FALSE(r.tiles.built) << at << ": the rows' body stays on the rows";
+      expect_same_state(t, r, at.c_str());
+      ASSERT_EQ(broken_t, broken_r) << at;
+      const std::vector<float> set = plastic_set(t);
+      ASSERT_EQ(set.size(), r.bond_plastic.size()) << at;
+      ASSERT_EQ(std::memcmp(set.data(), r.bond_plastic.data(), set.size() * sizeof(float)), 0)
+          << at << ": the set of every bond, bit for bit";
+      most_yielded = std::max(most_yielded, count_sets(r, r.bond_plastic).yielded);
+      expect_near_columns(t.plastic_work, r.plastic_work, at + ": plastic work");
+      expect_same_observers(t, Compression::Plastic, at);
+      const double et = bond_energy(t, Compression::Plastic), er = bond_energy(r, Compression::Plastic);
+      ASSERT_NEAR(et, er, 1e-12 * er) << at << ": bond energy, tiles against rows";
+    }
+    // the history did what it is for: a real fraction of the bonds yielded, of those many unloaded
+    // off the plateau, and bonds broke (in tension, on their elastic stretch)
+    const SetCount n = count_sets(r, r.bond_plastic);
+    EXPECT_GT(most_yielded, n.bonds / 5) << what << ": bonds yielded";
+    EXPECT_GT(n.unloaded, n.yielded / 2) << what << ": yielded bonds unloaded";
+    EXPECT_GT(broken_r, 0u) << what;
+    double work = 0;
+    for (double w : r.plastic_work) work += w;
+    EXPECT_GT(work, 0.0) << what;
+    // the set survives a rebuild of the tiles: written back to the rows and taken up again
+    PdBody again = t;
+    again.invalidate_tiles();
+    ASSERT_EQ(again.bond_plastic, plastic_set(t)) << what;
+    for (int d = 0; d < 3; ++d) {
+      std::fill(t.f[d].begin(), t.f[d].end(), 0.0);
+      std::fill(again.f[d].begin(), again.f[d].end(), 0.0);
+    }
+    bond_forces(t, Compression::Plastic);
+    bond_forces(again, Compression::Plastic);
+    ASSERT_TRUE(again.tiles.holds_plastic());
+    expect_same_state(again, t, (what + ": rebuilt tiles").c_str());
+    EXPECT_EQ(plastic_set(again), plastic_set(t)) << what;
+  }
+}
+
+// The same two kernels each driving its own body (symplectic Euler): a uniform squeeze along z
+// (velocity -g (z - z_mid), enough to pass every layer's s_yc) that rebounds off the set. Positions,
+// sets and energies stay together to rounding over the run (a bond's yield or break decision could
+// part them only if its stretch fell within rounding of s_yc or s_c).
+TEST(BondTiles, PlasticLawIntegratedOnTilesAndRowsGivesThePositionsOfTheRows) {
+  const auto [what, yaml] = plastic_cases()[0];
+  PdBody t = build_body(test::scenario(yaml));
+  double zlo = 1e300, zhi = -1e300;
+  for (size_t i = 0; i < t.n; ++i) {
+    zlo = std::min(zlo, t.X[2][i]);
+    zhi = std::max(zhi, t.X[2][i]);
+  }
+  const double g = 1500.0, zmid = 0.5 * (zlo + zhi);  // 1/s: +-6.8 m/s at the faces
+  for (size_t i = 0; i < t.n; ++i) t.v[2][i] = -g * (t.X[2][i] - zmid);
+  PdBody r = t;
+  const double dt = 0.5 * stable_time_step(t);
+  size_t most_yielded = 0;
+  auto step = [&](PdBody& b, bool tiles) {
+    for (int d = 0; d < 3; ++d) std::fill(b.f[d].begin(), b.f[d].end(), 0.0);
+    if (tiles)
+      bond_forces(b, Compression::Plastic);
+    else
+      bond_forces_directed(b, Compression::Plastic);
+    for (int d = 0; d < 3; ++d)
+      for (size_t i = 0; i < b.n; ++i) {
+        b.v[d][i] += dt * b.f[d][i] / b.mass[i];
+        b.u[d][i] += dt * b.v[d][i];
+      }
+  };
+  double umax = 0, err = 0;
+  for (int k = 0; k < 300; ++k) {
+    step(t, true);
+    step(r, false);
+    most_yielded = std::max(most_yielded, count_sets(r, r.bond_plastic).yielded);
+    for (int d = 0; d < 3; ++d)
+      for (size_t i = 0; i < t.n; ++i) {
+        umax = std::max(umax, std::abs(r.u[d][i]));
+        err = std::max(err, std::abs(t.u[d][i] - r.u[d][i]));
+      }
+  }
+  EXPECT_LE(err, 1e-10 * umax) << "positions, tiles against rows";
+  EXPECT_EQ(t.bond_code, r.bond_code);
+  const std::vector<float> set = plastic_set(t);
+  size_t differ = 0;
+  for (size_t k = 0; k < set.size(); ++k) differ += std::abs(set[k] - r.bond_plastic[k]) > 1e-9f;
+  EXPECT_EQ(differ, 0u) << "sets";
+  double wt = 0, wr = 0;
+  for (size_t i = 0; i < t.n; ++i) {
+    wt += t.plastic_work[i];
+    wr += r.plastic_work[i];
+  }
+  EXPECT_GT(wr, 0.0);
+  EXPECT_NEAR(wt, wr, 1e-9 * wr) << "plastic work";
+  std::vector<double> d1, s1, v1, d2, s2, v2;
+  EXPECT_NEAR(observe_bonds(t, Compression::Plastic, d1, s1, v1),
+              observe_bonds_directed(r, Compression::Plastic, d2, s2, v2),
+              1e-9 * observe_bonds_directed(r, Compression::Plastic, d2, s2, v2))
+      << "bond energy";
+  const SetCount n = count_sets(r, r.bond_plastic);
+  EXPECT_GT(most_yielded, n.bonds / 5) << "bonds yielded";
+  EXPECT_GT(n.unloaded, n.yielded / 2) << "yielded bonds unloaded (the rebound)";
+  std::printf(
+      "integrated: max |u| %.3g m, max difference %.3g m, %zu of %zu bonds yielded at most, %zu with a set, %zu "
+      "unloaded at the end\n",
+      umax, err, most_yielded, n.bonds, n.yielded, n.unloaded);
 }
 
 }  // namespace

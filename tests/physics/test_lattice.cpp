@@ -263,16 +263,22 @@ TEST(Bonds, PlasticCompressionKeepsAPermanentSet) {
   PdBody b = pair_body("gelcoat", "gelcoat", "pd: {compression: plastic}");
   auto& p = b.pair[b.material[0] * b.nmat + b.material[0]];
   p.yield_stretch = -0.02;
-  b.bond_plastic.assign(b.bonds(), 0.0f);
   const double VV = b.volume[0] * b.volume[1];
   b.u[2][1] = -0.05 * b.spacing;
   bond_forces(b, Compression::Plastic);  // yields: plastic stretch -0.03
+  ASSERT_TRUE(b.tiles.holds_plastic());
   for (int d = 0; d < 3; ++d) std::fill(b.f[d].begin(), b.f[d].end(), 0.0);
   b.u[2][1] = -0.03 * b.spacing;  // unload to the permanent set: no force
   bond_forces(b, Compression::Plastic);
   EXPECT_NEAR(b.f[2][1], 0.0, 1e-6 * p.c * 0.02 * VV);
-  EXPECT_NEAR(b.bond_plastic[0], -0.03, 1e-6);
-  EXPECT_GT(b.plastic_work[0] + b.plastic_work[1], 0.0);
+  const std::vector<float> set = plastic_set(b);
+  ASSERT_EQ(set.size(), 2u);
+  EXPECT_NEAR(set[0], -0.03, 1e-6);
+  EXPECT_EQ(set[1], set[0]) << "both copies";
+  // the work of the plateau over the set, c |s_yc| |s_p| |xi| V V w, half at each end
+  const double want = p.c * 0.02 * 0.03 * b.spacing * VV * b.bond_factor(0);
+  EXPECT_NEAR(b.plastic_work[0] + b.plastic_work[1], want, 1e-6 * want);
+  EXPECT_EQ(b.plastic_work[0], b.plastic_work[1]);
 }
 
 TEST(Bonds, PlasticBondBreaksOnItsElasticStretch) {
@@ -280,16 +286,16 @@ TEST(Bonds, PlasticBondBreaksOnItsElasticStretch) {
   auto& p = b.pair[b.material[0] * b.nmat + b.material[0]];
   p.yield_stretch = -0.02;
   const double sc = p.critical_stretch;
-  b.bond_plastic.assign(b.bonds(), 0.0f);
   b.u[2][1] = -0.05 * b.spacing;
   bond_forces(b, Compression::Plastic);  // plastic set s_p = -0.03
-  const double sp = b.bond_plastic[0];
+  const double sp = plastic_set(b)[0];
   b.u[2][1] = (sp + sc * (1 - 1e-6)) * b.spacing;
   bond_forces(b, Compression::Plastic);
   EXPECT_FALSE(b.bond_code[0] & kBondBroken);
   b.u[2][1] = (sp + sc * (1 + 1e-6)) * b.spacing;  // elastic stretch just above s_c, total stretch still < 0
   bond_forces(b, Compression::Plastic);
   EXPECT_TRUE(b.bond_code[0] & kBondBroken);
+  EXPECT_EQ(plastic_set(b), std::vector<float>(2, 0.0f)) << "a broken bond keeps no set";
 }
 
 TEST(Damage, ZeroIntactOneIsolated) {

@@ -49,6 +49,8 @@ struct TileEntry {
   static constexpr uint8_t kGathered = 1;
   // every lane's bond joins the same two materials (the law's constants are broadcast, not gathered)
   static constexpr uint8_t kOnePair = 2;
+  // the plastic law: some lane's set is not 0 (else the kernel need not load the slots)
+  static constexpr uint8_t kHasSet = 4;
   [[nodiscard]] bool gathered() const { return flags & kGathered; }
 };
 // Tiles: runs of consecutive particles along the fastest lattice axis, cut into pieces of kTile;
@@ -63,8 +65,12 @@ struct BondTiles {
   std::vector<uint8_t> tile_uniform;   // 1: the tile and all its partners are of one material
   std::vector<uint32_t> entry_offset;  // tiles + 1
   std::vector<TileEntry> entry;
-  std::vector<uint32_t> gather_j;      // kTile per gathered entry
-  std::vector<float> scale;            // kTile per entry, with per-bond factors only
+  std::vector<uint32_t> gather_j;  // kTile per gathered entry
+  std::vector<float> scale;        // kTile per entry, with per-bond factors only
+  // The plastic law's set s_p (PlasticBond), kTile per entry, updated by the force kernel; while
+  // filled it, not PdBody::bond_plastic, holds the set of every intact bond (plastic_set()).
+  std::vector<float> plastic;
+  [[nodiscard]] bool holds_plastic() const { return built && !plastic.empty(); }
   std::vector<uint32_t> chunk_offset;  // chunks + 1, in tiles
   size_t chunk_span = 1;               // a chunk writes to itself and the next chunk_span (ChunkQueue's span)
   std::vector<uint16_t> reverse;       // stencil index of -n for each stencil entry
@@ -151,18 +157,17 @@ struct PdBody {
     const uint32_t k = first_bond_from(i, q), k1 = bond_offset[i + 1];
     return k < k1 && (bond_code[k] & ~kBondBroken) == q ? k : k1;
   }
-  std::vector<float> bond_scale;    // partial volume x surface correction
-  bool per_bond_scale = false;      // false: bond_scale equals the stencil's volume factor
-  std::vector<float> bond_plastic;  // plastic stretch (Compression::Plastic only)
+  std::vector<float> bond_scale;  // partial volume x surface correction
+  bool per_bond_scale = false;    // false: bond_scale equals the stencil's volume factor
+  // Plastic stretch s_p of each directed bond (Compression::Plastic; empty: 0 everywhere, allocated
+  // only when needed), both copies equal, 0 once broken. While the tiles hold the set
+  // (BondTiles::holds_plastic) these rows are stale: read it through plastic_set() (kernels.hpp).
+  std::vector<float> bond_plastic;
   // The tiled bond kernel's copy of the intact bonds, each undirected bond once (pd/bond_tiles.cpp);
   // derived from the rows above on first use. Code that changes bond_code outside the kernels must
-  // call invalidate_tiles().
+  // call invalidate_tiles(), which writes the tiles' plastic set back into bond_plastic.
   BondTiles tiles;
-  void invalidate_tiles() {
-    const uint64_t g = tiles.generation;
-    tiles = BondTiles{};
-    tiles.generation = g;
-  }
+  void invalidate_tiles();
 
   // LAMMPS peri/pmb failure rule (pd.failure: lammps): per-particle critical stretch s0, and the
   // alpha of each material; s0 starts at +inf (no bond can fail on the first step)

@@ -41,7 +41,7 @@ inline double half_released_energy(double c, double sb, double r0, double w, dou
 struct ElasticBond {
   static constexpr bool uses_yield = false;           // reads s_yc
   static constexpr bool breaks_before_acting = true;  // own rule; false: the LAMMPS rule
-  static constexpr bool plastic_history = false;      // per-bond plastic stretch (row kernels only)
+  static constexpr bool plastic_history = false;      // per-bond plastic stretch (PlasticBond::yield)
   template <class V>
   static V force_stretch(V s, V /*s_yc*/) {
     return s;
@@ -75,21 +75,24 @@ struct CappedBond : ElasticBond {
 
 // Eq. 6 read as elastic-perfectly-plastic: the plastic stretch s_p follows s below s_yc and stays on
 // unloading; the bond acts and fails on its elastic stretch s - s_p (a set does not make it
-// stronger). The kernels pass s - s_p to force_stretch, energy and breaks.
+// stronger). The kernels pass s - s_p to force_stretch, energy and breaks. The set is stored as a
+// float per bond (the tiles' slot, or each directed copy in the rows).
 struct PlasticBond : ElasticBond {
   static constexpr bool uses_yield = true;
   static constexpr bool plastic_history = true;
-  // Moves s_p to keep the elastic stretch s - s_p >= s_yc; returns the elastic stretch and adds the
-  // work of the move, c s_yc ds_p per unit, to dissipated.
-  static double yield(double s, float& sp, double s_yc, double c, double& dissipated) {
-    double e = s - sp;
-    if (e < s_yc) {
-      const double new_sp = s - s_yc;
-      dissipated += c * (-s_yc) * (sp - new_sp);
-      sp = static_cast<float>(new_sp);
-      e = s - sp;
-    }
-    return e;
+  template <class V>
+  struct Yield {
+    V sp;       // the set after the step (a float value)
+    V elastic;  // s - sp, the stretch the bond acts with
+    V work;     // the work of the move, s_yc (sp' - sp) >= 0, per unit c |xi| V_i V_j w like energy()
+  };
+  // Moves s_p to keep the elastic stretch s - s_p >= s_yc (to the float nearest s - s_yc).
+  template <class V>
+  static Yield<V> yield(V s, V sp, V s_yc) {
+    const auto moves = less(s - sp, s_yc);
+    const V to = s - s_yc;
+    const V sp1 = select(moves, round_to_float(to), sp);
+    return {sp1, s - sp1, select(moves, s_yc * (to - sp), V(0.0))};
   }
 };
 

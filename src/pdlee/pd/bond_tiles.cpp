@@ -22,7 +22,54 @@
 
 namespace pdlee {
 
+namespace {
+
+// Calls fn(e, t, i, j) for every intact bond of the tiles: entry e, lane t, owner i, partner j.
+template <class F>
+void for_tile_bonds(const BondTiles& T, F&& fn) {
+  for (size_t tile = 0; tile < T.tile_i0.size(); ++tile)
+    for (uint32_t e = T.entry_offset[tile]; e < T.entry_offset[tile + 1]; ++e) {
+      const TileEntry& en = T.entry[e];
+      for (unsigned t = 0; t < kTile; ++t)
+        if ((en.mask >> t) & 1u) fn(e, t, T.tile_i0[tile] + t, en.gathered() ? T.gather_j[kTile * en.j + t] : en.j + t);
+    }
+}
+
+// The plastic law's first tiled call: the set of each intact bond from its owner's row into its slot.
+void fill_plastic_slots(PdBody& b) {
+  BondTiles& T = b.tiles;
+  T.plastic.assign(kTile * T.entry.size(), 0.0f);
+  if (!b.bond_plastic.empty())
+    for_tile_bonds(T, [&](size_t e, unsigned t, size_t i, size_t) {
+      const float sp = b.bond_plastic[b.find_bond(i, T.entry[e].q)];
+      T.plastic[kTile * e + t] = sp;
+      if (sp != 0.0f) T.entry[e].flags |= TileEntry::kHasSet;
+    });
+}
+
+}  // namespace
+
+std::vector<float> plastic_set(const PdBody& b) {
+  const BondTiles& T = b.tiles;
+  if (!T.holds_plastic()) return b.bond_plastic;
+  std::vector<float> sp = b.bond_plastic;
+  sp.resize(b.bonds(), 0.0f);
+  for_tile_bonds(T, [&](size_t e, unsigned t, size_t i, size_t j) {
+    const uint16_t q = T.entry[e].q;
+    sp[b.find_bond(i, q)] = sp[b.find_bond(j, T.reverse[q])] = T.plastic[kTile * e + t];
+  });
+  return sp;
+}
+
+void PdBody::invalidate_tiles() {
+  if (tiles.holds_plastic()) bond_plastic = plastic_set(*this);
+  const uint64_t g = tiles.generation;
+  tiles = BondTiles{};
+  tiles.generation = g;
+}
+
 void build_bond_tiles(PdBody& b) {
+  if (b.tiles.holds_plastic()) b.bond_plastic = plastic_set(b);  // (the rows hold the set again)
   BondTiles T;
   const size_t n = b.n, ns = b.stencil.size();
   T.reverse.assign(ns, 0);
@@ -185,6 +232,8 @@ struct TileCtx {
   const double* pck;  // nm x nm: contact stiffness x V^2; null: no bonded contact
   const double* sd0;  // per stencil entry: contact distance of the pair
   std::vector<std::pair<uint32_t, uint32_t>>* broken;  // this thread's log of broken bonds
+  float* plastic;  // the plastic law: the set s_p, kTile per entry (BondTiles::plastic)
+  double* pw;      // the plastic law: the plastic work booked at each particle
 };
 
 // Breaks the bonds of entry e in lanes `lanes` (stretches s[t]): both directed copies in the rows,
@@ -208,6 +257,10 @@ uint64_t break_lanes(PdBody& b, const TileCtx& c, size_t e, size_t i0, unsigned 
       const uint32_t k = b.find_bond(at, code);
       assert(k < b.bond_offset[at + 1]);  // (the rows hold both copies of every bond)
       if (k < b.bond_offset[at + 1]) b.bond_code[k] |= kBondBroken;
+    }
+    if constexpr (Law::plastic_history) {  // a broken bond has no set (the rows' kernel's rule)
+      c.plastic[kTile * e + t] = 0.0f;
+      if (!b.bond_plastic.empty()) b.bond_plastic[b.find_bond(i, q)] = b.bond_plastic[b.find_bond(j, rq)] = 0.0f;
     }
     en.mask = static_cast<uint8_t>(en.mask & ~(1u << t));
     // the contact list takes up the pairs whose repulsion this kernel gave (the others it has)
@@ -297,14 +350,14 @@ inline __m256i entry_pairs(const Ctx& c, const TileEntry& en, __mmask8 m, __m256
 
 template <class Law, bool PerBond, bool Uniform>
 uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
-  constexpr bool lammps = !Law::breaks_before_acting;
+  constexpr bool lammps = !Law::breaks_before_acting, plastic = Law::plastic_history;
   const BondTiles& T = b.tiles;
   const auto [i0, lanes, xi, yi, zi, mi, p0] = tile_start(T, c, tile);
   const __m512d zero = _mm512_setzero_pd();
   const __m512d ccvv = _mm512_set1_pd(c.pcvv[p0]), csc = _mm512_set1_pd(c.psc[p0]), cys = _mm512_set1_pd(c.pys[p0]);
   __m512d s0i = zero, smin_i = _mm512_set1_pd(std::numeric_limits<double>::infinity());
   if constexpr (lammps) s0i = _mm512_maskz_loadu_pd(lanes, c.s0 + i0);
-  __m512d ax = zero, ay = zero, az = zero;
+  __m512d ax = zero, ay = zero, az = zero, pwi = zero;
   uint64_t broken = 0;
   for (uint32_t e = T.entry_offset[tile]; e < T.entry_offset[tile + 1]; ++e) {
     const TileEntry& en = T.entry[e];
@@ -312,10 +365,18 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
     if (!m) continue;
     const size_t q = en.q;
     const auto [idx, dx, dy, dz] = entry_bonds(c, en, m, xi, yi, zi);
-    const __m512d d2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
+    __m512d d2, r, s;
+    if constexpr (plastic) {
+      // the rows' stretch to the bit (length2's order, a correctly rounded root), so that the set
+      // and the yield and break decisions are the rows' (the force's 1/r may differ by an ulp)
+      d2 = _mm512_fmadd_pd(dx, dx, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dz, dz)));
+      r = _mm512_sqrt_pd(d2);
+    } else {
+      d2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
+    }
     const __m512d y = inv_sqrt(d2);
-    const __m512d s =
-        _mm512_mul_pd(_mm512_sub_pd(_mm512_mul_pd(d2, y), _mm512_set1_pd(c.st.sr0[q])), _mm512_set1_pd(c.st.sinv[q]));
+    if constexpr (!plastic) r = _mm512_mul_pd(d2, y);
+    s = _mm512_mul_pd(_mm512_sub_pd(r, _mm512_set1_pd(c.st.sr0[q])), _mm512_set1_pd(c.st.sinv[q]));
     __m512d cvv = ccvv, sc = csc, ys = cys;
     size_t pair = p0;  // the material pair of every lane, when they share one
     const bool one_pair = Uniform || (en.flags & TileEntry::kOnePair);
@@ -332,6 +393,13 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
       ys = _mm512_set1_pd(c.pys[pair]);
     }
     const __m512d w = PerBond ? _mm512_cvtps_pd(_mm256_loadu_ps(c.scale + kTile * e)) : _mm512_set1_pd(c.st.sfac[q]);
+    __m512d sp = zero, sa = s;  // the set, and the stretch the law acts with: s, or s - s_p
+    if constexpr (plastic) {
+      if (en.flags & TileEntry::kHasSet) {  // (most entries never yield: their slots stay unread)
+        sp = _mm512_cvtps_pd(_mm256_loadu_ps(c.plastic + kTile * e));
+        sa = _mm512_sub_pd(s, sp);
+      }
+    }
     __mmask8 act = m, brk = 0;
     if constexpr (lammps) {
       // every intact bond acts this step; it breaks afterwards (LammpsBond::breaks)
@@ -342,15 +410,28 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
         brk = m & Law::breaks(Lanes(s), Lanes(s0i), Lanes(load_j(m, c.s0, en, idx)));
       }
     } else {
-      brk = m & Law::breaks(Lanes(s), Lanes(sc));  // breaks before it acts
+      brk = m & Law::breaks(Lanes(sa), Lanes(sc));  // breaks before it acts
       act = static_cast<__mmask8>(m & ~brk);
     }
-    const __m512d sf = Law::force_stretch(Lanes(s), Lanes(ys)).v;  // Eq. 6
+    if constexpr (plastic) {
+      // Eq. 6 with a set: s_p follows s below s_yc; the move's work, half at each end
+      const auto yl = Law::yield(Lanes(s), Lanes(sp), Lanes(ys));
+      const __mmask8 moved = _mm512_mask_cmp_pd_mask(act, yl.work.v, zero, _CMP_GT_OQ);
+      if (moved) {
+        b.tiles.entry[e].flags |= TileEntry::kHasSet;
+        _mm256_mask_storeu_ps(c.plastic + kTile * e, moved, _mm512_cvtpd_ps(yl.sp.v));
+        const __m512d h = half_bond_energy(Lanes(cvv), Lanes(w), yl.work, Lanes(c.st.sr0[q])).v;
+        pwi = _mm512_mask_add_pd(pwi, moved, pwi, h);
+        store_j(moved, c.pw, en, idx, _mm512_add_pd(load_j(moved, c.pw, en, idx), h));
+      }
+      sa = yl.elastic.v;
+    }
+    const __m512d sf = Law::force_stretch(Lanes(sa), Lanes(ys)).v;  // Eq. 6
     // Eq. 2: f = c s (xi + eta) / r, times V^2 and the volume factor
     __m512d fm = _mm512_maskz_mul_pd(act, bond_force_magnitude(Lanes(cvv), Lanes(sf), Lanes(w)).v, y);
     if (c.pck) {
       // short-range repulsion of a crushed bonded pair (pd/contact.hpp)
-      const __m512d d0 = _mm512_set1_pd(c.sd0[q]), r = _mm512_mul_pd(d2, y);
+      const __m512d d0 = _mm512_set1_pd(c.sd0[q]);
       // (not a bond that breaks now: the contact list takes that pair from this step on)
       const __mmask8 touch = _mm512_mask_cmp_pd_mask(static_cast<__mmask8>(m & ~brk), r, d0, _CMP_LT_OQ);
       if (touch) {
@@ -369,13 +450,15 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
     store_j(act, c.fz, en, idx, _mm512_sub_pd(load_j(act, c.fz, en, idx), gz));
     if (brk) {
       double sv[kTile];
-      _mm512_storeu_pd(sv, s);
+      _mm512_storeu_pd(sv, sa);
       broken += break_lanes<Law>(b, c, e, i0, brk, sv);
     }
   }
   _mm512_mask_storeu_pd(c.fx + i0, lanes, _mm512_add_pd(_mm512_maskz_loadu_pd(lanes, c.fx + i0), ax));
   _mm512_mask_storeu_pd(c.fy + i0, lanes, _mm512_add_pd(_mm512_maskz_loadu_pd(lanes, c.fy + i0), ay));
   _mm512_mask_storeu_pd(c.fz + i0, lanes, _mm512_add_pd(_mm512_maskz_loadu_pd(lanes, c.fz + i0), az));
+  if constexpr (plastic)
+    _mm512_mask_storeu_pd(c.pw + i0, lanes, _mm512_add_pd(_mm512_maskz_loadu_pd(lanes, c.pw + i0), pwi));
   if constexpr (lammps)
     if (c.update)
       _mm512_mask_storeu_pd(c.smin + i0, lanes, _mm512_min_pd(_mm512_maskz_loadu_pd(lanes, c.smin + i0), smin_i));
@@ -407,9 +490,12 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
                    dz = c.st.sz[q] + (c.uz[j] - c.uz[i]);  // Eq. 4
       const double r = std::sqrt(length2(dx, dy, dz));
       const double s = (r - c.st.sr0[q]) * c.st.sinv[q];
-      sv[t] = s;
       const size_t p = size_t(c.mat[i]) * c.nm + c.mat[j];
       const double w = PerBond ? static_cast<double>(c.scale[kTile * e + t]) : c.st.sfac[q];
+      const double ys = Law::uses_yield ? c.pys[p] : 0.0;
+      double sa = s;  // the stretch the law acts with: s, or s - s_p
+      if constexpr (Law::plastic_history) sa = s - static_cast<double>(c.plastic[kTile * e + t]);
+      sv[t] = sa;
       bool acts = true;
       if constexpr (lammps) {
         smin_i[t] = std::min(smin_i[t], s);
@@ -417,12 +503,23 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
           c.smin[j] = std::min(c.smin[j], s);
           if (Law::breaks(s, c.s0[i], c.s0[j])) brk |= 1u << t;
         }
-      } else if (Law::breaks(s, c.psc[p])) {
+      } else if (Law::breaks(sa, c.psc[p])) {
         brk |= 1u << t;
         acts = false;
       }
-      const double sf = Law::force_stretch(s, Law::uses_yield ? c.pys[p] : 0.0);  // Eq. 6
-      double fm = acts ? bond_force_magnitude(c.pcvv[p], sf, w) / r : 0.0;        // Eq. 2
+      if constexpr (Law::plastic_history) {
+        if (acts) {  // Eq. 6 with a set, its work half at each end
+          float& slot = c.plastic[kTile * e + t];
+          const auto yl = Law::yield(s, static_cast<double>(slot), ys);
+          slot = static_cast<float>(yl.sp);
+          const double h = half_bond_energy(c.pcvv[p], w, yl.work, c.st.sr0[q]);
+          c.pw[i] += h;
+          c.pw[j] += h;
+          sa = yl.elastic;
+        }
+      }
+      const double sf = Law::force_stretch(sa, ys);                         // Eq. 6
+      double fm = acts ? bond_force_magnitude(c.pcvv[p], sf, w) / r : 0.0;  // Eq. 2
       if (c.pck && r < c.sd0[q] && !((brk >> t) & 1u)) {
         // short-range repulsion of a crushed bonded pair (not one breaking now)
         fm -= LinearRepulsion::force_magnitude(c.pck[p], c.sd0[q], r) / r;
@@ -461,9 +558,10 @@ struct ObsCtx {
   const float* scale;
   const uint32_t* gj;
   double* col[8];
-  const double* pck = nullptr;  // nm x nm: contact stiffness x V^2; null: no bonded contact
-  const double* sd0 = nullptr;  // per stencil entry: contact distance of the pair (0 beyond the reach)
-  double* contact = nullptr;    // per particle: repulsion energy of its crushed bonded pairs (owned here)
+  const double* pck = nullptr;     // nm x nm: contact stiffness x V^2; null: no bonded contact
+  const double* sd0 = nullptr;     // per stencil entry: contact distance of the pair (0 beyond the reach)
+  double* contact = nullptr;       // per particle: repulsion energy of its crushed bonded pairs (owned here)
+  const float* plastic = nullptr;  // the plastic law: the set s_p, kTile per entry
 };
 
 #if defined(__AVX512F__) && defined(__AVX512VL__)
@@ -517,7 +615,10 @@ void tile_observe(const BondTiles& T, const ObsCtx& c, size_t tile) {
       }
     }
     const __m512d w = PerBond ? _mm512_cvtps_pd(_mm256_loadu_ps(c.scale + kTile * e)) : _mm512_set1_pd(c.st.sfac[q]);
-    const Lanes sf = Law::force_stretch(Lanes(s), Lanes(ys)), g = Law::energy(Lanes(s), Lanes(ys));  // Eq. 6
+    Lanes sa(s);  // the stretch the law acts with: s, or s - s_p
+    if constexpr (Law::plastic_history)
+      if (en.flags & TileEntry::kHasSet) sa = Lanes(s) - Lanes(_mm512_cvtps_pd(_mm256_loadu_ps(c.plastic + kTile * e)));
+    const Lanes sf = Law::force_stretch(sa, Lanes(ys)), g = Law::energy(sa, Lanes(ys));              // Eq. 6
     const __m512d fm = _mm512_maskz_mul_pd(m, bond_force_magnitude(Lanes(cvv), sf, Lanes(w)).v, y);  // Eq. 2, |f| / r
     const __m512d fx = _mm512_mul_pd(fm, dx), fy = _mm512_mul_pd(fm, dy), fz = _mm512_mul_pd(fm, dz);
     const __m512d t[8] = {_mm512_mul_pd(dx, fx),
@@ -551,6 +652,7 @@ void tile_observe(const BondTiles& T, const ObsCtx& c, size_t tile) {
 template <class Law>
 uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact, ChunkWork rows, ChunkWork then) {
   if (!b.tiles.built) build_bond_tiles(b);
+  if (Law::plastic_history && !b.tiles.holds_plastic()) fill_plastic_slots(b);
   const size_t nm = b.nmat, np = nm * nm;
   const double V2 = b.volume.empty() ? 0.0 : b.volume[0] * b.volume[0];  // one cell volume on the lattice
   auto& scratch = b.tiles.scratch;
@@ -593,7 +695,9 @@ uint64_t run_tiles(PdBody& b, bool update, const BondedContact* contact, ChunkWo
             update,
             contact ? tab.data() + 4 * np : nullptr,
             soa.data() + 6 * ns,
-            nullptr};
+            nullptr,
+            b.tiles.plastic.data(),
+            b.plastic_work.data()};
   const auto& chunk = b.tiles.chunk_offset;
   const size_t nchunk = chunk.size() - 1;
   uint64_t broken = 0;
@@ -682,6 +786,7 @@ double observe_tiles(const PdBody& b, std::vector<double>& damage, std::vector<d
            b.volume.data(), b.material32.data(), static_cast<int>(nm),
            tab.data(),      tab.data() + np,     StencilCols::of(soa, ns),
            T.scale.data(),  T.gather_j.data(),   {col[0], col[1], col[2], col[3], col[4], col[5], col[6], col[7]}};
+  if constexpr (Law::plastic_history) c.plastic = T.plastic.data();
   if (!pair_contact.empty()) {
     c.pck = tab.data() + 2 * np;
     c.sd0 = sd0.data();
@@ -693,12 +798,12 @@ double observe_tiles(const PdBody& b, std::vector<double>& damage, std::vector<d
     return u ? tile_observe<Law, false, true>(T, c, t) : tile_observe<Law, false, false>(T, c, t);
   };
 #else
-  auto bond = [&](size_t i, size_t j, size_t q, double w) {
+  auto bond = [&](size_t i, size_t j, size_t q, double w, double sp) {
     const StencilEntry& e = b.stencil[q];
     const double dx = e.xi[0] + (b.u[0][j] - b.u[0][i]), dy = e.xi[1] + (b.u[1][j] - b.u[1][i]),
                  dz = e.xi[2] + (b.u[2][j] - b.u[2][i]);
     const double r = std::sqrt(length2(dx, dy, dz));  // (make_stencil's rounding: s = 0 at rest)
-    const double s = (r - e.r0) * e.inv_r0;
+    const double s = (r - e.r0) * e.inv_r0 - sp;      // (the elastic part under the plastic law)
     const BondParams& p = b.params(b.material[i], b.material[j]);
     const double cvv = p.c * V2, g = Law::energy(s, p.yield_stretch);
     const double fm = bond_force_magnitude(cvv, Law::force_stretch(s, p.yield_stretch), w) / r;  // Eq. 2, 6
@@ -725,7 +830,8 @@ double observe_tiles(const PdBody& b, std::vector<double>& damage, std::vector<d
         if (!((en.mask >> t) & 1u)) continue;
         const size_t j = en.gathered() ? T.gather_j[kTile * en.j + t] : en.j + t;
         bond(T.tile_i0[tl] + t, j, en.q,
-             b.per_bond_scale ? static_cast<double>(T.scale[kTile * e + t]) : b.stencil[en.q].volume_factor);
+             b.per_bond_scale ? static_cast<double>(T.scale[kTile * e + t]) : b.stencil[en.q].volume_factor,
+             Law::plastic_history ? static_cast<double>(T.plastic[kTile * e + t]) : 0.0);
       }
     }
   };
@@ -761,8 +867,8 @@ double observe_bonds(const PdBody& b, Compression law, std::vector<double>& dama
                      std::vector<double>& vm, const BondedContact* contact, double* contact_energy) {
   return with_bond_law(law, [&](auto l) {
     using Law = decltype(l);
-    // (a law with per-bond history keeps it in the rows; before the first force call there are no tiles)
-    if (Law::plastic_history || !b.tiles.built) {
+    // (before the first force call there are no tiles, nor, for the plastic law, a set in them)
+    if (!b.tiles.built || (Law::plastic_history && !b.tiles.holds_plastic())) {
       if (contact_energy) *contact_energy = std::numeric_limits<double>::quiet_NaN();  // (not summed here)
       return observe_bonds_directed(b, law, damage, s6, vm);
     }
@@ -771,24 +877,7 @@ double observe_bonds(const PdBody& b, Compression law, std::vector<double>& dama
 }
 
 uint64_t bond_forces(PdBody& b, Compression law, const BondedContact* contact, ChunkWork rows, ChunkWork then) {
-  return with_bond_law(law, [&](auto l) -> uint64_t {
-    using Law = decltype(l);
-    if constexpr (!Law::plastic_history) {
-      return run_tiles<Law>(b, true, contact, rows, then);
-    } else {  // per-bond history: the directed rows
-      const uint64_t broken = bond_forces_directed(b, law);
-      if (rows.run || then.run) {
-#pragma omp parallel
-        {
-          const auto [lo, hi] =
-              b.thread_share(static_cast<size_t>(omp_get_thread_num()), static_cast<size_t>(omp_get_num_threads()));
-          if (rows.run) rows.run(rows.ctx, lo, hi);
-          if (then.run) then.run(then.ctx, lo, hi);  // (the same share: it reads only what this thread wrote)
-        }
-      }
-      return broken;
-    }
-  });
+  return with_bond_law(law, [&](auto l) { return run_tiles<decltype(l)>(b, true, contact, rows, then); });
 }
 
 uint64_t bond_forces_lammps(PdBody& b, bool update_s0, const BondedContact* contact, ChunkWork rows, ChunkWork then) {

@@ -211,11 +211,10 @@ PdBody build_body(const Scenario& sc) {
   b.family_volume.assign(n, 0.0);
   size_t total = 0;
   // The partners from the lattice instead of stored (PdBody::partner) where no axis wraps (then the
-  // neighbour's linear cell is the particle's plus the stencil entry's offset), unless the plastic
-  // law's row kernel needs them per bond or the box's cell map would rival the partner list.
+  // neighbour's linear cell is the particle's plus the stencil entry's offset), unless the box's cell
+  // map would rival the partner list.
   const bool wraps = t.periodic[0] || t.periodic[1] || t.periodic[2];
-  const bool lattice_partners =
-      !wraps && sc.pd.compression != Compression::Plastic && grid.size() + n < n * b.stencil.size() / 4;
+  const bool lattice_partners = !wraps && grid.size() + n < n * b.stencil.size() / 4;
   if (lattice_partners) {
     b.cell_of.resize(n);
     for (size_t p = 0; p < n; ++p) b.cell_of[p] = static_cast<uint32_t>(gidx(L.cell[p][0], L.cell[p][1], L.cell[p][2]));
@@ -262,7 +261,6 @@ PdBody build_body(const Scenario& sc) {
   for (size_t p = 0; p < n; ++p)
     for (uint32_t k = b.bond_offset[p]; k < b.bond_offset[p + 1]; ++k)
       if (b.material[b.partner(p, k)] != b.material[p]) b.mixed_family[p] = 1;
-  if (sc.pd.compression == Compression::Plastic) b.bond_plastic.assign(total, 0.0f);
   if (sc.pd.surface_correction == SurfaceCorrection::Energy) apply_surface_correction(b);
   if (sc.pd.failure == Failure::Lammps) {
     b.s0.assign(n, std::numeric_limits<double>::infinity());

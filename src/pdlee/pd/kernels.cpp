@@ -109,6 +109,7 @@ uint64_t bond_forces_impl(PdBody& b) {
   const uint32_t* __restrict bj = b.bond_j.data();
   uint16_t* __restrict code = b.bond_code.data();
   const float* __restrict scale = b.bond_scale.data();
+  if (Law::plastic_history && b.bond_plastic.empty()) b.bond_plastic.assign(b.bonds(), 0.0f);
   float* __restrict plastic = b.bond_plastic.data();
   const uint8_t* __restrict mat = b.material.data();
   const int32_t* __restrict mat32 = b.material32.data();
@@ -190,13 +191,14 @@ uint64_t bond_forces_impl(PdBody& b) {
             if (Law::breaks(s - plastic[k], p.critical_stretch)) {
               code[k] |= kBondBroken;
               released += released_at_break(p, e, k, s - plastic[k]);
+              plastic[k] = 0;  // (a broken bond has no set; the tiles' rule too)
               ++broken;
               return;
             }
-            double diss = 0;
-            const double se = Law::yield(s, plastic[k], p.yield_stretch, p.c, diss);  // elastic part, Eq. 6 with a set
-            dissipated += 0.5 * diss * e.r0 * w * V2;
-            const double fm = bond_force_magnitude(p.cvv, Law::force_stretch(se, p.yield_stretch), w) / r;
+            const auto y = Law::yield(s, static_cast<double>(plastic[k]), p.yield_stretch);  // Eq. 6 with a set
+            plastic[k] = static_cast<float>(y.sp);  // (exact: y.sp is a float value)
+            dissipated += half_bond_energy(p.cvv, w, y.work, e.r0);
+            const double fm = bond_force_magnitude(p.cvv, Law::force_stretch(y.elastic, p.yield_stretch), w) / r;
             ax += fm * dx;
             ay += fm * dy;
             az += fm * dz;
@@ -279,6 +281,7 @@ uint64_t bond_forces_lammps_directed(PdBody& b, bool update_s0) {
 }
 
 uint64_t bond_forces_directed(PdBody& b, Compression law) {
+  if (b.tiles.holds_plastic()) b.invalidate_tiles();  // (the set back into the rows, which this kernel updates)
   return with_bond_law(law, [&](auto l) { return dispatch<decltype(l)>(b); });
 }
 
@@ -288,21 +291,26 @@ double kinetic_energy(const PdBody& b) {
   });
 }
 
-// The stretch bond k of i acts with under the law: its elastic part s - s_p where the law keeps a set.
+// The plastic set of each directed bond as the row observers read it: null (no set) for the laws
+// without one or rows never allocated, else the rows or, where the tiles hold it, a copy in `keep`.
 template <class Law>
-inline double acting_stretch(const PdBody& b, uint32_t k, double s) {
-  if constexpr (Law::plastic_history) return s - b.bond_plastic[k];
-  return s;
+const float* row_plastic_set(const PdBody& b, std::vector<float>& keep) {
+  if constexpr (!Law::plastic_history) return nullptr;
+  if (b.tiles.holds_plastic()) return (keep = plastic_set(b)).data();
+  return b.bond_plastic.empty() ? nullptr : b.bond_plastic.data();
 }
+
+// The stretch bond k acts with: its elastic part s - s_p where the law keeps a set (sp: row_plastic_set).
+inline double acting_stretch(const float* sp, uint32_t k, double s) { return sp ? s - sp[k] : s; }
 
 // Energy of i's half of each of its intact bonds under the law.
 template <class Law>
-double particle_bond_energy(const PdBody& b, size_t i) {
+double particle_bond_energy(const PdBody& b, const float* sp, size_t i) {
   double en = 0;
   const BondParams* row = &b.pair[b.material[i] * b.nmat];
   for_intact_bonds(b, i, [&](uint32_t k, uint32_t j, const StencilEntry& e, double s, double, double, double, double) {
     const BondParams& p = row[b.material[j]];
-    const double g = Law::energy(acting_stretch<Law>(b, k, s), p.yield_stretch);
+    const double g = Law::energy(acting_stretch(sp, k, s), p.yield_stretch);
     en += half_bond_energy(p.c * b.volume[i] * b.volume[j], b.bond_factor(k), g, e.r0);
   });
   return en;
@@ -318,7 +326,15 @@ double particle_damage(const PdBody& b, size_t i) {
 
 double bond_energy(const PdBody& b, Compression law) {
   return with_bond_law(law, [&](auto l) {
-    return deterministic_sum(b.n, [&](size_t i) { return particle_bond_energy<decltype(l)>(b, i); });
+    using Law = decltype(l);
+    if (Law::plastic_history &&
+        b.tiles.holds_plastic()) {  // (the tiles' pass, not a copy of the set per directed bond)
+      std::vector<double> d, s6, vm;
+      return observe_bonds(b, law, d, s6, vm);
+    }
+    std::vector<float> keep;
+    const float* sp = row_plastic_set<Law>(b, keep);
+    return deterministic_sum(b.n, [&](size_t i) { return particle_bond_energy<Law>(b, sp, i); });
   });
 }
 
@@ -337,6 +353,8 @@ double observe_directed(const PdBody& b, std::vector<double>& damage, std::vecto
   s6.assign(6 * b.n, 0.0);
   vm.assign(b.n, 0.0);
   std::vector<double> energy(b.n);
+  std::vector<float> keep;
+  const float* sp = row_plastic_set<Law>(b, keep);
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < b.n; ++i) {
     double t[6] = {0, 0, 0, 0, 0, 0}, en = 0, intact = 0;
@@ -344,7 +362,7 @@ double observe_directed(const PdBody& b, std::vector<double>& damage, std::vecto
     for_intact_bonds(
         b, i, [&](uint32_t k, uint32_t j, const StencilEntry& e, double s, double r, double dx, double dy, double dz) {
           const BondParams& p = row[b.material[j]];
-          const double cvv = p.c * b.volume[i] * b.volume[j], w = b.bond_factor(k), sa = acting_stretch<Law>(b, k, s);
+          const double cvv = p.c * b.volume[i] * b.volume[j], w = b.bond_factor(k), sa = acting_stretch(sp, k, s);
           intact += b.volume[j];
           en += half_bond_energy(cvv, w, Law::energy(sa, p.yield_stretch), e.r0);
           const double fm = bond_force_magnitude(cvv, Law::force_stretch(sa, p.yield_stretch), w) / r;

@@ -53,8 +53,8 @@ uint64_t bond_forces_lammps(PdBody& b, bool update_s0, const BondedContact* cont
                             ChunkWork then = {});
 
 // The same two laws computed per directed bond, row by row (each bond twice, once from each end):
-// the reference the tiled kernels (pd/bond_tiles.cpp) are tested against, and the path of the
-// plastic law, whose per-bond history lives in the rows.
+// the reference the tiled kernels (pd/bond_tiles.cpp) are tested against. The plastic law keeps
+// its set in PdBody::bond_plastic here (tiles that hold it are written back and dropped first).
 uint64_t bond_forces_directed(PdBody& b, Compression law);
 uint64_t bond_forces_lammps_directed(PdBody& b, bool update_s0);
 
@@ -65,6 +65,10 @@ void stencil_columns(const PdBody& b, size_t extra, std::vector<double>& into);
 
 // Derives b.tiles from the bond rows (done by the kernels on first use).
 void build_bond_tiles(PdBody& b);
+
+// The plastic set s_p of every directed bond (PdBody::bond_offset's order; 0 for a broken bond):
+// from the tiles where they hold it, else the rows; empty where neither has one (every set is 0).
+std::vector<float> plastic_set(const PdBody& b);
 
 struct Energies {
   double kinetic = 0, bond = 0, contact = 0, released = 0, plastic = 0, indenter = 0;
@@ -87,9 +91,9 @@ void compute_damage(const PdBody& b, std::vector<double>& damage);
 // One pass over the bonds for the observers: damage (Eq. 7), virial stress
 // sigma_i = 1/(2 V_i) sum_j (x_j - x_i) (x) f_ij (6 components: xx yy zz xy yz xz, component c of
 // particle i at stress6[c n + i]) and von Mises; returns the bond energy.
-// Each bond once, on the tiles built by the force kernels (the plastic law, or a body whose forces
-// were never computed: the rows). With contact and contact_energy: also the repulsion energy of the
-// crushed pairs joined by an intact bond within contact->reach (which the tiled force kernels
+// Each bond once, on the tiles built by the force kernels (a body whose forces were never computed,
+// or the plastic law's before its first tiled force call: the rows). With contact and contact_energy: also the
+// repulsion energy of the crushed pairs joined by an intact bond within contact->reach (which the tiled force kernels
 // apply), into *contact_energy; NaN where the rows were used (then ShortRangeContact::energy has it).
 double observe_bonds(const PdBody& b, Compression law, std::vector<double>& damage, std::vector<double>& stress6,
                      std::vector<double>& von_mises, const BondedContact* contact = nullptr,

@@ -69,8 +69,8 @@ void Simulation::setup() {
                  ? ShortRangeContact::lammps(
                        b.spacing, ShortRangeContact::lattice_skin(ShortRangeContact::kLammpsDistance) * b.spacing)
                  : ShortRangeContact(dc, ShortRangeContact::lattice_skin(sc_.pd.contact_distance) * b.spacing);
-  // The tiled bond kernels (every law but the plastic one) repel crushed bonded pairs themselves.
-  contact_.set_bonded_by_kernel(sc_.pd.compression != Compression::Plastic, b.spacing);
+  // The tiled bond kernels (every law) repel crushed bonded pairs themselves.
+  contact_.set_bonded_by_kernel(true, b.spacing);
   ts_ = choose_time_step(sc_, stable_time_step(b));
   apply_initial_conditions();
   add_spheres();

@@ -3,6 +3,7 @@
 #include <fstream>
 
 #include "pdlee/core/error.hpp"
+#include "pdlee/pd/kernels.hpp"
 #include "pdlee/solver/observers/observer.hpp"
 
 namespace pdlee {
@@ -18,7 +19,7 @@ void write_state(const std::string& path, const PdBody& b) {
   for (int d = 0; d < 3; ++d) put(b.u[d]);
   for (int d = 0; d < 3; ++d) put(b.v[d]);
   put(b.bond_code);
-  put(b.bond_plastic);
+  put(plastic_set(b));  // (empty without the plastic law's set)
 }
 
 class StateFile : public Observer {
