@@ -737,6 +737,7 @@ void expect_near_columns(const std::vector<double>& t, const std::vector<double>
 // break in tension). Every step: the set of every directed bond bit for bit, the same bonds broken,
 // forces, plastic work and released energy per particle to rounding (each bond once against twice:
 // sums in other orders), bond energy, stress and damage of the tiled observers against the rows'.
+// At the peak the tiles are dropped (the set written back to the rows) and rebuilt.
 TEST(BondTiles, PlasticLawMatchesTheRowsUnderLoadingAndUnloading) {
   for (const auto& [what, yaml] : plastic_cases()) {
     PdBody t = build_body(test::scenario(yaml));
@@ -772,6 +773,11 @@ TEST(BondTiles, PlasticLawMatchesTheRowsUnderLoadingAndUnloading) {
       expect_same_observers(t, Compression::Plastic, at);
       const double et = bond_energy(t, Compression::Plastic), er = bond_energy(r, Compression::Plastic);
       ASSERT_NEAR(et, er, 1e-12 * er) << at << ": bond energy, tiles against rows";
+      if (step == steps / 2) {
+        t.invalidate_tiles();
+        ASSERT_FALSE(t.tiles.built);
+        ASSERT_EQ(t.bond_plastic, r.bond_plastic) << at << ": the set written back";
+      }
     }
     // the history did what it is for: a real fraction of the bonds yielded, of those many unloaded
     // off the plateau, and bonds broke (in tension, on their elastic stretch)
@@ -782,19 +788,6 @@ TEST(BondTiles, PlasticLawMatchesTheRowsUnderLoadingAndUnloading) {
     double work = 0;
     for (double w : r.plastic_work) work += w;
     EXPECT_GT(work, 0.0) << what;
-    // the set survives a rebuild of the tiles: written back to the rows and taken up again
-    PdBody again = t;
-    again.invalidate_tiles();
-    ASSERT_EQ(again.bond_plastic, plastic_set(t)) << what;
-    for (int d = 0; d < 3; ++d) {
-      std::fill(t.f[d].begin(), t.f[d].end(), 0.0);
-      std::fill(again.f[d].begin(), again.f[d].end(), 0.0);
-    }
-    bond_forces(t, Compression::Plastic);
-    bond_forces(again, Compression::Plastic);
-    ASSERT_TRUE(again.tiles.holds_plastic());
-    expect_same_state(again, t, (what + ": rebuilt tiles").c_str());
-    EXPECT_EQ(plastic_set(again), plastic_set(t)) << what;
   }
 }
 
@@ -838,11 +831,14 @@ TEST(BondTiles, PlasticLawIntegratedOnTilesAndRowsGivesThePositionsOfTheRows) {
         err = std::max(err, std::abs(t.u[d][i] - r.u[d][i]));
       }
   }
-  EXPECT_LE(err, 1e-10 * umax) << "positions, tiles against rows";
+  EXPECT_LE(err, 1e-12 * umax) << "positions, tiles against rows";
   EXPECT_EQ(t.bond_code, r.bond_code);
   const std::vector<float> set = plastic_set(t);
-  size_t differ = 0;
-  for (size_t k = 0; k < set.size(); ++k) differ += std::abs(set[k] - r.bond_plastic[k]) > 1e-9f;
+  size_t differ = 0, bits = 0;
+  for (size_t k = 0; k < set.size(); ++k) {
+    differ += std::abs(set[k] - r.bond_plastic[k]) > 1e-9f;
+    bits += set[k] != r.bond_plastic[k];
+  }
   EXPECT_EQ(differ, 0u) << "sets";
   double wt = 0, wr = 0;
   for (size_t i = 0; i < t.n; ++i) {
@@ -860,9 +856,9 @@ TEST(BondTiles, PlasticLawIntegratedOnTilesAndRowsGivesThePositionsOfTheRows) {
   EXPECT_GT(most_yielded, n.bonds / 5) << "bonds yielded";
   EXPECT_GT(n.unloaded, n.yielded / 2) << "yielded bonds unloaded (the rebound)";
   std::printf(
-      "integrated: max |u| %.3g m, max difference %.3g m, %zu of %zu bonds yielded at most, %zu with a set, %zu "
-      "unloaded at the end\n",
-      umax, err, most_yielded, n.bonds, n.yielded, n.unloaded);
+      "integrated: max |u| %.3g m, max difference %.3g m; bonds %zu, yielded at most %zu, with a set %zu, "
+      "unloaded %zu at the end; sets not the same bits: %zu\n",
+      umax, err, n.bonds, most_yielded, n.yielded, n.unloaded, bits);
 }
 
 }  // namespace

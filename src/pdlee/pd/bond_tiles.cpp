@@ -258,10 +258,9 @@ uint64_t break_lanes(PdBody& b, const TileCtx& c, size_t e, size_t i0, unsigned 
       assert(k < b.bond_offset[at + 1]);  // (the rows hold both copies of every bond)
       if (k < b.bond_offset[at + 1]) b.bond_code[k] |= kBondBroken;
     }
-    if constexpr (Law::plastic_history) {  // a broken bond has no set (the rows' kernel's rule)
-      c.plastic[kTile * e + t] = 0.0f;
-      if (!b.bond_plastic.empty()) b.bond_plastic[b.find_bond(i, q)] = b.bond_plastic[b.find_bond(j, rq)] = 0.0f;
-    }
+    // a broken bond has no set (the row kernel's rule; its slot, outside the mask, is read no more)
+    if (Law::plastic_history && !b.bond_plastic.empty())
+      b.bond_plastic[b.find_bond(i, q)] = b.bond_plastic[b.find_bond(j, rq)] = 0.0f;
     en.mask = static_cast<uint8_t>(en.mask & ~(1u << t));
     // the contact list takes up the pairs whose repulsion this kernel gave (the others it has)
     if (c.pck && c.sd0[q] > 0) c.broken->emplace_back(static_cast<uint32_t>(i), static_cast<uint32_t>(j));
@@ -365,18 +364,10 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
     if (!m) continue;
     const size_t q = en.q;
     const auto [idx, dx, dy, dz] = entry_bonds(c, en, m, xi, yi, zi);
-    __m512d d2, r, s;
-    if constexpr (plastic) {
-      // the rows' stretch to the bit (length2's order, a correctly rounded root), so that the set
-      // and the yield and break decisions are the rows' (the force's 1/r may differ by an ulp)
-      d2 = _mm512_fmadd_pd(dx, dx, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dz, dz)));
-      r = _mm512_sqrt_pd(d2);
-    } else {
-      d2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
-    }
+    const __m512d d2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
     const __m512d y = inv_sqrt(d2);
-    if constexpr (!plastic) r = _mm512_mul_pd(d2, y);
-    s = _mm512_mul_pd(_mm512_sub_pd(r, _mm512_set1_pd(c.st.sr0[q])), _mm512_set1_pd(c.st.sinv[q]));
+    __m512d r = _mm512_mul_pd(d2, y);
+    __m512d s = _mm512_mul_pd(_mm512_sub_pd(r, _mm512_set1_pd(c.st.sr0[q])), _mm512_set1_pd(c.st.sinv[q]));
     __m512d cvv = ccvv, sc = csc, ys = cys;
     size_t pair = p0;  // the material pair of every lane, when they share one
     const bool one_pair = Uniform || (en.flags & TileEntry::kOnePair);
@@ -394,9 +385,22 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
     }
     const __m512d w = PerBond ? _mm512_cvtps_pd(_mm256_loadu_ps(c.scale + kTile * e)) : _mm512_set1_pd(c.st.sfac[q]);
     __m512d sp = zero, sa = s;  // the set, and the stretch the law acts with: s, or s - s_p
+    __mmask8 near = 0;          // the plastic law: lanes whose yield or break is decided on the rows' stretch
     if constexpr (plastic) {
       if (en.flags & TileEntry::kHasSet) {  // (most entries never yield: their slots stay unread)
         sp = _mm512_cvtps_pd(_mm256_loadu_ps(c.plastic + kTile * e));
+        sa = _mm512_sub_pd(s, sp);
+      }
+      // Lanes within 1e-10 of s_yc or s_c (rsqrt14 and two Newton steps put s within about 1e-15
+      // of the rows'): the entry's stretch again as the rows measure it (length2's order, a
+      // correctly rounded root), so that every set, yield and break is the rows' to the bit. Far
+      // from both, nothing moves or breaks either way.
+      const __m512d band = _mm512_set1_pd(1e-10);
+      near = static_cast<__mmask8>(_mm512_mask_cmp_pd_mask(m, sa, _mm512_add_pd(ys, band), _CMP_LT_OQ) |
+                                   _mm512_mask_cmp_pd_mask(m, sa, _mm512_sub_pd(sc, band), _CMP_GT_OQ));
+      if (near) {
+        r = _mm512_sqrt_pd(_mm512_fmadd_pd(dx, dx, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dz, dz))));
+        s = _mm512_mul_pd(_mm512_sub_pd(r, _mm512_set1_pd(c.st.sr0[q])), _mm512_set1_pd(c.st.sinv[q]));
         sa = _mm512_sub_pd(s, sp);
       }
     }
@@ -414,17 +418,20 @@ uint64_t tile_forces(PdBody& b, const TileCtx& c, size_t tile) {
       act = static_cast<__mmask8>(m & ~brk);
     }
     if constexpr (plastic) {
-      // Eq. 6 with a set: s_p follows s below s_yc; the move's work, half at each end
-      const auto yl = Law::yield(Lanes(s), Lanes(sp), Lanes(ys));
-      const __mmask8 moved = _mm512_mask_cmp_pd_mask(act, yl.work.v, zero, _CMP_GT_OQ);
-      if (moved) {
-        b.tiles.entry[e].flags |= TileEntry::kHasSet;
-        _mm256_mask_storeu_ps(c.plastic + kTile * e, moved, _mm512_cvtpd_ps(yl.sp.v));
-        const __m512d h = half_bond_energy(Lanes(cvv), Lanes(w), yl.work, Lanes(c.st.sr0[q])).v;
-        pwi = _mm512_mask_add_pd(pwi, moved, pwi, h);
-        store_j(moved, c.pw, en, idx, _mm512_add_pd(load_j(moved, c.pw, en, idx), h));
+      // Eq. 6 with a set: s_p follows s below s_yc; the move's work, half at each end (only near
+      // s_yc: elsewhere yield() moves nothing and returns s - s_p)
+      if (near & act) {
+        const auto yl = Law::yield(Lanes(s), Lanes(sp), Lanes(ys));
+        const __mmask8 moved = _mm512_mask_cmp_pd_mask(act, yl.work.v, zero, _CMP_GT_OQ);
+        if (moved) {
+          b.tiles.entry[e].flags |= TileEntry::kHasSet;
+          _mm256_mask_storeu_ps(c.plastic + kTile * e, moved, _mm512_cvtpd_ps(yl.sp.v));
+          const __m512d h = half_bond_energy(Lanes(cvv), Lanes(w), yl.work, Lanes(c.st.sr0[q])).v;
+          pwi = _mm512_mask_add_pd(pwi, moved, pwi, h);
+          store_j(moved, c.pw, en, idx, _mm512_add_pd(load_j(moved, c.pw, en, idx), h));
+        }
+        sa = yl.elastic.v;
       }
-      sa = yl.elastic.v;
     }
     const __m512d sf = Law::force_stretch(Lanes(sa), Lanes(ys)).v;  // Eq. 6
     // Eq. 2: f = c s (xi + eta) / r, times V^2 and the volume factor
