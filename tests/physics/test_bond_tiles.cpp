@@ -2,7 +2,7 @@
 // bond from both ends, row by row): same forces to rounding, the same bonds broken, the same
 // released energy and LAMMPS s0, on bodies that exercise every path: interfaces between three
 // materials, per-bond surface-correction factors, periodic wrap (gathered partners), short runs of
-// a curved shape, and bonds broken before the tiles are built.
+// a curved shape, and bonds broken before the tiles are built; the plastic law's set bit for bit.
 #include <gtest/gtest.h>
 #include <omp.h>
 

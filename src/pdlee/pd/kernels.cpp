@@ -327,8 +327,8 @@ double particle_damage(const PdBody& b, size_t i) {
 double bond_energy(const PdBody& b, Compression law) {
   return with_bond_law(law, [&](auto l) {
     using Law = decltype(l);
-    if (Law::plastic_history &&
-        b.tiles.holds_plastic()) {  // (the tiles' pass, not a copy of the set per directed bond)
+    // (where the tiles hold the set: their pass, not a copy of it per directed bond)
+    if (Law::plastic_history && b.tiles.holds_plastic()) {
       std::vector<double> d, s6, vm;
       return observe_bonds(b, law, d, s6, vm);
     }
