@@ -538,7 +538,12 @@ def test_grain(tmp):
         check(k in g, f"impactor key {k}")
     check(g["peak_contact_force"] > 10 and 1e-6 < g["contact_duration"] < 11e-6, "grain touched: force and duration plausible",
           f"{g['peak_contact_force']} N, {g['contact_duration']} s")
-    check(g["rebound_velocity"][2] > 0 and 0 < g["restitution"] < 1, "grain rebounded with 0 < e < 1", str(g["restitution"]))
+    # 12 us: the grain leaves at 46 m/s with a loose particle riding on it, still in contact, so no
+    # restitution is claimed (docs/outputs.md, impactors[]): a status and nulls, never a number
+    check(g["rebound_velocity"][2] > 0, "grain moving away", str(g["rebound_velocity"]))
+    check(g["rebound_status"] == "in_contact" and all(g[k] is None for k in
+          ["restitution_normal", "restitution_tangential", "speed_ratio", "restitution"]),
+          "grain still in contact at the end: rebound_status in_contact, restitution null", str(g))
     check(0 < g["work_on_target"] < g["kinetic_energy_lost"], "work on target below the grain's lost energy")
     rows = list(csv.DictReader(open(os.path.join(out, "impactors.csv"))))
     touching = [x for x in rows if int(x["pd_contacts"]) > 0]

@@ -2,7 +2,11 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+#include <limits>
+
 #include "pdlee/core/error.hpp"
+#include "pdlee/solver/observers/columns.hpp"
 #include "pdlee/solver/simulation.hpp"
 
 namespace pdlee {
@@ -15,8 +19,8 @@ ImpactorLog::ImpactorLog(const Simulation& sim, const std::string& dir) {
     t.v0 = sp[k].v;
     t.w0 = sp[k].omega;
     t.dir0 = norm(t.v0) > 0 ? normalized(t.v0) : Vec3{0, 0, -1};
-    // normal restitution: along the aim normal when aimed, else along the line of flight
-    t.normal = sc.impactors[k].aimed ? sc.impactors[k].aim_normal : -1.0 * t.dir0;
+    if (sc.impactors[k].aimed) t.aim_normal = sc.impactors[k].aim_normal;
+    t.v_free = t.v0;
     tracks_.push_back(t);
   }
   free_row_every_ = sc.time.end / 1000;
@@ -62,12 +66,18 @@ void ImpactorLog::update(const Simulation& sim) {
           tr.t_first = t;
           tr.x_first = sp[k].x;
           tr.overlap_first = st.max_overlap;
+          tr.v_in = tr.v_free;  // the velocity of the last step without contact
         }
       }
+      if (tr.contacts == 1) tr.first_normal_impulse += dt * st.normal_force;
       tr.t_last = t;
       tr.contact_time += dt;
       tr.peak_force = std::max(tr.peak_force, norm(sp[k].force));
       tr.max_overlap = std::max(tr.max_overlap, st.max_overlap);
+    }
+    if (!touching) {
+      tr.v_free = sp[k].v;
+      if (was) tr.v_out = sp[k].v;  // the first step after a contact ends: free flight again
     }
     tr.touching = touching;
     if (touching && tr.contacts == 1) tr.max_penetration = std::max(tr.max_penetration, tr.penetration(sp[k].x));
@@ -80,37 +90,43 @@ void ImpactorLog::update(const Simulation& sim) {
   }
 }
 
+ImpactorLog::Rebound ImpactorLog::rebound(const Track& t) {
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  Rebound r{"no_contact", {}, nan, nan, nan};
+  if (t.contacts == 0) return r;
+  // outward: against the normal force the grain exerted (the mean normal from it into the target)
+  const double pn = norm(t.first_normal_impulse);
+  r.normal = norm(t.aim_normal) > 0 ? t.aim_normal
+             : pn > 0               ? (-1.0 / pn) * t.first_normal_impulse
+                                    : -1.0 * normalized(t.v_in);
+  if (t.touching) {
+    r.status = "in_contact";
+    return r;
+  }
+  const double vn_in = dot(t.v_in, r.normal), vn_out = dot(t.v_out, r.normal);
+  if (!(vn_in < 0 && vn_out > 0)) {
+    r.status = "moving_in";  // free again but not leaving the surface: it will touch again
+    return r;
+  }
+  r.status = "rebounded";
+  r.e_n = -vn_out / vn_in;
+  r.speed_ratio = norm(t.v_out) / norm(t.v_in);
+  const Vec3 vt_in = t.v_in - vn_in * r.normal;
+  const double vt = norm(vt_in);
+  if (vt > 1e-6 * norm(t.v_in)) r.e_t = dot(t.v_out, vt_in) / (vt * vt);  // signed: < 0 if reversed
+  return r;
+}
+
 nlohmann::ordered_json ImpactorLog::summary(const Simulation& sim) const {
   nlohmann::ordered_json arr = nlohmann::ordered_json::array();
   const auto& sp = sim.system().spheres;
   const auto& sc = sim.scenario();
   for (size_t k = 0; k < sp.size(); ++k) {
-    const Track& tr = tracks_[k];
-    const Sphere& s = sp[k];
+    const Vec3 c = sc.impactors[k].aimed ? sim.aim_contact_points()[k] : Vec3{};
+    const Row row{tracks_[k], sp[k], sc.impactors[k], c, rebound(tracks_[k])};
     nlohmann::ordered_json q;
-    q["diameter"] = 2 * s.radius;
-    q["mass"] = s.mass;
-    q["initial_velocity"] = {tr.v0.x, tr.v0.y, tr.v0.z};
-    if (sc.impactors[k].aimed) {
-      const Vec3 p = sc.impactors[k].aim_point;
-      q["aim_point"] = {p.x, p.y, p.z};
-      const Vec3 c = sim.aim_contact_points()[k];
-      q["predicted_first_contact"] = {c.x, c.y, c.z};  // on the particles' envelope
-    }
-    q["peak_contact_force"] = tr.peak_force;
-    q["contact_duration"] = tr.contact_time;
-    q["first_contact_time"] = tr.t_first < 0 ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(tr.t_first);
-    q["contact_episodes"] = tr.contacts;
-    q["max_penetration"] = tr.max_penetration;
-    q["max_overlap"] = tr.max_overlap;
-    q["rebound_velocity"] = {s.v.x, s.v.y, s.v.z};
-    q["rebound_speed"] = norm(s.v);
-    const double vin = dot(tr.v0, tr.normal);
-    q["restitution"] = vin != 0 ? -dot(s.v, tr.normal) / vin : 0.0;  // normal coefficient
-    q["final_spin"] = {s.omega.x, s.omega.y, s.omega.z};
-    q["work_on_target"] = tr.work_on_target;
-    q["kinetic_energy_lost"] = 0.5 * s.mass * (dot(tr.v0, tr.v0) - dot(s.v, s.v)) +
-                               0.5 * s.inertia * (dot(tr.w0, tr.w0) - dot(s.omega, s.omega));
+    for (const auto& key : impactor_keys())  // the table: docs/outputs.md
+      if (auto v = key.get(row); !v.is_discarded()) q[key.name] = std::move(v);
     arr.push_back(q);
   }
   return arr;

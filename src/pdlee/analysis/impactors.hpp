@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "pdlee/core/vec3.hpp"
+#include "pdlee/dem/sphere.hpp"
+#include "pdlee/scenario/scenario.hpp"
 
 namespace pdlee {
 
@@ -21,7 +23,11 @@ class ImpactorLog {
   [[nodiscard]] nlohmann::ordered_json summary(const Simulation& sim) const;
 
   struct Track {
-    Vec3 v0, w0, dir0, normal;  // initial velocity, its direction, the normal the restitution refers to
+    Vec3 v0, w0, dir0;  // initial velocity and spin, the direction of flight
+    Vec3 aim_normal;    // aimed: the outward surface normal at the aim point (else zero)
+    // The emergent restitution: the velocity before the first contact and after the last one, and
+    // the normal impulse of the first contact episode (its direction is the mean contact normal).
+    Vec3 v_free, v_in, v_out, first_normal_impulse;
     double peak_force = 0, contact_time = 0, t_first = -1, t_last = -1;
     double max_penetration = 0, max_overlap = 0, work_on_target = 0, power = 0;
     Vec3 x_first;
@@ -33,6 +39,26 @@ class ImpactorLog {
     [[nodiscard]] double penetration(Vec3 x) const { return overlap_first + dot(x - x_first, dir0); }
   };
   [[nodiscard]] const std::vector<Track>& tracks() const { return tracks_; }
+
+  // How the grain came back (after the last contact ended): e_n = -v_n,out / v_n,in along the
+  // outward normal (the aim normal when aimed, else the mean contact normal of the first contact),
+  // e_t = v_t,out . t / |v_t,in| along the incoming tangential direction t, and |v_out| / |v_in|.
+  // Numbers only when rebounded, NaN otherwise (and e_t NaN for a shot along the normal).
+  struct Rebound {
+    std::string status;  // rebounded, in_contact (at the end of the run), moving_in, no_contact
+    Vec3 normal;         // outward, the one e_n refers to (zero without contact)
+    double e_n, e_t, speed_ratio;
+  };
+  [[nodiscard]] static Rebound rebound(const Track& t);
+
+  // What one row of the impactor key table (solver/observers/columns.cpp) reads.
+  struct Row {
+    const Track& track;
+    const Sphere& sphere;
+    const ImpactorSpec& spec;
+    Vec3 predicted_contact;  // aimed: the first touch on the particles' envelope
+    Rebound rebound;
+  };
 
  private:
   void row(const Simulation& sim, size_t k);

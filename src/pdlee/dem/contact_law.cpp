@@ -32,6 +32,12 @@ std::optional<ContactLaw::Rejection> ContactLaw::rejects(const ContactSpec& c) {
     return Rejection{"damping",
                      "damping: tsuji_lammps2021 is LAMMPS 29Sep2021's law; "
                      "give tangential: mindlin_lammps2021 with it"};
+  // The grain reading shares one restitution damping among a grain's contacts with the grain's mass.
+  if (c.grain_restitution && c.damping != RestitutionDamping::name)
+    return Rejection{"restitution_of", "restitution_of: grain needs damping: restitution"};
+  if (c.grain_restitution && !c.pair_mass)
+    return Rejection{"restitution_of",
+                     "restitution_of: grain sets the damping's mass itself (the grain's); leave effective_mass: pair"};
   if (c.rolling == NoRolling::name && c.rolling_friction > 0)
     return Rejection{"rolling_friction",
                      "rolling_friction acts only with a rolling model: give rolling: constant_torque"};

@@ -10,6 +10,7 @@ SpherePdContact::SpherePdContact(const Scenario& sc, const PdBody& b, const std:
     : sphere_material_(sphere_material), nmat_(static_cast<int>(sc.materials.size())), law_(sc.contact) {
   pair_radius_ = sc.contact.pair_radius;
   pair_mass_ = sc.contact.pair_mass;
+  grain_restitution_ = sc.contact.grain_restitution;
   per_sphere_average_ = sc.contact.averaging == ContactSpec::Averaging::ParticlesPerSphere;
   particle_radius_ = 0.5 * b.spacing;  // lattice constant = PD particle diameter (section 4.2)
   skin_ = sc.contact.skin * b.spacing;
@@ -227,12 +228,8 @@ void SpherePdContact::compute_with(const Law& law, PdBody& b, std::vector<Sphere
 
   // Sphere-PD pairs. First every pair force, then the N_k of Eq. 10-11, then both sides get
   // the same scaled force, so action and reaction stay exact under either reading.
-  struct Rec {
-    uint32_t s, i;
-    PairOutcome o;
-    double delta;
-  };
-  std::vector<Rec> recs;
+  // The geometry first (the grain reading needs each grain's contacts before any force).
+  touches_.clear();
   for (size_t s = 0; s < spheres.size(); ++s) {
     const Sphere& sp = spheres[s];
     const double reach = sp.radius + rp;
@@ -243,26 +240,54 @@ void SpherePdContact::compute_with(const Law& law, PdBody& b, std::vector<Sphere
       const double r = std::sqrt(r2), delta = reach - r;
       min_gap_ = std::min(min_gap_, -delta);
       if (delta <= 0) continue;
-      const Vec3 n = d / r;  // from the sphere to the particle
-      const uint64_t key = (uint64_t(s) << 40) | uint64_t(i);
-      const PairProps pp = pd_pair(sp, int(s), b.material[i], b.mass[i]);
-      recs.push_back({uint32_t(s), i, pair(law, sp, ParticleSide{b, i}, pp, delta, n, key, dt, next), delta});
+      touches_.push_back({uint32_t(s), i, delta, d / r});  // n from the sphere to the particle
     }
   }
   std::vector<int> per_sphere(spheres.size(), 0);
   std::unordered_map<uint32_t, int> per_particle;
-  for (const auto& r : recs) {
-    ++per_sphere[r.s];
-    ++per_particle[r.i];
+  for (const auto& t : touches_) {
+    ++per_sphere[t.s];
+    ++per_particle[t.i];
+  }
+  auto weight = [&](uint32_t s, uint32_t i) { return 1.0 / (per_sphere_average_ ? per_sphere[s] : per_particle[i]); };
+  // restitution_of: grain. One damping coefficient per grain, eta = 2 sqrt(5/6) beta sqrt(S m_s)
+  // (Eq. 10's with the grain's mass against the target's whole stiffness S = sum_k w_k S_k, the
+  // tangent stiffnesses S_k = 2 E* a_k its contacts apply), shared as eta S_k / S: the damping
+  // forces follow the Hertz forces and add up to eta times the approach rate. That is the pair law
+  // with m*_k = m_s S_k / S (C_k = 2 sqrt(5/6) beta sqrt(S_k m*_k)), tangentially too.
+  std::vector<double> grain_stiffness;
+  if (grain_restitution_) {
+    grain_stiffness.assign(spheres.size(), 0.0);
+    for (const auto& t : touches_) {
+      const PairProps pp = pd_pair(spheres[t.s], int(t.s), b.material[t.i], b.mass[t.i]);
+      grain_stiffness[t.s] += weight(t.s, t.i) * HertzNormal{pp.Estar, pp.Rstar, 0}.tangent_stiffness(t.delta);
+    }
+  }
+  struct Rec {
+    uint32_t s, i;
+    PairOutcome o;
+    double delta;
+    Vec3 n;
+  };
+  std::vector<Rec> recs;
+  recs.reserve(touches_.size());
+  for (const auto& t : touches_) {
+    const Sphere& sp = spheres[t.s];
+    const uint64_t key = (uint64_t(t.s) << 40) | uint64_t(t.i);
+    PairProps pp = pd_pair(sp, int(t.s), b.material[t.i], b.mass[t.i]);
+    if (grain_restitution_)
+      pp.mstar = sp.mass * HertzNormal{pp.Estar, pp.Rstar, 0}.tangent_stiffness(t.delta) / grain_stiffness[t.s];
+    recs.push_back({t.s, t.i, pair(law, sp, ParticleSide{b, t.i}, pp, t.delta, t.n, key, dt, next), t.delta, t.n});
   }
   for (const auto& r : recs) {
-    const double w = 1.0 / (per_sphere_average_ ? per_sphere[r.s] : per_particle[r.i]);
+    const double w = weight(r.s, r.i);
     const ParticleSide particle{b, r.i};
     const Vec3 on_sphere = apply(spheres[r.s], particle, r.o, w, power), vp = particle.v();
     auto& st = state_[r.s];
     ++st.pd_contacts;
     st.max_overlap = std::max(st.max_overlap, r.delta);
     st.pd_force += on_sphere;
+    st.normal_force += (w * r.o.pf.fn) * r.n;
     st.target_power -= dot(on_sphere, vp);
     particle_forces_.emplace_back(r.i, -1.0 * on_sphere);
     touching_.emplace_back(r.s, r.i);
@@ -281,7 +306,10 @@ void SpherePdContact::compute_with(const Law& law, PdBody& b, std::vector<Sphere
       const PairProps pp{mp.Estar, mp.Gstar, a.radius * c.radius / reach, a.mass * c.mass / (a.mass + c.mass)};
       const uint64_t key = (uint64_t(1) << 63) | (uint64_t(s) << 20) | uint64_t(t);
       const SphereSide other{c};
-      apply(a, other, pair(law, a, other, pp, delta, n, key, dt, next), 1.0, power);
+      const PairOutcome o = pair(law, a, other, pp, delta, n, key, dt, next);
+      apply(a, other, o, 1.0, power);
+      state_[s].normal_force += o.pf.fn * n;
+      state_[t].normal_force -= o.pf.fn * n;
       for (size_t k : {s, t}) {
         ++state_[k].other_contacts;
         state_[k].max_overlap = std::max(state_[k].max_overlap, delta);
@@ -298,7 +326,9 @@ void SpherePdContact::compute_with(const Law& law, PdBody& b, std::vector<Sphere
       const auto& mp = pair_[sphere_material_[s] * nmat_ + wall_material_[w]];
       const PairProps pp{mp.Estar, mp.Gstar, a.radius, a.mass};
       const uint64_t key = (uint64_t(1) << 62) | (uint64_t(s) << 20) | uint64_t(w);
-      apply(a, WallSide{}, pair(law, a, WallSide{}, pp, delta, n, key, dt, next), 1.0, power);
+      const PairOutcome o = pair(law, a, WallSide{}, pp, delta, n, key, dt, next);
+      apply(a, WallSide{}, o, 1.0, power);
+      state_[s].normal_force += o.pf.fn * n;
       ++state_[s].other_contacts;
       state_[s].max_overlap = std::max(state_[s].max_overlap, delta);
     }

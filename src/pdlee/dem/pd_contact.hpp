@@ -25,6 +25,7 @@ struct SphereContactState {
   double max_overlap = 0;   // deepest pair overlap (m)
   Vec3 pd_force;            // total force of the PD particles on it (N)
   double target_power = 0;  // rate of work of its contact forces on the PD particles (W)
+  Vec3 normal_force;        // sum of its contacts' normal forces F_n n, n from it to what it touches (N)
 };
 
 class SpherePdContact {
@@ -82,12 +83,19 @@ class SpherePdContact {
   int nmat_ = 0;
   ContactLaw law_;
   double particle_radius_ = 0, skin_ = 0;
-  bool pair_radius_ = true, pair_mass_ = true, per_sphere_average_ = false;
+  bool pair_radius_ = true, pair_mass_ = true, per_sphere_average_ = false, grain_restitution_ = false;
   History history_;
   double stored_ = 0, pair_work_ = 0, pair_power_ = 0, min_gap_ = 0;
   std::vector<SphereContactState> state_;
   std::vector<std::pair<uint32_t, Vec3>> particle_forces_;
   std::vector<std::pair<uint32_t, uint32_t>> touching_;
+  // a call's sphere-PD contacts before their forces (kept to reuse the storage)
+  struct Touch {
+    uint32_t s, i;
+    double delta;
+    Vec3 n;
+  };
+  std::vector<Touch> touches_;
   // candidate lists
   std::vector<std::vector<uint32_t>> candidates_;
   std::vector<Vec3> sphere_x_at_build_;

@@ -1069,6 +1069,7 @@ static Scenario load_text(const std::string& text, const std::string& display_na
     sc.contact.pair_radius = c.enumeration("effective_radius") == "pair";
     sc.contact.pair_mass = c.enumeration("effective_mass") == "pair";
     sc.contact.clip_attraction = c.boolean("clip_attraction");
+    sc.contact.grain_restitution = c.enumeration("restitution_of") == "grain";
     sc.contact.damping = c.enumeration("damping");
     sc.contact.tangential = c.enumeration("tangential");
     sc.contact.rolling = c.enumeration("rolling");

@@ -318,9 +318,19 @@ std::vector<KeySpec> build() {
   s.push_back(
       key("contact", KT::Map, "Sphere-PD contact: Hertz + Mindlin with damping and Coulomb friction (Eq. 10-12)"));
   s.push_back(
-      def(range(key("contact.restitution", KT::Number, "Coefficient of restitution of the damping (1 = elastic)"), 0.0,
-                1.0, true, false),
+      def(range(key("contact.restitution", KT::Number,
+                    "Coefficient of restitution e of the damping (1 = elastic), of what contact.restitution_of says: "
+                    "each sphere-particle pair (pair, default; with a light PD particle the grain rebounds faster, "
+                    "summary.json impactors[].restitution_normal is what it does) or the grain on the target (grain); "
+                    "sphere-sphere and sphere-wall contacts always take it per pair"),
+                0.0, 1.0, true, false),
           "1"));
+  s.push_back(e("contact.restitution_of", {"pair", "grain"}, "pair",
+                "What contact.restitution is the restitution of, for sphere-PD contacts. pair: of each "
+                "sphere-particle pair, with its m* (as LAMMPS; the grain's rebound is then its own outcome); grain: "
+                "of the grain on the target as a whole: per grain, one damping coefficient 2 sqrt(5/6) beta "
+                "sqrt(S m_s) from the sum S of its contacts' normal stiffnesses, shared among them in proportion to "
+                "their stiffness (docs/model.md)"));
   s.push_back(def(range(key("contact.friction", KT::Number, "Coulomb friction coefficient lambda (Eq. 12)"), 0.0, 10.0),
                   "0.3"));
   s.push_back(e("contact.effective_radius", {"pair", "sphere"}, "pair",

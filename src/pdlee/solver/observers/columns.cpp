@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+
 namespace pdlee {
 
 namespace {
@@ -74,9 +76,67 @@ const std::vector<ColumnSpec> kColumns = {
      [](const Sample& s, size_t k) { return s.layer_damage[k]; }, "mean damage (Eq. 7) of the layer's particles"},
 };
 
+// summary.json impactors[], one row per key in the order written.
+using J = nlohmann::ordered_json;
+using IR = ImpactorLog::Row;
+J vec(Vec3 v) { return {v.x, v.y, v.z}; }
+J num(double v) { return std::isfinite(v) ? J(v) : J(nullptr); }  // NaN: not defined (null)
+J aimed_only(const IR& r, Vec3 v) { return r.spec.aimed ? vec(v) : J(J::value_t::discarded); }
+double kinetic_energy(const Sphere& s, Vec3 v, Vec3 w) {
+  return 0.5 * s.mass * dot(v, v) + 0.5 * s.inertia * dot(w, w);
+}
+
+const std::vector<ImpactorKeySpec> kImpactorKeys = {
+    {"diameter", "m", [](const IR& r) { return J(2 * r.sphere.radius); }, "grain diameter"},
+    {"mass", "kg", [](const IR& r) { return J(r.sphere.mass); }, "grain mass"},
+    {"initial_velocity", "m/s", [](const IR& r) { return vec(r.track.v0); }, "velocity at t = 0"},
+    {"aim_point", "m", [](const IR& r) { return aimed_only(r, r.spec.aim_point); },
+     "aimed grains: the surface point aimed at"},
+    {"predicted_first_contact", "m", [](const IR& r) { return aimed_only(r, r.predicted_contact); },
+     "aimed grains: the first touch on the particles' envelope"},
+    {"peak_contact_force", "N", [](const IR& r) { return J(r.track.peak_force); },
+     "largest magnitude of the total contact force"},
+    {"contact_duration", "s", [](const IR& r) { return J(r.track.contact_time); }, "time in contact, all episodes"},
+    {"first_contact_time", "s", [](const IR& r) { return r.track.t_first < 0 ? J(nullptr) : J(r.track.t_first); },
+     "time of the first contact (null: none)"},
+    {"contact_episodes", "-", [](const IR& r) { return J(r.track.contacts); }, "separate contact episodes"},
+    {"max_penetration", "m", [](const IR& r) { return J(r.track.max_penetration); },
+     "deepest penetration of the first episode (approach since first contact plus the first overlap, Fig. 4)"},
+    {"max_overlap", "m", [](const IR& r) { return J(r.track.max_overlap); }, "deepest pair overlap"},
+    {"rebound_velocity", "m/s", [](const IR& r) { return vec(r.sphere.v); }, "velocity at the end of the run"},
+    {"rebound_speed", "m/s", [](const IR& r) { return J(norm(r.sphere.v)); }, "its magnitude"},
+    {"rebound_status", "-", [](const IR& r) { return J(r.rebound.status); },
+     "`rebounded` (free after its last contact and leaving the surface), `in_contact` (at the end of the run: "
+     "not rebounded), `moving_in` (free but still approaching), `no_contact`; the three ratios below are null "
+     "unless `rebounded`"},
+    {"restitution_normal", "-", [](const IR& r) { return num(r.rebound.e_n); },
+     "emergent normal restitution e_n = -v_n,out / v_n,in: v_in before the first contact, v_out after the last, "
+     "along `rebound_normal`"},
+    {"restitution_tangential", "-", [](const IR& r) { return num(r.rebound.e_t); },
+     "v_t,out / v_t,in: the tangential velocity after, along the incoming one's direction (negative: reversed); "
+     "null for a shot along the normal"},
+    {"speed_ratio", "-", [](const IR& r) { return num(r.rebound.speed_ratio); },
+     "speed after the last contact over the speed before the first"},
+    {"restitution", "-", [](const IR& r) { return num(r.rebound.e_n); },
+     "the same as `restitution_normal` (the key of earlier versions)"},
+    {"rebound_normal", "-", [](const IR& r) { return vec(r.rebound.normal); },
+     "outward normal e_n refers to: the aim normal when aimed, else the mean contact normal of the first "
+     "episode (the direction of its normal impulse)"},
+    {"final_spin", "rad/s", [](const IR& r) { return vec(r.sphere.omega); }, "angular velocity at the end"},
+    {"work_on_target", "J", [](const IR& r) { return J(r.track.work_on_target); },
+     "work of its contact forces on the PD particles"},
+    {"kinetic_energy_lost", "J",
+     [](const IR& r) {
+       return J(kinetic_energy(r.sphere, r.track.v0, r.track.w0) -
+                kinetic_energy(r.sphere, r.sphere.v, r.sphere.omega));
+     },
+     "translational and rotational kinetic energy at t = 0 less that at the end"},
+};
+
 }  // namespace
 
 const std::vector<ColumnSpec>& column_specs() { return kColumns; }
+const std::vector<ImpactorKeySpec>& impactor_keys() { return kImpactorKeys; }
 
 std::string Column::text(double v) const {
   switch (spec->format) {
@@ -127,6 +187,9 @@ std::string columns_markdown() {
                                                                c.summary == S::Final ? "last row" : "largest row");
     s += fmt::format("| `{}` | {} | {} | {} |\n", name, c.unit, where, c.description);
   }
+  s += "\n## summary.json `impactors[]`\n\nOne object per grain (`impactors`), these keys in this order.\n\n"
+       "| key | unit | description |\n|---|---|---|\n";
+  for (const auto& k : kImpactorKeys) s += fmt::format("| `{}` | {} | {} |\n", k.name, k.unit, k.description);
   return s;
 }
 

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "pdlee/analysis/impactors.hpp"
 #include "pdlee/analysis/metrics.hpp"
 
 namespace pdlee {
@@ -37,7 +38,17 @@ struct Column {
 // The table's columns for a body: the families expanded over its interfaces and layers.
 std::vector<Column> expand_columns(const BodyGroups& g);
 
-// docs/outputs.md: the column table as Markdown.
+// summary.json impactors[]: one row per key, for each grain (the getter returns a discarded value
+// for a key the grain does not have, e.g. aim_point when not aimed).
+struct ImpactorKeySpec {
+  const char* name;
+  const char* unit;
+  nlohmann::ordered_json (*get)(const ImpactorLog::Row&);
+  const char* description;
+};
+const std::vector<ImpactorKeySpec>& impactor_keys();
+
+// docs/outputs.md: the column table and the impactor key table as Markdown.
 std::string columns_markdown();
 
 }  // namespace pdlee

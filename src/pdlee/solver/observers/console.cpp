@@ -77,6 +77,7 @@ class Console : public Observer {
     fmt::print("pdlee: {} at t = {:.4g} s after {}; {} broken bonds, {} damaged particles, mass removed {:.4g} kg\n",
                run.status, run.sim.system().time, counted(run.step(), "step"), s.broken_bonds, s.damaged_particles,
                s.mass_removed);
+    for (const auto& n : run.notes) fmt::print("pdlee: {}\n", n);
     fmt::print("pdlee: loop {:.2f} s, {:.3g} ns per directed bond-step, {} thread(s)\n", run.loop_s,
                run.ns_per_bond_step(), omp_get_max_threads());
     for (const auto& f : run.files)

@@ -57,6 +57,7 @@ struct Run {
   std::string status = "running";                        // then completed, interrupted, numerical_failure
   bool last_step = false, stop = false, failed = false;  // of the step just taken; failed: a row is not finite
   std::vector<OutputFile> files;
+  std::vector<std::string> notes;  // lines the console prints after the outcome (the grains' rebound)
 
   [[nodiscard]] long step() const { return sim.system().step; }
   [[nodiscard]] double ns_per_bond_step() const;
