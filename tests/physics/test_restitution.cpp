@@ -38,7 +38,9 @@ TEST(Restitution, WallReboundReadsTheInputRestitution) {
   // (Eq. 10; test_dem.cpp to 1%). The report must read it: e_n = speed ratio = e (1%), no e_t for a
   // shot along the normal, and the mean contact normal of the first contact is the wall's (1e-12).
   for (const double e : {0.5, 0.8}) {
-    Simulation sim(test::scenario(wall_shot(0, -1, fmt::format("restitution: {}, friction: 0.3", e), "end: 40 us")));
+    const Scenario sim_sc =
+        test::scenario(wall_shot(0, -1, fmt::format("restitution: {}, friction: 0.3", e), "end: 40 us"));
+    Simulation sim(sim_sc);
     const auto r = run_to_rebound(sim);
     std::printf("wall, e = %.1f: e_n %.5f, speed ratio %.5f\n", e, r.e_n, r.speed_ratio);
     ASSERT_EQ(r.status, "rebounded");
@@ -57,7 +59,8 @@ TEST(Restitution, ObliqueWallShotSeparatesNormalAndTangential) {
   // contact begins); e_n = 0.5 (1%); the speed ratio is sqrt((e_n^2 + e_t^2) / 2) (1e-12). Measured
   // along the line of flight the same rebound would read (e_n - e_t) / 2 < 0: why e_n and e_t are
   // reported apart.
-  Simulation sim(test::scenario(wall_shot(1, -1, "restitution: 0.5, friction: 0.1", "end: 40 us")));
+  const Scenario sim_sc = test::scenario(wall_shot(1, -1, "restitution: 0.5, friction: 0.1", "end: 40 us"));
+  Simulation sim(sim_sc);
   const auto r = run_to_rebound(sim);
   std::printf("oblique wall shot: e_n %.5f, e_t %.5f, speed ratio %.5f\n", r.e_n, r.e_t, r.speed_ratio);
   ASSERT_EQ(r.status, "rebounded");
@@ -68,11 +71,13 @@ TEST(Restitution, ObliqueWallShotSeparatesNormalAndTangential) {
 
 TEST(Restitution, StillInContactAtTheEndIsNotARebound) {
   // The run ends mid-contact (the Hertz contact at 1 m/s lasts about 11 us): no numbers, a status.
-  Simulation sim(test::scenario(wall_shot(0, -1, "restitution: 0.5, friction: 0.3", "end: 5 us")));
+  const Scenario sim_sc = test::scenario(wall_shot(0, -1, "restitution: 0.5, friction: 0.3", "end: 5 us"));
+  Simulation sim(sim_sc);
   const auto r = run_to_rebound(sim);
   EXPECT_EQ(r.status, "in_contact");
   EXPECT_TRUE(std::isnan(r.e_n) && std::isnan(r.e_t) && std::isnan(r.speed_ratio));
-  Simulation none(test::scenario(wall_shot(0, 1, "restitution: 0.5", "end: 1 us")));  // flies away
+  const Scenario none_sc = test::scenario(wall_shot(0, 1, "restitution: 0.5", "end: 1 us"));
+  Simulation none(none_sc);  // flies away
   EXPECT_EQ(run_to_rebound(none).status, "no_contact");
 }
 
@@ -81,11 +86,12 @@ TEST(Restitution, GrainReadingOnOneContactIsTheGrainsMass) {
   // effective_mass: sphere gives. A grain on one clamped particle rebounds with e under both (1%)
   // and the same velocity (1e-9), while the pair reading (m* = m_s m_p / (m_s + m_p)) comes back faster.
   auto shot = [](const std::string& contact) {
-    Simulation sim(test::scenario(test::grains_yaml(
-        {fmt::format("position: [{0}, {0}, {1:.17g}], velocity: [0, 0, -1]", test::kLoneParticle,
-                     test::kLoneParticle + 1.5e-3 + 1e-6)},
-        "restitution: 0.5, friction: 0.3, " + contact, "end: 40 us",
-        "  boundary: [{type: clamped, region: {type: all}}]")));
+    const Scenario sim_sc =
+        test::scenario(test::grains_yaml({fmt::format("position: [{0}, {0}, {1:.17g}], velocity: [0, 0, -1]",
+                                                      test::kLoneParticle, test::kLoneParticle + 1.5e-3 + 1e-6)},
+                                         "restitution: 0.5, friction: 0.3, " + contact, "end: 40 us",
+                                         "  boundary: [{type: clamped, region: {type: all}}]"));
+    Simulation sim(sim_sc);
     return run_to_rebound(sim);
   };
   const auto grain = shot("restitution_of: grain"), sphere = shot("effective_mass: sphere"), pair = shot("");
@@ -118,40 +124,90 @@ time: {{end: 40 us, max_step: 1e-7 s}}
 }
 
 TEST(Restitution, GrainReadingGivesTheInputRestitutionOnAClampedBlock) {
-  // The grain reading shares one damping coefficient, from the summed stiffness of the grain's
-  // contacts and its own mass, among them (4 to 9 particles here): on a block held still (every
-  // particle clamped) the grain's e_n is the input (2%, as for one Hertz contact: the contacts
-  // together act as one of their summed stiffness); the pair reading, with the light particles'
-  // m*, comes back much faster.
+  // The grain reading's dashpot, from the stiffness of the grain's whole contact (4 to 9 particles
+  // here) and its own mass: on a block held still (every particle clamped) the grain's e_n is the
+  // input (1%: the inclined pairs' tangential forces take a little more; with friction 0 it is
+  // 0.499 / 0.800); the pair reading, with the light particles' m*, comes back much faster.
   for (const double e : {0.5, 0.8}) {
-    Simulation grain(test::scenario(block_shot(e, "grain", "1")));
+    const Scenario grain_sc = test::scenario(block_shot(e, "grain", "1"));
+    Simulation grain(grain_sc);
     const auto g = run_to_rebound(grain);
-    Simulation pair(test::scenario(block_shot(e, "pair", "1")));
+    const Scenario pair_sc = test::scenario(block_shot(e, "pair", "1"));
+    Simulation pair(pair_sc);
     const auto p = run_to_rebound(pair);
     std::printf("clamped block, e = %.1f: grain reading e_n %.4f, pair reading %.4f\n", e, g.e_n, p.e_n);
     ASSERT_EQ(g.status, "rebounded");
-    EXPECT_NEAR(g.e_n / e, 1.0, 0.02);
+    EXPECT_NEAR(g.e_n / e, 1.0, 0.01);
     EXPECT_NEAR(g.normal.z, 1.0, 1e-9);
     EXPECT_GT(p.e_n, e + 0.1);
   }
 }
 
-TEST(Restitution, GrainReadingOnAnElasticBlockComesBackFasterThanTheInput) {
-  // The same block free but for its bottom 0.5 mm: the particles under the grain give way, and the
-  // dampers, which act on each pair's overlap rate, do not see the part of the approach the block's
-  // elastic deformation takes (returned undamped). Measured: e_n 0.603 for 0.5 and 0.846 for 0.8
-  // (the pair reading 0.865 and 0.954). The grain reading stays between the input and the pair
-  // reading, and within 25% of the input (docs/model.md).
+TEST(Restitution, GrainReadingGivesTheInputRestitutionOnAnElasticBlock) {
+  // The same block free but for its bottom 0.5 mm: the particles under the grain give way (the
+  // grain's penetration below the undeformed surface is 20% more than its overlaps with them). The
+  // dashpot acts on the grain's approach to the body and takes the whole contact's stiffness, its
+  // reaction on the body as a whole: e_n is the input (1%; measured 0.498 / 0.797). Damping each
+  // pair's overlap rate instead gave 0.603 / 0.846, and this dashpot with its reaction on the
+  // touched particles 0.547 / 0.821 (their give stores part of its work and returns it). The
+  // elastic block itself loses little: with e = 1 the grain comes back at 0.995.
   for (const double e : {0.5, 0.8}) {
-    Simulation grain(test::scenario(block_shot(e, "grain", "-3.5 mm")));
+    const Scenario grain_sc = test::scenario(block_shot(e, "grain", "-3.5 mm"));
+    Simulation grain(grain_sc);
     const auto g = run_to_rebound(grain);
-    Simulation pair(test::scenario(block_shot(e, "pair", "-3.5 mm")));
+    const Scenario pair_sc = test::scenario(block_shot(e, "pair", "-3.5 mm"));
+    Simulation pair(pair_sc);
     const auto p = run_to_rebound(pair);
     std::printf("elastic block, e = %.1f: grain reading e_n %.4f, pair reading %.4f\n", e, g.e_n, p.e_n);
     ASSERT_EQ(g.status, "rebounded");
-    EXPECT_GT(g.e_n, e);
-    EXPECT_LT(g.e_n, std::min(p.e_n, 1.25 * e));
+    EXPECT_NEAR(g.e_n / e, 1.0, 0.01);
+    EXPECT_GT(p.e_n, e + 0.1);
   }
+}
+
+TEST(Restitution, GrainReadingConservesMomentumAndBalancesEnergy) {
+  // A free block (no clamp) struck by the grain, e = 0.5: the dashpot's reaction acts on the body,
+  // so the total momentum of grain and block stays m_s v0 (1e-9 of it), and the energy balance
+  // (kinetic + bond + contact springs + dissipated, the dissipated being the work of all contact
+  // forces on the relative motion, the dashpot's on v_s - v_B) closes within 0.5% of the initial
+  // kinetic energy while 3/4 of it is lost (measured 0.22% at a step of 1e-8 s, 0.66% at 3e-8 s:
+  // the time discretisation's; the pair reading's, 0.31% and 0.92%, is no smaller).
+  std::string yaml = block_shot(0.5, "grain", "-5 mm");  // the clamp region holds no particle
+  yaml.replace(yaml.find("1e-7 s"), 6, "1e-8 s");
+  const Scenario sc = test::scenario(yaml);
+  Simulation sim(sc);
+  auto momentum = [&] {
+    const auto& sp = sim.system().spheres[0];
+    const PdBody& b = sim.system().body;
+    Vec3 p = sp.mass * sp.v;
+    for (size_t i = 0; i < b.n; ++i) p += b.mass[i] * Vec3{b.v[0][i], b.v[1][i], b.v[2][i]};
+    return p;
+  };
+  const Vec3 p0 = momentum();
+  const double E0 = sim.energies().total();
+  double worst_e = 0, worst_p = 0;
+  while (sim.system().time < 30e-6) {
+    sim.step(30e-6);
+    if (sim.system().step % 10) continue;
+    worst_e = std::max(worst_e, std::abs(sim.energies().total() - E0));
+    worst_p = std::max(worst_p, norm(momentum() - p0));
+  }
+  // the grain's restitution relative to the block, whose centre of mass now moves: 0.485 (5%; the
+  // free block keeps some of the energy as vibration)
+  const auto& sp = sim.system().spheres[0];
+  double block_mass = 0;
+  for (const double m : sim.system().body.mass) block_mass += m;
+  const double e_rel = (sp.v.z - (momentum().z - sp.mass * sp.v.z) / block_mass) / -p0.z * sp.mass;
+  EXPECT_EQ(sim.sphere_contact().sphere_states()[0].pd_contacts, 0);
+  EXPECT_NEAR(e_rel / 0.5, 1.0, 0.05);
+  const double lost = sim.energies().dissipated;
+  std::printf(
+      "free block, grain reading: e_n relative to the block %.4f, worst |E - E0| / E0 = %.3g, |p - p0| / p0 = "
+      "%.3g, dissipated %.3g of %.3g J\n",
+      e_rel, worst_e / E0, worst_p / norm(p0), lost, E0);
+  EXPECT_GT(lost, 0.5 * E0);
+  EXPECT_LT(worst_e / E0, 5e-3);
+  EXPECT_LT(worst_p / norm(p0), 1e-9);
 }
 
 }  // namespace

@@ -65,6 +65,21 @@ struct PairLaw {
     r.stored = 0.5 * kt * dot(xi, xi) + hn.energy(delta);
     return r;
   }
+  // The same without the normal damping (F_n = F_e, the Coulomb cap on it): restitution_of: grain,
+  // whose damping is one dashpot per grain (SpherePdContact::compute_with). The tangential damping
+  // is the sub-model's, with p.mstar.
+  [[nodiscard, gnu::noinline]] PairForce evaluate_undamped_normal(const PairProps& p, double delta, Vec3 n, Vec3 vrel,
+                                                                  Vec3& xi, double dt) const {
+    PairForce r;
+    const Vec3 vt = vrel - dot(vrel, n) * n;
+    const HertzNormal hn{p.Estar, p.Rstar, p.mstar};
+    r.fn = hn.elastic(delta);
+    const double kt = Tangential::stiffness(p.Gstar, p.Rstar, delta);
+    r.ft = tangential.force(xi, n, vt, kt, damping.tangential(kt, p.mstar, damping.normal(hn, delta)), r.fn, dt);
+    r.on1 = r.ft + (-r.fn) * n;
+    r.stored = 0.5 * kt * dot(xi, xi) + hn.energy(delta);
+    return r;
+  }
   // Rolling-resistance torque on body 1 for the relative spin omega_1 - omega_2.
   [[nodiscard]] Vec3 rolling_torque(double Rstar, double fn, Vec3 n, Vec3 omega_rel, double inertia, double dt) const {
     return rolling.torque(Rstar, fn, n, omega_rel, inertia, dt);

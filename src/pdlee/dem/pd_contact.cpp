@@ -11,6 +11,7 @@ SpherePdContact::SpherePdContact(const Scenario& sc, const PdBody& b, const std:
   pair_radius_ = sc.contact.pair_radius;
   pair_mass_ = sc.contact.pair_mass;
   grain_restitution_ = sc.contact.grain_restitution;
+  grain_beta_ = RestitutionDamping::from(sc.contact).beta;
   per_sphere_average_ = sc.contact.averaging == ContactSpec::Averaging::ParticlesPerSphere;
   particle_radius_ = 0.5 * b.spacing;  // lattice constant = PD particle diameter (section 4.2)
   skin_ = sc.contact.skin * b.spacing;
@@ -175,12 +176,16 @@ struct WallSide {  // an immovable plane
 // exact: x - 0 = x.
 template <class Law, class Other>
 SpherePdContact::PairOutcome SpherePdContact::pair(const Law& law, const Sphere& a, const Other& b, const PairProps& pp,
-                                                   double delta, Vec3 n, uint64_t key, double dt, History& next) const {
+                                                   double delta, Vec3 n, uint64_t key, double dt, History& next,
+                                                   bool undamped_normal) const {
   // a's contact point relative to b's
   const Vec3 vrel = (a.v + cross(a.omega, law.velocity_lever(a.radius, delta) * n)) - b.contact_velocity(law, delta, n);
   const auto it = history_.find(key);
   Vec3 xi = it == history_.end() ? Vec3{} : it->second;
-  PairOutcome o{law.evaluate(pp, delta, n, vrel, xi, dt), {}, {}};
+  PairOutcome o{undamped_normal ? law.evaluate_undamped_normal(pp, delta, n, vrel, xi, dt)
+                                : law.evaluate(pp, delta, n, vrel, xi, dt),
+                {},
+                {}};
   next.emplace(key, xi);
   const Vec3 roll = law.rolling_torque(pp.Rstar, o.pf.fn, n, a.omega - b.omega(), b.rolling_inertia(a.inertia), dt);
   o.ta = cross((a.radius - 0.5 * delta) * n, o.pf.ft) + roll;                                // Eq. 9's torque, on a
@@ -250,17 +255,71 @@ void SpherePdContact::compute_with(const Law& law, PdBody& b, std::vector<Sphere
     ++per_particle[t.i];
   }
   auto weight = [&](uint32_t s, uint32_t i) { return 1.0 / (per_sphere_average_ ? per_sphere[s] : per_particle[i]); };
-  // restitution_of: grain. One damping coefficient per grain, eta = 2 sqrt(5/6) beta sqrt(S m_s)
-  // (Eq. 10's with the grain's mass against the target's whole stiffness S = sum_k w_k S_k, the
-  // tangent stiffnesses S_k = 2 E* a_k its contacts apply), shared as eta S_k / S: the damping
-  // forces follow the Hertz forces and add up to eta times the approach rate. That is the pair law
-  // with m*_k = m_s S_k / S (C_k = 2 sqrt(5/6) beta sqrt(S_k m*_k)), tangentially too.
-  std::vector<double> grain_stiffness;
-  if (grain_restitution_) {
-    grain_stiffness.assign(spheres.size(), 0.0);
+  // restitution_of: grain. A dashpot between each grain and the target body as a whole, in parallel
+  // with their whole contact (Eq. 10's damping with the grain's mass and the whole contact's
+  // stiffness: Kuwabara-Kono on the grain), instead of each pair's damping:
+  //  - it acts on the grain's approach to the body, delta_g_dot = (v_s - v_B) . n_g, v_B the body's
+  //    mass-weighted mean velocity (its centre of mass), so the part of the approach the body's
+  //    elastic give takes up is damped too (a pair's overlap rate misses it);
+  //  - n_g = N / |N|, N = sum_k w_k S_k n_k (S_k = 2 E* a_k, w_k the 1/N_k weight);
+  //  - eta = 2 sqrt(5/6) |beta| sqrt(S_g m_s), S_g = dF/d delta_g of the whole contact, for Hertz
+  //    1.5 F / delta_g (F = sum_k w_k F_e,k n_k . n_g; delta_g the grain's penetration along n_g
+  //    past the particles' undeformed places, moved with the body's mean displacement), at most
+  //    the pairs' own sum_k w_k S_k (n_k . n_g)^2 (a target without give), which it takes while
+  //    delta_g <= 0 (the surface bulging after the leaving grain);
+  //  - its reaction acts on the body as a whole, on each particle in proportion to its mass: a
+  //    uniform acceleration that does not deform it. Put through the touched particles instead, it
+  //    loads the body's give, which stores part of the dashpot's work and gives it back to the grain
+  //    (e_n 0.547 for 0.5 on the elastic block of tests/physics/test_restitution.cpp).
+  // The pair forces keep their Hertz normal force and Coulomb cap on it, undamped; their tangential
+  // damping has m*_k = m_s S_k / S. With clip_attraction the dashpot pulls no harder than F: the
+  // total normal force stays >= 0, as one contact's. Power: F_d . (v_s - v_B) (dissipated()).
+  std::vector<double> grain_stiffness;  // per grain: sum_k w_k S_k
+  std::vector<Vec3> dashpot;            // per grain: the dashpot's force on it
+  Vec3 v_body;
+  double body_mass = 0;
+  if (grain_restitution_ && !touches_.empty()) {
+    const size_t ns = spheres.size();
+    grain_stiffness.assign(ns, 0.0);
+    dashpot.assign(ns, Vec3{});
+    Vec3 mv, mu;  // the body's momentum and mass-weighted displacement; serial: the same bits always
+    for (size_t i = 0; i < b.n; ++i) {
+      const double m = b.mass[i];
+      body_mass += m;
+      mv += m * Vec3{b.v[0][i], b.v[1][i], b.v[2][i]};
+      mu += m * Vec3{b.u[0][i], b.u[1][i], b.u[2][i]};
+    }
+    v_body = (1.0 / body_mass) * mv;
+    const Vec3 u_body = (1.0 / body_mass) * mu;
+    std::vector<Vec3> N(ns);
     for (const auto& t : touches_) {
       const PairProps pp = pd_pair(spheres[t.s], int(t.s), b.material[t.i], b.mass[t.i]);
-      grain_stiffness[t.s] += weight(t.s, t.i) * HertzNormal{pp.Estar, pp.Rstar, 0}.tangent_stiffness(t.delta);
+      const double wS = weight(t.s, t.i) * HertzNormal{pp.Estar, pp.Rstar, 0}.tangent_stiffness(t.delta);
+      grain_stiffness[t.s] += wS;
+      N[t.s] += wS * t.n;
+    }
+    std::vector<double> F(ns, 0.0), S_rigid(ns, 0.0), depth(ns, -std::numeric_limits<double>::infinity());
+    for (const auto& t : touches_) {
+      const Sphere& sp = spheres[t.s];
+      const PairProps pp = pd_pair(sp, int(t.s), b.material[t.i], b.mass[t.i]);
+      const HertzNormal hn{pp.Estar, pp.Rstar, 0};
+      const Vec3 ng = N[t.s] / norm(N[t.s]);
+      const double w = weight(t.s, t.i), c = dot(t.n, ng);
+      F[t.s] += w * hn.elastic(t.delta) * c;
+      S_rigid[t.s] += w * hn.tangent_stiffness(t.delta) * c * c;
+      // how far back along n_g the grain would move to just touch the undeformed particle:
+      // |D + h n_g| = R_s + r_p, D from the grain's centre to the particle's undeformed place
+      const Vec3 D = Vec3{b.X[0][t.i], b.X[1][t.i], b.X[2][t.i]} + u_body - sp.x;
+      const double L = sp.radius + rp, dn = dot(D, ng), disc = dn * dn - dot(D, D) + L * L;
+      if (disc >= 0) depth[t.s] = std::max(depth[t.s], std::sqrt(disc) - dn);
+    }
+    for (size_t s = 0; s < ns; ++s) {
+      if (grain_stiffness[s] == 0) continue;
+      const Vec3 ng = N[s] / norm(N[s]);
+      const double S_g = depth[s] > 0 ? std::min(S_rigid[s], 1.5 * F[s] / depth[s]) : S_rigid[s];
+      double fd = RestitutionDamping::coefficient(grain_beta_, S_g, spheres[s].mass) * dot(spheres[s].v - v_body, ng);
+      if (law.clip_attraction) fd = std::max(fd, -F[s]);
+      dashpot[s] = -fd * ng;  // fd > 0 pushes the grain back
     }
   }
   struct Rec {
@@ -277,7 +336,8 @@ void SpherePdContact::compute_with(const Law& law, PdBody& b, std::vector<Sphere
     PairProps pp = pd_pair(sp, int(t.s), b.material[t.i], b.mass[t.i]);
     if (grain_restitution_)
       pp.mstar = sp.mass * HertzNormal{pp.Estar, pp.Rstar, 0}.tangent_stiffness(t.delta) / grain_stiffness[t.s];
-    recs.push_back({t.s, t.i, pair(law, sp, ParticleSide{b, t.i}, pp, t.delta, t.n, key, dt, next), t.delta, t.n});
+    recs.push_back({t.s, t.i, pair(law, sp, ParticleSide{b, t.i}, pp, t.delta, t.n, key, dt, next, grain_restitution_),
+                    t.delta, t.n});
   }
   for (const auto& r : recs) {
     const double w = weight(r.s, r.i);
@@ -291,6 +351,26 @@ void SpherePdContact::compute_with(const Law& law, PdBody& b, std::vector<Sphere
     st.target_power -= dot(on_sphere, vp);
     particle_forces_.emplace_back(r.i, -1.0 * on_sphere);
     touching_.emplace_back(r.s, r.i);
+  }
+  if (!dashpot.empty()) {  // the grains' dashpots, their reactions on the body as a whole
+    Vec3 total;
+    for (size_t s = 0; s < spheres.size(); ++s) {
+      const Vec3 f = dashpot[s];
+      spheres[s].force += f;
+      auto& st = state_[s];
+      st.pd_force += f;
+      st.normal_force -= f;  // along -n_g: the normal force along n_g is -f . n_g
+      st.target_power -= dot(f, v_body);
+      power += dot(f, spheres[s].v - v_body);
+      total += f;
+    }
+    const Vec3 a = (-1.0 / body_mass) * total;  // the body's acceleration from the reactions
+#pragma omp parallel for
+    for (size_t i = 0; i < b.n; ++i) {
+      b.f[0][i] += b.mass[i] * a.x;
+      b.f[1][i] += b.mass[i] * a.y;
+      b.f[2][i] += b.mass[i] * a.z;
+    }
   }
 
   // Sphere-sphere contact (grain against grain), the same law with both radii finite.

@@ -70,7 +70,7 @@ class SpherePdContact {
   void compute_with(const Law& law, PdBody& b, std::vector<Sphere>& spheres, double dt);
   template <class Law, class Other>
   PairOutcome pair(const Law& law, const Sphere& a, const Other& b, const PairProps& pp, double delta, Vec3 n,
-                   uint64_t key, double dt, History& next) const;
+                   uint64_t key, double dt, History& next, bool undamped_normal = false) const;
   template <class Other>
   Vec3 apply(Sphere& a, const Other& b, const PairOutcome& o, double w, double& power);
   struct MaterialPair {
@@ -84,6 +84,7 @@ class SpherePdContact {
   ContactLaw law_;
   double particle_radius_ = 0, skin_ = 0;
   bool pair_radius_ = true, pair_mass_ = true, per_sphere_average_ = false, grain_restitution_ = false;
+  double grain_beta_ = 0;  // restitution_of: grain: the restitution damping's beta (from e)
   History history_;
   double stored_ = 0, pair_work_ = 0, pair_power_ = 0, min_gap_ = 0;
   std::vector<SphereContactState> state_;

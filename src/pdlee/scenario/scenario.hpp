@@ -211,8 +211,8 @@ struct ContactSpec {
   bool pair_radius = true;  // R* = R_s r_p / (R_s + r_p); false: R* = R_s (flat target)
   bool pair_mass = true;    // m* = m_s m_p / (m_s + m_p); false: m* = m_s (damping only)
   bool clip_attraction = true;
-  // contact.restitution_of: grain: e is the grain's on the target as a whole (the sphere-PD damping
-  // shared among its contacts, SpherePdContact); false (pair): e of each sphere-particle pair
+  // contact.restitution_of: grain: e is the grain's on the target as a whole (one dashpot per grain
+  // against the body's centre of mass, SpherePdContact); false (pair): e of each sphere-particle pair
   bool grain_restitution = false;
   // The sub-models by their schema names (the registry: dem/contact_law.hpp)
   std::string damping = "restitution", tangential = "mindlin", rolling = "none";

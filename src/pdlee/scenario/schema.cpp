@@ -328,9 +328,9 @@ std::vector<KeySpec> build() {
   s.push_back(e("contact.restitution_of", {"pair", "grain"}, "pair",
                 "What contact.restitution is the restitution of, for sphere-PD contacts. pair: of each "
                 "sphere-particle pair, with its m* (as LAMMPS; the grain's rebound is then its own outcome); grain: "
-                "of the grain on the target as a whole: per grain, one damping coefficient 2 sqrt(5/6) beta "
-                "sqrt(S m_s) from the sum S of its contacts' normal stiffnesses, shared among them in proportion to "
-                "their stiffness (docs/model.md)"));
+                "of the grain on the target body as a whole: per grain one dashpot on its normal velocity relative to "
+                "the body's centre of mass, 2 sqrt(5/6) |beta| sqrt(S m_s) with S the whole contact's stiffness, its "
+                "reaction on the body as a whole; the pair forces keep Hertz (docs/model.md)"));
   s.push_back(def(range(key("contact.friction", KT::Number, "Coulomb friction coefficient lambda (Eq. 12)"), 0.0, 10.0),
                   "0.3"));
   s.push_back(e("contact.effective_radius", {"pair", "sphere"}, "pair",
