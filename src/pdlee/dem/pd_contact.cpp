@@ -10,6 +10,8 @@ SpherePdContact::SpherePdContact(const Scenario& sc, const PdBody& b, const std:
     : sphere_material_(sphere_material), nmat_(static_cast<int>(sc.materials.size())), law_(sc.contact) {
   pair_radius_ = sc.contact.pair_radius;
   pair_mass_ = sc.contact.pair_mass;
+  grain_restitution_ = sc.contact.grain_restitution;
+  grain_beta_ = RestitutionDamping::from(sc.contact).beta;
   per_sphere_average_ = sc.contact.averaging == ContactSpec::Averaging::ParticlesPerSphere;
   particle_radius_ = 0.5 * b.spacing;  // lattice constant = PD particle diameter (section 4.2)
   skin_ = sc.contact.skin * b.spacing;
@@ -174,12 +176,16 @@ struct WallSide {  // an immovable plane
 // exact: x - 0 = x.
 template <class Law, class Other>
 SpherePdContact::PairOutcome SpherePdContact::pair(const Law& law, const Sphere& a, const Other& b, const PairProps& pp,
-                                                   double delta, Vec3 n, uint64_t key, double dt, History& next) const {
+                                                   double delta, Vec3 n, uint64_t key, double dt, History& next,
+                                                   bool undamped_normal) const {
   // a's contact point relative to b's
   const Vec3 vrel = (a.v + cross(a.omega, law.velocity_lever(a.radius, delta) * n)) - b.contact_velocity(law, delta, n);
   const auto it = history_.find(key);
   Vec3 xi = it == history_.end() ? Vec3{} : it->second;
-  PairOutcome o{law.evaluate(pp, delta, n, vrel, xi, dt), {}, {}};
+  PairOutcome o{undamped_normal ? law.evaluate_undamped_normal(pp, delta, n, vrel, xi, dt)
+                                : law.evaluate(pp, delta, n, vrel, xi, dt),
+                {},
+                {}};
   next.emplace(key, xi);
   const Vec3 roll = law.rolling_torque(pp.Rstar, o.pf.fn, n, a.omega - b.omega(), b.rolling_inertia(a.inertia), dt);
   o.ta = cross((a.radius - 0.5 * delta) * n, o.pf.ft) + roll;                                // Eq. 9's torque, on a
@@ -227,12 +233,8 @@ void SpherePdContact::compute_with(const Law& law, PdBody& b, std::vector<Sphere
 
   // Sphere-PD pairs. First every pair force, then the N_k of Eq. 10-11, then both sides get
   // the same scaled force, so action and reaction stay exact under either reading.
-  struct Rec {
-    uint32_t s, i;
-    PairOutcome o;
-    double delta;
-  };
-  std::vector<Rec> recs;
+  // The geometry first (the grain reading needs each grain's contacts before any force).
+  touches_.clear();
   for (size_t s = 0; s < spheres.size(); ++s) {
     const Sphere& sp = spheres[s];
     const double reach = sp.radius + rp;
@@ -243,29 +245,132 @@ void SpherePdContact::compute_with(const Law& law, PdBody& b, std::vector<Sphere
       const double r = std::sqrt(r2), delta = reach - r;
       min_gap_ = std::min(min_gap_, -delta);
       if (delta <= 0) continue;
-      const Vec3 n = d / r;  // from the sphere to the particle
-      const uint64_t key = (uint64_t(s) << 40) | uint64_t(i);
-      const PairProps pp = pd_pair(sp, int(s), b.material[i], b.mass[i]);
-      recs.push_back({uint32_t(s), i, pair(law, sp, ParticleSide{b, i}, pp, delta, n, key, dt, next), delta});
+      touches_.push_back({uint32_t(s), i, delta, d / r});  // n from the sphere to the particle
     }
   }
   std::vector<int> per_sphere(spheres.size(), 0);
   std::unordered_map<uint32_t, int> per_particle;
-  for (const auto& r : recs) {
-    ++per_sphere[r.s];
-    ++per_particle[r.i];
+  for (const auto& t : touches_) {
+    ++per_sphere[t.s];
+    ++per_particle[t.i];
+  }
+  auto weight = [&](uint32_t s, uint32_t i) { return 1.0 / (per_sphere_average_ ? per_sphere[s] : per_particle[i]); };
+  // restitution_of: grain. A dashpot between each grain and the target body as a whole, in parallel
+  // with their whole contact (Eq. 10's damping with the grain's mass and the whole contact's
+  // stiffness: Kuwabara-Kono on the grain), instead of each pair's damping:
+  //  - it acts on the grain's approach to the body, delta_g_dot = (v_s - v_B) . n_g, v_B the body's
+  //    mass-weighted mean velocity (its centre of mass), so the part of the approach the body's
+  //    elastic give takes up is damped too (a pair's overlap rate misses it);
+  //  - n_g = N / |N|, N = sum_k w_k S_k n_k (S_k = 2 E* a_k, w_k the 1/N_k weight);
+  //  - eta = 2 sqrt(5/6) |beta| sqrt(S_g m_s), S_g = dF/d delta_g of the whole contact, for Hertz
+  //    1.5 F / delta_g (F = sum_k w_k F_e,k n_k . n_g; delta_g the grain's penetration along n_g
+  //    past the particles' undeformed places, moved with the body's mean displacement), at most
+  //    the pairs' own sum_k w_k S_k (n_k . n_g)^2 (a target without give), which it takes while
+  //    delta_g <= 0 (the surface bulging after the leaving grain);
+  //  - its reaction acts on the body as a whole, on each particle in proportion to its mass: a
+  //    uniform acceleration that does not deform it. Put through the touched particles instead, it
+  //    loads the body's give, which stores part of the dashpot's work and gives it back to the grain
+  //    (e_n 0.547 for 0.5 on the elastic block of tests/physics/test_restitution.cpp).
+  // The pair forces keep their Hertz normal force and Coulomb cap on it, undamped; their tangential
+  // damping has m*_k = m_s S_k / S. With clip_attraction the dashpot pulls no harder than F: the
+  // total normal force stays >= 0, as one contact's. Power: F_d . (v_s - v_B) (dissipated()).
+  std::vector<double> grain_stiffness;  // per grain: sum_k w_k S_k
+  std::vector<Vec3> dashpot;            // per grain: the dashpot's force on it
+  Vec3 v_body;
+  double body_mass = 0;
+  if (grain_restitution_ && !touches_.empty()) {
+    const size_t ns = spheres.size();
+    grain_stiffness.assign(ns, 0.0);
+    dashpot.assign(ns, Vec3{});
+    Vec3 mv, mu;  // the body's momentum and mass-weighted displacement; serial: the same bits always
+    for (size_t i = 0; i < b.n; ++i) {
+      const double m = b.mass[i];
+      body_mass += m;
+      mv += m * Vec3{b.v[0][i], b.v[1][i], b.v[2][i]};
+      mu += m * Vec3{b.u[0][i], b.u[1][i], b.u[2][i]};
+    }
+    v_body = (1.0 / body_mass) * mv;
+    const Vec3 u_body = (1.0 / body_mass) * mu;
+    std::vector<Vec3> N(ns);
+    for (const auto& t : touches_) {
+      const PairProps pp = pd_pair(spheres[t.s], int(t.s), b.material[t.i], b.mass[t.i]);
+      const double wS = weight(t.s, t.i) * HertzNormal{pp.Estar, pp.Rstar, 0}.tangent_stiffness(t.delta);
+      grain_stiffness[t.s] += wS;
+      N[t.s] += wS * t.n;
+    }
+    std::vector<double> F(ns, 0.0), S_rigid(ns, 0.0), depth(ns, -std::numeric_limits<double>::infinity());
+    for (const auto& t : touches_) {
+      const Sphere& sp = spheres[t.s];
+      const PairProps pp = pd_pair(sp, int(t.s), b.material[t.i], b.mass[t.i]);
+      const HertzNormal hn{pp.Estar, pp.Rstar, 0};
+      const Vec3 ng = N[t.s] / norm(N[t.s]);
+      const double w = weight(t.s, t.i), c = dot(t.n, ng);
+      F[t.s] += w * hn.elastic(t.delta) * c;
+      S_rigid[t.s] += w * hn.tangent_stiffness(t.delta) * c * c;
+      // how far back along n_g the grain would move to just touch the undeformed particle:
+      // |D + h n_g| = R_s + r_p, D from the grain's centre to the particle's undeformed place
+      const Vec3 D = Vec3{b.X[0][t.i], b.X[1][t.i], b.X[2][t.i]} + u_body - sp.x;
+      const double L = sp.radius + rp, dn = dot(D, ng), disc = dn * dn - dot(D, D) + L * L;
+      if (disc >= 0) depth[t.s] = std::max(depth[t.s], std::sqrt(disc) - dn);
+    }
+    for (size_t s = 0; s < ns; ++s) {
+      if (grain_stiffness[s] == 0) continue;
+      const Vec3 ng = N[s] / norm(N[s]);
+      const double S_g = depth[s] > 0 ? std::min(S_rigid[s], 1.5 * F[s] / depth[s]) : S_rigid[s];
+      double fd = RestitutionDamping::coefficient(grain_beta_, S_g, spheres[s].mass) * dot(spheres[s].v - v_body, ng);
+      if (law.clip_attraction) fd = std::max(fd, -F[s]);
+      dashpot[s] = -fd * ng;  // fd > 0 pushes the grain back
+    }
+  }
+  struct Rec {
+    uint32_t s, i;
+    PairOutcome o;
+    double delta;
+    Vec3 n;
+  };
+  std::vector<Rec> recs;
+  recs.reserve(touches_.size());
+  for (const auto& t : touches_) {
+    const Sphere& sp = spheres[t.s];
+    const uint64_t key = (uint64_t(t.s) << 40) | uint64_t(t.i);
+    PairProps pp = pd_pair(sp, int(t.s), b.material[t.i], b.mass[t.i]);
+    if (grain_restitution_)
+      pp.mstar = sp.mass * HertzNormal{pp.Estar, pp.Rstar, 0}.tangent_stiffness(t.delta) / grain_stiffness[t.s];
+    recs.push_back({t.s, t.i, pair(law, sp, ParticleSide{b, t.i}, pp, t.delta, t.n, key, dt, next, grain_restitution_),
+                    t.delta, t.n});
   }
   for (const auto& r : recs) {
-    const double w = 1.0 / (per_sphere_average_ ? per_sphere[r.s] : per_particle[r.i]);
+    const double w = weight(r.s, r.i);
     const ParticleSide particle{b, r.i};
     const Vec3 on_sphere = apply(spheres[r.s], particle, r.o, w, power), vp = particle.v();
     auto& st = state_[r.s];
     ++st.pd_contacts;
     st.max_overlap = std::max(st.max_overlap, r.delta);
     st.pd_force += on_sphere;
+    st.normal_force += (w * r.o.pf.fn) * r.n;
     st.target_power -= dot(on_sphere, vp);
     particle_forces_.emplace_back(r.i, -1.0 * on_sphere);
     touching_.emplace_back(r.s, r.i);
+  }
+  if (!dashpot.empty()) {  // the grains' dashpots, their reactions on the body as a whole
+    Vec3 total;
+    for (size_t s = 0; s < spheres.size(); ++s) {
+      const Vec3 f = dashpot[s];
+      spheres[s].force += f;
+      auto& st = state_[s];
+      st.pd_force += f;
+      st.normal_force -= f;  // along -n_g: the normal force along n_g is -f . n_g
+      st.target_power -= dot(f, v_body);
+      power += dot(f, spheres[s].v - v_body);
+      total += f;
+    }
+    const Vec3 a = (-1.0 / body_mass) * total;  // the body's acceleration from the reactions
+#pragma omp parallel for
+    for (size_t i = 0; i < b.n; ++i) {
+      b.f[0][i] += b.mass[i] * a.x;
+      b.f[1][i] += b.mass[i] * a.y;
+      b.f[2][i] += b.mass[i] * a.z;
+    }
   }
 
   // Sphere-sphere contact (grain against grain), the same law with both radii finite.
@@ -281,7 +386,10 @@ void SpherePdContact::compute_with(const Law& law, PdBody& b, std::vector<Sphere
       const PairProps pp{mp.Estar, mp.Gstar, a.radius * c.radius / reach, a.mass * c.mass / (a.mass + c.mass)};
       const uint64_t key = (uint64_t(1) << 63) | (uint64_t(s) << 20) | uint64_t(t);
       const SphereSide other{c};
-      apply(a, other, pair(law, a, other, pp, delta, n, key, dt, next), 1.0, power);
+      const PairOutcome o = pair(law, a, other, pp, delta, n, key, dt, next);
+      apply(a, other, o, 1.0, power);
+      state_[s].normal_force += o.pf.fn * n;
+      state_[t].normal_force -= o.pf.fn * n;
       for (size_t k : {s, t}) {
         ++state_[k].other_contacts;
         state_[k].max_overlap = std::max(state_[k].max_overlap, delta);
@@ -298,7 +406,9 @@ void SpherePdContact::compute_with(const Law& law, PdBody& b, std::vector<Sphere
       const auto& mp = pair_[sphere_material_[s] * nmat_ + wall_material_[w]];
       const PairProps pp{mp.Estar, mp.Gstar, a.radius, a.mass};
       const uint64_t key = (uint64_t(1) << 62) | (uint64_t(s) << 20) | uint64_t(w);
-      apply(a, WallSide{}, pair(law, a, WallSide{}, pp, delta, n, key, dt, next), 1.0, power);
+      const PairOutcome o = pair(law, a, WallSide{}, pp, delta, n, key, dt, next);
+      apply(a, WallSide{}, o, 1.0, power);
+      state_[s].normal_force += o.pf.fn * n;
       ++state_[s].other_contacts;
       state_[s].max_overlap = std::max(state_[s].max_overlap, delta);
     }
