@@ -1,7 +1,9 @@
 # Section 5.1 of the seed paper: the layered leading-edge section (Table 3 layers; 157,120
 # particles at 0.5 mm) struck normally at its apex, mid-span, by a 2 mm sand grain (Table 4) at
 # 70 m/s: a rigid DEM sphere in Hertz-Mindlin contact with the PD particles it touches
-# (Eq. 10-14; restitution 0.5, friction 0.3). 30 us with the contact-aware step: the paper's
+# (Eq. 10-14; restitution 0.5 per pair, friction 0.3), fracture parameters from the paper-
+# replication set (scenarios/blade/parameters/), elastic-perfectly-plastic bonds (Fig. 2),
+# clamped and absorbing cut faces (docs/blade-model.md). 30 us with the contact-aware step: the paper's
 # 1e-8 s cap while the grain is in or near contact, 0.8 x the PD stable step otherwise. The
 # default scenario of ./run.sh; leading_edge_pd_impact.yaml is a PD-only variant.
 name: leading_edge_sand_impact
@@ -49,7 +51,11 @@ target:
 impactors:
   # normal to the surface at the apex, mid-span, starting 50 um from the particles' envelope
   - {material: sand, diameter: 2 mm, aim: {speed: 70 m/s, angle: 90 deg, offset: 0 mm, line: across, gap: 50 um}}
-contact: {restitution: 0.5, friction: 0.3, effective_radius: pair, effective_mass: pair}
+# restitution_of: pair: 0.5 is each grain-particle pair's; the grain's own rebound comes out of the
+# target's plastic work and fracture (summary.json impactors[].restitution_normal, about 0.7 at
+# 70 m/s); restitution_of: grain makes 0.5 the grain's, but its dashpot takes the energy out
+# beside the laminate instead of through it (docs/blade-model.md)
+contact: {restitution: 0.5, restitution_of: pair, friction: 0.3, effective_radius: pair, effective_mass: pair}
 
 time:
   end: 30 us

@@ -13,4 +13,4 @@ interfaces:                     # delamination toughness (materials.md section 3
   - {between: [gelcoat, csm],     fracture_energy: 150 J/m^2}
   - {between: [csm, glass_epoxy], fracture_energy: 500 J/m^2}
 
-pd: {failure: critical_stretch, compression: capped, mass: cell}
+pd: {failure: critical_stretch, compression: plastic, mass: cell}     # Fig. 2: elastic, perfectly plastic bonds (Eq. 6)

@@ -16,4 +16,4 @@ interfaces:
   - {between: [gelcoat, csm],     critical_stretch: 5e-4}
   - {between: [csm, glass_epoxy], critical_stretch: 5e-4}
 
-pd: {failure: critical_stretch, compression: capped, mass: sphere}
+pd: {failure: critical_stretch, compression: plastic, mass: sphere}   # Fig. 2: elastic, perfectly plastic bonds (Eq. 6)
