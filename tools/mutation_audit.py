@@ -386,6 +386,23 @@ MUTATIONS = [
     Mutation("rebound-tangential-unsigned", "src/pdlee/analysis/impactors.cpp",
              "r.e_t = dot(t.v_out, vt_in) / (vt * vt);", "r.e_t = norm(t.v_out - vn_out * r.normal) / vt + 0.01;",
              "emergent restitution: e_t not the tangential velocity ratio"),
+    # --- absorbing boundaries and include files (issue 15) ------------------------------------------
+    Mutation("sponge-not-applied", "src/pdlee/solver/simulation.cpp",
+             "      b.v[d][i] *= f;",
+             "      b.v[d][i] *= 1.0;",
+             "absorbing layer: the velocity is not damped (the pulse comes back whole)"),
+    Mutation("sponge-energy-unbooked", "src/pdlee/solver/simulation.cpp",
+             "  absorbed_energy_ += absorbed;",
+             "  absorbed_energy_ += 0.0;",
+             "absorbing layer: the kinetic energy it takes out is not booked (the balance breaks)"),
+    Mutation("sponge-ramp-flat", "src/pdlee/solver/simulation.cpp",
+             "/ bc.thickness * w * w);",
+             "/ bc.thickness);",
+             "absorbing layer: a uniform rate instead of the quadratic ramp (its edge reflects)"),
+    Mutation("include-base-wins", "src/pdlee/scenario/load.cpp",
+             "? merge_under(b->second, t->second) : t->second);",
+             "? merge_under(b->second, t->second) : b->second);",
+             "include: the included file's value wins over the scenario's"),
 ]
 
 

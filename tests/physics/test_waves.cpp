@@ -251,3 +251,41 @@ TEST(Waves, AbsorbingLayerTakesUpAPulseInsteadOfReflectingIt) {
   EXPECT_LT(sponge, 0.08);
   EXPECT_LT(balance, 3e-3);
 }
+
+TEST(Waves, AbsorbingLayerDampsAtItsRateProfile) {
+  // A body in uniform motion (no bond stretches, no forces) over one step: each particle's velocity
+  // falls by exp(-c(d) dt) with c(d) = D c_p / T (1 - d/T)^2 inside the layer, not at all beyond it.
+  const double T = 0.01, D = 5;
+  auto yaml = fmt::format(R"({}
+target:
+  shape: {{type: box, min: [0, 0, 0], max: [7 mm, 7 mm, 30 mm]}}
+  spacing: 1 mm
+  material: glass_epoxy
+  periodic: [x, y]
+  boundary:
+    - {{type: absorbing, point: [0, 0, 0], normal: [0, 0, 1], thickness: {}, damping: {}}}
+  initial_velocity:
+    - {{type: uniform, region: {{type: all}}, velocity: [0, 0, 2 m/s]}}
+time: {{end: 1 ms}}
+)",
+                          test::kLaminateMaterials, T, D);
+  Scenario sc = test::scenario(yaml);
+  Simulation sim(sc);
+  const double e0 = sim.energies().kinetic;
+  const double dt = sim.time_step().dt;
+  sim.step();
+  const PdBody& b = sim.body();
+  const double cp = std::sqrt(26e9 / 2540);
+  size_t inside = 0;
+  for (size_t i = 0; i < b.n; ++i) {
+    const double d = b.X[2][i] - 0.0, w = d < T ? 1 - d / T : 0.0;
+    const double want = 2.0 * std::exp(-D * cp / T * w * w * dt);
+    ASSERT_NEAR(b.v[2][i], want, 1e-12) << "particle at depth " << d;
+    inside += d < T;
+  }
+  EXPECT_EQ(inside, 7u * 7u * 10u);
+  // what left the kinetic energy is booked, exactly
+  const Energies e = sim.energies();
+  EXPECT_NEAR(e.kinetic + e.absorbed, e0, 1e-12 * e0);
+  EXPECT_GT(e.absorbed, 0.01 * e0);
+}
