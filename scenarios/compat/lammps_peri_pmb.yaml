@@ -36,3 +36,6 @@ output:
   timeseries_interval: 5
   images:
     - {field: damage, view: iso}
+
+# LAMMPS computes its per-atom stress on output steps only; so does pdlee here (docs/performance.md)
+metrics: {peaks: rows}

@@ -1362,6 +1362,7 @@ static Scenario load_text(const std::string& text, const std::string& display_na
                          : mass == "cell" ? MassConvention::Cell
                                           : MassConvention::Particle;
     sc.average_window = m.number("average_window");
+    sc.peaks_every_step = m.enumeration("peaks") == "every_step";
     m.finish();
   }
   top.finish();

@@ -246,6 +246,7 @@ struct Scenario {
   double damage_threshold = 0.8;
   MassConvention mass_convention = MassConvention::Particle;  // metrics.mass
   double average_window = 0.2;                                // metrics.average_window, a fraction of time.end
+  bool peaks_every_step = true;                               // metrics.peaks
   std::string resolved_yaml;                // the input with all defaults filled (SI), without derived values
   std::vector<std::string> included_files;  // the files `include` merged in, innermost first
 

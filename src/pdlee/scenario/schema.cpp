@@ -414,6 +414,10 @@ std::vector<KeySpec> build() {
                             "averaged in time (mean_displacement_free_average)"),
                         0.0, 1.0, true, false),
                   "0.2"));
+  s.push_back(e("metrics.peaks", {"every_step", "rows"}, "every_step",
+                "When the peak_* columns are taken: every_step (the bond kernel sums each particle's virial on the "
+                "way, +60-90% bond time, docs/performance.md) or rows (at the time-series rows only, as LAMMPS "
+                "computes its stress; for speed comparisons)"));
   return s;
 }
 

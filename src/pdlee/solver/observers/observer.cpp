@@ -16,12 +16,23 @@ Sampler::Sampler(Simulation& sim, double damage_threshold)
       groups_(body_groups(sim.body())),
       constrained_(sim.body().n, 0),
       window_start_((1 - sim.scenario().average_window) * sim.scenario().time.end) {
-  sim.track_peaks(true);
+  sim.track_peaks(sim.scenario().peaks_every_step);
   for (uint32_t i : sim.clamped()) constrained_[i] = 1;
   for (uint32_t i : sim.driven()) constrained_[i] = 1;
 }
 
 void Sampler::step() {
+  if (sim_.scenario().peaks_every_step) step_peaks();
+  // the time average over the window: each step's value weighted by its length (the part of the
+  // step inside the window)
+  const double t = sim_.system().time, dt = std::min(sim_.time_step().dt, t - window_start_);
+  if (dt > 0) {
+    window_integral_ += dt * mean_free_displacement(sim_.body(), constrained_);
+    window_time_ += dt;
+  }
+}
+
+void Sampler::step_peaks() {
   const Simulation::StepPeaks& p = sim_.step_peaks();
   peak_force_ = std::max(peak_force_, p.force);
   peak_contact_force_ = std::max(peak_contact_force_, p.contact_force);
@@ -30,13 +41,6 @@ void Sampler::step() {
   } else {  // the kernel does not sum the virial (the plastic law's rows): the observers' pass, every step
     const std::vector<double>& vm = fields().von_mises;
     for (double v : vm) peak_von_mises_ = std::max(peak_von_mises_, v);
-  }
-  // the time average over the window: each step's value weighted by its length (the part of the
-  // step inside the window)
-  const double t = sim_.system().time, dt = std::min(sim_.time_step().dt, t - window_start_);
-  if (dt > 0) {
-    window_integral_ += dt * mean_free_displacement(sim_.body(), constrained_);
-    window_time_ += dt;
   }
 }
 

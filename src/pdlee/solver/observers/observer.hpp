@@ -29,6 +29,7 @@ class Sampler {
   const Fields& fields();
   const Sample& take_row();  // a time-series row of the current step (after fields())
   void step();               // after every step, before its row (if any)
+  void step_peaks();         // the step's peaks (metrics.peaks: every_step)
   [[nodiscard]] const Sample& last_row() const { return last_; }
   [[nodiscard]] const BodyGroups& groups() const { return groups_; }
 
