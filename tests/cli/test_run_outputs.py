@@ -610,6 +610,23 @@ def test_peaks_every_step(tmp):
         best = max(float(x[mx]) for x in rows_dense)
         check(math.isclose(best, dense[pk], rel_tol=1e-9), f"every step a row: metrics.{pk} == the largest {mx}",
               f"{best} vs {dense[pk]}")
+    # metrics.peaks: rows takes the peaks at the rows only (as LAMMPS does its stress): the largest
+    # row value, at or below the every-step peak, and the physics unchanged
+    out = os.path.join(tmp, "peaks_rows")
+    r, _ = run(["run", grain, "-o", out, "--progress", "none", "--no-images", "--set", "output.snapshots=false",
+                "--set", "metrics.peaks=rows"], timeout=300)
+    check(r.returncode == 0, "grain run, metrics.peaks=rows, exits 0", r.stderr[-2000:])
+    rows_only = json.load(open(os.path.join(out, "summary.json")))["metrics"]
+    rows_rows = list(csv.DictReader(open(os.path.join(out, "timeseries.csv"))))
+    for name in ("force", "von_mises", "contact_force"):
+        pk, mx = f"peak_{name}_per_particle", f"max_{name}_per_particle"
+        best = max(float(x[mx]) for x in rows_rows)
+        check(math.isclose(best, rows_only[pk], rel_tol=1e-9), f"metrics.peaks=rows: {pk} == the largest row {mx}",
+              f"{best} vs {rows_only[pk]}")
+        check(rows_only[pk] <= dense[pk] * (1 + 1e-12), f"metrics.peaks=rows: {pk} at most the every-step peak",
+              f"{rows_only[pk]} vs {dense[pk]}")
+    check(rows_only["broken_bonds"] == sparse["broken_bonds"] and rows_only["mass_removed"] == sparse["mass_removed"],
+          "metrics.peaks=rows changes no physics", f"{rows_only['broken_bonds']} vs {sparse['broken_bonds']}")
 
 
 def main():
