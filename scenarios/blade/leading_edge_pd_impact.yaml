@@ -3,7 +3,8 @@
 # within 1 mm of the apex (0, 20 mm, 20 mm) start at 70 m/s towards the blade (-y), a crude
 # stand-in for a grain with about a quarter of a 2 mm grain's kinetic energy (6.9 mJ against
 # 27 mJ). 20 us at 0.8 x the stable step (186 steps; ~10 s solver loop on 2 threads): the struck
-# spot breaks bonds and the stress waves cross the laminate. The section 5.1 run with
+# spot breaks bonds and the stress waves cross the laminate (the paper-replication parameter set,
+# clamped and absorbing cut faces, as in the section 5.1 run; docs/blade-model.md). The run with
 # a real sand grain is leading_edge_sand_impact.yaml (the default of ./run.sh); `make run` runs
 # this file.
 name: leading_edge_pd_impact
