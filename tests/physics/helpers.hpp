@@ -84,4 +84,13 @@ target:
                      top_extra.find("time:") == std::string::npos ? top_extra + "\ntime: {end: 1e-6}" : top_extra);
 }
 
+// Marks every bond for which cut(i, j) holds broken (both directed copies: the rows of i and j).
+template <class Cut>
+void break_bonds(PdBody& b, Cut&& cut) {
+  for (size_t i = 0; i < b.n; ++i)
+    for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k)
+      if (cut(i, b.partner(i, k))) b.bond_code[k] |= kBondBroken;
+  b.invalidate_tiles();
+}
+
 }  // namespace pdlee::test

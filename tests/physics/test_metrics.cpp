@@ -35,15 +35,6 @@ time: {{end: 1e-6}}
   return build_body(test::scenario(yaml));
 }
 
-// Marks every bond for which cut(i, j) holds broken (both directed copies: the rows of i and j).
-template <class Cut>
-void break_bonds(PdBody& b, Cut&& cut) {
-  for (size_t i = 0; i < b.n; ++i)
-    for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k)
-      if (cut(i, b.partner(i, k))) b.bond_code[k] |= kBondBroken;
-  b.invalidate_tiles();
-}
-
 std::vector<double> brute_layer_means(const PdBody& b, const std::vector<double>& damage) {
   std::vector<double> sum(b.layer_names.size(), 0.0), count(b.layer_names.size(), 0.0);
   for (size_t i = 0; i < b.n; ++i) {
@@ -81,7 +72,7 @@ TEST(Metrics, AnIntactInterfaceHasNoDelaminatedArea) {
 TEST(Metrics, AFullySplitInterfaceGivesItsWholeArea) {
   PdBody b = two_layer_box();
   const BodyGroups g = body_groups(b);
-  break_bonds(b, [&](size_t i, size_t j) { return b.material[i] != b.material[j]; });
+  test::break_bonds(b, [&](size_t i, size_t j) { return b.material[i] != b.material[j]; });
   const BrokenBonds r = count_broken_bonds(b, g);
   // 70 bonds per column of the 8 x 8 interface, each counted from both ends
   EXPECT_EQ(r.per_interface, std::vector<uint64_t>{2 * 70 * kN * kN});
@@ -101,7 +92,7 @@ TEST(Metrics, BondsBrokenInsideALayerAreNotDelamination) {
   PdBody b = two_layer_box();
   const BodyGroups g = body_groups(b);
   // a crack inside the top layer (z > 4 mm), along the plane z = 7 mm: no bond crossing it reaches z < 4 mm
-  break_bonds(b, [&](size_t i, size_t j) { return (b.X[2][i] - 7e-3) * (b.X[2][j] - 7e-3) < 0; });
+  test::break_bonds(b, [&](size_t i, size_t j) { return (b.X[2][i] - 7e-3) * (b.X[2][j] - 7e-3) < 0; });
   const BrokenBonds r = count_broken_bonds(b, g);
   EXPECT_GT(r.total, 0u);
   EXPECT_EQ(r.per_interface, std::vector<uint64_t>{0});
@@ -115,7 +106,7 @@ TEST(Metrics, BondsBrokenInsideALayerAreNotDelamination) {
 TEST(Metrics, EveryBondBrokenIsDamageOneInEveryLayer) {
   PdBody b = two_layer_box();
   const BodyGroups g = body_groups(b);
-  break_bonds(b, [](size_t, size_t) { return true; });
+  test::break_bonds(b, [](size_t, size_t) { return true; });
   std::vector<double> damage;
   compute_damage(b, damage);
   EXPECT_EQ(layer_mean_damage(b, g, damage), (std::vector<double>{1.0, 1.0}));

@@ -27,15 +27,6 @@ std::string pulled_box(const std::string& top_extra = "") {
 
 double max_of(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); }
 
-// Marks every bond for which cut(i, j) holds broken (both directed copies).
-template <class Cut>
-void break_bonds(PdBody& b, Cut&& cut) {
-  for (size_t i = 0; i < b.n; ++i)
-    for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k)
-      if (cut(i, b.partner(i, k))) b.bond_code[k] |= kBondBroken;
-  b.invalidate_tiles();
-}
-
 }  // namespace
 
 TEST(PaperMetrics, TheKernelsStepPeaksAreTheObserversMaxima) {
@@ -149,7 +140,7 @@ TEST(PaperMetrics, TheSphereMassConventionIsPiOverSixOfTheCell) {
     Simulation sim(sc);
     Sampler sampler(sim, sc.damage_threshold);
     PdBody& b = sim.body();
-    break_bonds(b, [&](size_t i, size_t j) { return b.X[2][i] > 2e-3 || b.X[2][j] > 2e-3; });
+    test::break_bonds(b, [&](size_t i, size_t j) { return b.X[2][i] > 2e-3 || b.X[2][j] > 2e-3; });
     return sampler.take_row();
   };
   const double cell = 1400 * kDx * kDx * kDx * 9;
@@ -174,7 +165,7 @@ TEST(PaperMetrics, DetachedMassIsWhatNoLongerHangsOnTheBody) {
     Sampler sampler(sim, sc.damage_threshold);
     EXPECT_EQ(sampler.take_row().detached_particles, 0u) << "intact";
     PdBody& b = sim.body();
-    break_bonds(b, [&](size_t i, size_t j) {
+    test::break_bonds(b, [&](size_t i, size_t j) {
       if ((b.X[2][i] > 2e-3) == (b.X[2][j] > 2e-3)) return false;
       // (leave_one: the vertical bond of the corner column stays, in both rows)
       return !(leave_one && b.X[0][i] == b.X[0][j] && b.X[1][i] == b.X[1][j] && b.X[0][i] < 1e-3 && b.X[1][i] < 1e-3);

@@ -123,19 +123,27 @@ time: {{end: 40 us, max_step: 1e-7 s}}
                      clamp_top, e, reading);
 }
 
+// The grain's rebound on block_shot's block under both readings (the scenarios outlive their runs:
+// a Simulation keeps a reference to its Scenario).
+std::pair<ImpactorLog::Rebound, ImpactorLog::Rebound> grain_and_pair(double e, const std::string& clamp_top,
+                                                                     const char* what) {
+  const Scenario grain_sc = test::scenario(block_shot(e, "grain", clamp_top));
+  Simulation grain(grain_sc);
+  const auto g = run_to_rebound(grain);
+  const Scenario pair_sc = test::scenario(block_shot(e, "pair", clamp_top));
+  Simulation pair(pair_sc);
+  const auto p = run_to_rebound(pair);
+  std::printf("%s, e = %.1f: grain reading e_n %.4f, pair reading %.4f\n", what, e, g.e_n, p.e_n);
+  return {g, p};
+}
+
 TEST(Restitution, GrainReadingGivesTheInputRestitutionOnAClampedBlock) {
   // The grain reading's dashpot, from the stiffness of the grain's whole contact (4 to 9 particles
   // here) and its own mass: on a block held still (every particle clamped) the grain's e_n is the
   // input (1%: the inclined pairs' tangential forces take a little more; with friction 0 it is
   // 0.499 / 0.800); the pair reading, with the light particles' m*, comes back much faster.
   for (const double e : {0.5, 0.8}) {
-    const Scenario grain_sc = test::scenario(block_shot(e, "grain", "1"));
-    Simulation grain(grain_sc);
-    const auto g = run_to_rebound(grain);
-    const Scenario pair_sc = test::scenario(block_shot(e, "pair", "1"));
-    Simulation pair(pair_sc);
-    const auto p = run_to_rebound(pair);
-    std::printf("clamped block, e = %.1f: grain reading e_n %.4f, pair reading %.4f\n", e, g.e_n, p.e_n);
+    const auto [g, p] = grain_and_pair(e, "1", "clamped block");
     ASSERT_EQ(g.status, "rebounded");
     EXPECT_NEAR(g.e_n / e, 1.0, 0.01);
     EXPECT_NEAR(g.normal.z, 1.0, 1e-9);
@@ -152,13 +160,7 @@ TEST(Restitution, GrainReadingGivesTheInputRestitutionOnAnElasticBlock) {
   // touched particles 0.547 / 0.821 (their give stores part of its work and returns it). The
   // elastic block itself loses little: with e = 1 the grain comes back at 0.995.
   for (const double e : {0.5, 0.8}) {
-    const Scenario grain_sc = test::scenario(block_shot(e, "grain", "-3.5 mm"));
-    Simulation grain(grain_sc);
-    const auto g = run_to_rebound(grain);
-    const Scenario pair_sc = test::scenario(block_shot(e, "pair", "-3.5 mm"));
-    Simulation pair(pair_sc);
-    const auto p = run_to_rebound(pair);
-    std::printf("elastic block, e = %.1f: grain reading e_n %.4f, pair reading %.4f\n", e, g.e_n, p.e_n);
+    const auto [g, p] = grain_and_pair(e, "-3.5 mm", "elastic block");
     ASSERT_EQ(g.status, "rebounded");
     EXPECT_NEAR(g.e_n / e, 1.0, 0.01);
     EXPECT_GT(p.e_n, e + 0.1);

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <numbers>
+#include <set>
 
 #include "helpers.hpp"
 #include "pdlee/pd/constants.hpp"
@@ -288,4 +289,50 @@ time: {{end: 1 ms}}
   const Energies e = sim.energies();
   EXPECT_NEAR(e.kinetic + e.absorbed, e0, 1e-12 * e0);
   EXPECT_GT(e.absorbed, 0.01 * e0);
+}
+
+TEST(Waves, AbsorbingLayerFollowsAChangingStep) {
+  // A body so soft (E = 1 kPa) that its bonds hardly act, in uniform motion, with a grain far away
+  // so that the step adapts, and steps shortened to land on 1.05 us and on time.end: after the run
+  // v = v0 exp(-c(d) t_end) in the layer whatever the steps were (each step's factor is that step's
+  // exp(-c dt)). The bonds' pull is 1e-6 of v over the run; a factor kept from the longer steps
+  // misses by 1e-3.
+  const double T = 0.01, D = 1000, t_end = 3.33e-6;
+  auto yaml = fmt::format(R"(materials:
+  soft: {{density: 2540 kg/m^3, youngs_modulus: 1 kPa, poisson_ratio: 0.25, critical_stretch: 1}}
+  sand: {{density: 2650 kg/m^3, youngs_modulus: 90 GPa, poisson_ratio: 0.2}}
+target:
+  shape: {{type: box, min: [0, 0, 0], max: [7 mm, 7 mm, 30 mm]}}
+  spacing: 1 mm
+  material: soft
+  periodic: [x, y]
+  boundary:
+    - {{type: absorbing, point: [0, 0, 0], normal: [0, 0, 1], thickness: {}, damping: {}}}
+  initial_velocity:
+    - {{type: uniform, region: {{type: all}}, velocity: [0, 0, 2 m/s]}}
+impactors:
+  - {{material: sand, diameter: 1 mm, position: [3.5 mm, 3.5 mm, 80 mm], velocity: [0, 0, 1 m/s]}}
+time: {{end: {}, max_step: 1e-7 s}}
+)",
+                          T, D, t_end);
+  Scenario sc = test::scenario(yaml);
+  Simulation sim(sc);
+  std::set<double> steps;
+  for (const double stop : {1.05e-6, t_end})  // (landing on 1.05 us shortens the steps before it)
+    while (sim.system().time < stop * (1 - 1e-12)) {
+      sim.step(stop);
+      steps.insert(sim.time_step().dt);
+    }
+  ASSERT_GE(steps.size(), 3u) << "the step never changed, so the test shows nothing";
+  const PdBody& b = sim.body();
+  const double cp = std::sqrt(1e3 / 2540), t = sim.system().time;
+  double worst = 0;
+  for (size_t i = 0; i < b.n; ++i) {
+    const double d = b.X[2][i], w = d < T ? 1 - d / T : 0.0;
+    const double want = 2.0 * std::exp(-D * cp / T * w * w * t);
+    worst = std::max(worst, std::abs(b.v[2][i] - want));
+  }
+  std::printf("%zu step sizes, worst |v - v0 exp(-c t)| = %.3g m/s, smallest factor %.3f\n", steps.size(), worst,
+              std::exp(-D * cp / T * t));
+  EXPECT_LT(worst, 1e-5);
 }

@@ -137,8 +137,7 @@ Sample take_sample(const Simulation& sim, double threshold, const Fields& f, con
       double(b.n);
   s.layer_damage = layer_mean_damage(b, g, f.damage);
   for (const auto& fi : sim.indenter_forces()) s.indenter_force += fi;
-  for (const auto& pf : sim.sphere_contact().particle_forces())
-    s.max_contact_force = std::max(s.max_contact_force, norm(pf.second));
+  s.max_contact_force = sim.step_peaks().contact_force;  // (the force call took it)
   return s;
 }
 
@@ -149,9 +148,7 @@ MetricMass::MetricMass(const Simulation& sim) : b_(sim.body()) {
   for (const auto& m : sc.materials) per_volume_.push_back(m.density * shape);
 }
 
-double mean_free_displacement(const PdBody& b, const std::vector<uint8_t>& constrained) {
-  size_t free = 0;
-  for (size_t i = 0; i < b.n; ++i) free += constrained[i] == 0;
+double mean_free_displacement(const PdBody& b, const std::vector<uint8_t>& constrained, size_t free) {
   if (free == 0) return 0.0;
   return deterministic_sum(
              b.n,

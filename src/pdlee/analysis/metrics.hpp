@@ -80,8 +80,8 @@ class MetricMass {
   std::vector<double> per_volume_;  // per material; empty: the dynamics' mass
 };
 
-// The mean |u_i| over the particles with constrained[i] == 0 (0 without any).
-double mean_free_displacement(const PdBody& b, const std::vector<uint8_t>& constrained);
+// The mean |u_i| over the `free` particles with constrained[i] == 0 (0 without any).
+double mean_free_displacement(const PdBody& b, const std::vector<uint8_t>& constrained, size_t free);
 
 // Fragments no longer bonded to the body: the connected components over the intact bonds; the
 // body is every component that holds an anchor (a clamped or driven particle) or, without anchors,

@@ -917,8 +917,6 @@ double observe_bonds(const PdBody& b, Compression law, std::vector<double>& dama
   });
 }
 
-bool bond_forces_sum_stress(Compression) { return true; }  // every law runs on the tiles
-
 uint64_t bond_forces(PdBody& b, Compression law, const BondedContact* contact, ChunkWork rows, ChunkWork then,
                      double* stress6) {
   return with_bond_law(law, [&](auto l) { return run_tiles<decltype(l)>(b, true, contact, rows, then, stress6); });

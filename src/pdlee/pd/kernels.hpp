@@ -44,11 +44,9 @@ struct ChunkWork {
 
 // stress6 (optional, 6 n, zeroed by the caller): the bonds' virial sum_j (x_j - x_i) (x) f_ij per
 // particle, component c of i at stress6[c n + i] (observe_bonds' sums before the 1/(2 V_i)), summed
-// on the way by the tiled kernels, over the bonds intact after the call; bond_forces_sum_stress
-// says whether the law runs on them (the plastic law's rows leave stress6 untouched).
+// on the way by the tiled kernels (every law runs on them), over the bonds intact after the call.
 uint64_t bond_forces(PdBody& b, Compression law, const BondedContact* contact = nullptr, ChunkWork rows = {},
                      ChunkWork then = {}, double* stress6 = nullptr);
-bool bond_forces_sum_stress(Compression law);
 
 // LAMMPS peri/pmb (pd.failure: lammps, elastic bonds): every intact bond acts first, then breaks if
 // s > min(s0_i, s0_j) of the previous step; afterwards s0_i = s00 - alpha * (smallest stretch of the

@@ -113,6 +113,12 @@ class MapReader {
   std::string enumeration(const std::string& k);
   std::optional<Vec3> opt_vec3(const std::string& k);
   Vec3 vec3(const std::string& k) { return must(k, opt_vec3(k)); }
+  // A required direction: a vector, refused when zero, returned normalised.
+  Vec3 direction(const std::string& k) {
+    const Vec3 v = vec3(k);
+    if (norm(v) == 0) fail(k, k + " must not be zero");
+    return normalized(v);
+  }
   std::vector<std::string> string_list(const std::string& k);
   std::optional<YAML::Node> raw(const std::string& k);
 
@@ -535,9 +541,7 @@ RegionSpec read_region(MapReader r, const Scenario& sc) {
   } else if (t == "half_space") {
     g.type = T::HalfSpace;
     g.point = r.vec3("point");
-    g.normal = r.vec3("normal");
-    if (norm(g.normal) == 0) r.fail("normal", "normal must not be zero");
-    g.normal = normalized(g.normal);
+    g.normal = r.direction("normal");
   } else if (t == "layer") {
     g.type = T::Layer;
     g.layer = r.opt_string("layer").value_or("");
@@ -670,9 +674,7 @@ void read_target(MapReader t, Scenario& sc) {
     for (int d = 0; d < 3; ++d)
       if (!(sh.max[d] > sh.min[d])) s.fail("max", "max must exceed min in every component");
     if (sh.type == ST::HalfSpaceBlock) {
-      sh.normal = s.opt_vec3("normal").value();
-      if (norm(sh.normal) == 0) s.fail("normal", "normal must not be zero");
-      sh.normal = normalized(sh.normal);
+      sh.normal = s.direction("normal");
     }
   } else if (type == "cylinder") {
     sh.type = ST::Cylinder;
@@ -783,9 +785,7 @@ void read_target(MapReader t, Scenario& sc) {
     if (bs.type == BoundarySpec::Type::Velocity) bs.velocity = b.vec3("velocity");
     if (bs.type == BoundarySpec::Type::Absorbing) {
       bs.point = b.vec3("point");
-      bs.normal = b.vec3("normal");
-      if (norm(bs.normal) == 0) b.fail("normal", "the normal must not be zero");
-      bs.normal = normalized(bs.normal);
+      bs.normal = b.direction("normal");
       bs.thickness = b.quantity("thickness");
       bs.damping = b.number("damping");
     } else {
@@ -813,9 +813,7 @@ void read_target(MapReader t, Scenario& sc) {
     } else {
       iv.type = InitialVelocitySpec::Type::Pulse;
       iv.center = v.vec3("center");
-      iv.direction = v.vec3("direction");
-      if (norm(iv.direction) == 0) v.fail("direction", "direction must not be zero");
-      iv.direction = normalized(iv.direction);
+      iv.direction = v.direction("direction");
       iv.width = v.quantity("width");
       iv.amplitude = v.quantity("amplitude");
     }

@@ -288,7 +288,8 @@ struct HalfKick {
     const double *fx = b.f[0].data(), *fy = b.f[1].data(), *fz = b.f[2].data();
 #pragma omp simd reduction(max : f2)
     for (size_t i = lo; i < hi; ++i) f2 = std::max(f2, fx[i] * fx[i] + fy[i] * fy[i] + fz[i] * fz[i]);
-    if (double* s6 = k->s6) {
+    {  // (the kernel summed the virial into s6 whenever peaks are asked for)
+      double* s6 = k->s6;
       const size_t n = b.n;
       for (size_t i = lo; i < hi; ++i) {
         const double inv = 0.5 / b.volume[i];  // sigma_i = 1/(2 V_i) sum_j (x_j - x_i) (x) f_ij, as observe_bonds
@@ -359,10 +360,8 @@ void Simulation::compute_forces(double t, double moved, double then_kick) {
   if (peaks) {
     peak_slots_.assign(2 * static_cast<size_t>(omp_get_max_threads()), 0.0);
     kick.peaks = peak_slots_.data();
-    if (bond_forces_sum_stress(sc_.pd.compression)) {
-      if (stress6_.size() != 6 * b.n) stress6_.assign(6 * b.n, 0.0);  // (then the kick clears it after each use)
-      kick.s6 = s6 = stress6_.data();
-    }
+    if (stress6_.size() != 6 * b.n) stress6_.assign(6 * b.n, 0.0);  // (then the kick clears it after each use)
+    kick.s6 = s6 = stress6_.data();
   }
   if (sc_.pd.failure == Failure::Lammps) {
     // LAMMPS builds the bonds after its set-up force call: that call leaves s0 at +inf.
@@ -377,7 +376,7 @@ void Simulation::compute_forces(double t, double moved, double then_kick) {
       vm = std::max(vm, peak_slots_[k + 1]);
     }
     step_peaks_.force = std::sqrt(f2);
-    step_peaks_.von_mises = s6 ? vm : std::numeric_limits<double>::quiet_NaN();
+    step_peaks_.von_mises = vm;
   }
   lap(phases_.bonds);  // (with the contact list's rows and the second half kick)
   contact_.take_broken(b);
@@ -525,10 +524,15 @@ void Simulation::step(double t_end) {
   // taken out is booked so that the energy balance still closes.
   double absorbed = 0;
   const long ns = static_cast<long>(sponge_.size());
+  if (ns > 0 && dt != sponge_dt_) {
+    sponge_factor_.resize(sponge_.size());
+    for (size_t k = 0; k < sponge_.size(); ++k) sponge_factor_[k] = std::exp(-sponge_rate_[k] * dt);
+    sponge_dt_ = dt;
+  }
 #pragma omp parallel for reduction(+ : absorbed) schedule(static)
   for (long k = 0; k < ns; ++k) {
     const uint32_t i = sponge_[k];
-    const double f = std::exp(-sponge_rate_[k] * dt);
+    const double f = sponge_factor_[k];
     double v2 = 0;
     for (int d = 0; d < 3; ++d) {
       v2 += b.v[d][i] * b.v[d][i];

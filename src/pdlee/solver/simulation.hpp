@@ -50,12 +50,11 @@ class Simulation {
   [[nodiscard]] const SpherePdContact& sphere_contact() const { return sphere_contact_; }
   // Per PD particle: the largest magnitude of the spheres' contact force so far (N); empty without spheres.
   [[nodiscard]] const std::vector<double>& max_contact_force() const { return max_contact_force_; }
-  // The largest values on one particle at the last step (track_peaks): |f_i| (N), the bond-virial
-  // von Mises stress (Pa; NaN where the bond law's kernel does not sum the virial: the plastic
-  // law's rows) and |sphere contact force| (N). Taken every step, so that a run's peak does not
-  // depend on which steps the outputs sample.
+  // The largest values on one particle at the last step: |f_i| (N) and the bond-virial von Mises
+  // stress (Pa), both with track_peaks only (0 otherwise), and |sphere contact force| (N), always.
+  // Taken every step, so that a run's peak does not depend on which steps the outputs sample.
   struct StepPeaks {
-    double force = 0, von_mises = std::numeric_limits<double>::quiet_NaN(), contact_force = 0;
+    double force = 0, von_mises = 0, contact_force = 0;
   };
   void track_peaks(bool on) { track_peaks_ = on; }
   [[nodiscard]] const StepPeaks& step_peaks() const { return step_peaks_; }
@@ -122,6 +121,8 @@ class Simulation {
   // absorbing boundaries: the sponge particles and their damping rates (1/s)
   std::vector<uint32_t> sponge_;
   std::vector<double> sponge_rate_;
+  std::vector<double> sponge_factor_;  // exp(-rate dt) for sponge_dt_ (the step changes rarely)
+  double sponge_dt_ = -1;
   double absorbed_energy_ = 0;
   std::vector<uint32_t> driven_;
   std::vector<Vec3> driven_v_;

@@ -19,6 +19,7 @@ Sampler::Sampler(Simulation& sim, double damage_threshold)
   sim.track_peaks(sim.scenario().peaks_every_step);
   for (uint32_t i : sim.clamped()) constrained_[i] = 1;
   for (uint32_t i : sim.driven()) constrained_[i] = 1;
+  free_ = static_cast<size_t>(std::count(constrained_.begin(), constrained_.end(), 0));
 }
 
 void Sampler::step() {
@@ -27,7 +28,7 @@ void Sampler::step() {
   // step inside the window)
   const double t = sim_.system().time, dt = std::min(sim_.time_step().dt, t - window_start_);
   if (dt > 0) {
-    window_integral_ += dt * mean_free_displacement(sim_.body(), constrained_);
+    window_integral_ += dt * mean_free_displacement(sim_.body(), constrained_, free_);
     window_time_ += dt;
   }
 }
@@ -36,12 +37,7 @@ void Sampler::step_peaks() {
   const Simulation::StepPeaks& p = sim_.step_peaks();
   peak_force_ = std::max(peak_force_, p.force);
   peak_contact_force_ = std::max(peak_contact_force_, p.contact_force);
-  if (!std::isnan(p.von_mises)) {
-    peak_von_mises_ = std::max(peak_von_mises_, p.von_mises);
-  } else {  // the kernel does not sum the virial (the plastic law's rows): the observers' pass, every step
-    const std::vector<double>& vm = fields().von_mises;
-    for (double v : vm) peak_von_mises_ = std::max(peak_von_mises_, v);
-  }
+  peak_von_mises_ = std::max(peak_von_mises_, p.von_mises);
 }
 
 const Sample& Sampler::take_row() {
@@ -53,7 +49,7 @@ const Sample& Sampler::take_row() {
   s.peak_force = peak_force_;
   s.peak_von_mises = peak_von_mises_;
   s.peak_contact_force = peak_contact_force_;
-  s.mean_displacement_free = mean_free_displacement(sim_.body(), constrained_);
+  s.mean_displacement_free = mean_free_displacement(sim_.body(), constrained_, free_);
   s.mean_displacement_free_average = window_time_ > 0 ? window_integral_ / window_time_ : 0.0;
   if (s.broken_bonds != detached_broken_) {
     detached_ = detached_fragments(sim_.body(), constrained_, MetricMass(sim_));

@@ -41,6 +41,7 @@ class Sampler {
   Sample last_;
   long fields_step_ = -1;
   std::vector<uint8_t> constrained_;  // clamped or driven: excluded from the free mean, the body's anchors
+  size_t free_ = 0;                   // the particles that are not
   double peak_force_ = 0, peak_von_mises_ = 0, peak_contact_force_ = 0;
   double window_start_ = 0, window_integral_ = 0, window_time_ = 0;  // of mean_displacement_free
   uint64_t detached_broken_ = UINT64_MAX;                            // broken bonds at the last count (none yet)
