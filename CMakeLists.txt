@@ -41,6 +41,9 @@ add_library(pdlee_core STATIC ${PDLEE_SOURCES})
 # _mm512_undefined_pd(), which -Wmaybe-uninitialized reports as uninitialized once inlined: a known
 # false positive (GCC PR 105593), silenced for the kernel file only.
 set_source_files_properties(src/pdlee/pd/bond_tiles.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
+# `pdlee study` draws its plots with this folder's study_report.py (PDLEE_TOOLS_DIR overrides it)
+set_source_files_properties(src/pdlee/study/study.cpp PROPERTIES COMPILE_DEFINITIONS
+                            PDLEE_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
 target_include_directories(pdlee_core PUBLIC src ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(pdlee_core PUBLIC OpenMP::OpenMP_CXX yaml-cpp fmt::fmt nlohmann_json::nlohmann_json
                       PNG::PNG PkgConfig::CAIRO)

@@ -1,4 +1,4 @@
-// The pdlee command: run, check, schema, columns, --version.
+// The pdlee command: run, check, study, schema, columns, --version.
 #include <fmt/format.h>
 #include <omp.h>
 #include <CLI/CLI.hpp>
@@ -13,6 +13,7 @@
 #include "pdlee/solver/observers/columns.hpp"
 #include "pdlee/solver/run.hpp"
 #include "pdlee/solver/simulation.hpp"
+#include "pdlee/study/study.hpp"
 
 using namespace pdlee;
 
@@ -42,6 +43,23 @@ int main(int argc, char** argv) {
   check->add_option("scenario", file, "Scenario YAML file")->required();
   check->add_option("--set", sets, "Override a key (repeatable)");
 
+  StudyOptions sopt;
+  auto* study =
+      app.add_subcommand("study", "Run a study (a scenario over swept keys) and write results/studies/<name>/");
+  study->add_option("study", file, "Study YAML file (docs/studies.md)")->required();
+  study->add_option("-o,--output", sopt.output_dir, "Output folder (default results/studies/<name>)");
+  study->add_option("--set", sets, "Override a key in every case (repeatable)");
+  study->add_option("--scale", sopt.scale, "Run at F times the spacing (sizes kept), e.g. 2 for a quick look")
+      ->check(CLI::Range(0.01, 100.0));
+  study->add_option("--jobs", sopt.jobs, "Cases run at once (default 1)")->check(CLI::Range(1, 256));
+  study->add_option("--threads", sopt.threads, "OpenMP threads per case (default: the cores shared among the jobs)")
+      ->check(CLI::Range(1, 4096));
+  study->add_flag("-q,--quiet", sopt.quiet, "Print nothing but errors");
+  study->add_option("--only", sopt.only, "Only the cases with these values: --only set=replication (repeatable)");
+  study->add_flag("--list", sopt.list_only, "List the cases and their overrides, run nothing");
+  bool no_report = false;
+  study->add_flag("--no-report", no_report, "Write study.csv only, no plots or report.md");
+
   auto* schema_cmd = app.add_subcommand("schema", "Print the scenario key reference (Markdown)");
   auto* columns_cmd = app.add_subcommand("columns", "Print the time-series columns and summary metrics (Markdown)");
 
@@ -64,6 +82,11 @@ int main(int argc, char** argv) {
   try {
     std::vector<Override> ov;
     for (const auto& s : sets) ov.push_back(parse_override(s));
+    if (*study) {
+      sopt.extra = ov;
+      sopt.report = !no_report;
+      return run_study(load_study(file), sopt);
+    }
     Scenario sc = load_scenario(file, ov);
     if (*check) {
       PdBody b = build_body(sc);

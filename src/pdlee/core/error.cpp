@@ -16,6 +16,6 @@ static std::string compose(const SourceLocation& loc, const std::string& key, co
 }
 
 InputError::InputError(SourceLocation loc, std::string key, const std::string& message)
-    : std::runtime_error(compose(loc, key, message)), loc_(std::move(loc)), key_(std::move(key)) {}
+    : std::runtime_error(compose(loc, key, message)), loc_(std::move(loc)), key_(std::move(key)), message_(message) {}
 
 }  // namespace pdlee

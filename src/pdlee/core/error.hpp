@@ -30,10 +30,11 @@ class InputError : public std::runtime_error {
   InputError(SourceLocation loc, std::string key, const std::string& message);
   [[nodiscard]] const SourceLocation& where() const { return loc_; }
   [[nodiscard]] const std::string& key() const { return key_; }
+  [[nodiscard]] const std::string& message() const { return message_; }  // without the place and key
 
  private:
   SourceLocation loc_;
-  std::string key_;
+  std::string key_, message_;
 };
 
 class NumericalError : public std::runtime_error {

@@ -1,0 +1,168 @@
+#!/usr/bin/python3
+"""`pdlee study`: the cases of a small study (a grain on a plate, tests/fixtures/good/grain_on_plate.yaml)
+run, are tabulated and are not run again; an interrupted study, run again, completes only the
+missing cases; --only, --scale and bad study files.
+
+usage: test_study.py PDLEE SRC
+"""
+import csv, json, os, signal, subprocess, sys, tempfile, time
+
+sys.path.insert(0, os.path.dirname(__file__))
+from checks import check  # noqa: E402
+
+PDLEE, SRC = os.path.abspath(sys.argv[1]), os.path.abspath(sys.argv[2])
+PLATE = os.path.join(SRC, "tests", "fixtures", "good", "grain_on_plate.yaml")
+
+STUDY = """study:
+  name: plate
+  description: a grain on a plate at three speeds and two restitutions
+  scenario: {scenario}
+  set:
+    time.end: {end}
+    output.snapshots: false
+  axes:
+    - name: speed
+      key: impactors[0].velocity
+      values: {{v30: [10 m/s, 0, -30 m/s], v50: [10 m/s, 0, -50 m/s], v70: [10 m/s, 0, -70 m/s]}}
+    - name: e
+      key: contact.restitution
+      values: [0.5, 0.9]
+      label: restitution
+  figures:
+    - {{y: peak_contact_force_per_particle, unit: N, label: peak contact force, trend: increasing}}
+  pictures: [contact_force_top]
+"""
+
+
+def run(args, **kw):
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    return subprocess.run([PDLEE, "study", *args], capture_output=True, text=True, timeout=300, env=env, **kw)
+
+
+def rows(out):
+    with open(os.path.join(out, "study.csv")) as f:
+        return list(csv.DictReader(f))
+
+
+def mtimes(out):
+    m = {}
+    for c in os.listdir(os.path.join(out, "cases")):
+        p = os.path.join(out, "cases", c, "summary.json")
+        if os.path.exists(p):
+            m[c] = os.stat(p).st_mtime_ns
+    return m
+
+
+def write_study(d, end="12 us", name="plate.yaml", text=STUDY):
+    p = os.path.join(d, name)
+    with open(p, "w") as f:
+        f.write(text.format(scenario=PLATE, end=end))
+    return p
+
+
+with tempfile.TemporaryDirectory() as d:
+    study = write_study(d)
+    out = os.path.join(d, "out")
+
+    # --list: the product of the axes, the last varying fastest, with their overrides
+    p = run([study, "--list"])
+    check(p.returncode == 0, "--list exits 0", p.stderr)
+    names = [l for l in p.stdout.splitlines() if not l.startswith(" ")]
+    check(names == [f"speed={s}__e={e}" for s in ("v30", "v50", "v70") for e in ("0.5", "0.9")],
+          "six cases, named axis=label", str(names))
+    check("--set impactors[0].velocity=[10 m/s, 0, -50 m/s]" in p.stdout, "a list value is passed as flow YAML")
+
+    p = run([study, "-o", out, "--jobs", "2"])
+    check(p.returncode == 0, "the study runs (exit 0)", p.stdout + p.stderr)
+    r = rows(out)
+    check(len(r) == 6 and all(x["status"] == "completed" for x in r), "study.csv: six completed cases")
+    check([x["speed"] for x in r] == ["v30", "v30", "v50", "v50", "v70", "v70"], "study.csv: the axis labels")
+    f = {(x["speed"], x["e"]): float(x["peak_contact_force_per_particle"]) for x in r}
+    check(f[("v30", "0.5")] < f[("v50", "0.5")] < f[("v70", "0.5")], "a faster grain pushes harder (a real metric)",
+          str(f))
+    # each case is the scenario run with the case's overrides: compare with a direct run
+    direct = os.path.join(d, "direct")
+    q = subprocess.run([PDLEE, "run", PLATE, "-o", direct, "-q", "--set", "time.end=12 us",
+                        "--set", "impactors[0].velocity=[10 m/s, 0, -50 m/s]", "--set", "contact.restitution=0.9",
+                        "--set", "output.snapshots=false", "--no-images"], capture_output=True, text=True)
+    check(q.returncode == 0, "the direct run exits 0", q.stderr)
+    sd = json.load(open(os.path.join(direct, "summary.json")))["metrics"]
+    sc = json.load(open(os.path.join(out, "cases", "speed=v50__e=0.9", "summary.json")))["metrics"]
+    check(sd["broken_bonds"] == sc["broken_bonds"] and sd["mass_removed"] == sc["mass_removed"],
+          "a case gives what `pdlee run --set` gives", f"{sd['broken_bonds']} vs {sc['broken_bonds']}")
+    m = json.load(open(os.path.join(out, "study.json")))
+    check([a["name"] for a in m["axes"]] == ["speed", "e"] and len(m["cases"]) == 6, "study.json: axes and cases")
+    check(m["axes"][1]["values"][0]["numeric"] == 0.5, "study.json: a numeric axis value")
+    check(os.path.exists(os.path.join(out, "cases", "speed=v70__e=0.5", "images", "contact_force_top.png")),
+          "each case draws its pictures")
+
+    # run again: nothing runs
+    before = mtimes(out)
+    p = run([study, "-o", out])
+    check(p.returncode == 0 and "6 done before" in p.stdout, "a second run finds all six done", p.stdout)
+    check(mtimes(out) == before, "and runs none of them again")
+
+    # a new value on an axis runs only the new cases; a changed common key reruns all
+    write_study(d, text=STUDY.replace("values: [0.5, 0.9]", "values: [0.5, 0.9, 0.3]"))
+    p = run([study, "-o", out])
+    after = mtimes(out)
+    check(p.returncode == 0 and "6 done before" in p.stdout, "a third restitution: six done before", p.stdout)
+    check(all(after[c] == before[c] for c in before) and len(after) == 9, "only the three new cases run")
+
+    # --only and --scale
+    o2 = os.path.join(d, "only")
+    p = run([study, "-o", o2, "--only", "speed=v30", "--only", "e=0.5,0.3", "--scale", "2"])
+    check(p.returncode == 0 and len(rows(o2)) == 2, "--only keeps the cases with those values", p.stdout + p.stderr)
+    res = open(os.path.join(o2, "cases", "speed=v30__e=0.3", "resolved.yaml")).read()
+    check("spacing: 0.001" in res, "--scale 2 doubles the spacing", res[:400])
+    s2 = json.load(open(os.path.join(o2, "cases", "speed=v30__e=0.3", "summary.json")))
+    s1 = json.load(open(os.path.join(out, "cases", "speed=v30__e=0.3", "summary.json")))
+    check(abs(s2["derived"]["horizon"] / s2["derived"]["spacing"] - s1["derived"]["horizon"] / s1["derived"]["spacing"])
+          < 1e-9, "--scale keeps the horizon in spacings")
+    check(s2["particles"] < s1["particles"] / 4, "--scale 2: fewer particles, same plate",
+          f"{s2['particles']} vs {s1['particles']}")
+
+    # interrupted: SIGINT once the first case is done; running again completes only the others
+    o3 = os.path.join(d, "interrupted")
+    slow = write_study(d, end="120 us", name="slow.yaml")
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    proc = subprocess.Popen([PDLEE, "study", slow, "-o", o3, "--jobs", "1", "--no-report"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=env)
+    first = os.path.join(o3, "cases", "speed=v30__e=0.5", "summary.json")
+    t0 = time.time()
+    while not os.path.exists(first) and time.time() - t0 < 120:
+        time.sleep(0.05)
+    time.sleep(0.3)  # into the second case
+    proc.send_signal(signal.SIGINT)
+    out3, err3 = proc.communicate(timeout=120)
+    check(proc.returncode == 130, "an interrupted study exits 130", f"{proc.returncode}: {out3} {err3}")
+    r = rows(o3)
+    done = [x["case"] for x in r if x["status"] == "completed"]
+    check(0 < len(done) < 6, f"study.csv: {len(done)} completed, the rest not", str([x["status"] for x in r]))
+    check(all(x["mass_removed"] == "" for x in r if x["status"] != "completed"),
+          "the unfinished cases have no metrics in study.csv")
+    before = mtimes(o3)
+    p = run([slow, "-o", o3, "--no-report"])
+    check(p.returncode == 0 and f"{len(done)} done before" in p.stdout, "running it again: the finished ones are done",
+          p.stdout + p.stderr)
+    after = mtimes(o3)
+    check(all(after[c] == before[c] for c in done), "and are not run again")
+    check(len(rows(o3)) == 6 and all(x["status"] == "completed" for x in rows(o3)), "all six complete")
+
+    # bad study files: file:line and key, exit 2
+    def bad(text, want, what):
+        p = run([write_study(d, name="bad.yaml", text=text), "--list"])
+        check(p.returncode == 2 and want in p.stderr and "bad.yaml:" in p.stderr, what, p.stderr)
+
+    bad(STUDY.replace("  figures:", "  figure:"), "unknown key 'figure'", "an unknown key is named")
+    bad(STUDY.replace("key: contact.restitution", "key: contact.restitutio"), "restitutio",
+        "a key the scenario does not have is refused before anything runs")
+    bad(STUDY.replace("[contact_force_top]", "[nope]"), "no picture named 'nope'", "an unknown picture is named")
+    bad(STUDY.replace("values: [0.5, 0.9]", "values: [0.5, 0.5]"), "two values are labelled",
+        "two values with one label are refused")
+    bad(STUDY.replace("- name: e", "- name: speed"), "two axes have this name", "two axes with one name")
+    bad(STUDY.replace("trend: increasing", "trend: up"), "increasing or decreasing", "an unknown trend")
+    p = run([study, "--only", "e=0.7", "--list"])
+    check(p.returncode == 2 and "no value '0.7'" in p.stderr, "--only with an unknown value", p.stderr)
+
+print("study: all checks passed")
