@@ -489,14 +489,20 @@ void StudyRunner::write_manifest() {
   m["scenario"] = s_.scenario;
   m["scale"] = o_.scale;
   m["axes"] = json::array();
-  for (const auto& a : s_.axes) {
+  for (size_t ai = 0; ai < s_.axes.size(); ++ai) {
+    const StudyAxis& a = s_.axes[ai];
     json ja{{"name", a.name}, {"label", a.label}, {"unit", a.unit}, {"unit_factor", a.unit_factor}};
     ja["values"] = json::array();
-    for (const auto& v : a.values)
-      ja["values"].push_back({{"label", v.label},
-                              {"text", v.text},
-                              {"numeric", v.numeric ? json(*v.numeric) : json(nullptr)},
-                              {"display", v.display ? json(*v.display) : json(nullptr)}});
+    for (size_t vi = 0; vi < a.values.size(); ++vi) {
+      const StudyValue& v = a.values[vi];
+      bool used = false;  // (--only: the values of the cases run, so that the plots have no empty panels)
+      for (const auto& cs : st_) used = used || cs.c->index[ai] == vi;
+      if (used)
+        ja["values"].push_back({{"label", v.label},
+                                {"text", v.text},
+                                {"numeric", v.numeric ? json(*v.numeric) : json(nullptr)},
+                                {"display", v.display ? json(*v.display) : json(nullptr)}});
+    }
     m["axes"].push_back(ja);
   }
   m["plot"] = {{"x", s_.plot_x},
@@ -589,7 +595,9 @@ int StudyRunner::report() {
     fmt::print(stderr, "pdlee study: {} not found (set PDLEE_TOOLS_DIR); study.csv is written\n", tool);
     return 0;
   }
-  const std::string cmd = fmt::format("python3 '{}' '{}'{}", tool, out_, o_.quiet ? " > /dev/null" : "");
+  // Debian's python3 (with python3-matplotlib) rather than another one earlier on the PATH
+  const std::string py = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  const std::string cmd = fmt::format("{} '{}' '{}'{}", py, tool, out_, o_.quiet ? " > /dev/null" : "");
   const int rc = std::system(cmd.c_str());
   const int code = WIFEXITED(rc) ? WEXITSTATUS(rc) : 1;
   if (code == 127)
