@@ -57,7 +57,8 @@ int main(int argc, char** argv) {
   study->add_flag("-q,--quiet", sopt.quiet, "Print nothing but errors");
   study->add_option("--only", sopt.only, "Only the cases with these values: --only set=replication (repeatable)");
   study->add_flag("--list", sopt.list_only, "List the cases and their overrides, run nothing");
-  bool no_report = false;
+  bool no_report = false, study_no_images = false;
+  study->add_flag("--no-images", study_no_images, "The cases draw no pictures");
   study->add_flag("--no-report", no_report, "Write study.csv only, no plots or report.md");
 
   auto* schema_cmd = app.add_subcommand("schema", "Print the scenario key reference (Markdown)");
@@ -85,6 +86,7 @@ int main(int argc, char** argv) {
     if (*study) {
       sopt.extra = ov;
       sopt.report = !no_report;
+      sopt.images = !study_no_images;
       return run_study(load_study(file), sopt);
     }
     Scenario sc = load_scenario(file, ov);

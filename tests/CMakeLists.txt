@@ -21,6 +21,10 @@ add_test(NAME cli.schema_doc_current COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_S
 add_test(NAME cli.blade_replication COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_blade_replication.py $<TARGET_FILE:pdlee> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.vtu_fields COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_vtu_fields.py $<TARGET_FILE:pdlee> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.study COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_study.py $<TARGET_FILE:pdlee> ${PROJECT_SOURCE_DIR})
+foreach(study s5_2_velocity s5_3_size s5_4_angle s5_4_3_position)
+  add_test(NAME study.${study} COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_paper_studies.py $<TARGET_FILE:pdlee> ${PROJECT_SOURCE_DIR} ${study})
+  set_tests_properties(study.${study} PROPERTIES LABELS "study;physics" TIMEOUT 600)
+endforeach()
 add_test(NAME cli.study_report COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_study_report.py ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.columns_doc_current COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_schema_doc.py $<TARGET_FILE:pdlee> ${PROJECT_SOURCE_DIR}/docs/outputs.md columns)
 set_tests_properties(cli.bad_inputs cli.run_outputs cli.study cli.thread_determinism cli.schema_doc_current cli.columns_doc_current

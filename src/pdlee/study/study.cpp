@@ -397,6 +397,7 @@ pid_t StudyRunner::spawn(CaseState& cs, int threads) {
   fs::create_directories(d);
   std::vector<std::string> args{
       self_exe(), "run", s_.scenario, "-o", d, "--progress", "none", "--threads", std::to_string(threads)};
+  if (!o_.images) args.push_back("--no-images");
   json rec;
   rec["study"] = s_.file;
   rec["scenario"] = s_.scenario;

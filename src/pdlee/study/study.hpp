@@ -57,7 +57,7 @@ struct StudyOptions {
   std::vector<std::string> only;  // --only AXIS=LABEL[,LABEL..]: the cases with these values
   double scale = 1;               // --scale: spacing multiplied, horizon kept in spacings
   int jobs = 1, threads = 0;      // threads per case (0: the cores shared among the jobs)
-  bool quiet = false, report = true, list_only = false;
+  bool quiet = false, report = true, list_only = false, images = true;
   double progress_every_s = 30;  // a line on the running cases this often (0: never)
 };
 
