@@ -18,7 +18,7 @@ study:
     time.end: 1000 us
     output.snapshots: false
     output.images:             # Fig. 15's damage contours, and a section through the impact point
-      - {field: damage, view: top, zoom_center: [0, 18 mm, 20 mm], zoom_size: 16 mm, name: damage_top}
+      - {field: damage, view: top, zoom_center: [0, 18 mm, 20 mm], zoom_size: 16 mm, show_impactors: false, name: damage_top}
       - {field: damage, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], zoom_center: [0, 16 mm, 20 mm], zoom_size: 12 mm, name: damage_section}
   axes:
     - name: speed

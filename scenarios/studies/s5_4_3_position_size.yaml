@@ -13,7 +13,7 @@ study:
     output.snapshots: false
     impactors[0].aim.line: across
     output.images:
-      - {field: damage, view: top, zoom_center: [2.5 mm, 18 mm, 20 mm], zoom_size: 18 mm, name: damage_top}
+      - {field: damage, view: top, zoom_center: [2.5 mm, 18 mm, 20 mm], zoom_size: 18 mm, show_impactors: false, name: damage_top}
   axes:
     - name: size
       key: impactors[0].diameter
