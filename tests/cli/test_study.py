@@ -133,6 +133,9 @@ with tempfile.TemporaryDirectory() as d:
     while not os.path.exists(first) and time.time() - t0 < 120:
         time.sleep(0.05)
     time.sleep(0.3)  # into the second case
+    p = run([slow, "-o", o3, "--no-report"])
+    check(p.returncode == 4 and "another pdlee study is running" in p.stderr,
+          "a second study in the same folder is refused while the first runs", p.stdout + p.stderr)
     proc.send_signal(signal.SIGINT)
     out3, err3 = proc.communicate(timeout=120)
     check(proc.returncode == 130, "an interrupted study exits 130", f"{proc.returncode}: {out3} {err3}")

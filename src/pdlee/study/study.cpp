@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <spawn.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
@@ -367,6 +368,11 @@ class StudyRunner {
 void StudyRunner::prepare() {
   out_ = o_.output_dir;
   fs::create_directories(out_ + "/cases");
+  // one study at a time in a folder: two would run the same cases and mix their files
+  const std::string lock = out_ + "/.study.lock";
+  const int fd = open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0 || flock(fd, LOCK_EX | LOCK_NB) != 0)
+    throw IoError(fmt::format("{}: another pdlee study is running in this folder (or it cannot be locked)", out_));
   st_.resize(cases_.size());
   for (size_t i = 0; i < cases_.size(); ++i) {
     CaseState& cs = st_[i];
