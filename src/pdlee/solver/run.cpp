@@ -135,7 +135,9 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     run.sampler.step();  // (the peaks of every step, not only of the rows)
     run.last_step = run.sim.system().time >= t_end * (1 - 1e-12);
     run.stop = g_stop_requested.load();
-    if (clock.due(run.sim) || run.last_step || run.stop) {
+    bool wanted = false;  // (every observer sees every step)
+    for (const auto& o : obs) wanted = o->after_step(run) || wanted;
+    if (clock.due(run.sim) || run.last_step || run.stop || wanted) {
       take_row(run, obs);
       clock.taken(run.sim);
     }

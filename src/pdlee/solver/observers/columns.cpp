@@ -166,10 +166,58 @@ const std::vector<ImpactorKeySpec> kImpactorKeys = {
      "translational and rotational kinetic energy at t = 0 less that at the end"},
 };
 
+// summary.json impacts[], the record's own keys in the order written (the state's columns follow).
+using IRec = ImpactRecords::Record;
+const std::vector<ImpactKeySpec> kImpactKeys = {
+    {"impact", "-", [](const IRec&, size_t n) { return J(n); },
+     "number of the impact, 1, 2, ... in the order of first contact"},
+    {"impactor", "-", [](const IRec& r, size_t) { return J(r.impactor); }, "the grain's index in `impactors`"},
+    {"first_contact_time", "s", [](const IRec& r, size_t) { return J(r.first_contact_time); },
+     "end of the step in which the grain first touched a PD particle"},
+    {"time", "s", [](const IRec& r, size_t) { return J(r.state.time); },
+     "time of the record: the first contact of the next impact's grain, or the end of the run (`taken`)"},
+    {"step", "-", [](const IRec& r, size_t) { return J(r.state.step); }, "its step (a row of timeseries.csv)"},
+    {"taken", "-", [](const IRec& r, size_t) { return J(r.end_of_run ? "end_of_run" : "next_impact"); },
+     "`next_impact`: at the end of the step in which the next impact's grain first touched the target (its "
+     "force has not yet moved a particle: the state just before that impact); `end_of_run`: the last row"},
+    {"rebound_status", "-", [](const IRec& r, size_t) { return J(r.rebound.status); },
+     "the grain's `rebound_status` (`impactors[]`) at the record: `rebounded` unless it is still in contact "
+     "(`in_contact`) or free but approaching (`moving_in`) as the next grain arrives"},
+    {"restitution_normal", "-", [](const IRec& r, size_t) { return num(r.rebound.e_n); },
+     "the grain's `restitution_normal` at the record (null unless `rebounded`)"},
+    {"peak_contact_force", "N", [](const IRec& r, size_t) { return J(r.grain_peak_force); },
+     "the grain's largest total contact force up to the record"},
+};
+
+// The per-particle maxima, which a record takes over its interval (its own rows and steps).
+bool interval_maximum(const std::string& n) { return n.rfind("max_", 0) == 0 || n.rfind("peak_", 0) == 0; }
+
 }  // namespace
 
 const std::vector<ColumnSpec>& column_specs() { return kColumns; }
 const std::vector<ImpactorKeySpec>& impactor_keys() { return kImpactorKeys; }
+const std::vector<ImpactKeySpec>& impact_keys() { return kImpactKeys; }
+
+// The state a record keeps: the summary's metrics but the time (a key of its own) and the time
+// average over metrics.average_window, a window of the run (time.end), not of the impact.
+bool in_impact_record(const ColumnSpec& c) {
+  const std::string n = c.name;
+  return c.summary != S::No && std::string(c.section) == "metrics" && n != "time" &&
+         n != "mean_displacement_free_average";
+}
+
+nlohmann::ordered_json impacts_json(const std::vector<ImpactRecords::Record>& records,
+                                    const std::vector<Column>& columns) {
+  J arr = J::array();
+  for (size_t k = 0; k < records.size(); ++k) {
+    J q;
+    for (const auto& key : kImpactKeys) q[key.name] = key.get(records[k], k + 1);
+    for (const auto& c : columns)
+      if (in_impact_record(*c.spec)) q[c.name] = c.json(c.value(records[k].state));
+    arr.push_back(std::move(q));
+  }
+  return arr;
+}
 
 std::string Column::text(double v) const {
   switch (spec->format) {
@@ -223,6 +271,31 @@ std::string columns_markdown() {
   s += "\n## summary.json `impactors[]`\n\nOne object per grain (`impactors`), these keys in this order.\n\n"
        "| key | unit | description |\n|---|---|---|\n";
   for (const auto& k : kImpactorKeys) s += fmt::format("| `{}` | {} | {} |\n", k.name, k.unit, k.description);
+  s += "\n## summary.json `impacts[]`\n\nThe target's state after each impact (section 5.5, Figs. 28-29): one object "
+       "per grain that touched the target (a PD particle), in the order of first contact; a grain touching it "
+       "again, or only other grains, starts no new impact. \"After impact k\" is the state at the end of the step "
+       "in which the grain of impact k + 1 first touches the target (velocity Verlet moves the particles and "
+       "breaks bonds before that grain's first force acts, so the state is the one just before impact k + 1), "
+       "or at the end of the run for the last; the run takes a time-series row at that step, so the record is "
+       "that row. These keys in this order:\n\n"
+       "| key | unit | description |\n|---|---|---|\n";
+  for (const auto& k : kImpactKeys) s += fmt::format("| `{}` | {} | {} |\n", k.name, k.unit, k.description);
+  s += "\nthen every column above that `summary.json` `metrics` has, under its name and as the row has it, but "
+       "`time` (above) and `mean_displacement_free_average` (a window of the run, not of the impact):";
+  std::string maxima, state;
+  for (const auto& c : column_specs()) {
+    if (!in_impact_record(c)) continue;
+    std::string name = c.name;
+    if (const auto p = name.find("{}"); p != std::string::npos)
+      name.replace(p, 2, c.family == Fam::PerInterface ? "<interface>" : "<layer>");
+    std::string& list = interval_maximum(name) ? maxima : state;
+    list += fmt::format("{}`{}`", list.empty() ? "" : ", ", name);
+  }
+  s += " " + state + ". The per-particle maxima " + maxima +
+       " are instead the largest since the previous record (from the start for the first): `max_*` of "
+       "the rows in between and the record's own, `peak_*` of every step in between as well "
+       "(`metrics.peaks: every_step`; the rows' with `rows`). A run with one grain has one record, at the end of "
+       "the run: the summary's `metrics`, but that its `max_*` are the largest row's, not the last row's.\n";
   return s;
 }
 

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "pdlee/analysis/impact_records.hpp"
 #include "pdlee/analysis/impactors.hpp"
 #include "pdlee/analysis/metrics.hpp"
 
@@ -48,7 +49,21 @@ struct ImpactorKeySpec {
 };
 const std::vector<ImpactorKeySpec>& impactor_keys();
 
-// docs/outputs.md: the column table and the impactor key table as Markdown.
+// summary.json impacts[] (analysis/impact_records.hpp): per impact, the record's own keys (this
+// table), then every column in_impact_record keeps, under its name, as the time-series row at the
+// record has it but for the per-particle maxima, which are those since the previous record.
+struct ImpactKeySpec {
+  const char* name;
+  const char* unit;
+  nlohmann::ordered_json (*get)(const ImpactRecords::Record&, size_t number);  // number: 1, 2, ...
+  const char* description;
+};
+const std::vector<ImpactKeySpec>& impact_keys();
+bool in_impact_record(const ColumnSpec& c);
+nlohmann::ordered_json impacts_json(const std::vector<ImpactRecords::Record>& records,
+                                    const std::vector<Column>& columns);
+
+// docs/outputs.md: the column table and the impactor and impact key tables as Markdown.
 std::string columns_markdown();
 
 }  // namespace pdlee

@@ -1,10 +1,12 @@
 // impactors.csv and summary.json's `impactors`: the grains' observables (analysis/impactors.hpp),
-// updated after every step.
+// updated after every step; summary.json's `impacts`: the target's state after each impact
+// (analysis/impact_records.hpp), for which it asks for a row at the step a grain first touches.
 #include <fmt/format.h>
 
 #include <cmath>
 #include <optional>
 
+#include "pdlee/analysis/impact_records.hpp"
 #include "pdlee/analysis/impactors.hpp"
 #include "pdlee/solver/observers/observer.hpp"
 
@@ -14,10 +16,22 @@ namespace {
 
 class Impactors : public Observer {
  public:
-  void start(Run& run) override { log_.emplace(run.sim, run.dir); }
-  void step(Run& run) override { log_->update(run.sim); }
+  void start(Run& run) override {
+    log_.emplace(run.sim, run.dir);
+    records_.emplace(run.sim);
+  }
+  // (before the row, so that a record taken at it sees the grains' state of its own step)
+  bool after_step(Run& run) override {
+    if (run.sim.system().spheres.empty()) return false;
+    log_->update(run.sim);
+    return records_->after_step(run.sim);
+  }
+  void row(Run& run) override {
+    if (!run.sim.system().spheres.empty()) records_->row(run.sampler.last_row(), *log_);
+  }
   void finish(Run& run) override {
     if (run.sim.system().spheres.empty()) return;
+    records_->finish(run.sampler.last_row(), *log_);
     run.files.push_back({"impactors", run.dir + "/impactors.csv", ""});
     const auto& tracks = log_->tracks();
     for (size_t k = 0; k < tracks.size(); ++k) {
@@ -32,11 +46,13 @@ class Impactors : public Observer {
   void summarize(const Run& run, nlohmann::ordered_json& j) const override {
     if (run.sim.system().spheres.empty()) return;
     j["impactors"] = log_->summary(run.sim);
+    j["impacts"] = impacts_json(records_->records(), run.columns);
     j["outputs"]["impactors"] = "impactors.csv";
   }
 
  private:
   std::optional<ImpactorLog> log_;
+  std::optional<ImpactRecords> records_;
 };
 
 }  // namespace

@@ -77,13 +77,16 @@ struct Run {
   std::string subdir(const std::string& name) const;
 };
 
-// start: before the first step (the initial row follows); step: after every step, once the row
-// (if any) is taken; row: at each time-series row; finish: after the last step, in list order;
-// summarize: its part of summary.json (the summary observer asks every observer).
+// start: before the first step (the initial row follows); after_step: after every step, before
+// its row, true to have a row taken at this step (the impact records take the state at the steps
+// where grains first touch); step: after every step, once the row (if any) is taken; row: at each
+// time-series row; finish: after the last step, in list order; summarize: its part of summary.json
+// (the summary observer asks every observer).
 class Observer {
  public:
   virtual ~Observer() = default;
   virtual void start(Run&) {}
+  virtual bool after_step(Run&) { return false; }
   virtual void step(Run&) {}
   virtual void row(Run&) {}
   virtual void finish(Run&) {}
