@@ -19,9 +19,10 @@ add_test(NAME cli.run_outputs COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_D
 add_test(NAME cli.thread_determinism COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_determinism.py $<TARGET_FILE:pdlee> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.schema_doc_current COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_schema_doc.py $<TARGET_FILE:pdlee> ${PROJECT_SOURCE_DIR}/docs/scenario-reference.md)
 add_test(NAME cli.blade_replication COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_blade_replication.py $<TARGET_FILE:pdlee> ${PROJECT_SOURCE_DIR})
+add_test(NAME cli.repeated_impacts COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_repeated_impacts.py $<TARGET_FILE:pdlee> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.vtu_fields COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_vtu_fields.py $<TARGET_FILE:pdlee> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.columns_doc_current COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_schema_doc.py $<TARGET_FILE:pdlee> ${PROJECT_SOURCE_DIR}/docs/outputs.md columns)
 set_tests_properties(cli.bad_inputs cli.run_outputs cli.thread_determinism cli.schema_doc_current cli.columns_doc_current
-                     cli.vtu_fields PROPERTIES LABELS cli)
+                     cli.vtu_fields cli.repeated_impacts PROPERTIES LABELS cli)
 add_test(NAME compat.lammps_peri_pmb COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DIR}/compat/test_lammps_peri_pmb.py $<TARGET_FILE:pdlee> ${PROJECT_SOURCE_DIR})
 set_tests_properties(compat.lammps_peri_pmb PROPERTIES LABELS "compat;physics" TIMEOUT 600)
