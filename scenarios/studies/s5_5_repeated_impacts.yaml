@@ -1,9 +1,9 @@
 # Section 5.5 of the seed paper, "Multiple particle impacts" (Figs. 28-29): five 2 mm sand grains
 # at 60 m/s, 45 deg to the surface along the span, one after another on the apex of the section-5.1
 # leading edge (scenarios/blade/leading_edge_repeated_impacts.yaml: Table 3 layers, 0.5 mm
-# particles, the 1e-8 s step cap in contact). Each case is one run of all five impacts; its
-# summary.json `impacts` gives the state after each (impacts.csv: one row per case and impact),
-# which the figures plot against the number of impacts, as Fig. 29 does.
+# particles; the paper's 1e-8 s step cap in contact is relaxed here, below). Each case is one run
+# of all five impacts; its summary.json `impacts` gives the state after each (impacts.csv: one row
+# per case and impact), which the figures plot against the number of impacts, as Fig. 29 does.
 #
 # Not given by the paper, chosen here (the scenario's comments, docs/studies-repeated-impacts.md):
 # - fracture: both named parameter sets, as the `set` axis (the paper gives no fracture energies);
@@ -16,8 +16,8 @@
 # - "after impact k": the state as grain k + 1 first touches the target (the end of the run for
 #   the fifth);
 # - the metrics: mass with damage > 0.8 and Table 3's sphere masses (Fig. 29a), the mean
-#   displacement of the free particles (Fig. 29b; it also carries the section's slow elastic
-#   vibration, which does not die out within 100 us), the crater depth and the broken bonds
+#   displacement of the free particles (Fig. 29b; fragments included, whose flight makes most of
+#   its growth: docs/studies-repeated-impacts.md), the crater depth and the broken bonds
 #   (Fig. 28's damage), the largest contact force of each grain (the conclusions: "the force of
 #   the impact increases as ... the number of impacts increase").
 study:

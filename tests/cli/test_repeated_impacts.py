@@ -4,8 +4,8 @@ grains at 60 m/s, 45 deg along the span, 100 us apart, on the apex) with the pap
 at a coarse spacing (1 mm) so that it fits in CI: 19,280 particles, and the step in contact set by
 the contact limit at 25 steps per Hertz contact (time.max_step 1 us, time.steps_per_contact 25:
 about 5,000 steps) instead of the paper's 1e-8 s cap (43,000 steps, 20 minutes on this machine).
-The 1 mm records agree with the capped run's to 4% after the first impact; the later ones differ
-more (up to 15%), as grains lodge in the crater and meet the next ones there
+The 1 mm records agree with the capped run's to 2% after the first impact; the later ones differ
+more (up to 25%), as grains lodge in the crater and meet the next ones there
 (docs/studies-repeated-impacts.md). What the paper says of Figs. 28-29 must be there:
 
   * summary.json `impacts`: five records, one per grain in the order they were launched, each
