@@ -5,6 +5,7 @@
 
 #include "helpers.hpp"
 #include "pdlee/dem/hertz_normal.hpp"
+#include "pdlee/geometry/shapes.hpp"
 #include "pdlee/solver/simulation.hpp"
 
 using namespace pdlee;
@@ -299,6 +300,127 @@ time: {{end: 20 us, max_step: 1e-8 s}}
         << sh.line << " " << sh.angle_deg << " " << sh.offset_mm;
     const double allowed = sh.angle_deg < 25 ? 0.75 : 0.5;
     EXPECT_LT(norm(first - im.aim_point), allowed * b.spacing) << sh.line << " " << sh.angle_deg << " " << sh.offset_mm;
+  }
+}
+
+TEST(Hybrid, AimedAtAnyFaceTouchesOnTimeAtThePoint) {
+  // impactors[].aim with aim.point on a flat box face and on a sphere (dem/aim.cpp, aim_start and
+  // aim_at): normal and oblique shots, the default in-plane direction and given ones off the axes,
+  // faces other than +z, points above a particle and between particles, a launch time. The flight
+  // makes the asked angle with the face (1e-9) and its tangential part points along the given
+  // direction projected onto the face (1e-9); the first step with contact is the one in which
+  // gap / (v sin(angle)) + launch_time falls, to within one step; and the first contact (found as
+  // in AimedGrainsFirstTouchTheAimPoint) is the predicted one to 1e-3 dx and near the aim point. On
+  // the flat face the particles' envelope (spheres of dx/2 whose tops touch the face) holds no point
+  // nearer than (sqrt(3) - 1)/2 dx = 0.366 dx to a point between four of them, so that is the bound
+  // there (measured: 0.001 dx above a particle, 0.02 dx at the tie between four, 0.20-0.28 dx
+  // elsewhere); on the sphere's staircase 0.5 dx, as on the leading edge (measured 0.36 dx).
+  struct Shot {
+    const char* where;  // the point, a YAML list
+    double angle_deg;
+    Vec3 direction;      // aim.direction; zero: left to the default
+    const char* normal;  // aim.normal, or ""
+    double launch_us;
+    bool sphere;  // on a sphere of radius 4.4 mm instead of the 8 x 8 x 4 mm box
+  };
+  const Vec3 dflt{0, 0, 0};
+  const Shot shots[] = {
+      {"[4.25 mm, 4.25 mm, 4 mm]", 90, dflt, "", 0, false},        // normal, above a particle
+      {"[4 mm, 4 mm, 4 mm]", 90, dflt, "", 0, false},              // normal, between four particles
+      {"[4.25 mm, 4.25 mm, 4 mm]", 45, dflt, "", 0, false},        // 45 deg along +x (the default)
+      {"[3.1 mm, 4.7 mm, 4 mm]", 45, {1, 2, 0}, "", 0, false},     // off the lattice, off the axes
+      {"[3.6 mm, 4.1 mm, 4 mm]", 30, {-1, 1, 0.5}, "", 0, false},  // projected onto the face
+      {"[8 mm, 4.3 mm, 2.2 mm]", 45, dflt, "", 0, false},          // the +x face: along +y
+      {"[3.3 mm, 0, 2.9 mm]", 60, {1, 0, 1}, "", 0.2, false},      // the -y face, a launch time
+      {"[5.5 mm, 4 mm, 4 mm]", 45, dflt, "[0, 0, 1]", 0, false},   // the normal given
+      {"[2.2 mm, 0, 3.8105118 mm]", 45, {0, 1, 0}, "", 0, true},   // a sphere, 30 deg off its top
+      {"[4.25 mm, 4.25 mm, 4.004 mm]", 45, dflt, "", 0, false},    // 0.8% dx off the face: moved onto it
+  };
+  for (const auto& sh : shots) {
+    const std::string shape = sh.sphere ? "{type: sphere, center: [0, 0, 0], radius: 4.4 mm}"
+                                        : "{type: box, min: [0, 0, 0], max: [8 mm, 8 mm, 4 mm]}";
+    std::string extra;
+    if (norm(sh.direction) > 0)
+      extra += fmt::format("direction: [{}, {}, {}], ", sh.direction.x, sh.direction.y, sh.direction.z);
+    if (*sh.normal) extra += fmt::format("normal: {}, ", sh.normal);
+    if (sh.launch_us > 0) extra += fmt::format("launch_time: {} us, ", sh.launch_us);
+    auto yaml = fmt::format(R"(materials:
+  sand: {{density: 2650, youngs_modulus: 90 GPa, poisson_ratio: 0.2}}
+  gelcoat: {{density: 1400, youngs_modulus: 7 GPa, poisson_ratio: 0.33}}
+target:
+  shape: {}
+  spacing: 0.5 mm
+  material: gelcoat
+impactors:
+  - {{material: sand, diameter: 2 mm, aim: {{point: {}, speed: 70 m/s, angle: {} deg, {}gap: 20 um}}}}
+pd: {{compression: elastic}}
+time: {{end: 2 us, max_step: 1e-8 s}}
+)",
+                            shape, sh.where, sh.angle_deg, extra);
+    Scenario sc = test::scenario(yaml);
+    const auto& im = sc.impactors[0];
+    const std::string what =
+        fmt::format("{} {} at {} deg {}", sh.sphere ? "sphere" : "box", sh.where, sh.angle_deg, extra);
+    if (!sh.sphere) {  // the aim point lies on the face (moved onto it from within 1% dx)
+      const auto faces = surface_faces_at(sc.target.shape, im.aim_point, 0.0);
+      ASSERT_EQ(faces.size(), 1u) << what;
+      EXPECT_EQ(norm(faces[0].point - im.aim_point), 0.0) << what;
+      EXPECT_EQ(norm(faces[0].normal - im.aim_normal), 0.0) << what;
+    }
+    const Vec3 v = normalized(im.velocity), n = im.aim_normal;
+    const double theta = sh.angle_deg * std::numbers::pi / 180;
+    EXPECT_NEAR(-dot(v, n), std::sin(theta), 1e-9) << what;
+    EXPECT_NEAR(norm(im.velocity), 70.0, 1e-9) << what;
+    if (sh.angle_deg < 90) {
+      // the asked direction projected onto the face: given, else +x (+y on a face normal to x)
+      Vec3 dir = norm(sh.direction) > 0 ? sh.direction : (std::abs(n.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0});
+      dir = normalized(dir - dot(dir, n) * n);
+      const Vec3 tangential = v - dot(v, n) * n;
+      EXPECT_NEAR(norm(normalized(tangential) - dir), 0.0, 1e-9) << what;
+    }
+    const double launch = 1e-6 * sh.launch_us;
+    const double predicted = 20e-6 / (70 * std::sin(theta)) + launch;
+    Simulation sim(sc);
+    const PdBody& b = sim.body();
+    const Sphere& s = sim.system().spheres[0];
+    Vec3 first{1e9, 1e9, 1e9};
+    double t_before = 0, t_touch = -1, dt = 0;
+    for (int k = 0; k < 2000 && first.x > 1e8; ++k) {
+      t_before = sim.system().time;
+      sim.step();
+      dt = sim.system().time - t_before;
+      if (norm(s.force) == 0) continue;
+      t_touch = sim.system().time;
+      std::vector<std::pair<double, Vec3>> met;
+      double earliest = 0;
+      for (size_t i = 0; i < b.n; ++i) {
+        const Vec3 d = b.position(i) - s.x;
+        const double overlap = s.radius + 0.5 * b.spacing - norm(d);
+        if (overlap <= 0) continue;
+        const double back = overlap / dot(im.velocity, normalized(d));
+        met.emplace_back(back, s.x + s.radius * normalized(d));
+        earliest = std::max(earliest, back);
+      }
+      Vec3 sum{0, 0, 0};
+      int count = 0;
+      for (const auto& [back, p] : met)
+        if (back >= earliest - 1e-6 * b.spacing / 70) {
+          sum += p;
+          ++count;
+        }
+      first = (1.0 / count) * sum;
+    }
+    ASSERT_GT(t_touch, 0) << "no contact: " << what;
+    std::printf(
+        "aim %s: first contact at %.4f us (predicted %.4f us, step %.3g us), %.3f dx from the aim point, "
+        "%.2g dx from the prediction\n",
+        what.c_str(), t_touch * 1e6, predicted * 1e6, dt * 1e6, norm(first - im.aim_point) / b.spacing,
+        norm(first - sim.aim_contact_points()[0]) / b.spacing);
+    // contact is seen at the end of the step in which it began
+    EXPECT_GT(predicted, t_touch - dt - 1e-15) << what;
+    EXPECT_LE(predicted, t_touch + 1e-15) << what;
+    EXPECT_LT(norm(first - sim.aim_contact_points()[0]), 1e-3 * b.spacing) << what;
+    EXPECT_LT(norm(first - im.aim_point), (sh.sphere ? 0.5 : 0.5 * (std::sqrt(3.0) - 1)) * b.spacing) << what;
   }
 }
 

@@ -51,9 +51,20 @@ std::optional<AimedStart> aim_start(const ShapeSpec& sh, const AimSpec& a, doubl
     p.z += a.offset;
     if (p.z < 0 || p.z > sh.length) return std::nullopt;
   }
+  return aim_start(SurfaceAim{p, n, t, a.speed, a.angle, a.gap, a.launch_time}, rs);
+}
+
+AimedStart aim_start(const SurfaceAim& a, double rs) {
+  const Vec3 p = a.point, n = a.normal, t = a.direction;
   const Vec3 d = -std::sin(a.angle) * n + std::cos(a.angle) * t;  // unit direction of flight
-  const Vec3 c_contact = p + rs * n;  // centre when it touches p (convex surface: p is touched first)
+  // centre when it touches p (a convex or flat surface: p is touched first)
+  const Vec3 c_contact = p + rs * n;
   return AimedStart{c_contact - (a.gap / std::sin(a.angle) + a.speed * a.launch_time) * d, a.speed * d, p, n};
+}
+
+Vec3 default_aim_direction(Vec3 n) {
+  const Vec3 e = std::abs(n.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+  return normalized(e - dot(e, n) * n);
 }
 
 std::optional<AimResult> aim_at(const PdBody& b, Vec3 p, Vec3 n, Vec3 d, double rs) {

@@ -13,8 +13,9 @@
 
 namespace pdlee {
 
-// impactors[].aim at a leading-edge target (section 5.4): speed, angle to the surface, the plane of
-// impact (across the blade or along it), arc length from the apex, gap and launch time.
+// impactors[].aim at a leading-edge target without aim.point (section 5.4): speed, angle to the
+// surface, the plane of impact (across the blade or along it), arc length from the apex, gap and
+// launch time.
 struct AimSpec {
   double speed = 0, angle = 0, offset = 0, gap = 0, launch_time = 0;
   bool across = true;
@@ -29,6 +30,21 @@ struct AimedStart {
 // nullopt if the aim point lies outside the section. aim_at later moves the line of flight onto
 // the particles' envelope.
 std::optional<AimedStart> aim_start(const ShapeSpec& leading_edge, const AimSpec& aim, double rs);
+
+// impactors[].aim with aim.point, on any target: the aim point on the analytic surface, its outward
+// normal n (unit), the direction t of the tangential velocity (unit, normal to n), speed, angle to
+// the surface, gap (normal distance at t = 0) and launch time. The leading edge's aim_start is this
+// with the point, normal and tangent it finds on the parabola.
+struct SurfaceAim {
+  Vec3 point, normal, direction;
+  double speed = 0, angle = 0, gap = 0, launch_time = 0;
+};
+AimedStart aim_start(const SurfaceAim& aim, double rs);
+
+// The default aim.direction on a surface of outward normal n: +x projected onto the surface, or +y
+// where n is within 26 deg of the x axis (|n_x| >= 0.9), so +x on the faces normal to z and y of a
+// box and +y on those normal to x.
+Vec3 default_aim_direction(Vec3 n);
 
 struct Touch {
   double t = 0;           // distance along the line to the centre at first touch

@@ -81,6 +81,88 @@ bool inside_shape(const ShapeSpec& s, Vec3 p, double tol) {
   return false;
 }
 
+std::vector<SurfaceFace> surface_faces_at(const ShapeSpec& s, Vec3 p, double tol) {
+  std::vector<SurfaceFace> faces;
+  const char* axis_name[] = {"x", "y", "z"};
+  auto unit = [](int a, double sign) {
+    Vec3 e{0, 0, 0};
+    e[a] = sign;
+    return e;
+  };
+  switch (s.type) {
+    case ST::Box:
+    case ST::HalfSpaceBlock:
+      // (a half_space_block is the same box; its `normal` only says where its layers start)
+      for (int a = 0; a < 3; ++a)
+        for (int side = 0; side < 2; ++side) {
+          const double bound = side ? s.max[a] : s.min[a];
+          if (std::abs(p[a] - bound) > tol) continue;
+          bool within = true;
+          for (int b = 0; b < 3; ++b)
+            if (b != a && (p[b] < s.min[b] - tol || p[b] > s.max[b] + tol)) within = false;
+          if (!within) continue;
+          Vec3 q = p;
+          q[a] = bound;
+          faces.push_back({fmt::format("the face {} = {}.{}", axis_name[a], side ? "max" : "min", axis_name[a]),
+                           unit(a, side ? 1.0 : -1.0), q});
+        }
+      break;
+    case ST::Sphere: {
+      const double r = norm(p - s.center);
+      if (r > 0 && std::abs(r - s.radius) <= tol) {
+        const Vec3 n = (1.0 / r) * (p - s.center);
+        faces.push_back({"the sphere's surface", n, s.center + s.radius * n});
+      }
+      break;
+    }
+    case ST::Cylinder: {
+      Vec3 radial = p - s.center;
+      const double along = radial[s.axis];
+      radial[s.axis] = 0;
+      const double r = norm(radial);
+      if (r > 0 && std::abs(r - s.radius) <= tol && along >= -tol && along <= s.height + tol) {
+        const Vec3 n = (1.0 / r) * radial;
+        faces.push_back({"the curved surface", n, p + (s.radius - r) * n});
+      }
+      for (int end = 0; end < 2; ++end) {
+        const double at = end ? s.height : 0.0;
+        if (std::abs(along - at) > tol || r > s.radius + tol) continue;
+        Vec3 q = p;
+        q[s.axis] = s.center[s.axis] + at;
+        faces.push_back(
+            {end ? "the end face at center + height" : "the base face at center", unit(s.axis, end ? 1.0 : -1.0), q});
+      }
+      break;
+    }
+    case ST::LeadingEdge: {
+      if (!inside_shape(s, p, tol)) break;
+      double nx = 0, ny = 0;
+      const double d = leading_edge_depth(s, p.x, p.y, &nx, &ny);
+      const Vec3 n{nx, ny, 0};  // the parabola's outward normal at the closest point (also the inner surface's)
+      if (std::abs(d) <= tol) faces.push_back({"the outer surface", n, p + d * n});
+      if (std::abs(d - s.thickness) <= tol) faces.push_back({"the inner surface", -1.0 * n, p + (d - s.thickness) * n});
+      struct Plane {
+        int axis;
+        double at, sign;
+        const char* name;
+      };
+      const Plane planes[] = {{2, 0.0, -1, "the end face z = 0"},
+                              {2, s.length, 1, "the end face z = length"},
+                              {0, -s.half_width, -1, "the side cut x = -half_width"},
+                              {0, s.half_width, 1, "the side cut x = half_width"},
+                              {1, s.y_min, -1, "the bottom cut y = y_min"}};
+      for (const auto& pl : planes) {
+        if (std::abs(p[pl.axis] - pl.at) > tol) continue;
+        Vec3 q = p;
+        q[pl.axis] = pl.at;
+        faces.push_back({pl.name, unit(pl.axis, pl.sign), q});
+      }
+      break;
+    }
+  }
+  return faces;
+}
+
 void shape_bounding_box(const ShapeSpec& s, Vec3& lo, Vec3& hi) {
   switch (s.type) {
     case ST::Box:

@@ -3,6 +3,7 @@
 // layer depth measured inward from the impact surface, and regions that select particles.
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "pdlee/core/vec3.hpp"
@@ -26,6 +27,19 @@ inline constexpr double kBoundaryTolerance = 1e-9;  // in spacings
 double surface_depth(const ShapeSpec& s, Vec3 p);
 // Closest point on the leading edge's outer parabola y = h - x^2/(2R), and inward distance.
 double leading_edge_depth(const ShapeSpec& s, double x, double y, double* nx = nullptr, double* ny = nullptr);
+
+// A face of a shape's surface that a point lies on (impactors[].aim.point): its outward normal at
+// the point, the point moved onto it, and its name for messages ("the face z = max.z").
+struct SurfaceFace {
+  std::string name;
+  Vec3 normal, point;
+};
+// Every face of the shape whose distance from p is at most tol and whose extent holds p (within
+// tol): none off the surface, one on a face, two or three on an edge or corner. Box and
+// half_space_block: the six faces; sphere: its surface; cylinder: the curved surface and the two
+// end discs; leading_edge: the outer parabola, the inner surface at `thickness`, the end faces
+// z = 0 and z = length, the side cuts x = +-half_width and the bottom cut y = y_min.
+std::vector<SurfaceFace> surface_faces_at(const ShapeSpec& s, Vec3 p, double tol);
 
 // Axis-aligned bounding box of a shape, and the lattice that tiles it: cells of size dx centred
 // in the box, a remainder below half a cell dropped (at least one cell per axis).

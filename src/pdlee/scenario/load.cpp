@@ -9,6 +9,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <numbers>
 #include <set>
 #include <sstream>
 
@@ -130,6 +131,12 @@ class MapReader {
   [[nodiscard]] const std::string& path() const { return path_; }
   [[nodiscard]] YAML::Node out() const { return out_; }
   void set_out(const std::string& k, const std::string& v) { out_[k] = v; }
+  void set_out(const std::string& k, Vec3 v) {
+    YAML::Node o;
+    for (int i = 0; i < 3; ++i) o.push_back(fmt_si(v[i]));
+    o.SetStyle(YAML::EmitterStyle::Flow);
+    out_[k] = o;
+  }
 
  private:
   template <class T>
@@ -823,6 +830,74 @@ void read_target(MapReader t, Scenario& sc) {
   t.finish();
 }
 
+std::string vec_text(Vec3 v) { return fmt::format("[{:.6g}, {:.6g}, {:.6g}]", v.x, v.y, v.z); }
+
+// impactors[].aim with aim.point, on any target: the face the point lies on gives the outward
+// normal (aim.normal picks one where the point is on an edge, and must agree with it), aim.direction
+// (projected onto the surface) the tangential velocity's direction; the start then as on the
+// leading edge, and Simulation::add_spheres moves the line of flight onto the particles' envelope.
+AimedStart aim_at_point(MapReader& a, const TargetSpec& t, double rs) {
+  for (const char* k : {"offset", "line"})
+    if (a.has(k)) a.fail(k, fmt::format("aim.{} places the aim on a leading edge without aim.point; leave it out", k));
+  SurfaceAim aim;
+  aim.speed = a.quantity("speed");
+  aim.angle = a.quantity("angle");
+  aim.gap = a.quantity("gap");
+  aim.launch_time = a.quantity("launch_time");
+  const Vec3 p = a.vec3("point");
+  // 1% of a spacing: nearer than that the lattice cannot tell the point from the face
+  const double tol = 0.01 * t.spacing;
+  const auto faces = surface_faces_at(t.shape, p, tol);
+  std::string names;
+  for (const auto& f : faces) names += (names.empty() ? "" : " and ") + f.name;
+  if (faces.empty())
+    a.fail("point", fmt::format("{} m is not on the target's surface (nearer than {:g} m, 1% of the spacing, to a "
+                                "face of the shape)",
+                                vec_text(p), tol));
+  const double max_misalignment = 1.0 * std::numbers::pi / 180;  // 1 deg
+  const SurfaceFace* face = nullptr;
+  if (a.has("normal")) {
+    const Vec3 n = a.direction("normal");
+    double nearest = 1e300;
+    for (const auto& f : faces) {
+      const double angle = std::acos(std::clamp(dot(n, f.normal), -1.0, 1.0));
+      if (angle < nearest) {
+        nearest = angle;
+        face = &f;
+      }
+    }
+    if (nearest > max_misalignment)
+      a.fail("normal", fmt::format("the point lies on {}, of outward normal {}; {} is {:.3g} deg from it (at most 1)",
+                                   faces.size() > 1 ? names + " (the nearest: " + face->name + ")" : names,
+                                   vec_text(face->normal), vec_text(n), nearest * 180 / std::numbers::pi));
+  } else {
+    if (faces.size() > 1)
+      a.fail("point",
+             fmt::format("{} m lies on an edge, on {}: give aim.normal, the outward normal of the face to aim at",
+                         vec_text(p), names));
+    face = &faces[0];
+  }
+  aim.point = face->point;
+  aim.normal = face->normal;
+  if (a.has("direction")) {
+    const Vec3 given = a.vec3("direction");
+    if (norm(given) == 0) a.fail("direction", "direction must not be zero");
+    const Vec3 dir = normalized(given);
+    const Vec3 along = dir - dot(dir, aim.normal) * aim.normal;  // its part along the surface
+    if (norm(along) < std::sin(max_misalignment))
+      a.fail("direction", fmt::format("{} is along the surface's normal {}: it gives the direction of the tangential "
+                                      "velocity, along the surface",
+                                      vec_text(given), vec_text(aim.normal)));
+    aim.direction = normalized(along);
+  } else {
+    aim.direction = default_aim_direction(aim.normal);
+  }
+  a.set_out("normal", aim.normal);
+  a.set_out("direction", aim.direction);
+  a.finish();
+  return aim_start(aim, rs);
+}
+
 // (the value was checked against the same table's names by the schema)
 template <class E, size_t N>
 E pick(const std::string& v, const Choice<E> (&choices)[N]) {
@@ -1297,18 +1372,30 @@ static Scenario load_text(const std::string& text, const std::string& display_na
       if (r.has("velocity")) r.fail("velocity", "aim sets the velocity; leave velocity out");
       auto a = r.map("aim");
       const ShapeSpec& sh = sc.target.shape;
-      if (sh.type != ShapeSpec::Type::LeadingEdge)
-        a.fail("", "aim needs a leading_edge target (give position and velocity otherwise)");
-      AimSpec aim;
-      aim.speed = a.quantity("speed");
-      aim.angle = a.quantity("angle");
-      aim.offset = a.quantity("offset");
-      aim.gap = a.quantity("gap");
-      aim.launch_time = a.quantity("launch_time");
-      aim.across = a.enumeration("line") == "across";
-      a.finish();
-      const auto start = aim_start(sh, aim, 0.5 * im.diameter);
-      if (!start) r.fail("aim", "the aim point lies outside the section");
+      std::optional<AimedStart> start;
+      if (a.has("point")) {
+        start = aim_at_point(a, sc.target, 0.5 * im.diameter);
+      } else {
+        if (sh.type != ShapeSpec::Type::LeadingEdge)
+          a.fail("",
+                 "aim needs aim.point (a point on the target's surface) unless the target is a leading_edge "
+                 "(or give position and velocity)");
+        for (const char* k : {"normal", "direction"})
+          if (a.has(k))
+            a.fail(k, fmt::format("aim.{} goes with aim.point; on the leading edge without a point, offset and line "
+                                  "place the aim",
+                                  k));
+        AimSpec aim;
+        aim.speed = a.quantity("speed");
+        aim.angle = a.quantity("angle");
+        aim.offset = a.quantity("offset");
+        aim.gap = a.quantity("gap");
+        aim.launch_time = a.quantity("launch_time");
+        aim.across = a.enumeration("line") == "across";
+        a.finish();
+        start = aim_start(sh, aim, 0.5 * im.diameter);
+        if (!start) r.fail("aim", "the aim point lies outside the section");
+      }
       im.position = start->position;
       im.velocity = start->velocity;
       im.aim_point = start->point;

@@ -324,16 +324,30 @@ std::vector<KeySpec> build() {
       req(key("impactors[].material", KT::String, "Material (density, youngs_modulus, poisson_ratio are used)")));
   s.push_back(req(positive(q("impactors[].diameter", dim::length, "", "Diameter"))));
   s.push_back(v3("impactors[].position", dim::length, "Centre at t = 0 (or give `aim`)"));
-  s.push_back(
-      key("impactors[].aim", KT::Map, "Aim at the leading edge's surface instead of giving position and velocity"));
+  s.push_back(key("impactors[].aim", KT::Map,
+                  "Aim at a point of the target's surface instead of giving position and velocity: `point` on any "
+                  "target, or on a leading edge `offset` and `line`; the line of flight is then moved sideways so that "
+                  "the grain first touches the particles' envelope at the aim point, after `gap` / (speed sin(angle)) "
+                  "+ `launch_time` (dem/aim.cpp)"));
   s.push_back(req(positive(q("impactors[].aim.speed", dim::velocity, "", "Impact speed"))));
   s.push_back(range(
       q("impactors[].aim.angle", dim::angle, "90 deg", "Impact angle to the surface (90 deg = normal, section 5.4)"),
       1e-3, 1.5707963267948966));
   s.push_back(e("impactors[].aim.line", {"across", "along"}, "across",
-                "Plane of impact: across the blade (x-y) or along it (z)"));
+                "leading_edge without `point`: plane of impact, across the blade (x-y) or along it (z)"));
   s.push_back(q("impactors[].aim.offset", dim::length, "0",
-                "Aim point: arc length from the apex along the surface (section 5.4.3)"));
+                "leading_edge without `point`: the aim point, arc length from the apex along the surface (section "
+                "5.4.3)"));
+  s.push_back(v3("impactors[].aim.point", dim::length,
+                 "Aim point on the target's surface, any shape (within 1% of a spacing of a face; moved onto it): a "
+                 "box's or half_space_block's faces, a sphere's surface, a cylinder's curved surface or end discs, a "
+                 "leading edge's outer or inner surface or cut faces"));
+  s.push_back(v3("impactors[].aim.normal", dim::none,
+                 "With `point`: the outward normal of the face aimed at (default: that of the only face the point "
+                 "lies on; needed on an edge; must be within 1 deg of the face's)"));
+  s.push_back(v3("impactors[].aim.direction", dim::none,
+                 "With `point`: the direction of the tangential velocity, projected onto the surface (default: +x "
+                 "projected onto it, or +y where the normal is within 26 deg of the x axis)"));
   s.push_back(positive(q("impactors[].aim.gap", dim::length, "10 um", "Normal distance to the surface at t = 0")));
   s.push_back(
       range(q("impactors[].aim.launch_time", dim::time, "0", "Time of first contact is delayed by this (free flight)"),
