@@ -407,7 +407,7 @@ MUTATIONS = [
              "? merge_under(b->second, t->second) : t->second);",
              "? merge_under(b->second, t->second) : b->second);",
              "include: the included file's value wins over the scenario's"),
-    # --- impactors[].aim at a point of any target (section 3.2) -----------------------------------
+    # --- impactors[].aim at a point of any target, and the erosion ratio (section 3.2) -------------
     Mutation("aim-direction-default-y", "src/pdlee/dem/aim.cpp",
              "std::abs(n.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0}",
              "std::abs(n.x) < 0.9 ? Vec3{0, 1, 0} : Vec3{0, 1, 0}",
@@ -433,6 +433,9 @@ MUTATIONS = [
              "(a.gap / std::sin(a.angle) + a.speed * a.launch_time) * d",
              "(a.gap / std::sin(a.angle)) * d",
              "aim.launch_time ignored (first contact at gap / (v sin angle) whatever the launch time)"),
+    Mutation("erosion-ratio-last-grain", "src/pdlee/analysis/metrics.cpp",
+             "grains += sp.mass;", "grains = sp.mass;",
+             "erosion_ratio over the last grain's mass instead of all the grains'"),
 ]
 
 

@@ -155,6 +155,33 @@ TEST(PaperMetrics, TheSphereMassConventionIsPiOverSixOfTheCell) {
   EXPECT_NEAR(ps.mass_removed / s.mass_removed, 1.0, 1e-12) << "particle follows pd.mass";
 }
 
+TEST(PaperMetrics, ErosionRatioIsTheRemovedMassOverTheGrainsMass) {
+  // Section 3.2's erosion rate: the nine particles of the top layer of a 3 x 3 x 3 box removed by
+  // hand, two grains (1 and 2 mm, rho 2540) far away; erosion_ratio = mass_removed in the
+  // metrics.mass convention (sphere: rho pi/6 dx^3 each) over the grains' total mass 4/3 pi rho
+  // (r1^3 + r2^3); 0 without grains.
+  auto measure = [](const std::string& extra) {
+    const Scenario sc = test::scenario(test::box_yaml(3, 3, 3, kDx, "gelcoat", "", extra));
+    Simulation sim(sc);
+    Sampler sampler(sim, sc.damage_threshold);
+    PdBody& b = sim.body();
+    test::break_bonds(b, [&](size_t i, size_t j) { return b.X[2][i] > 2e-3 || b.X[2][j] > 2e-3; });
+    return sampler.take_row();
+  };
+  const Sample s = measure(R"(impactors:
+  - {material: glass_epoxy, diameter: 1 mm, position: [20 mm, 20 mm, 20 mm]}
+  - {material: glass_epoxy, diameter: 2 mm, position: [-20 mm, -20 mm, 20 mm]}
+metrics: {mass: sphere})");
+  const double removed = 9 * 1400 * std::numbers::pi / 6 * kDx * kDx * kDx;
+  const double grains = 2540 * 4.0 / 3.0 * std::numbers::pi * (std::pow(0.5e-3, 3) + std::pow(1e-3, 3));
+  EXPECT_EQ(s.removed_particles, 9u);
+  EXPECT_NEAR(s.mass_removed / removed, 1.0, 1e-12);
+  EXPECT_NEAR(s.erosion_ratio / (removed / grains), 1.0, 1e-12);
+  const Sample none = measure("");
+  EXPECT_EQ(none.removed_particles, 9u);
+  EXPECT_EQ(none.erosion_ratio, 0.0);
+}
+
 TEST(PaperMetrics, DetachedMassIsWhatNoLongerHangsOnTheBody) {
   // A 6 x 6 x 6 box, horizon 1.5 dx; every bond across z = 2 mm cut frees the bottom 2 mm (72
   // particles) from the top 4 mm (144): without clamps the smaller piece is the fragment; with the

@@ -138,6 +138,9 @@ Sample take_sample(const Simulation& sim, double threshold, const Fields& f, con
   s.layer_damage = layer_mean_damage(b, g, f.damage);
   for (const auto& fi : sim.indenter_forces()) s.indenter_force += fi;
   s.max_contact_force = sim.step_peaks().contact_force;  // (the force call took it)
+  double grains = 0;
+  for (const auto& sp : sim.system().spheres) grains += sp.mass;
+  s.erosion_ratio = grains > 0 ? s.mass_removed / grains : 0.0;
   return s;
 }
 

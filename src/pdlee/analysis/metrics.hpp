@@ -65,6 +65,8 @@ struct Sample {
   double detached_mass = 0;                   // detached_fragments
   uint64_t detached_particles = 0;
   double crater_depth = 0;  // crater_depth
+  // mass_removed over the grains' total mass (section 3.2's erosion rate, Fig. 6; 0 without grains)
+  double erosion_ratio = 0;
 };
 
 // The mass a metric gives particle i (metrics.mass): its mass in the dynamics, rho V or rho pi/6 V.

@@ -99,6 +99,10 @@ const std::vector<ColumnSpec> kColumns = {
      [](const Sample& s, size_t) { return double(s.detached_particles); }, "particles of those fragments"},
     {"crater_depth", "m", F::Real10, S::Final, "metrics", kOne, [](const Sample& s, size_t) { return s.crater_depth; },
      "depth below the undeformed impact surface of the removed particles joined to it (docs/model.md)"},
+    {"erosion_ratio", "-", F::Real10, S::Final, "metrics", kOne,
+     [](const Sample& s, size_t) { return s.erosion_ratio; },
+     "`mass_removed` over the grains' total mass (`impactors`; 0 without): section 3.2's erosion rate (Fig. 6), "
+     "target mass lost per erodent mass"},
     {"broken_bonds_{}", "-", F::Count, S::Final, "metrics", Fam::PerInterface,
      [](const Sample& s, size_t k) { return double(s.interface_broken[k]); },
      "broken directed bonds joining the interface's two materials"},
