@@ -23,7 +23,8 @@ add_test(NAME cli.vtu_fields COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DI
 add_test(NAME cli.study COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_study.py $<TARGET_FILE:pdlee> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.study_report COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_study_report.py ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.columns_doc_current COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_schema_doc.py $<TARGET_FILE:pdlee> ${PROJECT_SOURCE_DIR}/docs/outputs.md columns)
+add_test(NAME cli.erosion_trend COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_erosion_trend.py $<TARGET_FILE:pdlee> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.bad_inputs cli.run_outputs cli.study cli.thread_determinism cli.schema_doc_current cli.columns_doc_current
-                     cli.vtu_fields cli.study_report PROPERTIES LABELS cli)
+                     cli.vtu_fields cli.study_report cli.erosion_trend PROPERTIES LABELS cli)
 add_test(NAME compat.lammps_peri_pmb COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DIR}/compat/test_lammps_peri_pmb.py $<TARGET_FILE:pdlee> ${PROJECT_SOURCE_DIR})
 set_tests_properties(compat.lammps_peri_pmb PROPERTIES LABELS "compat;physics" TIMEOUT 600)
