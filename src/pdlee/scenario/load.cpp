@@ -1243,6 +1243,9 @@ static Scenario load_text(const std::string& text, const std::string& display_na
                      "the file is empty (no keys; a scenario needs at least materials, target and time)");
   if (!root.IsMap())
     throw InputError(l.loc(root, ""), "", "a scenario must be a map of keys (materials, target, time, ...)");
+  if (root["study"] && !root["target"])
+    throw InputError(l.loc(root["study"], "study"), "study",
+                     "this is a study file (docs/studies.md): run it with `pdlee study FILE`");
   // `--set include=FILE` replaces the scenario's include; its paths are relative to the working folder.
   std::vector<Override> rest;
   for (const auto& o : overrides) {
