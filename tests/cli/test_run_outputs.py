@@ -629,6 +629,50 @@ def test_peaks_every_step(tmp):
           "metrics.peaks=rows changes no physics", f"{rows_only['broken_bonds']} vs {sparse['broken_bonds']}")
 
 
+def test_settled_stop(tmp):
+    """time.stop_when: settled: the run ends when the impact is over; the summary says why and when,
+    and the last row, snapshot and pictures are of the stop."""
+    fixture = os.path.join(SRC, "tests", "fixtures", "good", "grain_settles.yaml")
+    out = os.path.join(tmp, "settles")
+    r, _ = run(["run", fixture, "-o", out, "--progress", "none"], timeout=300)
+    check(r.returncode == 0, "settling run exits 0", r.stderr[-2000:])
+    s = json.load(open(os.path.join(out, "summary.json")))
+    end = 400e-6
+    check(s["status"] == "completed" and s["stop_reason"] == "settled", "summary: completed, stop_reason settled",
+          f"{s['status']}, {s['stop_reason']}")
+    st = s["settle"]
+    check(st["settled_time"] == s["stop_time"] and 0 < s["stop_time"] < 0.25 * end,
+          "summary: stop_time == settle.settled_time, long before time.end", f"{s['stop_time']} vs {st}")
+    check(math.isclose(st["window"], 3e-6) and math.isclose(st["kinetic_fraction"], 0.01) and
+          math.isclose(st["break_fraction"], 0.002) and math.isclose(st["clearance"], 0.5e-3),
+          "summary: settle holds the criterion's values (clearance in metres)", str(st))
+    check(s["stop_time"] - st["last_bond_break_time"] > 0 and st["broken_bonds_in_window"] <=
+          st["break_fraction"] * s["metrics"]["broken_bonds"], "summary: the window's breaks within break_fraction",
+          str(st))
+    check(st["kinetic_energy_attached"] <= st["kinetic_fraction"] * st["peak_kinetic_energy_attached"],
+          "summary: the attached body's energy below its fraction of the peak", str(st))
+    check(s["impactors"][0]["rebound_status"] == "rebounded", "the grain has rebounded at the stop",
+          s["impactors"][0]["rebound_status"])
+    check("settled: the impact is over" in r.stdout, "the console says the run settled", r.stdout[-600:])
+    ts = read_timeseries(os.path.join(out, "timeseries.csv"), "settling run")
+    check(math.isclose(ts["time"][-1], s["stop_time"], rel_tol=1e-9) and s["metrics"]["time"] == s["stop_time"],
+          "the last row and metrics.time are the stop's", f"{ts['time'][-1]} vs {s['stop_time']}")
+    check(s["metrics"]["broken_bonds"] == ts["broken_bonds"][-1], "metrics: the last row's")
+    entries = read_pvd(os.path.join(out, "run.pvd"), "settling run")
+    check(math.isclose(entries[-1][0], s["stop_time"], rel_tol=1e-9), "the last snapshot is the stop's",
+          f"{entries[-1][0]} vs {s['stop_time']}")
+    check(sorted(s["outputs"]["images"]) == ["damage_section.png", "stress_sequence.png"],
+          "the pictures are drawn at the stop (the montage's 300 us panel not reached)", str(s["outputs"]["images"]))
+    # the same scenario to time.end: stop_reason time_end and no settle part (nothing watched)
+    out = os.path.join(tmp, "to_end")
+    r, _ = run(["run", fixture, "-o", out, "--progress", "none", "--no-images", "--set", "output.snapshots=false",
+                "--set", "time.stop_when=end", "--set", "time.end=8 us"], timeout=300)
+    check(r.returncode == 0, "the same run to time.end exits 0", r.stderr[-2000:])
+    s = json.load(open(os.path.join(out, "summary.json")))
+    check(s["stop_reason"] == "time_end" and math.isclose(s["stop_time"], 8e-6, rel_tol=1e-12) and "settle" not in s,
+          "stop_when: end: stop_reason time_end at time.end, no settle part", f"{s['stop_reason']} {s['stop_time']}")
+
+
 def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__)
@@ -643,9 +687,10 @@ def main():
         t3 = time.monotonic()
         test_grain(tmp)
         test_peaks_every_step(tmp)
+        test_settled_stop(tmp)
         t4 = time.monotonic()
     print(f"PASS: {checks.count} checks (full run {t1 - t0:.1f} s, interrupt {t2 - t1:.1f} s, "
-          f"interrupt on a snapshot step {t3 - t2:.1f} s, grain and peaks {t4 - t3:.1f} s)")
+          f"interrupt on a snapshot step {t3 - t2:.1f} s, grain, peaks and settling {t4 - t3:.1f} s)")
 
 
 if __name__ == "__main__":

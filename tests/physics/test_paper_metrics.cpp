@@ -110,6 +110,42 @@ TEST(PaperMetrics, TheFreeParticlesMeanDisplacementLeavesTheClampedOnesOut) {
   EXPECT_NEAR(s.mean_displacement / ((48 * a + 16 * 5 * a) / 64), 1.0, 1e-12);
 }
 
+TEST(PaperMetrics, TheAttachedMeanDisplacementLeavesTheDebrisOut) {
+  // A 4 x 4 x 4 mm box, its bottom layer clamped, its top layer cut free by hand (16 particles of
+  // debris). Every attached particle (the 32 between) displaced by exactly a, the clamped ones by
+  // 5 a, the debris by 1 m: the attached mean is a, while the free mean counts the debris; moving
+  // the debris ten times as far changes the free mean, not the attached one.
+  const Scenario sc = test::scenario(test::box_yaml(
+      4, 4, 4, kDx, "gelcoat",
+      "  boundary: [{type: clamped, region: {type: box, min: [-1, -1, -1], max: [1, 1, 1 mm]}}]", "", "1.5001 dx"));
+  Simulation sim(sc);
+  Sampler sampler(sim, sc.damage_threshold);
+  PdBody& b = sim.body();
+  auto top = [&](size_t i) { return b.X[2][i] > 3e-3; };
+  test::break_bonds(b, [&](size_t i, size_t j) { return top(i) != top(j); });
+  const double a = 1e-6;
+  auto place = [&](double debris) {
+    for (size_t i = 0; i < b.n; ++i) {
+      const double m = top(i) ? debris : b.X[2][i] < 1e-3 ? 5 * a : a;
+      b.u[0][i] = 0.6 * m;  // |(0.6, 0, 0.8) m| = m
+      b.u[1][i] = 0;
+      b.u[2][i] = 0.8 * m;
+    }
+  };
+  place(1.0);
+  const Sample s = sampler.take_row();
+  ASSERT_EQ(s.detached_particles, 16u);
+  EXPECT_NEAR(s.mean_displacement_attached / a, 1.0, 1e-12);
+  EXPECT_NEAR(s.mean_displacement_free / ((32 * a + 16 * 1.0) / 48), 1.0, 1e-12);
+  place(10.0);
+  const Sample far = sampler.take_row();
+  EXPECT_NEAR(far.mean_displacement_attached / a, 1.0, 1e-12) << "the debris does not count";
+  EXPECT_NEAR(far.mean_displacement_free / s.mean_displacement_free, (32 * a + 160) / (32 * a + 16), 1e-12);
+  // and the attached particles' kinetic energy: the debris's velocity does not count either
+  for (size_t i = 0; i < b.n; ++i) b.v[2][i] = top(i) ? 100.0 : b.X[2][i] < 1e-3 ? 0.0 : 2.0;
+  EXPECT_NEAR(sampler.take_row().kinetic_energy_attached / (32 * 0.5 * b.mass[0] * 4.0), 1.0, 1e-12);
+}
+
 TEST(PaperMetrics, TheFreeDisplacementIsAveragedOverTheWindow) {
   // A free box moving at v: |u| = v t, whose average over the last w of [0, T] is v T (1 - w/2).
   const double v = 2.0, w = 0.25;

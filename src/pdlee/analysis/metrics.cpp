@@ -159,7 +159,38 @@ double mean_free_displacement(const PdBody& b, const std::vector<uint8_t>& const
          double(free);
 }
 
-Detached detached_fragments(const PdBody& b, const std::vector<uint8_t>& anchor, const MetricMass& mass) {
+double mean_displacement_of(const PdBody& b, const std::vector<uint8_t>& in) {
+  const auto n = static_cast<size_t>(std::count_if(in.begin(), in.end(), [](uint8_t c) { return c != 0; }));
+  if (n == 0) return 0.0;
+  return deterministic_sum(
+             b.n,
+             [&](size_t i) {
+               return in[i] ? std::sqrt(b.u[0][i] * b.u[0][i] + b.u[1][i] * b.u[1][i] + b.u[2][i] * b.u[2][i]) : 0.0;
+             }) /
+         double(n);
+}
+
+double kinetic_energy_of(const PdBody& b, const std::vector<uint8_t>& in) {
+  return deterministic_sum(b.n, [&](size_t i) {
+    return in[i] ? 0.5 * b.mass[i] * (b.v[0][i] * b.v[0][i] + b.v[1][i] * b.v[1][i] + b.v[2][i] * b.v[2][i]) : 0.0;
+  });
+}
+
+uint64_t broken_bonds_of(const PdBody& b, const std::vector<uint8_t>& in) {
+  const uint16_t* code = b.bond_code.data();
+  uint64_t total = 0;
+#pragma omp parallel for reduction(+ : total) schedule(static)
+  for (size_t i = 0; i < b.n; ++i) {
+    if (!in[i]) continue;
+    uint32_t c = 0;
+    for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k) c += code[k] >> 15;  // the kBondBroken bit
+    total += c;
+  }
+  return total;
+}
+
+Detached detached_fragments(const PdBody& b, const std::vector<uint8_t>& anchor, const MetricMass& mass,
+                            std::vector<uint8_t>* in_body) {
   // union-find over the intact bonds (each from its lower end), the root the lower index
   std::vector<uint32_t> up(b.n);
   for (size_t i = 0; i < b.n; ++i) up[i] = static_cast<uint32_t>(i);
@@ -190,10 +221,13 @@ Detached detached_fragments(const PdBody& b, const std::vector<uint8_t>& anchor,
     body[big] = 1;
   }
   Detached d;
+  if (in_body) in_body->assign(b.n, 0);
   for (size_t i = 0; i < b.n; ++i)
     if (!body[up[i]]) {  // (after root() on every particle, up[i] is its root)
       ++d.particles;
       d.mass += mass(i);
+    } else if (in_body) {
+      (*in_body)[i] = 1;
     }
   return d;
 }

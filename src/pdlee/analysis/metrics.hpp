@@ -65,6 +65,10 @@ struct Sample {
   double detached_mass = 0;                   // detached_fragments
   uint64_t detached_particles = 0;
   double crater_depth = 0;  // crater_depth
+  // Over the attached particles: neither clamped nor driven nor in a detached fragment (the
+  // fragments of the last recount)
+  double mean_displacement_attached = 0;  // mean |u_i|
+  double kinetic_energy_attached = 0;     // sum of m_i |v_i|^2 / 2 (the dynamics' masses)
 };
 
 // The mass a metric gives particle i (metrics.mass): its mass in the dynamics, rho V or rho pi/6 V.
@@ -82,6 +86,12 @@ class MetricMass {
 
 // The mean |u_i| over the `free` particles with constrained[i] == 0 (0 without any).
 double mean_free_displacement(const PdBody& b, const std::vector<uint8_t>& constrained, size_t free);
+// The mean |u_i| over the particles with in[i] != 0 (0 without any), and their kinetic energy.
+double mean_displacement_of(const PdBody& b, const std::vector<uint8_t>& in);
+double kinetic_energy_of(const PdBody& b, const std::vector<uint8_t>& in);
+// The broken directed bonds in the rows of the particles with in[i] != 0 (a bond between two of
+// them counts twice, one to a particle outside once).
+uint64_t broken_bonds_of(const PdBody& b, const std::vector<uint8_t>& in);
 
 // Fragments no longer bonded to the body: the connected components over the intact bonds; the
 // body is every component that holds an anchor (a clamped or driven particle) or, without anchors,
@@ -91,7 +101,9 @@ struct Detached {
   uint64_t particles = 0;
   double mass = 0;
 };
-Detached detached_fragments(const PdBody& b, const std::vector<uint8_t>& anchor, const MetricMass& mass);
+// in_body (if given) is set to 1 for the body's particles and 0 for the fragments'.
+Detached detached_fragments(const PdBody& b, const std::vector<uint8_t>& anchor, const MetricMass& mass,
+                            std::vector<uint8_t>* in_body = nullptr);
 
 // The crater: the particles with damage above the threshold that are joined (through their
 // reference families, bonds broken or not) by such particles to one within a spacing of the impact

@@ -1271,6 +1271,20 @@ static Scenario load_text(const std::string& text, const std::string& display_na
     sc.time.contact_aware = t.enumeration("adaptive") == "contact_aware";
     sc.time.steps_per_contact = t.number("steps_per_contact");
     if (sc.time.step && sc.time.step > sc.time.end) t.fail("step", "the step is longer than the whole run");
+    sc.time.stop_when_settled = t.enumeration("stop_when") == "settled";
+    {
+      auto st = t.map("settle");
+      sc.time.settle_window = st.quantity("window");
+      sc.time.settle_break_fraction = st.number("break_fraction");
+      sc.time.settle_kinetic_fraction = st.number("kinetic_fraction");
+      sc.time.settle_clearance = st.number("clearance");
+      if (sc.time.stop_when_settled && sc.time.settle_window >= sc.time.end)
+        st.fail("window",
+                fmt::format("the window ({:.4g} s) is not shorter than time.end ({:.4g} s): the run could never "
+                            "settle (no run settles before one window)",
+                            sc.time.settle_window, sc.time.end));
+      st.finish();
+    }
     t.finish();
   }
   for (auto& r : top.list("indenters")) {

@@ -160,6 +160,12 @@ struct TimeSpec {
   bool allow_unstable_step = false;
   bool contact_aware = false;  // time.adaptive
   double steps_per_contact = 100;
+  // time.stop_when: settled: end before `end` once the impact is over (solver/observers/settle.hpp)
+  bool stop_when_settled = false;
+  double settle_window = 20e-6;           // time.settle.window (s)
+  double settle_break_fraction = 0.002;   // time.settle.break_fraction: breaks in the window / all broken
+  double settle_kinetic_fraction = 0.01;  // time.settle.kinetic_fraction: of the attached body's peak
+  double settle_clearance = 1;            // time.settle.clearance: the grains' gap to the body, in spacings
   SourceLocation step_where, safety_where;
 };
 

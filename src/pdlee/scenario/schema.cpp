@@ -258,6 +258,31 @@ std::vector<KeySpec> build() {
                             "speed) with this many steps"),
                         1.0, 1e9),
                   "100"));
+  s.push_back(e("time.stop_when", {"end", "settled"}, "end",
+                "end: run to time.end; settled: stop before it once the impact is over (time.settle; summary.json "
+                "stop_reason, docs/model.md)"));
+  s.push_back(key("time.settle", KT::Map,
+                  "When the impact is over (stop_when: settled): every grain clear of the attached body and moving "
+                  "away, the laminate's bonds broken in the last `window` at most `break_fraction` of all broken, "
+                  "the attached body's kinetic energy at most `kinetic_fraction` of its peak (docs/model.md)"));
+  s.push_back(positive(q("time.settle.window", dim::time, "20 us",
+                         "The laminate is quiet when the bonds broken in the last `window` are at most "
+                         "`break_fraction` of all broken so far")));
+  s.push_back(def(range(key("time.settle.break_fraction", KT::Number,
+                            "Bonds of the laminate broken in the last `window` over all broken so far (0: none may "
+                            "break; bonds between two particles of detached fragments do not count)"),
+                        0.0, 1.0, false, true),
+                  "0.002"));
+  s.push_back(def(range(key("time.settle.kinetic_fraction", KT::Number,
+                            "Largest kinetic energy of the attached particles (neither clamped, driven nor detached), "
+                            "as a fraction of its largest time-series row (1: not checked)"),
+                        0.0, 1.0, true, false),
+                  "0.01"));
+  s.push_back(def(range(key("time.settle.clearance", KT::Number,
+                            "Smallest surface gap between a grain and the attached particles, in spacings (and the "
+                            "gap must not be closing)"),
+                        0.0, 1e6, false, false),
+                  "1"));
 
   s.push_back(key("output", KT::Map, "What is written to results/<name>/"));
   s.push_back(def(

@@ -66,6 +66,7 @@ class RowClock {
 
 void take_row(Run& run, const Observers& obs) {
   const Sample& s = run.sampler.take_row();
+  if (run.sc.time.stop_when_settled) run.settle.row(run.sim, run.sampler);
   if (!std::isfinite(s.energy.total())) run.failed = true;
   for (const auto& o : obs) o->row(run);
 }
@@ -133,7 +134,15 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     run.sim.step(t_end);
     run.loop_s += std::chrono::duration<double>(Clock::now() - t0).count();
     run.sampler.step();  // (the peaks of every step, not only of the rows)
-    run.last_step = run.sim.system().time >= t_end * (1 - 1e-12);
+    bool settled = false;
+    if (sc.time.stop_when_settled) {
+      const auto s0 = Clock::now();
+      settled = run.settle.step(run.sim, run.sampler);
+      run.settle_s += std::chrono::duration<double>(Clock::now() - s0).count();
+    }
+    const bool at_end = run.sim.system().time >= t_end * (1 - 1e-12);
+    run.last_step = at_end || settled;
+    if (run.last_step) run.stop_reason = at_end ? "time_end" : "settled";
     run.stop = g_stop_requested.load();
     if (clock.due(run.sim) || run.last_step || run.stop) {
       take_row(run, obs);
@@ -144,6 +153,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   }
   // (every way out of the loop has just taken a row: the summary's last row is the final state)
   run.status = run.failed ? "numerical_failure" : run.stop ? "interrupted" : "completed";
+  if (run.status != "completed") run.stop_reason = run.status;
   for (const auto& o : obs) o->finish(run);
   const int code = run.status == "completed"     ? kExitOk
                    : run.status == "interrupted" ? kExitInterrupted

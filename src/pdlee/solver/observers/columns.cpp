@@ -99,6 +99,13 @@ const std::vector<ColumnSpec> kColumns = {
      [](const Sample& s, size_t) { return double(s.detached_particles); }, "particles of those fragments"},
     {"crater_depth", "m", F::Real10, S::Final, "metrics", kOne, [](const Sample& s, size_t) { return s.crater_depth; },
      "depth below the undeformed impact surface of the removed particles joined to it (docs/model.md)"},
+    {"mean_displacement_attached", "m", F::Real10, S::Final, "metrics", kOne,
+     [](const Sample& s, size_t) { return s.mean_displacement_attached; },
+     "mean displacement magnitude over the attached particles: neither clamped nor driven nor in a detached "
+     "fragment (`detached_particles`); the flying debris does not count (docs/model.md)"},
+    {"kinetic_energy_attached", "J", F::Real10, S::Final, "energy", kOne,
+     [](const Sample& s, size_t) { return s.kinetic_energy_attached; },
+     "kinetic energy of those particles (`time.settle.kinetic_fraction` compares it with its largest row)"},
     {"broken_bonds_{}", "-", F::Count, S::Final, "metrics", Fam::PerInterface,
      [](const Sample& s, size_t k) { return double(s.interface_broken[k]); },
      "broken directed bonds joining the interface's two materials"},

@@ -74,8 +74,12 @@ class Console : public Observer {
     if (run.status == "interrupted") progress_->finish_line();
     if (run.opt.quiet) return;
     const Sample& s = run.sampler.last_row();
+    const std::string how =
+        run.stop_reason == "settled"
+            ? fmt::format("{} (settled: the impact is over; time.end {:.4g} s)", run.status, run.sc.time.end)
+            : run.status;
     fmt::print("pdlee: {} at t = {:.4g} s after {}; {} broken bonds, {} damaged particles, mass removed {:.4g} kg\n",
-               run.status, run.sim.system().time, counted(run.step(), "step"), s.broken_bonds, s.damaged_particles,
+               how, run.sim.system().time, counted(run.step(), "step"), s.broken_bonds, s.damaged_particles,
                s.mass_removed);
     for (const auto& n : run.notes) fmt::print("pdlee: {}\n", n);
     fmt::print("pdlee: loop {:.2f} s, {:.3g} ns per directed bond-step, {} thread(s)\n", run.loop_s,

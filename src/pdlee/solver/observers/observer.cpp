@@ -15,7 +15,8 @@ Sampler::Sampler(Simulation& sim, double damage_threshold)
       threshold_(damage_threshold),
       groups_(body_groups(sim.body())),
       constrained_(sim.body().n, 0),
-      window_start_((1 - sim.scenario().average_window) * sim.scenario().time.end) {
+      window_start_((1 - sim.scenario().average_window) * sim.scenario().time.end),
+      window_of_run_(sim.scenario().time.stop_when_settled) {
   sim.track_peaks(sim.scenario().peaks_every_step);
   for (uint32_t i : sim.clamped()) constrained_[i] = 1;
   for (uint32_t i : sim.driven()) constrained_[i] = 1;
@@ -24,6 +25,14 @@ Sampler::Sampler(Simulation& sim, double damage_threshold)
 
 void Sampler::step() {
   if (sim_.scenario().peaks_every_step) step_peaks();
+  if (window_of_run_) {
+    // each step's value times its length, summed from the start; take_row() reads the window's part
+    const double t = sim_.system().time;
+    const double prev = run_integral_.empty() ? 0.0 : run_integral_.back();
+    run_times_.push_back(t);
+    run_integral_.push_back(prev + sim_.time_step().dt * mean_free_displacement(sim_.body(), constrained_, free_));
+    return;
+  }
   // the time average over the window: each step's value weighted by its length (the part of the
   // step inside the window)
   const double t = sim_.system().time, dt = std::min(sim_.time_step().dt, t - window_start_);
@@ -51,14 +60,52 @@ const Sample& Sampler::take_row() {
   s.peak_contact_force = peak_contact_force_;
   s.mean_displacement_free = mean_free_displacement(sim_.body(), constrained_, free_);
   s.mean_displacement_free_average = window_time_ > 0 ? window_integral_ / window_time_ : 0.0;
+  if (window_of_run_ && !run_times_.empty()) {
+    // over [(1 - w) T, T], T the time now: the integral at the window's start by the step that
+    // holds it (that step's value times its part inside the window, as above)
+    const double T = run_times_.back(), t0 = (1 - sim_.scenario().average_window) * T;
+    const size_t k =
+        static_cast<size_t>(std::upper_bound(run_times_.begin(), run_times_.end(), t0) - run_times_.begin());
+    const double before = k == 0 ? 0.0 : run_integral_[k - 1], t_before = k == 0 ? 0.0 : run_times_[k - 1];
+    const double value = (run_integral_[k] - before) / (run_times_[k] - t_before);  // the step's (k < size: t0 < T)
+    const double at_t0 = before + (t0 - t_before) * value;
+    s.mean_displacement_free_average = T > t0 ? (run_integral_.back() - at_t0) / (T - t0) : 0.0;
+  }
   if (s.broken_bonds != detached_broken_) {
-    detached_ = detached_fragments(sim_.body(), constrained_, MetricMass(sim_));
+    count_fragments();
     detached_broken_ = s.broken_bonds;
   }
   s.detached_mass = detached_.mass;
   s.detached_particles = detached_.particles;
   s.crater_depth = crater_depth(sim_.body(), fields().damage, threshold_);
+  s.mean_displacement_attached = mean_displacement_of(sim_.body(), attached_);
+  s.kinetic_energy_attached = kinetic_energy_of(sim_.body(), attached_);
+  peak_kinetic_attached_ = std::max(peak_kinetic_attached_, s.kinetic_energy_attached);
   return last_;
+}
+
+void Sampler::count_fragments() {
+  std::vector<uint8_t> in_body;
+  detached_ = detached_fragments(sim_.body(), constrained_, MetricMass(sim_), &in_body);
+  for (size_t i = 0; i < in_body.size(); ++i) in_body[i] = in_body[i] && !constrained_[i];
+  if (in_body != attached_) {
+    attached_ = std::move(in_body);
+    ++attached_version_;
+  }
+  detached_run_broken_ = sim_.broken_this_run();
+}
+
+const std::vector<uint8_t>& Sampler::attached() {
+  if (attached_.size() != sim_.body().n) count_fragments();  // (no count yet)
+  return attached_;
+}
+
+const std::vector<uint8_t>& Sampler::recount_attached() {
+  if (attached_.size() != sim_.body().n || sim_.broken_this_run() != detached_run_broken_) {
+    count_fragments();
+    detached_broken_ = count_broken_bonds(sim_.body(), BodyGroups{}).total;  // (what the next row compares)
+  }
+  return attached_;
 }
 
 const Fields& Sampler::fields() {
@@ -92,6 +139,7 @@ Run::Run(const Scenario& scenario, const RunOptions& options)
       start_step(sim.time_step()),
       build_s(seconds_since(started)),
       sampler(sim, scenario.damage_threshold),
+      settle(scenario),
       columns(expand_columns(sampler.groups())) {}
 
 double Run::ns_per_bond_step() const {

@@ -10,6 +10,7 @@
 
 #include "pdlee/analysis/metrics.hpp"
 #include "pdlee/solver/observers/columns.hpp"
+#include "pdlee/solver/observers/settle.hpp"
 #include "pdlee/solver/run.hpp"
 #include "pdlee/solver/simulation.hpp"
 
@@ -22,7 +23,8 @@ using Clock = std::chrono::steady_clock;
 // It also keeps what the rows need between them: the peaks of every step (step(), after each step;
 // the simulation takes them in its force call once track_peaks is on), the time average of the free
 // particles' mean displacement over the last metrics.average_window of the run, and the fragments
-// (recounted only when bonds broke since the last row: bonds do not heal).
+// (recounted only when bonds broke since the last row: bonds do not heal) with the attached set
+// they leave (mean_displacement_attached, kinetic_energy_attached, the settle watch).
 class Sampler {
  public:
   Sampler(Simulation& sim, double damage_threshold);
@@ -32,8 +34,18 @@ class Sampler {
   void step_peaks();         // the step's peaks (metrics.peaks: every_step)
   [[nodiscard]] const Sample& last_row() const { return last_; }
   [[nodiscard]] const BodyGroups& groups() const { return groups_; }
+  // The attached particles: neither clamped nor driven nor in a detached fragment (1, else 0), as
+  // of the last count of the fragments (at a row where bonds broke, or recount_attached()).
+  const std::vector<uint8_t>& attached();
+  // Counts the fragments again if the simulation broke bonds since the last count.
+  const std::vector<uint8_t>& recount_attached();
+  // Goes up by one whenever a count changed the attached set.
+  [[nodiscard]] uint64_t attached_version() const { return attached_version_; }
+  // The largest kinetic_energy_attached of the rows so far (J).
+  [[nodiscard]] double peak_kinetic_energy_attached() const { return peak_kinetic_attached_; }
 
  private:
+  void count_fragments();
   const Simulation& sim_;
   double threshold_;
   BodyGroups groups_;
@@ -44,8 +56,18 @@ class Sampler {
   size_t free_ = 0;                   // the particles that are not
   double peak_force_ = 0, peak_von_mises_ = 0, peak_contact_force_ = 0;
   double window_start_ = 0, window_integral_ = 0, window_time_ = 0;  // of mean_displacement_free
-  uint64_t detached_broken_ = UINT64_MAX;                            // broken bonds at the last count (none yet)
+  // time.stop_when: settled: the run's length is not known in advance, so mean_displacement_free's
+  // integral over the run so far is kept at every step (the window is the last average_window of
+  // the run as it ran): the steps' end times and the integral up to each
+  bool window_of_run_ = false;
+  std::vector<double> run_times_, run_integral_;
+  // broken bonds at the last count (none yet): counted from the bond codes at the rows, and the
+  // simulation's own count of the bonds it broke (Simulation::broken_this_run)
+  uint64_t detached_broken_ = UINT64_MAX, detached_run_broken_ = UINT64_MAX;
   Detached detached_;
+  std::vector<uint8_t> attached_;
+  uint64_t attached_version_ = 0;
+  double peak_kinetic_attached_ = 0;
 };
 
 struct OutputFile {
@@ -63,10 +85,13 @@ struct Run {
   Simulation sim;
   const TimeStepInfo start_step;  // as chosen for the first step (sim.time_step() follows the run)
   const double build_s;
-  double loop_s = 0;  // in Simulation::step
+  double loop_s = 0;    // in Simulation::step
+  double settle_s = 0;  // in SettleWatch::step (part of observers_s)
   Sampler sampler;
+  SettleWatch settle;                                    // time.stop_when: settled (and when the run settled)
   const std::vector<Column> columns;                     // of the time series, for this body's interfaces and layers
   std::string status = "running";                        // then completed, interrupted, numerical_failure
+  std::string stop_reason;                               // time_end, settled, interrupted, numerical_failure
   bool last_step = false, stop = false, failed = false;  // of the step just taken; failed: a row is not finite
   std::vector<OutputFile> files;
   std::vector<std::string> notes;  // lines the console prints after the outcome (the grains' rebound)

@@ -68,6 +68,10 @@ Json Summary::header(const Run& run) {
   j["source"] = run.sc.source_file;
   j["included_files"] = run.sc.included_files;
   j["status"] = run.status;
+  // why the run ended: at time.end, settled (time.stop_when: settled), interrupted, numerical_failure
+  j["stop_reason"] = run.stop_reason;
+  j["stop_time"] = run.sim.system().time;
+  if (run.sc.time.stop_when_settled) j["settle"] = run.settle.summary();  // (only then watched)
   j["particles"] = b.n;
   j["bonds"] = b.bonds();
   const std::vector<size_t> per = particles_per_material(b);
@@ -133,6 +137,7 @@ void Summary::timing(const Run& run, Json& t) {
   t["observers_s"] = t["wall_s"].get<double>() - run.loop_s - run.build_s;
   t["build_s"] = run.build_s;
   t["loop_s"] = run.loop_s;
+  if (run.sc.time.stop_when_settled) t["settle_s"] = run.settle_s;  // the settle watch (time.stop_when)
   t["threads"] = omp_get_max_threads();
   t["contact_list_builds"] = sim.contact().rebuilds();
   t["contact_list_scans"] = sim.contact().displacement_scans();
