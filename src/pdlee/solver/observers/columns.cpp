@@ -103,6 +103,13 @@ const std::vector<ColumnSpec> kColumns = {
      [](const Sample& s, size_t) { return s.erosion_ratio; },
      "`mass_removed` over the grains' total mass (`impactors`; 0 without): section 3.2's erosion rate (Fig. 6), "
      "target mass lost per erodent mass"},
+    {"mean_displacement_attached", "m", F::Real10, S::Final, "metrics", kOne,
+     [](const Sample& s, size_t) { return s.mean_displacement_attached; },
+     "mean displacement magnitude over the attached particles: neither clamped nor driven nor in a detached "
+     "fragment (`detached_particles`); the flying debris does not count (docs/model.md)"},
+    {"kinetic_energy_attached", "J", F::Real10, S::Final, "energy", kOne,
+     [](const Sample& s, size_t) { return s.kinetic_energy_attached; },
+     "kinetic energy of those particles (`time.settle.kinetic_fraction` compares it with its largest row)"},
     {"broken_bonds_{}", "-", F::Count, S::Final, "metrics", Fam::PerInterface,
      [](const Sample& s, size_t k) { return double(s.interface_broken[k]); },
      "broken directed bonds joining the interface's two materials"},
