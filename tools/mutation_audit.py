@@ -407,6 +407,23 @@ MUTATIONS = [
              "? merge_under(b->second, t->second) : t->second);",
              "? merge_under(b->second, t->second) : b->second);",
              "include: the included file's value wins over the scenario's"),
+    # --- the records after each impact (section 5.5, summary.json impacts) ---------------------------
+    Mutation("impact-record-no-row", "src/pdlee/solver/run.cpp",
+             "run.last_step || run.stop || wanted)",
+             "run.last_step || run.stop)",
+             "impact records: no row at the next grain's first contact (the record waits for a later row)"),
+    Mutation("impact-record-order-by-index", "src/pdlee/analysis/impact_records.cpp",
+             "r.impactor = order_[records_.size()];",
+             "r.impactor = records_.size();",
+             "impact records: the grains in list order, not in the order they first touched"),
+    Mutation("impact-record-peaks-cumulative", "src/pdlee/analysis/impact_records.cpp",
+             "  peak_force_ = peak_von_mises_ = peak_contact_ = 0;",
+             "  // (the peaks kept)",
+             "impact records: the every-step peaks are the run's so far, not those since the last record"),
+    Mutation("impact-record-touch-any", "src/pdlee/analysis/impact_records.cpp",
+             "if (!touched_[k] && states[k].pd_contacts > 0) {",
+             "if (!touched_[k] && states[k].pd_contacts >= 0) {",
+             "impact records: every grain counts as touching from the first step"),
 ]
 
 
