@@ -20,6 +20,7 @@ study:
   set:
     time.end: 1000 us
     output.snapshots: false
+    time.stop_when: settled      # stop once the impact is over (docs/studies.md: what it changes against the full time)
     impactors[0].aim.line: across
     output.images:             # Fig. 25's damage contours, and a section through the impact point
       - {field: damage, view: top, zoom_center: [2.5 mm, 18 mm, 20 mm], zoom_size: 18 mm, show_impactors: false, name: damage_top}
@@ -41,7 +42,8 @@ study:
   plot: {x: angle, series: [position], panels: set}
   figures:
     - {y: mass_removed, unit: mg, label: total mass loss, paper: Fig. 26a}
-    - {y: mean_displacement_free, unit: um, label: mean displacement, paper: Fig. 26b}
+    - {y: mean_displacement_attached, unit: um, label: mean displacement of the laminate (no debris), paper: Fig. 26b}
+    - {y: mean_displacement_free, unit: um, label: mean displacement (free particles and debris), paper: Fig. 26b}
     - {y: max_von_mises_per_particle, unit: MPa, label: max stress per particle, paper: Fig. 27b}
     - {y: peak_force_per_particle, unit: N, label: max force per particle, paper: Fig. 27a}
   pictures: [damage_top, damage_section]

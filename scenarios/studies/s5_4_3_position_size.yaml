@@ -11,6 +11,7 @@ study:
   set:
     time.end: 1000 us
     output.snapshots: false
+    time.stop_when: settled      # stop once the impact is over (docs/studies.md: what it changes against the full time)
     impactors[0].aim.line: across
     output.images:
       - {field: damage, view: top, zoom_center: [2.5 mm, 18 mm, 20 mm], zoom_size: 18 mm, show_impactors: false, name: damage_top}

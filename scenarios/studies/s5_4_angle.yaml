@@ -19,6 +19,7 @@ study:
   set:
     time.end: 1000 us
     output.snapshots: false
+    time.stop_when: settled      # stop once the impact is over (docs/studies.md: what it changes against the full time)
     output.images:             # Figs. 21-22's damage contours, and a section through the impact point
       - {field: damage, view: top, zoom_center: [0, 18 mm, 20 mm], zoom_size: 16 mm, show_impactors: false, name: damage_top}
       - {field: damage, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], zoom_center: [0, 16 mm, 20 mm], zoom_size: 12 mm, name: damage_section}
@@ -39,7 +40,8 @@ study:
   plot: {x: angle, series: [line], panels: set}
   figures:
     - {y: mass_removed, unit: mg, label: total mass loss, paper: Fig. 23a, trend: increasing}
-    - {y: mean_displacement_free, unit: um, label: mean displacement, paper: Fig. 23b, trend: increasing}
+    - {y: mean_displacement_attached, unit: um, label: mean displacement of the laminate (no debris), paper: Fig. 23b}
+    - {y: mean_displacement_free, unit: um, label: mean displacement (free particles and debris), paper: Fig. 23b, trend: increasing}
     - {y: max_von_mises_per_particle, unit: MPa, label: max stress per particle, paper: Fig. 24a, trend: decreasing}
     - {y: peak_force_per_particle, unit: N, label: max force per particle, paper: Fig. 24b, trend: increasing}
   pictures: [damage_top, damage_section]
