@@ -44,7 +44,9 @@ with tempfile.TemporaryDirectory() as d:
     env = dict(os.environ, OMP_NUM_THREADS="1")
     # (no pictures, and the stress and force peaks of the rows, 20 steps apart in contact: a third
     # less work than every step's)
+    # (a fixed end: shorter than the settle window, the studies' own stop_when: settled cannot apply)
     p = subprocess.run([PDLEE, "study", FILE, "-o", out, "--no-report", "--no-images", "--set", "metrics.peaks=rows",
+                        "--set", "time.stop_when=end",
                         *RUNS[STUDY]], capture_output=True, text=True,
                        timeout=600, env=env)
     check(p.returncode == 0, f"{STUDY} runs at a coarse spacing", p.stdout + p.stderr)
