@@ -5,8 +5,8 @@
 
 #include <cmath>
 #include <functional>
-#include <memory>
 #include <limits>
+#include <memory>
 
 #include "helpers.hpp"
 #include "pdlee/analysis/metrics.hpp"
@@ -143,7 +143,7 @@ class Reference {
   std::vector<uint8_t> constrained_, attached_;
   std::vector<uint16_t> codes_;
   std::vector<std::pair<double, uint64_t>> counted_;  // per step that counts: its time, the bonds it broke
-  uint64_t total_ = 0;                                 // broken directed bonds (this step's count)
+  uint64_t total_ = 0;                                // broken directed bonds (this step's count)
   double peak_ = 0, last_break_ = std::numeric_limits<double>::quiet_NaN();
   bool was_clear_ = false;
 };
@@ -153,8 +153,8 @@ class Reference {
 struct Trace {
   std::vector<double> time;
   std::vector<Reference::Conditions> ref;
-  std::vector<bool> settled;  // the watch's answer
-  std::vector<bool> contact;  // a grain touches a particle
+  std::vector<bool> settled;           // the watch's answer
+  std::vector<bool> contact;           // a grain touches a particle
   std::vector<double> ref_last_break;  // the reference's last break that counts, after each step
   double last_contact = -1, last_break = std::numeric_limits<double>::quiet_NaN();
   long debris_steps = 0;
@@ -210,8 +210,9 @@ TEST(Settle, TheStopIsTheFirstStepAtWhichTheCriterionHolds) {
   // breaking in its window (a few against all broken) and after it.
   double strict_last_break = 0;
   for (const std::string fraction : {"0", "0.05"}) {
-    const Scenario sc = test::scenario(grain_on_block(
-        "-70 m/s", "window: 3 us, break_fraction: " + fraction + ", kinetic_fraction: " + (fraction == "0" ? "0.004" : "1")));
+    const Scenario sc =
+        test::scenario(grain_on_block("-70 m/s", "window: 3 us, break_fraction: " + fraction +
+                                                     ", kinetic_fraction: " + (fraction == "0" ? "0.004" : "1")));
     const Trace tr = run_watched(sc);
     const auto [ref, got] = first_settled(tr);
     ASSERT_GE(ref, 0) << "the reference settles within the run";
@@ -224,10 +225,11 @@ TEST(Settle, TheStopIsTheFirstStepAtWhichTheCriterionHolds) {
       held_by_breaks = held_by_breaks || (c.grains_clear && !c.quiet);
       held_by_energy = held_by_energy || (c.grains_clear && c.quiet && !c.calm);
     }
-    std::printf("break_fraction %s: settled at %.4g us (last break %.4g us, last contact %.4g us, %lu breaks in "
-                "the window, %ld steps of debris breaks)\n",
-                fraction.c_str(), tr.time[ref] * 1e6, tr.last_break * 1e6, tr.last_contact * 1e6,
-                static_cast<unsigned long>(tr.ref[ref].in_window), tr.debris_steps);
+    std::printf(
+        "break_fraction %s: settled at %.4g us (last break %.4g us, last contact %.4g us, %lu breaks in "
+        "the window, %ld steps of debris breaks)\n",
+        fraction.c_str(), tr.time[ref] * 1e6, tr.last_break * 1e6, tr.last_contact * 1e6,
+        static_cast<unsigned long>(tr.ref[ref].in_window), tr.debris_steps);
     EXPECT_GT(tr.time[ref], tr.last_contact) << "not while the grain touches the body";
     if (fraction == "0") {
       strict_last_break = tr.last_break;
@@ -273,7 +275,8 @@ TEST(Settle, DebrisBreakingUpDoesNotHoldTheStop) {
   // once a window has passed (the start counts as a break), as if nothing broke. Left bonded to
   // the block, the same layer tears the laminate itself and holds the stop back.
   const std::string yaml = test::box_yaml(
-      6, 6, 4, 1e-3, "gelcoat", "  boundary: [{type: clamped, region: {type: box, min: [-1, -1, -1], max: [1, 1, 1 mm]}}]",
+      6, 6, 4, 1e-3, "gelcoat",
+      "  boundary: [{type: clamped, region: {type: box, min: [-1, -1, -1], max: [1, 1, 1 mm]}}]",
       "time: {end: 4 us, stop_when: settled, settle: {window: 0.2 us, kinetic_fraction: 1, break_fraction: 0}}",
       "1.5001 dx");
   const Scenario sc = test::scenario(yaml);

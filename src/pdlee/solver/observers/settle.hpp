@@ -64,8 +64,8 @@ class SettleWatch {
   [[nodiscard]] bool grains_clear(const Simulation& sim, const std::vector<uint8_t>& attached) const;
   void rebase(const Simulation& sim, Sampler& sampler);
   [[nodiscard]] uint64_t counted_in_window(double t) const;  // the breaks that count in (t - window, t]
-  double window_, fraction_, break_fraction_, clearance_;  // clearance in metres
-  uint64_t broken_ = 0;                   // Simulation::broken_this_run at the last step
+  double window_, fraction_, break_fraction_, clearance_;    // clearance in metres
+  uint64_t broken_ = 0;                                      // Simulation::broken_this_run at the last step
   // the broken directed bonds in the attached body's rows (broken_bonds_of) for the attached set
   // of version base_version_
   uint64_t base_ = 0, base_version_ = UINT64_MAX;
