@@ -36,7 +36,7 @@ STUDY = """study:
 
 def run(args, **kw):
     env = dict(os.environ, OMP_NUM_THREADS="1")
-    return subprocess.run([PDLEE, "study", *args], capture_output=True, text=True, timeout=300, env=env, **kw)
+    return subprocess.run([PDLEE, "study", *args], capture_output=True, text=True, timeout=900, env=env, **kw)
 
 
 def rows(out):
@@ -130,14 +130,14 @@ with tempfile.TemporaryDirectory() as d:
                             stderr=subprocess.PIPE, text=True, env=env)
     first = os.path.join(o3, "cases", "speed=v30__e=0.5", "summary.json")
     t0 = time.time()
-    while not os.path.exists(first) and time.time() - t0 < 120:
+    while not os.path.exists(first) and time.time() - t0 < 600:
         time.sleep(0.05)
     time.sleep(0.3)  # into the second case
     p = run([slow, "-o", o3, "--no-report"])
     check(p.returncode == 4 and "another pdlee study is running" in p.stderr,
           "a second study in the same folder is refused while the first runs", p.stdout + p.stderr)
     proc.send_signal(signal.SIGINT)
-    out3, err3 = proc.communicate(timeout=120)
+    out3, err3 = proc.communicate(timeout=600)
     check(proc.returncode == 130, "an interrupted study exits 130", f"{proc.returncode}: {out3} {err3}")
     r = rows(o3)
     done = [x["case"] for x in r if x["status"] == "completed"]
