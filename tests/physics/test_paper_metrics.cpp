@@ -146,6 +146,38 @@ TEST(PaperMetrics, TheAttachedMeanDisplacementLeavesTheDebrisOut) {
   EXPECT_NEAR(sampler.take_row().kinetic_energy_attached / (32 * 0.5 * b.mass[0] * 4.0), 1.0, 1e-12);
 }
 
+TEST(PaperMetrics, TheProjectedDisplacementFliesTheDebrisOnAtTheirCentreOfMass) {
+  // The box of the test above, its top layer cut free: the 16 particles of debris fly up at v and
+  // spin (their halves at -+w along x). Projected to time.end T = 1 us from t = 0, each is at
+  // |v T| (the spin left out): the free mean is 16 v T / 48, the attached particles at rest; with
+  // the debris at rest it is the free mean itself. A second, separate fragment keeps its own velocity.
+  const Scenario sc = test::scenario(test::box_yaml(
+      4, 4, 4, kDx, "gelcoat",
+      "  boundary: [{type: clamped, region: {type: box, min: [-1, -1, -1], max: [1, 1, 1 mm]}}]", "", "1.5001 dx"));
+  ASSERT_NEAR(sc.time.end, 1e-6, 1e-18);
+  Simulation sim(sc);
+  Sampler sampler(sim, sc.damage_threshold);
+  PdBody& b = sim.body();
+  auto top = [&](size_t i) { return b.X[2][i] > 3e-3; };
+  test::break_bonds(b, [&](size_t i, size_t j) { return top(i) != top(j); });
+  EXPECT_EQ(sampler.take_row().mean_displacement_free_projected, 0.0) << "nothing moves";
+  const double v = 30, w = 50, T = sc.time.end;
+  for (size_t i = 0; i < b.n; ++i)
+    if (top(i)) {
+      b.v[0][i] = b.X[0][i] > 2e-3 ? w : -w;
+      b.v[2][i] = v;
+    }
+  const Sample s = sampler.take_row();
+  EXPECT_EQ(s.mean_displacement_free, 0.0);
+  EXPECT_NEAR(s.mean_displacement_free_projected / (16 * v * T / 48), 1.0, 1e-12);
+  // cut the debris in two along x = 2 mm and send the halves apart at -+w: each half at |(-+w, 0, v)| T
+  test::break_bonds(b,
+                    [&](size_t i, size_t j) { return top(i) && top(j) && (b.X[0][i] > 2e-3) != (b.X[0][j] > 2e-3); });
+  const Sample two = sampler.take_row();
+  ASSERT_EQ(two.detached_particles, 16u);
+  EXPECT_NEAR(two.mean_displacement_free_projected / (16 * std::hypot(v, w) * T / 48), 1.0, 1e-12);
+}
+
 TEST(PaperMetrics, TheFreeDisplacementIsAveragedOverTheWindow) {
   // A free box moving at v: |u| = v t, whose average over the last w of [0, T] is v T (1 - w/2).
   const double v = 2.0, w = 0.25;

@@ -5,8 +5,8 @@
 
 #include <cmath>
 #include <functional>
-#include <memory>
 #include <limits>
+#include <memory>
 
 #include "helpers.hpp"
 #include "pdlee/analysis/metrics.hpp"
@@ -47,13 +47,16 @@ time: {{end: 200 us, max_step: 3e-8 s, adaptive: contact_aware, stop_when: settl
 }
 
 // The criterion of settle.hpp, by brute force from the state after each step: the fragments
-// counted afresh at every step, the newly broken bonds found against a copy of the last step's
-// codes. The grains' clearance is to the attached set of the last count: the set after the last
-// step (the tests take a row at every step), or after this one where a laminate bond broke while
-// they were clear.
+// counted afresh at every step (the tests take a row at every step, so the sampler's attached set
+// is the last step's), the newly broken bonds found against a copy of the last step's codes.
+// Checks every window / 20 as the watch; the breaks since the last check are booked at a check,
+// and at a step whose fragments changed the attached set (by the set before).
 class Reference {
  public:
-  explicit Reference(const Simulation& sim) : sc_(sim.scenario()), constrained_(sim.body().n, 0) {
+  explicit Reference(const Simulation& sim)
+      : sc_(sim.scenario()),
+        constrained_(sim.body().n, 0),
+        every_(sim.scenario().time.settle_window / SettleWatch::kChecksPerWindow) {
     for (uint32_t i : sim.clamped()) constrained_[i] = 1;
     for (uint32_t i : sim.driven()) constrained_[i] = 1;
     codes_ = sim.body().bond_code;
@@ -61,57 +64,63 @@ class Reference {
     peak_ = kinetic(sim, attached_);
   }
   struct Conditions {
-    bool grains_clear = false, quiet = false, calm = false;
+    bool checked = false, grains_clear = false, quiet = false, calm = false;
     double energy_ratio = 0;
     uint64_t in_window = 0;  // the breaks that count in the window
-    [[nodiscard]] bool all() const { return grains_clear && quiet && calm; }
+    [[nodiscard]] bool all() const { return checked && grains_clear && quiet && calm; }
   };
   Conditions after_step(const Simulation& sim) {
     const PdBody& b = sim.body();
     const double t = sim.system().time;
-    const std::vector<uint8_t> now = attached(sim);
-    Conditions c;
-    c.grains_clear = grains_clear(sim, attached_);
-    // a break counts while a grain is not clear, at the step they clear, or where the bond has an
-    // end in the body attached before the step
-    uint64_t broke = 0;
-    bool laminate = false;
+    total_ = 0;
     for (size_t i = 0; i < b.n; ++i)
       for (uint32_t k = b.bond_offset[i]; k < b.bond_offset[i + 1]; ++k) {
         if (!(b.bond_code[k] & kBondBroken)) continue;
         ++total_;
-        if (codes_[k] & kBondBroken) continue;
-        ++broke;
-        laminate = laminate || attached_[i] || attached_[b.partner(i, k)];
+        if (!(codes_[k] & kBondBroken)) pending_.push_back(static_cast<uint32_t>(i));  // (the row it breaks in)
       }
-    const bool counts = broke && (laminate || !c.grains_clear || !was_clear_);
-    if (counts) {
-      last_break_ = t;
-      counted_.emplace_back(t, broke);
-    }
-    if (broke && !counts) ++debris_steps;
-    if (counts && c.grains_clear) c.grains_clear = grains_clear(sim, now);
-    was_clear_ = c.grains_clear;
     codes_ = b.bond_code;
+    Conditions c;
+    if (t >= next_ * (1 - 1e-12)) {
+      next_ = t + every_;
+      c.checked = true;
+      c.grains_clear = grains_clear(sim, attached_);
+      book(t, c.grains_clear && was_clear_);
+      was_clear_ = c.grains_clear;
+      uint64_t in_window = 0;
+      for (const auto& [tk, n] : booked_)
+        if (tk > t - sc_.time.settle_window * (1 - 1e-12)) in_window += n;
+      c.in_window = in_window;
+      c.quiet = t >= sc_.time.settle_window * (1 - 1e-12) &&
+                double(in_window) <= sc_.time.settle_break_fraction * double(total_);
+      const double ke = kinetic(sim, attached_), peak = std::max(peak_, ke);
+      c.calm = ke <= sc_.time.settle_kinetic_fraction * peak;
+      c.energy_ratio = peak > 0 ? ke / peak : 0.0;
+    }
+    // the row: the fragments counted again; a changed set books what broke since the check first
+    const std::vector<uint8_t> now = attached(sim);
+    if (now != attached_) book(t, was_clear_);
     attached_ = now;
-    // the breaks that count in (t - window, t] against all broken so far
-    uint64_t in_window = 0;
-    for (const auto& [tk, n] : counted_)
-      if (tk > t - sc_.time.settle_window * (1 - 1e-12)) in_window += n;
-    c.in_window = in_window;
-    c.quiet = t >= sc_.time.settle_window * (1 - 1e-12) &&
-              double(in_window) <= sc_.time.settle_break_fraction * double(total_);
-    total_ = 0;
-    const double ke = kinetic(sim, now);
-    peak_ = std::max(peak_, ke);  // (every step is a row in these tests)
-    c.calm = ke <= sc_.time.settle_kinetic_fraction * peak_;
-    c.energy_ratio = peak_ > 0 ? ke / peak_ : 0.0;
+    peak_ = std::max(peak_, kinetic(sim, now));
     return c;
   }
-  long debris_steps = 0;
+  long debris_checks = 0;
   [[nodiscard]] double last_break() const { return last_break_; }
 
  private:
+  // the pending breaks: all of them, or (laminate) those in the rows of the attached set
+  void book(double t, bool laminate) {
+    if (pending_.empty()) return;
+    uint64_t n = 0;
+    for (uint32_t i : pending_) n += !laminate || attached_[i];
+    pending_.clear();
+    if (n == 0) {
+      ++debris_checks;
+      return;
+    }
+    booked_.emplace_back(t, n);
+    last_break_ = t;
+  }
   std::vector<uint8_t> attached(const Simulation& sim) const {
     std::vector<uint8_t> in;
     detached_fragments(sim.body(), constrained_, MetricMass(sim), &in);
@@ -142,9 +151,10 @@ class Reference {
   const Scenario& sc_;
   std::vector<uint8_t> constrained_, attached_;
   std::vector<uint16_t> codes_;
-  std::vector<std::pair<double, uint64_t>> counted_;  // per step that counts: its time, the bonds it broke
-  uint64_t total_ = 0;                                 // broken directed bonds (this step's count)
-  double peak_ = 0, last_break_ = std::numeric_limits<double>::quiet_NaN();
+  std::vector<uint32_t> pending_;                    // the rows of the bonds broken since the last booking
+  std::vector<std::pair<double, uint64_t>> booked_;  // per booking that counts: its time, its breaks
+  uint64_t total_ = 0;                               // broken directed bonds
+  double every_, next_ = 0, peak_ = 0, last_break_ = std::numeric_limits<double>::quiet_NaN();
   bool was_clear_ = false;
 };
 
@@ -153,11 +163,11 @@ class Reference {
 struct Trace {
   std::vector<double> time;
   std::vector<Reference::Conditions> ref;
-  std::vector<bool> settled;  // the watch's answer
-  std::vector<bool> contact;  // a grain touches a particle
+  std::vector<bool> settled;           // the watch's answer
+  std::vector<bool> contact;           // a grain touches a particle
   std::vector<double> ref_last_break;  // the reference's last break that counts, after each step
   double last_contact = -1, last_break = std::numeric_limits<double>::quiet_NaN();
-  long debris_steps = 0;
+  long debris_checks = 0;
   SettleWatch* watch = nullptr;
 };
 
@@ -187,7 +197,7 @@ Trace run_watched(const Scenario& sc, const std::function<void(Simulation&)>& ed
     if (after >= 0 || tr.settled.back()) ++after;
   }
   tr.last_break = ref.last_break();
-  tr.debris_steps = ref.debris_steps;
+  tr.debris_checks = ref.debris_checks;
   return tr;
 }
 
@@ -201,17 +211,26 @@ std::pair<long, long> first_settled(const Trace& tr) {
   return {ref, got};
 }
 
+// The check before step k's.
+size_t previous_check(const Trace& tr, long k) {
+  for (long j = k - 1; j >= 0; --j)
+    if (tr.ref[j].checked) return static_cast<size_t>(j);
+  ADD_FAILURE() << "no check before step " << k;
+  return 0;
+}
+
 }  // namespace
 
-TEST(Settle, TheStopIsTheFirstStepAtWhichTheCriterionHolds) {
+TEST(Settle, TheStopIsTheFirstCheckAtWhichTheCriterionHolds) {
   // 70 m/s: the grain breaks bonds, rebounds and the block rings down. The stop is the reference's
   // first step with every condition, and each of the bonds and the energy held it back at some
   // step before. With break_fraction 0.05 and the energy not checked it comes sooner, with bonds
   // breaking in its window (a few against all broken) and after it.
   double strict_last_break = 0;
   for (const std::string fraction : {"0", "0.05"}) {
-    const Scenario sc = test::scenario(grain_on_block(
-        "-70 m/s", "window: 3 us, break_fraction: " + fraction + ", kinetic_fraction: " + (fraction == "0" ? "0.004" : "1")));
+    const Scenario sc =
+        test::scenario(grain_on_block("-70 m/s", "window: 3 us, break_fraction: " + fraction +
+                                                     ", kinetic_fraction: " + (fraction == "0" ? "0.004" : "1")));
     const Trace tr = run_watched(sc);
     const auto [ref, got] = first_settled(tr);
     ASSERT_GE(ref, 0) << "the reference settles within the run";
@@ -221,13 +240,14 @@ TEST(Settle, TheStopIsTheFirstStepAtWhichTheCriterionHolds) {
     bool held_by_breaks = false, held_by_energy = false;
     for (long k = 0; k < ref; ++k) {
       const auto& c = tr.ref[k];
-      held_by_breaks = held_by_breaks || (c.grains_clear && !c.quiet);
-      held_by_energy = held_by_energy || (c.grains_clear && c.quiet && !c.calm);
+      held_by_breaks = held_by_breaks || (c.checked && c.grains_clear && !c.quiet);
+      held_by_energy = held_by_energy || (c.checked && c.grains_clear && c.quiet && !c.calm);
     }
-    std::printf("break_fraction %s: settled at %.4g us (last break %.4g us, last contact %.4g us, %lu breaks in "
-                "the window, %ld steps of debris breaks)\n",
-                fraction.c_str(), tr.time[ref] * 1e6, tr.last_break * 1e6, tr.last_contact * 1e6,
-                static_cast<unsigned long>(tr.ref[ref].in_window), tr.debris_steps);
+    std::printf(
+        "break_fraction %s: settled at %.4g us (last break %.4g us, last contact %.4g us, %lu breaks in "
+        "the window, %ld checks of debris breaks)\n",
+        fraction.c_str(), tr.time[ref] * 1e6, tr.last_break * 1e6, tr.last_contact * 1e6,
+        static_cast<unsigned long>(tr.ref[ref].in_window), tr.debris_checks);
     EXPECT_GT(tr.time[ref], tr.last_contact) << "not while the grain touches the body";
     if (fraction == "0") {
       strict_last_break = tr.last_break;
@@ -263,7 +283,7 @@ TEST(Settle, ABodyStillBreakingKeepsTheRunGoing) {
   const double w = strict.time.settle_window;
   EXPECT_GT(tr.last_break, 2 * w) << "bonds broke for longer than a window (else this test shows nothing)";
   EXPECT_GE(tr.time[ref] - tr.last_break, w * (1 - 1e-12)) << "a window after the last break";
-  EXPECT_LT(tr.time[ref - 1] - tr.last_break, w) << "and not later";
+  EXPECT_FALSE(tr.ref[previous_check(tr, ref)].quiet) << "and not later";
   for (long k = 0; k < ref; ++k) EXPECT_FALSE(tr.settled[k]) << "step " << k;
 }
 
@@ -273,7 +293,8 @@ TEST(Settle, DebrisBreakingUpDoesNotHoldTheStop) {
   // once a window has passed (the start counts as a break), as if nothing broke. Left bonded to
   // the block, the same layer tears the laminate itself and holds the stop back.
   const std::string yaml = test::box_yaml(
-      6, 6, 4, 1e-3, "gelcoat", "  boundary: [{type: clamped, region: {type: box, min: [-1, -1, -1], max: [1, 1, 1 mm]}}]",
+      6, 6, 4, 1e-3, "gelcoat",
+      "  boundary: [{type: clamped, region: {type: box, min: [-1, -1, -1], max: [1, 1, 1 mm]}}]",
       "time: {end: 4 us, stop_when: settled, settle: {window: 0.2 us, kinetic_fraction: 1, break_fraction: 0}}",
       "1.5001 dx");
   const Scenario sc = test::scenario(yaml);
@@ -294,10 +315,11 @@ TEST(Settle, DebrisBreakingUpDoesNotHoldTheStop) {
   const auto [ref, got] = first_settled(debris);
   ASSERT_GE(ref, 0);
   EXPECT_EQ(got, ref);
-  EXPECT_GT(debris.debris_steps, 0) << "the cut layer broke bonds (else this test shows nothing)";
+  EXPECT_GT(debris.debris_checks, 0) << "the cut layer broke bonds (else this test shows nothing)";
   EXPECT_TRUE(std::isnan(debris.last_break)) << "none of them counted";
   EXPECT_GE(debris.time[ref], sc.time.settle_window * (1 - 1e-12));
-  EXPECT_LT(debris.time[ref - 1], sc.time.settle_window) << "settled at the first step of a full window";
+  EXPECT_LT(debris.time[previous_check(debris, ref)], sc.time.settle_window)
+      << "settled at the first check of a full window";
 
   const Trace laminate = run_watched(sc, tear(false));
   const auto [lref, lgot] = first_settled(laminate);
@@ -326,7 +348,8 @@ TEST(Settle, AGrainStillInContactKeepsTheRunGoing) {
   EXPECT_GT(first_contact, 20 * sc.time.settle_window) << "a long approach (else this test shows nothing)";
   EXPECT_GT(tr.last_contact - first_contact, 5 * sc.time.settle_window) << "a long contact";
   EXPECT_GT(tr.time[ref], tr.last_contact);
-  EXPECT_TRUE(tr.ref[ref - 1].quiet && !tr.ref[ref - 1].grains_clear) << "the grain held the stop back";
+  const auto& before = tr.ref[previous_check(tr, ref)];
+  EXPECT_TRUE(before.quiet && !before.grains_clear) << "the grain held the stop back";
   for (long k = 0; k < ref; ++k) EXPECT_FALSE(tr.settled[k]) << "step " << k;
 }
 

@@ -176,6 +176,33 @@ double kinetic_energy_of(const PdBody& b, const std::vector<uint8_t>& in) {
   });
 }
 
+double projected_free_displacement(const PdBody& b, const std::vector<uint8_t>& constrained, size_t free,
+                                   const std::vector<uint32_t>& fragment_of, double ahead) {
+  if (free == 0) return 0.0;
+  // each fragment's momentum and mass, then its particles moved on at the fragment's velocity
+  uint32_t nf = 0;
+  for (uint32_t f : fragment_of)
+    if (f != UINT32_MAX) nf = std::max(nf, f + 1);
+  std::vector<double> p(4 * static_cast<size_t>(nf), 0.0);
+  for (size_t i = 0; i < b.n; ++i) {
+    const uint32_t f = fragment_of.empty() ? UINT32_MAX : fragment_of[i];
+    if (f == UINT32_MAX) continue;
+    for (int d = 0; d < 3; ++d) p[4 * f + d] += b.mass[i] * b.v[d][i];
+    p[4 * f + 3] += b.mass[i];
+  }
+  return deterministic_sum(b.n,
+                           [&](size_t i) {
+                             if (constrained[i]) return 0.0;
+                             const uint32_t f = fragment_of.empty() ? UINT32_MAX : fragment_of[i];
+                             const double k = f == UINT32_MAX ? 0.0 : ahead / p[4 * f + 3];
+                             const double x = b.u[0][i] + (f == UINT32_MAX ? 0.0 : k * p[4 * f]);
+                             const double y = b.u[1][i] + (f == UINT32_MAX ? 0.0 : k * p[4 * f + 1]);
+                             const double z = b.u[2][i] + (f == UINT32_MAX ? 0.0 : k * p[4 * f + 2]);
+                             return std::sqrt(x * x + y * y + z * z);
+                           }) /
+         double(free);
+}
+
 uint64_t broken_bonds_of(const PdBody& b, const std::vector<uint8_t>& in) {
   const uint16_t* code = b.bond_code.data();
   uint64_t total = 0;
@@ -190,7 +217,7 @@ uint64_t broken_bonds_of(const PdBody& b, const std::vector<uint8_t>& in) {
 }
 
 Detached detached_fragments(const PdBody& b, const std::vector<uint8_t>& anchor, const MetricMass& mass,
-                            std::vector<uint8_t>* in_body) {
+                            std::vector<uint8_t>* in_body, std::vector<uint32_t>* fragment_of) {
   // union-find over the intact bonds (each from its lower end), the root the lower index
   std::vector<uint32_t> up(b.n);
   for (size_t i = 0; i < b.n; ++i) up[i] = static_cast<uint32_t>(i);
@@ -222,10 +249,17 @@ Detached detached_fragments(const PdBody& b, const std::vector<uint8_t>& anchor,
   }
   Detached d;
   if (in_body) in_body->assign(b.n, 0);
+  if (fragment_of) fragment_of->assign(b.n, UINT32_MAX);
+  uint32_t fragments = 0;
   for (size_t i = 0; i < b.n; ++i)
     if (!body[up[i]]) {  // (after root() on every particle, up[i] is its root)
       ++d.particles;
       d.mass += mass(i);
+      if (fragment_of) {  // (a root is its fragment's lowest particle: numbered when first met)
+        auto& f = (*fragment_of)[up[i]];
+        if (f == UINT32_MAX) f = fragments++;
+        (*fragment_of)[i] = f;
+      }
     } else if (in_body) {
       (*in_body)[i] = 1;
     }

@@ -67,8 +67,9 @@ struct Sample {
   double crater_depth = 0;  // crater_depth
   // Over the attached particles: neither clamped nor driven nor in a detached fragment (the
   // fragments of the last recount)
-  double mean_displacement_attached = 0;  // mean |u_i|
-  double kinetic_energy_attached = 0;     // sum of m_i |v_i|^2 / 2 (the dynamics' masses)
+  double mean_displacement_attached = 0;        // mean |u_i|
+  double kinetic_energy_attached = 0;           // sum of m_i |v_i|^2 / 2 (the dynamics' masses)
+  double mean_displacement_free_projected = 0;  // projected_free_displacement to time.end
 };
 
 // The mass a metric gives particle i (metrics.mass): its mass in the dynamics, rho V or rho pi/6 V.
@@ -101,9 +102,17 @@ struct Detached {
   uint64_t particles = 0;
   double mass = 0;
 };
-// in_body (if given) is set to 1 for the body's particles and 0 for the fragments'.
+// in_body (if given) is set to 1 for the body's particles and 0 for the fragments'; fragment_of
+// (if given) to the fragment of each detached particle, 0, 1, ... in the order of their lowest
+// particle, and UINT32_MAX for the body's.
 Detached detached_fragments(const PdBody& b, const std::vector<uint8_t>& anchor, const MetricMass& mass,
-                            std::vector<uint8_t>* in_body = nullptr);
+                            std::vector<uint8_t>* in_body = nullptr, std::vector<uint32_t>* fragment_of = nullptr);
+
+// The mean |u_i| over the particles with constrained[i] == 0 as it will be `ahead` seconds on if
+// every fragment (fragment_of) flies on at its centre-of-mass velocity (its mass the dynamics')
+// and the rest stays where it is: mean_free_displacement then, for debris in free flight.
+double projected_free_displacement(const PdBody& b, const std::vector<uint8_t>& constrained, size_t free,
+                                   const std::vector<uint32_t>& fragment_of, double ahead);
 
 // The crater: the particles with damage above the threshold that are joined (through their
 // reference families, bonds broken or not) by such particles to one within a spacing of the impact

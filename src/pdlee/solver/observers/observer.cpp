@@ -80,13 +80,18 @@ const Sample& Sampler::take_row() {
   s.crater_depth = crater_depth(sim_.body(), fields().damage, threshold_);
   s.mean_displacement_attached = mean_displacement_of(sim_.body(), attached_);
   s.kinetic_energy_attached = kinetic_energy_of(sim_.body(), attached_);
+  s.mean_displacement_free_projected =
+      detached_.particles == 0
+          ? s.mean_displacement_free
+          : projected_free_displacement(sim_.body(), constrained_, free_, fragment_of_,
+                                        std::max(0.0, sim_.scenario().time.end - sim_.system().time));
   peak_kinetic_attached_ = std::max(peak_kinetic_attached_, s.kinetic_energy_attached);
   return last_;
 }
 
 void Sampler::count_fragments() {
   std::vector<uint8_t> in_body;
-  detached_ = detached_fragments(sim_.body(), constrained_, MetricMass(sim_), &in_body);
+  detached_ = detached_fragments(sim_.body(), constrained_, MetricMass(sim_), &in_body, &fragment_of_);
   for (size_t i = 0; i < in_body.size(); ++i) in_body[i] = in_body[i] && !constrained_[i];
   if (in_body != attached_) {
     attached_ = std::move(in_body);

@@ -66,6 +66,7 @@ class Sampler {
   uint64_t detached_broken_ = UINT64_MAX, detached_run_broken_ = UINT64_MAX;
   Detached detached_;
   std::vector<uint8_t> attached_;
+  std::vector<uint32_t> fragment_of_;  // detached_fragments
   uint64_t attached_version_ = 0;
   double peak_kinetic_attached_ = 0;
 };

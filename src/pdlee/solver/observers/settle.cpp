@@ -52,7 +52,8 @@ SettleWatch::SettleWatch(const Scenario& sc)
     : window_(sc.time.settle_window),
       fraction_(sc.time.settle_kinetic_fraction),
       break_fraction_(sc.time.settle_break_fraction),
-      clearance_(sc.time.settle_clearance * sc.target.spacing) {}
+      clearance_(sc.time.settle_clearance * sc.target.spacing),
+      check_every_(sc.time.settle_window / kChecksPerWindow) {}
 
 bool SettleWatch::grains_clear(const Simulation& sim, const std::vector<uint8_t>& attached) const {
   const auto& spheres = sim.system().spheres;
@@ -68,49 +69,60 @@ bool SettleWatch::grains_clear(const Simulation& sim, const std::vector<uint8_t>
   return true;
 }
 
-void SettleWatch::rebase(const Simulation& sim, Sampler& sampler) {
-  base_ = broken_bonds_of(sim.body(), sampler.attached());
-  base_version_ = sampler.attached_version();
+void SettleWatch::attribute(const Simulation& sim, double t, bool clear) {
+  if (pending_ == 0) return;
+  // 3: while (or just after) a grain was not clear every break counts; after, the laminate's:
+  // the broken bonds in the rows of the set the base was taken for, against the base
+  uint64_t laminate = pending_;
+  if (clear && was_clear_ && base_valid_) {
+    const uint64_t now = broken_bonds_of(sim.body(), set_);
+    laminate = now - base_;
+    base_ = now;
+  } else {
+    base_valid_ = false;  // (the breaks moved the rows' count: a new base at the next row)
+  }
+  pending_ = 0;
+  if (laminate == 0) {
+    ++debris_checks_;
+    return;
+  }
+  counted_ += laminate;
+  history_.emplace_back(t, counted_);
+  last_break_ = t;
+}
+
+void SettleWatch::take_set(const Simulation& sim, Sampler& sampler) {
+  set_ = sampler.attached();
+  set_version_ = sampler.attached_version();
+  base_ = broken_bonds_of(sim.body(), set_);
+  base_valid_ = true;
 }
 
 void SettleWatch::row(const Simulation& sim, Sampler& sampler) {
-  // the state is the row's: no break since the sampler's count, so the base holds for its set
-  if (!settled_ && sampler.attached_version() != base_version_) rebase(sim, sampler);
+  if (settled_) return;
+  // a row's count of the fragments changed the attached set: the breaks since the last check go
+  // by the set before, then the new one is taken (and a base for it, the rows' state)
+  if (sampler.attached_version() != set_version_ || !base_valid_) {
+    attribute(sim, sim.system().time, was_clear_);
+    take_set(sim, sampler);
+  }
 }
 
 bool SettleWatch::step(const Simulation& sim, Sampler& sampler) {
   if (settled_) return true;
   const double t = sim.system().time;
-  const bool broke = sim.broken_this_run() != broken_;
-  const uint64_t broken_before = broken_;
+  pending_ += sim.broken_this_run() - broken_;
   broken_ = sim.broken_this_run();
-  bool clear = grains_clear(sim, sampler.attached());
-  bool count_again = clear && !was_clear_;  // (the grains have just cleared: a base for the debris to come)
-  if (broke) {
-    // 3: while a grain is not clear every break counts (the impact is on), and at the step they
-    // clear; after, the laminate's: its rows' broken bonds against the base (a base for another
-    // attached set than the current one is no base: then the break counts too)
-    const bool counts = !clear || !was_clear_ || base_version_ != sampler.attached_version() ||
-                        broken_bonds_of(sim.body(), sampler.attached()) != base_;
-    if (counts) {
-      last_break_ = t;
-      counted_ += broken_ - broken_before;
-      history_.emplace_back(t, counted_);
-    } else {
-      ++debris_steps_;
-    }
-    count_again = count_again || (counts && clear);
-  }
-  if (count_again) {
-    sampler.recount_attached();  // (the new fragments leave the set: their breaking up no longer counts)
-    rebase(sim, sampler);
-    clear = grains_clear(sim, sampler.attached());
-  }
+  if (t < next_check_ * (1 - 1e-12)) return false;
+  next_check_ = t + check_every_;
+  if (set_version_ == UINT64_MAX) take_set(sim, sampler);    // (no row yet)
+  const bool clear = grains_clear(sim, sampler.attached());  // 1
+  attribute(sim, t, clear);
   was_clear_ = clear;
   if (!clear) return false;
   for (const Vec3& f : sim.indenter_forces())  // 2
     if (f.x != 0 || f.y != 0 || f.z != 0) return false;
-  // 3: quiet for the window: the breaks that count since t - window at most break_fraction of all
+  // 3: quiet for the window: the laminate's breaks since t - window at most break_fraction of all
   // broken so far (none with 0); no run settles before one window
   if (t < window_ * (1 - 1e-12)) return false;
   if (counted_in_window(t) > break_fraction_ * static_cast<double>(broken_)) return false;
@@ -143,7 +155,8 @@ nlohmann::ordered_json SettleWatch::summary() const {
   j["clearance"] = clearance_;
   j["settled_time"] = num(settled_time_);
   j["last_bond_break_time"] = num(last_break_);
-  j["debris_break_steps"] = debris_steps_;
+  j["check_interval"] = check_every_;
+  j["debris_break_checks"] = debris_checks_;
   j["counted_broken_bonds"] = counted_;
   if (settled_) {
     j["broken_bonds_in_window"] = in_window_at_settle_;
