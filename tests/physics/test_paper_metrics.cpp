@@ -150,7 +150,8 @@ TEST(PaperMetrics, TheProjectedDisplacementFliesTheDebrisOnAtTheirCentreOfMass) 
   // The box of the test above, its top layer cut free: the 16 particles of debris fly up at v and
   // spin (their halves at -+w along x). Projected to time.end T = 1 us from t = 0, each is at
   // |v T| (the spin left out): the free mean is 16 v T / 48, the attached particles at rest; with
-  // the debris at rest it is the free mean itself. A second, separate fragment keeps its own velocity.
+  // the debris at rest it is the free mean itself. Two separate fragments keep their own
+  // velocities; one with a net force on it (touching something) stays where it is.
   const Scenario sc = test::scenario(test::box_yaml(
       4, 4, 4, kDx, "gelcoat",
       "  boundary: [{type: clamped, region: {type: box, min: [-1, -1, -1], max: [1, 1, 1 mm]}}]", "", "1.5001 dx"));
@@ -176,6 +177,10 @@ TEST(PaperMetrics, TheProjectedDisplacementFliesTheDebrisOnAtTheirCentreOfMass) 
   const Sample two = sampler.take_row();
   ASSERT_EQ(two.detached_particles, 16u);
   EXPECT_NEAR(two.mean_displacement_free_projected / (16 * std::hypot(v, w) * T / 48), 1.0, 1e-12);
+  // a net force on one half (something touches it): that half is not in free flight and stays
+  for (size_t i = 0; i < b.n; ++i)
+    if (top(i) && b.X[0][i] > 2e-3 && b.X[1][i] < 1e-3) b.f[2][i] = 1e-3;
+  EXPECT_NEAR(sampler.take_row().mean_displacement_free_projected / (8 * std::hypot(v, w) * T / 48), 1.0, 1e-12);
 }
 
 TEST(PaperMetrics, TheFreeDisplacementIsAveragedOverTheWindow) {

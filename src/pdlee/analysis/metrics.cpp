@@ -179,16 +179,26 @@ double kinetic_energy_of(const PdBody& b, const std::vector<uint8_t>& in) {
 double projected_free_displacement(const PdBody& b, const std::vector<uint8_t>& constrained, size_t free,
                                    const std::vector<uint32_t>& fragment_of, double ahead) {
   if (free == 0) return 0.0;
-  // each fragment's momentum and mass, then its particles moved on at the fragment's velocity
+  // each fragment's momentum and mass, then its particles moved on at the fragment's velocity;
+  // only a fragment in free flight flies on: one that touches something (the net force on it, its
+  // bonds' forces cancelling, is not zero: a loose particle rattling in the crater) stays
   uint32_t nf = 0;
   for (uint32_t f : fragment_of)
     if (f != UINT32_MAX) nf = std::max(nf, f + 1);
-  std::vector<double> p(4 * static_cast<size_t>(nf), 0.0);
+  std::vector<double> p(4 * static_cast<size_t>(nf), 0.0), force(4 * static_cast<size_t>(nf), 0.0);
   for (size_t i = 0; i < b.n; ++i) {
     const uint32_t f = fragment_of.empty() ? UINT32_MAX : fragment_of[i];
     if (f == UINT32_MAX) continue;
-    for (int d = 0; d < 3; ++d) p[4 * f + d] += b.mass[i] * b.v[d][i];
+    for (int d = 0; d < 3; ++d) {
+      p[4 * f + d] += b.mass[i] * b.v[d][i];
+      force[4 * f + d] += b.f[d][i];
+      force[4 * f + 3] += std::abs(b.f[d][i]);
+    }
     p[4 * f + 3] += b.mass[i];
+  }
+  for (uint32_t f = 0; f < nf; ++f) {
+    const double net = std::abs(force[4 * f]) + std::abs(force[4 * f + 1]) + std::abs(force[4 * f + 2]);
+    if (net > 1e-9 * force[4 * f + 3]) p[4 * f] = p[4 * f + 1] = p[4 * f + 2] = 0;  // (touching: stays)
   }
   return deterministic_sum(b.n,
                            [&](size_t i) {

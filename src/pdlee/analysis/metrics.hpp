@@ -109,8 +109,11 @@ Detached detached_fragments(const PdBody& b, const std::vector<uint8_t>& anchor,
                             std::vector<uint8_t>* in_body = nullptr, std::vector<uint32_t>* fragment_of = nullptr);
 
 // The mean |u_i| over the particles with constrained[i] == 0 as it will be `ahead` seconds on if
-// every fragment (fragment_of) flies on at its centre-of-mass velocity (its mass the dynamics')
-// and the rest stays where it is: mean_free_displacement then, for debris in free flight.
+// every fragment (fragment_of) in free flight flies on at its centre-of-mass velocity (its mass the
+// dynamics') and the rest stays where it is: mean_free_displacement then. In free flight: the net
+// force on the fragment (b.f summed; its bonds' forces cancel) is zero to rounding (1e-9 of the
+// sum of the |f| components); a fragment that touches something (a loose particle in the crater,
+// debris against debris) is taken to stay.
 double projected_free_displacement(const PdBody& b, const std::vector<uint8_t>& constrained, size_t free,
                                    const std::vector<uint32_t>& fragment_of, double ahead);
 
