@@ -147,11 +147,12 @@ TEST(PaperMetrics, TheAttachedMeanDisplacementLeavesTheDebrisOut) {
 }
 
 TEST(PaperMetrics, TheProjectedDisplacementFliesTheDebrisOnAtTheirCentreOfMass) {
-  // The box of the test above, its top layer cut free: the 16 particles of debris fly up at v and
-  // spin (their halves at -+w along x). Projected to time.end T = 1 us from t = 0, each is at
-  // |v T| (the spin left out): the free mean is 16 v T / 48, the attached particles at rest; with
-  // the debris at rest it is the free mean itself. Two separate fragments keep their own
-  // velocities; one with a net force on it (touching something) stays where it is.
+  // The box of the test above, its top layer cut free and lifted by h = 2 spacings: the 16
+  // particles of debris fly up at v and spin (their halves at -+w along x). Projected to
+  // time.end T = 1 us from t = 0, each is at h + v T (the spin left out): the free mean is
+  // 16 (h + v T) / 48, the attached particles at rest; with the debris at rest, or flying back
+  // down, it is the free mean itself. Two separate fragments keep their own velocities; one with
+  // a net force on it (touching something) stays where it is.
   const Scenario sc = test::scenario(test::box_yaml(
       4, 4, 4, kDx, "gelcoat",
       "  boundary: [{type: clamped, region: {type: box, min: [-1, -1, -1], max: [1, 1, 1 mm]}}]", "", "1.5001 dx"));
@@ -161,26 +162,33 @@ TEST(PaperMetrics, TheProjectedDisplacementFliesTheDebrisOnAtTheirCentreOfMass) 
   PdBody& b = sim.body();
   auto top = [&](size_t i) { return b.X[2][i] > 3e-3; };
   test::break_bonds(b, [&](size_t i, size_t j) { return top(i) != top(j); });
-  EXPECT_EQ(sampler.take_row().mean_displacement_free_projected, 0.0) << "nothing moves";
-  const double v = 30, w = 50, T = sc.time.end;
+  const double h = 2 * kDx, v = 30, w = 50, T = sc.time.end;
+  for (size_t i = 0; i < b.n; ++i)
+    if (top(i)) b.u[2][i] = h;
+  const double lifted = 16 * h / 48;
+  EXPECT_NEAR(sampler.take_row().mean_displacement_free_projected / lifted, 1.0, 1e-12) << "nothing moves";
   for (size_t i = 0; i < b.n; ++i)
     if (top(i)) {
       b.v[0][i] = b.X[0][i] > 2e-3 ? w : -w;
-      b.v[2][i] = v;
+      b.v[2][i] = -v;
     }
+  EXPECT_NEAR(sampler.take_row().mean_displacement_free_projected / lifted, 1.0, 1e-12) << "flying back: stays";
+  for (size_t i = 0; i < b.n; ++i)
+    if (top(i)) b.v[2][i] = v;
   const Sample s = sampler.take_row();
-  EXPECT_EQ(s.mean_displacement_free, 0.0);
-  EXPECT_NEAR(s.mean_displacement_free_projected / (16 * v * T / 48), 1.0, 1e-12);
-  // cut the debris in two along x = 2 mm and send the halves apart at -+w: each half at |(-+w, 0, v)| T
+  EXPECT_NEAR(s.mean_displacement_free / lifted, 1.0, 1e-12);
+  EXPECT_NEAR(s.mean_displacement_free_projected / (16 * (h + v * T) / 48), 1.0, 1e-12);
+  // cut the debris in two along x = 2 mm and send the halves apart at -+w: each at |(-+w T, 0, h + v T)|
   test::break_bonds(b,
                     [&](size_t i, size_t j) { return top(i) && top(j) && (b.X[0][i] > 2e-3) != (b.X[0][j] > 2e-3); });
   const Sample two = sampler.take_row();
   ASSERT_EQ(two.detached_particles, 16u);
-  EXPECT_NEAR(two.mean_displacement_free_projected / (16 * std::hypot(v, w) * T / 48), 1.0, 1e-12);
-  // a net force on one half (something touches it): that half is not in free flight and stays
+  const double apart = std::hypot(w * T, h + v * T);
+  EXPECT_NEAR(two.mean_displacement_free_projected / (16 * apart / 48), 1.0, 1e-12);
+  // a net force on one half (something touches it): that half is not in flight and stays
   for (size_t i = 0; i < b.n; ++i)
     if (top(i) && b.X[0][i] > 2e-3 && b.X[1][i] < 1e-3) b.f[2][i] = 1e-3;
-  EXPECT_NEAR(sampler.take_row().mean_displacement_free_projected / (8 * std::hypot(v, w) * T / 48), 1.0, 1e-12);
+  EXPECT_NEAR(sampler.take_row().mean_displacement_free_projected / ((8 * apart + 8 * h) / 48), 1.0, 1e-12);
 }
 
 TEST(PaperMetrics, TheFreeDisplacementIsAveragedOverTheWindow) {

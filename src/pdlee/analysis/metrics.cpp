@@ -185,20 +185,28 @@ double projected_free_displacement(const PdBody& b, const std::vector<uint8_t>& 
   uint32_t nf = 0;
   for (uint32_t f : fragment_of)
     if (f != UINT32_MAX) nf = std::max(nf, f + 1);
-  std::vector<double> p(4 * static_cast<size_t>(nf), 0.0), force(4 * static_cast<size_t>(nf), 0.0);
+  const size_t m = static_cast<size_t>(nf);
+  std::vector<double> p(4 * m, 0.0), force(4 * m, 0.0), moved(3 * m, 0.0);
   for (size_t i = 0; i < b.n; ++i) {
     const uint32_t f = fragment_of.empty() ? UINT32_MAX : fragment_of[i];
     if (f == UINT32_MAX) continue;
     for (int d = 0; d < 3; ++d) {
       p[4 * f + d] += b.mass[i] * b.v[d][i];
+      moved[3 * f + d] += b.mass[i] * b.u[d][i];
       force[4 * f + d] += b.f[d][i];
       force[4 * f + 3] += std::abs(b.f[d][i]);
     }
     p[4 * f + 3] += b.mass[i];
   }
   for (uint32_t f = 0; f < nf; ++f) {
+    // in flight: nothing touches it (the net force, its bonds' forces cancelling, is zero to
+    // rounding), its centre of mass has left its place by a spacing and moves on the way it went
+    // (a loose particle rattling in the crater, or one heading back into the body, stays)
     const double net = std::abs(force[4 * f]) + std::abs(force[4 * f + 1]) + std::abs(force[4 * f + 2]);
-    if (net > 1e-9 * force[4 * f + 3]) p[4 * f] = p[4 * f + 1] = p[4 * f + 2] = 0;  // (touching: stays)
+    const Vec3 U = (1.0 / p[4 * f + 3]) * Vec3{moved[3 * f], moved[3 * f + 1], moved[3 * f + 2]};
+    const Vec3 P{p[4 * f], p[4 * f + 1], p[4 * f + 2]};
+    const bool flying = net <= 1e-9 * force[4 * f + 3] && norm(U) >= b.spacing && dot(U, P) > 0;
+    if (!flying) p[4 * f] = p[4 * f + 1] = p[4 * f + 2] = 0;
   }
   return deterministic_sum(b.n,
                            [&](size_t i) {

@@ -112,8 +112,9 @@ Detached detached_fragments(const PdBody& b, const std::vector<uint8_t>& anchor,
 // every fragment (fragment_of) in free flight flies on at its centre-of-mass velocity (its mass the
 // dynamics') and the rest stays where it is: mean_free_displacement then. In free flight: the net
 // force on the fragment (b.f summed; its bonds' forces cancel) is zero to rounding (1e-9 of the
-// sum of the |f| components); a fragment that touches something (a loose particle in the crater,
-// debris against debris) is taken to stay.
+// sum of the |f| components), and its centre of mass has moved at least a spacing from its place
+// and moves on the way it went (U . V > 0). Any other fragment (a loose particle rattling in the
+// crater, one heading back into the body, debris against debris) is taken to stay.
 double projected_free_displacement(const PdBody& b, const std::vector<uint8_t>& constrained, size_t free,
                                    const std::vector<uint32_t>& fragment_of, double ahead);
 

@@ -108,9 +108,10 @@ const std::vector<ColumnSpec> kColumns = {
      "kinetic energy of those particles (`time.settle.kinetic_fraction` compares it with its largest row)"},
     {"mean_displacement_free_projected", "m", F::Real10, S::Final, "metrics", kOne,
      [](const Sample& s, size_t) { return s.mean_displacement_free_projected; },
-     "`mean_displacement_free` as it would be at `time.end` if every detached fragment in free flight (no "
-     "net force on it) flew on at its centre-of-mass velocity and the rest stayed as it is (equal to it at "
-     "`time.end`; for a run stopped when settled, docs/studies-settling.md)"},
+     "`mean_displacement_free` as it would be at `time.end` if every detached fragment in flight (no net "
+     "force on it, a spacing or more from its place and moving on away) flew on at its centre-of-mass "
+     "velocity and the rest stayed as it is (equal to it at `time.end`; for a run stopped when settled, "
+     "docs/studies-settling.md)"},
     {"broken_bonds_{}", "-", F::Count, S::Final, "metrics", Fam::PerInterface,
      [](const Sample& s, size_t k) { return double(s.interface_broken[k]); },
      "broken directed bonds joining the interface's two materials"},
