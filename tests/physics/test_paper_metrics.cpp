@@ -144,6 +144,28 @@ TEST(PaperMetrics, TheAttachedMeanDisplacementLeavesTheDebrisOut) {
   // and the attached particles' kinetic energy: the debris's velocity does not count either
   for (size_t i = 0; i < b.n; ++i) b.v[2][i] = top(i) ? 100.0 : b.X[2][i] < 1e-3 ? 0.0 : 2.0;
   EXPECT_NEAR(sampler.take_row().kinetic_energy_attached / (32 * 0.5 * b.mass[0] * 4.0), 1.0, 1e-12);
+  // a particle of the middle left with one bond (damage above 0.8: removed, though still
+  // attached) moved far and fast does not count either: 31 attached particles at a
+  const size_t lone = [&] {
+    for (size_t i = 0; i < b.n; ++i)
+      if (!top(i) && b.X[2][i] > 2e-3 && b.X[0][i] < 1e-3 && b.X[1][i] < 1e-3) return i;
+    return b.n;
+  }();
+  ASSERT_LT(lone, b.n);
+  uint32_t keep = UINT32_MAX;  // (its first bond the cut left)
+  for (uint32_t k = b.bond_offset[lone]; k < b.bond_offset[lone + 1] && keep == UINT32_MAX; ++k)
+    if (!(b.bond_code[k] & kBondBroken)) keep = b.partner(lone, k);
+  ASSERT_NE(keep, UINT32_MAX);
+  test::break_bonds(b, [&](size_t i, size_t j) { return (i == lone && j != keep) || (j == lone && i != keep); });
+  b.u[0][lone] = 0.6 * 10.0;
+  b.u[2][lone] = 0.8 * 10.0;
+  b.v[2][lone] = 1000.0;
+  Sampler again(sim, sc.damage_threshold);  // (a sampler's fields are those of its first look at a step)
+  const Sample r = again.take_row();
+  ASSERT_EQ(r.detached_particles, 16u);
+  ASSERT_EQ(r.removed_particles, 1u) << "the lone particle (the debris keeps most of its bonds)";
+  EXPECT_NEAR(r.mean_displacement_attached / a, 1.0, 1e-12);
+  EXPECT_NEAR(r.kinetic_energy_attached / (31 * 0.5 * b.mass[0] * 4.0), 1.0, 1e-12);
 }
 
 TEST(PaperMetrics, TheProjectedDisplacementFliesTheDebrisOnAtTheirCentreOfMass) {

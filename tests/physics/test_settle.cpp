@@ -124,7 +124,9 @@ class Reference {
   std::vector<uint8_t> attached(const Simulation& sim) const {
     std::vector<uint8_t> in;
     detached_fragments(sim.body(), constrained_, MetricMass(sim), &in);
-    for (size_t i = 0; i < in.size(); ++i) in[i] = in[i] && !constrained_[i];
+    Fields f;
+    compute_fields(sim, f);
+    for (size_t i = 0; i < in.size(); ++i) in[i] = in[i] && !constrained_[i] && f.damage[i] <= sc_.damage_threshold;
     return in;
   }
   static double kinetic(const Simulation& sim, const std::vector<uint8_t>& in) {
@@ -230,7 +232,7 @@ TEST(Settle, TheStopIsTheFirstCheckAtWhichTheCriterionHolds) {
   for (const std::string fraction : {"0", "0.05"}) {
     const Scenario sc =
         test::scenario(grain_on_block("-70 m/s", "window: 3 us, break_fraction: " + fraction +
-                                                     ", kinetic_fraction: " + (fraction == "0" ? "0.004" : "1")));
+                                                     ", kinetic_fraction: " + (fraction == "0" ? "0.0015" : "1")));
     const Trace tr = run_watched(sc);
     const auto [ref, got] = first_settled(tr);
     ASSERT_GE(ref, 0) << "the reference settles within the run";

@@ -66,7 +66,7 @@ struct Sample {
   uint64_t detached_particles = 0;
   double crater_depth = 0;  // crater_depth
   // Over the attached particles: neither clamped nor driven nor in a detached fragment (the
-  // fragments of the last recount)
+  // fragments of the last recount) nor removed (damage above the threshold)
   double mean_displacement_attached = 0;        // mean |u_i|
   double kinetic_energy_attached = 0;           // sum of m_i |v_i|^2 / 2 (the dynamics' masses)
   double mean_displacement_free_projected = 0;  // projected_free_displacement to time.end

@@ -273,11 +273,12 @@ std::vector<KeySpec> build() {
                             "break; bonds between two particles of detached fragments do not count)"),
                         0.0, 1.0, false, true),
                   "0.002"));
-  s.push_back(def(range(key("time.settle.kinetic_fraction", KT::Number,
-                            "Largest kinetic energy of the attached particles (neither clamped, driven nor detached), "
-                            "as a fraction of its largest time-series row (1: not checked)"),
-                        0.0, 1.0, true, false),
-                  "0.01"));
+  s.push_back(
+      def(range(key("time.settle.kinetic_fraction", KT::Number,
+                    "Largest kinetic energy of the attached particles (neither clamped, driven, detached nor removed), "
+                    "as a fraction of its largest time-series row (1: not checked)"),
+                0.0, 1.0, true, false),
+          "0.01"));
   s.push_back(def(range(key("time.settle.clearance", KT::Number,
                             "Smallest surface gap between a grain and the attached particles, in spacings (and the "
                             "gap must not be closing)"),

@@ -102,7 +102,8 @@ const std::vector<ColumnSpec> kColumns = {
     {"mean_displacement_attached", "m", F::Real10, S::Final, "metrics", kOne,
      [](const Sample& s, size_t) { return s.mean_displacement_attached; },
      "mean displacement magnitude over the attached particles: neither clamped nor driven nor in a detached "
-     "fragment (`detached_particles`); the flying debris does not count (docs/model.md)"},
+     "fragment (`detached_particles`) nor removed (damage above `metrics.damage_threshold`); the debris does "
+     "not count (docs/model.md)"},
     {"kinetic_energy_attached", "J", F::Real10, S::Final, "energy", kOne,
      [](const Sample& s, size_t) { return s.kinetic_energy_attached; },
      "kinetic energy of those particles (`time.settle.kinetic_fraction` compares it with its largest row)"},

@@ -92,24 +92,19 @@ const Sample& Sampler::take_row() {
 void Sampler::count_fragments() {
   std::vector<uint8_t> in_body;
   detached_ = detached_fragments(sim_.body(), constrained_, MetricMass(sim_), &in_body, &fragment_of_);
-  for (size_t i = 0; i < in_body.size(); ++i) in_body[i] = in_body[i] && !constrained_[i];
+  // the laminate: neither constrained nor detached nor removed (damage above the threshold: a
+  // particle left with a bond or two, which can whirl round its partner at constant speed, is
+  // debris as the mass removed counts it)
+  const std::vector<double>& damage = fields().damage;
+  for (size_t i = 0; i < in_body.size(); ++i) in_body[i] = in_body[i] && !constrained_[i] && damage[i] <= threshold_;
   if (in_body != attached_) {
     attached_ = std::move(in_body);
     ++attached_version_;
   }
-  detached_run_broken_ = sim_.broken_this_run();
 }
 
 const std::vector<uint8_t>& Sampler::attached() {
   if (attached_.size() != sim_.body().n) count_fragments();  // (no count yet)
-  return attached_;
-}
-
-const std::vector<uint8_t>& Sampler::recount_attached() {
-  if (attached_.size() != sim_.body().n || sim_.broken_this_run() != detached_run_broken_) {
-    count_fragments();
-    detached_broken_ = count_broken_bonds(sim_.body(), BodyGroups{}).total;  // (what the next row compares)
-  }
   return attached_;
 }
 

@@ -34,11 +34,10 @@ class Sampler {
   void step_peaks();         // the step's peaks (metrics.peaks: every_step)
   [[nodiscard]] const Sample& last_row() const { return last_; }
   [[nodiscard]] const BodyGroups& groups() const { return groups_; }
-  // The attached particles: neither clamped nor driven nor in a detached fragment (1, else 0), as
-  // of the last count of the fragments (at a row where bonds broke, or recount_attached()).
+  // The attached particles: neither clamped nor driven nor in a detached fragment nor removed
+  // (damage above the threshold) (1, else 0), as of the last count of the fragments (at a row
+  // where bonds broke).
   const std::vector<uint8_t>& attached();
-  // Counts the fragments again if the simulation broke bonds since the last count.
-  const std::vector<uint8_t>& recount_attached();
   // Goes up by one whenever a count changed the attached set.
   [[nodiscard]] uint64_t attached_version() const { return attached_version_; }
   // The largest kinetic_energy_attached of the rows so far (J).
@@ -61,9 +60,7 @@ class Sampler {
   // the run as it ran): the steps' end times and the integral up to each
   bool window_of_run_ = false;
   std::vector<double> run_times_, run_integral_;
-  // broken bonds at the last count (none yet): counted from the bond codes at the rows, and the
-  // simulation's own count of the bonds it broke (Simulation::broken_this_run)
-  uint64_t detached_broken_ = UINT64_MAX, detached_run_broken_ = UINT64_MAX;
+  uint64_t detached_broken_ = UINT64_MAX;  // broken bonds at the last count of the fragments (none yet)
   Detached detached_;
   std::vector<uint8_t> attached_;
   std::vector<uint32_t> fragment_of_;  // detached_fragments

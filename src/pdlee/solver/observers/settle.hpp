@@ -2,8 +2,8 @@
 // time.stop_when: settled: the run ends before time.end once the impact is over (docs/model.md,
 // "Stopping when settled"). The watch looks every window / 20 of simulated time (at the first step
 // at or after each check time); the run has settled at the first check at which all hold:
-//  1. every grain is clear of the attached body (Sampler::attached: neither clamped, driven nor in
-//     a detached fragment): its surface gap to the nearest attached particle, |x_s - x_i| - R_s -
+//  1. every grain is clear of the attached body (Sampler::attached: neither clamped, driven, in a
+//     detached fragment nor removed): its surface gap to the nearest attached particle, |x_s - x_i| - R_s -
 //     dx/2, is at least time.settle.clearance spacings and not closing, (x_s - x_i) . (v_s - v_i)
 //     >= 0; it touches no wall and no other grain and is not closing on a wall. It may touch
 //     detached fragments (debris does not load the laminate). A grain on a straight line away
