@@ -144,14 +144,37 @@ TEST(PaperMetrics, TheAttachedMeanDisplacementLeavesTheDebrisOut) {
   // and the attached particles' kinetic energy: the debris's velocity does not count either
   for (size_t i = 0; i < b.n; ++i) b.v[2][i] = top(i) ? 100.0 : b.X[2][i] < 1e-3 ? 0.0 : 2.0;
   EXPECT_NEAR(sampler.take_row().kinetic_energy_attached / (32 * 0.5 * b.mass[0] * 4.0), 1.0, 1e-12);
+  // a particle of the middle left with one bond (damage above 0.8: removed, though still
+  // attached) moved far and fast does not count either: 31 attached particles at a
+  const size_t lone = [&] {
+    for (size_t i = 0; i < b.n; ++i)
+      if (!top(i) && b.X[2][i] > 2e-3 && b.X[0][i] < 1e-3 && b.X[1][i] < 1e-3) return i;
+    return b.n;
+  }();
+  ASSERT_LT(lone, b.n);
+  uint32_t keep = UINT32_MAX;  // (its first bond the cut left)
+  for (uint32_t k = b.bond_offset[lone]; k < b.bond_offset[lone + 1] && keep == UINT32_MAX; ++k)
+    if (!(b.bond_code[k] & kBondBroken)) keep = b.partner(lone, k);
+  ASSERT_NE(keep, UINT32_MAX);
+  test::break_bonds(b, [&](size_t i, size_t j) { return (i == lone && j != keep) || (j == lone && i != keep); });
+  b.u[0][lone] = 0.6 * 10.0;
+  b.u[2][lone] = 0.8 * 10.0;
+  b.v[2][lone] = 1000.0;
+  Sampler again(sim, sc.damage_threshold);  // (a sampler's fields are those of its first look at a step)
+  const Sample r = again.take_row();
+  ASSERT_EQ(r.detached_particles, 16u);
+  ASSERT_EQ(r.removed_particles, 1u) << "the lone particle (the debris keeps most of its bonds)";
+  EXPECT_NEAR(r.mean_displacement_attached / a, 1.0, 1e-12);
+  EXPECT_NEAR(r.kinetic_energy_attached / (31 * 0.5 * b.mass[0] * 4.0), 1.0, 1e-12);
 }
 
 TEST(PaperMetrics, TheProjectedDisplacementFliesTheDebrisOnAtTheirCentreOfMass) {
-  // The box of the test above, its top layer cut free: the 16 particles of debris fly up at v and
-  // spin (their halves at -+w along x). Projected to time.end T = 1 us from t = 0, each is at
-  // |v T| (the spin left out): the free mean is 16 v T / 48, the attached particles at rest; with
-  // the debris at rest it is the free mean itself. Two separate fragments keep their own
-  // velocities; one with a net force on it (touching something) stays where it is.
+  // The box of the test above, its top layer cut free and lifted by h = 2 spacings: the 16
+  // particles of debris fly up at v and spin (their halves at -+w along x). Projected to
+  // time.end T = 1 us from t = 0, each is at h + v T (the spin left out): the free mean is
+  // 16 (h + v T) / 48, the attached particles at rest; with the debris at rest, or flying back
+  // down, it is the free mean itself. Two separate fragments keep their own velocities; one with
+  // a net force on it (touching something) stays where it is.
   const Scenario sc = test::scenario(test::box_yaml(
       4, 4, 4, kDx, "gelcoat",
       "  boundary: [{type: clamped, region: {type: box, min: [-1, -1, -1], max: [1, 1, 1 mm]}}]", "", "1.5001 dx"));
@@ -161,26 +184,33 @@ TEST(PaperMetrics, TheProjectedDisplacementFliesTheDebrisOnAtTheirCentreOfMass) 
   PdBody& b = sim.body();
   auto top = [&](size_t i) { return b.X[2][i] > 3e-3; };
   test::break_bonds(b, [&](size_t i, size_t j) { return top(i) != top(j); });
-  EXPECT_EQ(sampler.take_row().mean_displacement_free_projected, 0.0) << "nothing moves";
-  const double v = 30, w = 50, T = sc.time.end;
+  const double h = 2 * kDx, v = 30, w = 50, T = sc.time.end;
+  for (size_t i = 0; i < b.n; ++i)
+    if (top(i)) b.u[2][i] = h;
+  const double lifted = 16 * h / 48;
+  EXPECT_NEAR(sampler.take_row().mean_displacement_free_projected / lifted, 1.0, 1e-12) << "nothing moves";
   for (size_t i = 0; i < b.n; ++i)
     if (top(i)) {
       b.v[0][i] = b.X[0][i] > 2e-3 ? w : -w;
-      b.v[2][i] = v;
+      b.v[2][i] = -v;
     }
+  EXPECT_NEAR(sampler.take_row().mean_displacement_free_projected / lifted, 1.0, 1e-12) << "flying back: stays";
+  for (size_t i = 0; i < b.n; ++i)
+    if (top(i)) b.v[2][i] = v;
   const Sample s = sampler.take_row();
-  EXPECT_EQ(s.mean_displacement_free, 0.0);
-  EXPECT_NEAR(s.mean_displacement_free_projected / (16 * v * T / 48), 1.0, 1e-12);
-  // cut the debris in two along x = 2 mm and send the halves apart at -+w: each half at |(-+w, 0, v)| T
+  EXPECT_NEAR(s.mean_displacement_free / lifted, 1.0, 1e-12);
+  EXPECT_NEAR(s.mean_displacement_free_projected / (16 * (h + v * T) / 48), 1.0, 1e-12);
+  // cut the debris in two along x = 2 mm and send the halves apart at -+w: each at |(-+w T, 0, h + v T)|
   test::break_bonds(b,
                     [&](size_t i, size_t j) { return top(i) && top(j) && (b.X[0][i] > 2e-3) != (b.X[0][j] > 2e-3); });
   const Sample two = sampler.take_row();
   ASSERT_EQ(two.detached_particles, 16u);
-  EXPECT_NEAR(two.mean_displacement_free_projected / (16 * std::hypot(v, w) * T / 48), 1.0, 1e-12);
-  // a net force on one half (something touches it): that half is not in free flight and stays
+  const double apart = std::hypot(w * T, h + v * T);
+  EXPECT_NEAR(two.mean_displacement_free_projected / (16 * apart / 48), 1.0, 1e-12);
+  // a net force on one half (something touches it): that half is not in flight and stays
   for (size_t i = 0; i < b.n; ++i)
     if (top(i) && b.X[0][i] > 2e-3 && b.X[1][i] < 1e-3) b.f[2][i] = 1e-3;
-  EXPECT_NEAR(sampler.take_row().mean_displacement_free_projected / (8 * std::hypot(v, w) * T / 48), 1.0, 1e-12);
+  EXPECT_NEAR(sampler.take_row().mean_displacement_free_projected / ((8 * apart + 8 * h) / 48), 1.0, 1e-12);
 }
 
 TEST(PaperMetrics, TheFreeDisplacementIsAveragedOverTheWindow) {
