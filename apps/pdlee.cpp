@@ -60,6 +60,9 @@ int main(int argc, char** argv) {
   bool no_report = false, study_no_images = false;
   study->add_flag("--no-images", study_no_images, "The cases draw no pictures");
   study->add_flag("--no-report", no_report, "Write study.csv only, no plots or report.md");
+  bool no_reuse = false;
+  study->add_flag("--no-reuse", no_reuse,
+                  "Run every case here, even one whose identical run a study beside this one has");
 
   auto* schema_cmd = app.add_subcommand("schema", "Print the scenario key reference (Markdown)");
   auto* columns_cmd = app.add_subcommand("columns", "Print the time-series columns and summary metrics (Markdown)");
@@ -87,6 +90,7 @@ int main(int argc, char** argv) {
       sopt.extra = ov;
       sopt.report = !no_report;
       sopt.images = !study_no_images;
+      sopt.reuse = !no_reuse;
       return run_study(load_study(file), sopt);
     }
     Scenario sc = load_scenario(file, ov);

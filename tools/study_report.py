@@ -335,6 +335,8 @@ def read_summary(out, c):
     for k in ("restitution_normal", "peak_contact_force", "rebound_speed"):
         if k in imp:
             c.metrics[k] = to_float(imp[k])
+    if "stop_time" in j:
+        c.metrics["stop_time"] = to_float(j["stop_time"])
     c.wall = to_float((j.get("timing") or {}).get("wall_s"))
     c.source = "summary.json"
     if not c.impacts and isinstance(j.get("impacts"), list):
@@ -695,7 +697,7 @@ def montage(s, out, picture):
             ax.set_xlabel(f"({chr(ord('a') + letter % 26)}) {cap}", fontsize=10)
             letter += 1
         if rcap and len(rows) > 1:
-            axes[r][0].set_ylabel(rcap, fontsize=10)
+            axes[r][0].set_ylabel(rcap.replace(", ", ",\n"), fontsize=10)  # (one axis a line: a row is short)
     f.suptitle(f"{s['name']}: {picture}" + (f" against {xa.label}" if xa else ""), fontsize=11)
     p = os.path.join(out, "plots", f"pictures_{re.sub(r'[^A-Za-z0-9_.-]+', '_', picture)}.png")
     os.makedirs(os.path.dirname(p), exist_ok=True)
@@ -727,6 +729,10 @@ def write_report(s, out, trend_rows, plots, montages, extra_notes):
                                  for a in s["axes"]), ""]
     L += ["## Cases", ""]
     head = ["case"] + [with_unit(a.label, a.unit) for a in s["axes"]] + ["status", "wall time (s)"]
+    # where a case stopped (time.stop_when: settled ends it before time.end)
+    stops = any(not math.isnan(c.metrics.get("stop_time", math.nan)) for c in s["cases"])
+    if stops:
+        head.append("stopped at (µs)")
     shown = []
     for f in s["figures"]:
         if f.y not in [g.y for g, _ in shown]:
@@ -738,6 +744,8 @@ def write_report(s, out, trend_rows, plots, montages, extra_notes):
         for a in s["axes"]:
             cells.append(a.cell(c.axes.get(a.name, "")))
         cells += [c.status, fmt_num(c.wall, 3)]
+        if stops:
+            cells.append(fmt_num(c.metrics.get("stop_time", math.nan) * 1e6, 4))
         for f, _ in shown:
             cells.append(fmt_num(c.metrics.get(f.y, math.nan) / f.factor))
         L.append("| " + " | ".join(md_cell(x) for x in cells) + " |")

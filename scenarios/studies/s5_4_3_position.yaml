@@ -22,7 +22,7 @@ study:
     output.snapshots: false
     time.stop_when: settled      # stop once the impact is over (docs/studies.md: what it changes against the full time)
     impactors[0].aim.line: across
-    output.images:             # Fig. 25's damage contours, and a section through the impact point
+    output.images:             # Fig. 25's damage contours and a section (as s5_4_angle.yaml: its across cases are the apex here)
       - {field: damage, view: top, zoom_center: [2.5 mm, 18 mm, 20 mm], zoom_size: 18 mm, show_impactors: false, name: damage_top}
       - {field: damage, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], zoom_center: [2.5 mm, 16 mm, 20 mm], zoom_size: 14 mm, name: damage_section}
   axes:

@@ -20,9 +20,12 @@ study:
     time.end: 1000 us
     output.snapshots: false
     time.stop_when: settled      # stop once the impact is over (docs/studies.md: what it changes against the full time)
-    output.images:             # Figs. 21-22's damage contours, and a section through the impact point
-      - {field: damage, view: top, zoom_center: [0, 18 mm, 20 mm], zoom_size: 16 mm, show_impactors: false, name: damage_top}
-      - {field: damage, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], zoom_center: [0, 16 mm, 20 mm], zoom_size: 12 mm, name: damage_section}
+    # Figs. 21-22's damage contours, and a section through the impact point. The same pictures as
+    # s5_4_3_position.yaml, so that its apex cases are these across cases, run once (pdlee study
+    # copies a run from a study beside it when the scenario is the same).
+    output.images:
+      - {field: damage, view: top, zoom_center: [2.5 mm, 18 mm, 20 mm], zoom_size: 18 mm, show_impactors: false, name: damage_top}
+      - {field: damage, section_point: [0, 0, 20 mm], section_normal: [0, 0, 1], zoom_center: [2.5 mm, 16 mm, 20 mm], zoom_size: 14 mm, name: damage_section}
   axes:
     - name: angle
       key: impactors[0].aim.angle

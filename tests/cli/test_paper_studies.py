@@ -45,7 +45,10 @@ with tempfile.TemporaryDirectory() as d:
     # (no pictures, and the stress and force peaks of the rows, 20 steps apart in contact: a third
     # less work than every step's)
     # (a fixed end: shorter than the settle window, the studies' own stop_when: settled cannot apply)
-    p = subprocess.run([PDLEE, "study", FILE, "-o", out, "--no-report", "--no-images", "--set", "metrics.peaks=rows",
+    # (two cases at a time on one thread each: under `ctest -j2` a case on two threads waits at every
+    # step's barriers for a core the other test holds, ten times slower)
+    p = subprocess.run([PDLEE, "study", FILE, "-o", out, "--jobs", "2", "--threads", "1", "--no-report", "--no-images",
+                        "--set", "metrics.peaks=rows",
                         "--set", "time.stop_when=end",
                         *RUNS[STUDY]], capture_output=True, text=True,
                        timeout=600, env=env)

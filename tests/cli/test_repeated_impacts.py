@@ -35,7 +35,9 @@ SCENARIO = os.path.join(ROOT, "scenarios", "blade", "leading_edge_repeated_impac
 
 with tempfile.TemporaryDirectory() as tmp:
     out = os.path.join(tmp, "run")
-    cmd = [PDLEE, "run", SCENARIO, "-o", out, "--no-images", "--progress", "none", "--set", "target.spacing=1 mm",
+    # (one thread: under `ctest -j2` two threads would wait at every step's barriers for a core)
+    cmd = [PDLEE, "run", SCENARIO, "-o", out, "--no-images", "--progress", "none", "--threads", "1",
+           "--set", "target.spacing=1 mm",
            "--set", "time.max_step=1 us", "--set", "time.steps_per_contact=25", "--set", "output.snapshots=false"]
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
     s = json.load(open(os.path.join(out, "summary.json")))

@@ -5,7 +5,7 @@ missing cases; --only, --scale and bad study files.
 
 usage: test_study.py PDLEE SRC
 """
-import csv, json, os, signal, subprocess, sys, tempfile, time
+import csv, json, os, shutil, signal, subprocess, sys, tempfile, time
 
 sys.path.insert(0, os.path.dirname(__file__))
 from checks import check  # noqa: E402
@@ -108,6 +108,60 @@ with tempfile.TemporaryDirectory() as d:
     after = mtimes(out)
     check(p.returncode == 0 and "6 done before" in p.stdout, "a third restitution: six done before", p.stdout)
     check(all(after[c] == before[c] for c in before) and len(after) == 9, "only the three new cases run")
+
+    # a study beside this one copies the runs it has of the very same scenario instead of repeating them
+    beside = write_study(d, name="beside.yaml", text=STUDY.replace("values: [0.5, 0.9]", "values: [0.9, 0.7]").replace(
+        ", v70: [10 m/s, 0, -70 m/s]", ""))
+    o4 = os.path.join(d, "beside")
+    p = run([beside, "-o", o4, "--no-report"])
+    check(p.returncode == 0 and p.stdout.count(", copied") == 2 and "2 copied from the studies beside it" in p.stdout,
+          "a study beside it: its two cases of the same scenario are copied", p.stdout + p.stderr)
+    r4 = {x["case"]: x for x in rows(o4)}
+    check(len(r4) == 4 and all(x["status"] == "completed" for x in r4.values()), "and all four complete")
+    for c in ("speed=v30__e=0.9", "speed=v50__e=0.9"):
+        a, b = (open(os.path.join(o, "cases", c, "summary.json")).read() for o in (out, o4))
+        check(a == b, f"{c}: the copy is the run", c)
+        rec = json.load(open(os.path.join(o4, "cases", c, "study_case.json")))
+        check(rec.get("reused_from") == os.path.join("..", "out", "cases", c), "study_case.json names the source",
+              str(rec))
+    check(r4["speed=v50__e=0.7"]["mass_removed"] != "" and not os.path.exists(
+        os.path.join(out, "cases", "speed=v50__e=0.7")), "the new restitution ran here")
+    o5 = os.path.join(d, "beside_all")
+    p = run([beside, "-o", o5, "--no-report", "--no-reuse"])
+    check(p.returncode == 0 and "copied" not in p.stdout and len(rows(o5)) == 4, "--no-reuse runs every case",
+          p.stdout + p.stderr)
+    check(json.load(open(os.path.join(o5, "cases", "speed=v30__e=0.9", "summary.json")))["metrics"] ==
+          json.load(open(os.path.join(out, "cases", "speed=v30__e=0.9", "summary.json")))["metrics"],
+          "and the run gives the copy's metrics (the copy is what a run gives)")
+
+    # the cores of a finished case go to the case still running, and its answers do not change
+    hand = os.path.join(d, "handoff.yaml")
+    with open(hand, "w") as f:
+        f.write(f"""study:
+  name: handoff
+  scenario: {PLATE}
+  set: {{output.snapshots: false}}
+  axes:
+    - {{name: length, key: time.end, values: {{short: 2 us, long: 150 us}}}}
+""")
+    o6 = os.path.join(os.path.dirname(d), os.path.basename(d) + "_handoff")  # (not beside the others)
+    p = run([hand, "-o", o6, "--jobs", "2", "--no-report", "--no-images"])
+    check(p.returncode == 0, "a short and a long case, two at a time", p.stdout + p.stderr)
+    long_sum = json.load(open(os.path.join(o6, "cases", "length=long", "summary.json")))
+    cores = os.cpu_count() or 1
+    if cores >= 2:
+        check(long_sum["timing"]["threads"] == cores, f"the long case ends on all {cores} cores",
+              str(long_sum["timing"]["threads"]))
+    direct1 = os.path.join(d, "direct1")
+    q = subprocess.run([PDLEE, "run", PLATE, "-o", direct1, "-q", "--threads", "1", "--set", "time.end=150 us",
+                        "--set", "output.snapshots=false", "--no-images"], capture_output=True, text=True)
+    check(q.returncode == 0, "the long case run on one thread", q.stderr)
+    same = json.load(open(os.path.join(direct1, "summary.json")))
+    check(same["metrics"] == long_sum["metrics"] and same["energy"] == long_sum["energy"],
+          "a case whose threads changed mid-run gives the one-thread run's metrics and energies")
+    check(open(os.path.join(direct1, "timeseries.csv")).read() ==
+          open(os.path.join(o6, "cases", "length=long", "timeseries.csv")).read(), "and its time series")
+    shutil.rmtree(o6, ignore_errors=True)
 
     # --only and --scale
     o2 = os.path.join(d, "only")

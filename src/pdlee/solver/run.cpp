@@ -3,7 +3,10 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <omp.h>
+
 #include <csignal>
+#include <fstream>
 
 #include "pdlee/core/version.hpp"
 #include "pdlee/io/vtu.hpp"
@@ -15,7 +18,28 @@ std::atomic<bool> g_stop_requested{false};
 
 extern "C" void pdlee_on_sigint(int) { g_stop_requested.store(true); }
 
-void install_interrupt_handler() { std::signal(SIGINT, pdlee_on_sigint); }
+std::atomic<bool> g_threads_requested{true};  // (true: a request made before the handler is read at the first step)
+
+extern "C" void pdlee_on_sigusr1(int) { g_threads_requested.store(true); }
+
+void install_interrupt_handler() {
+  std::signal(SIGINT, pdlee_on_sigint);
+  std::signal(SIGUSR1, pdlee_on_sigusr1);
+}
+
+namespace {
+
+// SIGUSR1 asks the run to take the thread count in OUT/.threads from its next step on: `pdlee
+// study` hands the cores of finished cases to those still running. The answers do not depend on
+// the thread count (tests/cli/test_determinism.py), so a change mid-run changes only the speed.
+void take_thread_request(const std::string& dir) {
+  if (!g_threads_requested.exchange(false)) return;
+  std::ifstream f(dir + "/.threads");
+  int n = 0;
+  if (f >> n && n >= 1 && n <= 4096 && n != omp_get_max_threads()) omp_set_num_threads(n);
+}
+
+}  // namespace
 
 namespace {
 
@@ -130,6 +154,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   RowClock clock(sc);
   const double t_end = sc.time.end;
   while (true) {
+    take_thread_request(run.dir);
     const auto t0 = Clock::now();
     run.sim.step(t_end);
     run.loop_s += std::chrono::duration<double>(Clock::now() - t0).count();

@@ -286,8 +286,8 @@ struct CaseState {
   const StudyCase* c = nullptr;
   std::string dir, status = "pending";
   double end_time = 0, wall_s = 0;
-  std::string resolved;  // the scenario as it would run (resolved YAML)
-  bool done_before = false;
+  std::string resolved;                      // the scenario as it would run (resolved YAML)
+  bool done_before = false, reused = false;  // reused: copied from another study's identical run
 };
 
 std::string fmt_num(double v) { return fmt::format("{:.10g}", v); }
@@ -321,6 +321,9 @@ json case_record(const json& sum) {
       if (g.contains(k) && (g[k].is_number() || g[k].is_null()))
         r[std::string(k == std::string("mass") ? "grain_mass" : k)] = g[k];
   }
+  // how the case ended: at time.end, or settled (time.stop_when) and when
+  if (sum.contains("stop_reason") && sum["stop_reason"].is_string()) r["stop_reason"] = sum["stop_reason"];
+  if (sum.contains("stop_time") && sum["stop_time"].is_number()) r["stop_time"] = sum["stop_time"];
   if (sum.contains("particles")) r["particles"] = sum["particles"];
   if (sum.contains("derived") && sum["derived"].contains("steps_run")) r["steps"] = sum["derived"]["steps_run"];
   return r;
@@ -347,6 +350,9 @@ class StudyRunner {
 
  private:
   void prepare();
+  static bool holds_run_of(const std::string& dir, const std::string& resolved, double* wall_s);
+  void reuse(CaseState& cs);
+  void share_cores(int cores);
   void write_outputs();
   void write_manifest();
   pid_t spawn(CaseState& cs, int threads);
@@ -360,7 +366,10 @@ class StudyRunner {
   std::vector<CaseState> st_;
   std::string out_;
   std::map<pid_t, size_t> running_;
+  std::vector<std::string> elsewhere_;  // other studies' case folders beside this one (for reuse)
+  bool scanned_ = false;
   std::map<pid_t, std::chrono::steady_clock::time_point> started_;
+  std::map<pid_t, int> threads_;  // the threads each running case was given
   int ran_ = 0;
   double ran_wall_ = 0;
 };
@@ -384,15 +393,69 @@ void StudyRunner::prepare() {
     // Done: it completed, and with this very scenario (its resolved.yaml holds the same resolved
     // input: a changed study, scenario or parameter set runs the case again).
     const std::string d = out_ + "/" + cs.dir;
-    const auto sum = read_json(d + "/summary.json");
-    const std::string res = read_file(d + "/resolved.yaml");
-    const auto nl = res.find('\n');
-    const bool same = nl != std::string::npos && res.compare(nl + 1, cs.resolved.size(), cs.resolved) == 0;
-    if (sum && sum->value("status", "") == "completed" && same) {
+    double wall = 0;
+    if (holds_run_of(d, cs.resolved, &wall)) {
       cs.status = "completed";
       cs.done_before = true;
-      if (sum->contains("timing")) cs.wall_s = (*sum)["timing"].value("wall_s", 0.0);
+      cs.wall_s = wall;
+      const auto rec = read_json(d + "/study_case.json");
+      cs.reused = rec && rec->contains("reused_from");  // (copied by an earlier run of the study)
+    } else if (o_.reuse) {
+      reuse(cs);
     }
+  }
+}
+
+// A folder holds a completed run of this scenario: its summary says completed and its resolved.yaml
+// (after the header line) is the scenario, every default filled in.
+bool StudyRunner::holds_run_of(const std::string& d, const std::string& resolved, double* wall_s) {
+  const auto sum = read_json(d + "/summary.json");
+  if (!sum || sum->value("status", "") != "completed") return false;
+  const std::string res = read_file(d + "/resolved.yaml");
+  const auto nl = res.find('\n');
+  // (after the scenario comes what the run derived from it: the `derived:` section)
+  if (nl == std::string::npos || res.compare(nl + 1, resolved.size(), resolved) != 0) return false;
+  const size_t at = res.find_first_not_of('\n', nl + 1 + resolved.size());
+  if (at != std::string::npos && res.compare(at, 8, "derived:") != 0) return false;
+  if (wall_s && sum->contains("timing")) *wall_s = (*sum)["timing"].value("wall_s", 0.0);
+  return true;
+}
+
+// The same scenario may have run in another study beside this one (section 5.4.3's apex cases are
+// section 5.4's across cases): the run is copied, not repeated. The match is on the whole resolved
+// scenario, so only a bit-identical run is taken (the thread count does not change the result).
+void StudyRunner::reuse(CaseState& cs) {
+  std::error_code ec;
+  const fs::path here = fs::weakly_canonical(out_, ec);
+  if (!scanned_) {
+    scanned_ = true;
+    for (const auto& study : fs::directory_iterator(here.parent_path(), ec)) {
+      if (!study.is_directory() || fs::equivalent(study.path(), here, ec)) continue;
+      std::error_code ec2;
+      for (const auto& c : fs::directory_iterator(study.path() / "cases", ec2))
+        if (c.is_directory() && fs::exists(c.path() / "resolved.yaml")) elsewhere_.push_back(c.path().string());
+    }
+    std::sort(elsewhere_.begin(), elsewhere_.end());
+  }
+  for (const auto& src : elsewhere_) {
+    double wall = 0;
+    if (!holds_run_of(src, cs.resolved, &wall)) continue;
+    const std::string d = out_ + "/" + cs.dir;
+    fs::remove_all(d, ec);
+    fs::copy(src, d, fs::copy_options::recursive, ec);
+    if (ec || !holds_run_of(d, cs.resolved, nullptr)) {
+      fs::remove_all(d, ec);  // a half copy is not a result: the case runs
+      return;
+    }
+    json rec = read_json(d + "/study_case.json").value_or(json::object());
+    rec["reused_from"] = fs::relative(src, here, ec).string();
+    write_text_atomic(d + "/study_case.json", rec.dump(2) + "\n");
+    cs.status = "completed";
+    cs.done_before = true;
+    cs.reused = true;
+    cs.wall_s = wall;
+    if (!o_.quiet) fmt::print("{}: the same run as {}, copied\n", cs.c->name, rec["reused_from"].get<std::string>());
+    return;
   }
 }
 
@@ -539,6 +602,7 @@ void StudyRunner::write_manifest() {
     jc["display"] = disp;
     jc["status"] = cs.status == "running" ? "pending" : cs.status;
     jc["wall_seconds"] = cs.wall_s;
+    if (cs.reused) jc["reused"] = true;
     m["cases"].push_back(jc);
   }
   write_text_atomic(out_ + "/study.json", m.dump(2) + "\n");
@@ -620,6 +684,21 @@ int StudyRunner::report() {
   return code;
 }
 
+// Nothing is left to start: the cores of the finished cases go to those still running (the last
+// case of a study would otherwise run on one core while the others idle). A case takes the new count
+// at its next step (SIGUSR1, its .threads file); its results do not depend on it.
+void StudyRunner::share_cores(int cores) {
+  const int n = static_cast<int>(running_.size());
+  int k = 0;
+  for (auto& [pid, i] : running_) {
+    const int want = cores / n + (k++ < cores % n ? 1 : 0);
+    if (want <= threads_[pid]) continue;
+    write_text_atomic(out_ + "/" + st_[i].dir + "/.threads", fmt::format("{}\n", want));
+    kill(pid, SIGUSR1);
+    threads_[pid] = want;
+  }
+}
+
 int StudyRunner::run() {
   prepare();
   size_t before = 0;
@@ -629,13 +708,18 @@ int StudyRunner::run() {
   const int threads = o_.threads > 0 ? o_.threads : std::max(1, cores / jobs);
   if (!o_.quiet) {
     fmt::print("study {}: {} in {}", s_.name, counted(static_cast<long long>(st_.size()), "case"), out_);
+    const auto reused = std::count_if(st_.begin(), st_.end(), [](const CaseState& c) { return c.reused; });
     if (before) fmt::print(", {} done before", before);
+    if (reused) fmt::print(" ({} copied from the studies beside it)", reused);
     fmt::print("; {} at a time, {} each\n", jobs, counted(threads, "thread"));
     std::fflush(stdout);
   }
   write_outputs();
   std::signal(SIGINT, pdlee_study_on_signal);
   std::signal(SIGTERM, pdlee_study_on_signal);
+  // The cases inherit SIGUSR1 ignored until they handle it (a case asked too early keeps running:
+  // it reads its .threads at its first step).
+  std::signal(SIGUSR1, SIG_IGN);
   size_t next = 0;
   bool told = false;
   auto last_progress = std::chrono::steady_clock::now();
@@ -655,15 +739,18 @@ int StudyRunner::run() {
       const pid_t pid = spawn(cs, threads);
       running_[pid] = next;
       started_[pid] = std::chrono::steady_clock::now();
+      threads_[pid] = threads;
       ++next;
     }
     if (running_.empty()) break;
+    if (!sig && o_.threads == 0 && next >= st_.size()) share_cores(cores);
     int wstatus = 0;
     const pid_t pid = waitpid(-1, &wstatus, WNOHANG);
     if (pid > 0 && running_.count(pid)) {
       CaseState& cs = st_[running_[pid]];
       cs.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_[pid]).count();
       running_.erase(pid);
+      threads_.erase(pid);
       finished(cs, wstatus);
       write_outputs();
       continue;

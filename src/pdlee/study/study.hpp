@@ -58,6 +58,7 @@ struct StudyOptions {
   double scale = 1;               // --scale: spacing multiplied, horizon kept in spacings
   int jobs = 1, threads = 0;      // threads per case (0: the cores shared among the jobs)
   bool quiet = false, report = true, list_only = false, images = true;
+  bool reuse = true;             // copy an identical completed run from a study beside this one
   double progress_every_s = 30;  // a line on the running cases this often (0: never)
 };
 
