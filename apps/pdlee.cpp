@@ -96,6 +96,7 @@ int main(int argc, char** argv) {
     Scenario sc = load_scenario(file, ov);
     if (*check) {
       PdBody b = build_body(sc);
+      if (!sc.impactors.empty()) Simulation probe(sc, b);  // the start-up checks of a run (overlaps)
       TimeStepInfo ts = choose_time_step(sc, stable_time_step(b));
       fmt::print("{}: valid scenario '{}'\n", file, sc.name);
       std::cout << derived_yaml(sc, b, ts, false);

@@ -100,6 +100,7 @@ class MapReader {
 
   [[nodiscard]] bool has(const std::string& k) const { return node_[k] && !node_[k].IsNull(); }
   [[nodiscard]] SourceLocation where(const std::string& k = "") const;
+  [[nodiscard]] std::string path_of(const std::string& k) const { return key_path(k); }
   [[nodiscard]] SourceLocation key_where(const std::string& k) const;  // the key itself, not its value
   [[noreturn]] void fail(const std::string& k, const std::string& msg) const;
 
@@ -1384,6 +1385,10 @@ static Scenario load_text(const std::string& text, const std::string& display_na
     }
     im.diameter = r.quantity("diameter");
     im.spin = r.opt_vec3("spin").value();
+    // (where the start is given: a start-up check that needs the particles names it)
+    const std::string placed = r.has("aim") ? "aim" : "position";
+    im.where = r.where(placed);
+    im.key = r.path_of(placed);
     if (r.has("aim")) {
       if (r.has("position")) r.fail("position", "give either position or aim, not both");
       if (r.has("velocity")) r.fail("velocity", "aim sets the velocity; leave velocity out");

@@ -208,6 +208,8 @@ struct ImpactorSpec {
   Vec3 position, velocity, spin;
   Vec3 aim_point, aim_normal;  // when aimed: the surface point it first touches, and the normal there
   bool aimed = false;
+  SourceLocation where;  // the position's (or aim's) place in the input, and its key
+  std::string key;
 };
 
 // An immovable plane with its own elastic constants (for validation): spheres on the side the

@@ -74,6 +74,7 @@ void Simulation::setup() {
   ts_ = choose_time_step(sc_, stable_time_step(b));
   apply_initial_conditions();
   add_spheres();
+  refuse_starting_overlaps();
   if (!sys_.spheres.empty()) {
     sphere_contact_ = SpherePdContact(sc_, b, sphere_material_);
     std::vector<bool> seen(sc_.materials.size(), false);
@@ -181,6 +182,45 @@ void Simulation::add_spheres() {
     sp.omega = im.spin;
     sys_.spheres.push_back(sp);
     sphere_material_.push_back(m);
+  }
+}
+
+// A grain that starts inside the target, another grain or a wall is fired off by the overlap's
+// force (a grain 1 mm deep in a plate did 5.2 J of work from 0.005 J of kinetic energy): such a
+// start cannot be meant, so it is refused before the first step, naming the grain and the overlap.
+void Simulation::refuse_starting_overlaps() const {
+  const PdBody& b = sys_.body;
+  const auto& sp = sys_.spheres;
+  const double rp = 0.5 * b.spacing;  // the particles' contact radius (SpherePdContact)
+  const auto refuse = [&](size_t k, const std::string& what, double overlap) {
+    const ImpactorSpec& im = sc_.impactors[k];
+    throw InputError(im.where, im.key,
+                     fmt::format("impactor {} starts overlapping {} by {:.4g} mm (its sphere, radius {:.4g} mm, "
+                                 "must start clear of it: move it back along its velocity, or aim it)",
+                                 k, what, overlap * 1e3, sp[k].radius * 1e3));
+  };
+  for (size_t k = 0; k < sp.size(); ++k) {
+    const double reach = sp[k].radius + rp;
+    double deepest = 0;
+    size_t at = 0;
+    for (size_t i = 0; i < b.n; ++i) {
+      const Vec3 d = b.position(i) - sp[k].x;
+      const double r2 = dot(d, d);
+      if (r2 < reach * reach && reach - std::sqrt(r2) > deepest) {
+        deepest = reach - std::sqrt(r2);
+        at = i;
+      }
+    }
+    if (deepest > 0) refuse(k, fmt::format("the target (particle {})", at), deepest);
+    for (size_t j = 0; j < k; ++j) {
+      const double o = sp[k].radius + sp[j].radius - norm(sp[k].x - sp[j].x);
+      if (o > 0) refuse(k, fmt::format("impactor {}", j), o);
+    }
+    for (size_t w = 0; w < sc_.walls.size(); ++w) {
+      const WallSpec& wall = sc_.walls[w];
+      const double o = sp[k].radius - dot(sp[k].x - wall.point, normalized(wall.normal));
+      if (o > 0) refuse(k, fmt::format("wall {}", w), o);
+    }
   }
 }
 

@@ -99,7 +99,8 @@ class Simulation {
  private:
   void setup();
   void apply_initial_conditions();  // initial velocity fields, then boundary conditions
-  void add_spheres();               // the DEM grains, aimed ones at the particles' envelope
+  void add_spheres();
+  void refuse_starting_overlaps() const;  // the DEM grains, aimed ones at the particles' envelope
   // moved: a bound on how far any particle moved since the last call (negative: unknown);
   // then_kick > 0: called by a step, whose first half kick has cleared the forces; ends with the
   // second half kick v += then_kick f / m (in the bond kernel's region)
