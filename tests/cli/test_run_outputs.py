@@ -457,7 +457,7 @@ def test_full_run(tmp):
           "output.snapshots: false writes no snapshots/ folder and no run.pvd")
 
 
-def start_and_interrupt(args, out, after_s, label):
+def start_and_interrupt(args, out, after_s, label, sig=signal.SIGINT):
     """Starts pdlee, waits until it has begun the run (run.pvd written: the SIGINT handler is in
     place by then), sends SIGINT after_s seconds after the start and waits for it to end."""
     t0 = time.monotonic()
@@ -468,7 +468,7 @@ def start_and_interrupt(args, out, after_s, label):
     time.sleep(max(0.0, after_s - (time.monotonic() - t0)))
     check(proc.poll() is None, f"{label}: still running when SIGINT is sent ({time.monotonic() - t0:.2f} s)",
           proc.poll())
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(sig)
     try:
         so, se = proc.communicate(timeout=30)
     except subprocess.TimeoutExpired:
@@ -478,14 +478,17 @@ def start_and_interrupt(args, out, after_s, label):
     return proc.returncode, so, se, time.monotonic() - t0
 
 
-def test_interrupt(tmp):
-    out = os.path.join(tmp, "interrupted")
+def test_interrupt(tmp, sig=signal.SIGINT):
+    """SIGINT (Ctrl-C) or SIGTERM (a cluster's time limit): the step ends, every file is complete,
+    exit 128 + the signal."""
+    name = signal.Signals(sig).name
+    out = os.path.join(tmp, "interrupted_" + name)
     args = [PDLEE, "run", FIXTURE, "-o", out, "--threads", "1", "--progress", "none",
             "--set", "time.end=2 ms", "--set", "output.interval=100"]
-    rc, so, se, dt = start_and_interrupt(args, out, 1.5, "long run")
+    rc, so, se, dt = start_and_interrupt(args, out, 1.5, "long run", sig)
     print(so + se)
-    check(rc == 130, f"SIGINT: exit code 130 ({dt:.2f} s)", rc)
-    check("interrupted" in se, "SIGINT: says it was interrupted on stderr")
+    check(rc == 128 + sig, f"{name}: exit code {128 + sig} ({dt:.2f} s)", rc)
+    check("interrupted" in se, f"{name}: says it was interrupted on stderr")
     leftovers = glob.glob(os.path.join(out, "**", "*.tmp"), recursive=True)
     check(not leftovers, "interrupt: no temporary files left", leftovers)
     with open(os.path.join(out, "summary.json")) as f:
@@ -682,6 +685,7 @@ def main():
         test_full_run(tmp)
         t1 = time.monotonic()
         test_interrupt(tmp)
+        test_interrupt(tmp, signal.SIGTERM)
         t2 = time.monotonic()
         test_interrupt_on_snapshot_step(tmp)
         t3 = time.monotonic()

@@ -6,7 +6,14 @@
 namespace pdlee {
 
 // Exit codes (design.md): 0 ok, 2 bad input, 3 numerical failure, 4 I/O failure, 130 interrupted.
-enum ExitCode : int { kExitOk = 0, kExitInput = 2, kExitNumerical = 3, kExitIo = 4, kExitInterrupted = 130 };
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitInput = 2,
+  kExitNumerical = 3,
+  kExitIo = 4,
+  kExitInterrupted = 130,
+  kExitTerminated = 143
+};
 
 struct SourceLocation {
   SourceLocation() = default;

@@ -15,8 +15,14 @@
 namespace pdlee {
 
 std::atomic<bool> g_stop_requested{false};
+std::atomic<int> g_stop_signal{0};
 
-extern "C" void pdlee_on_sigint(int) { g_stop_requested.store(true); }
+// SIGINT (Ctrl-C) and SIGTERM (a cluster's time limit, `kill`): finish the step, write every file,
+// exit 128 + the signal.
+extern "C" void pdlee_on_sigint(int sig) {
+  g_stop_signal.store(sig);
+  g_stop_requested.store(true);
+}
 
 std::atomic<bool> g_threads_requested{true};  // (true: a request made before the handler is read at the first step)
 
@@ -24,6 +30,7 @@ extern "C" void pdlee_on_sigusr1(int) { g_threads_requested.store(true); }
 
 void install_interrupt_handler() {
   std::signal(SIGINT, pdlee_on_sigint);
+  std::signal(SIGTERM, pdlee_on_sigint);
   std::signal(SIGUSR1, pdlee_on_sigusr1);
 }
 
@@ -182,9 +189,10 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   run.status = run.failed ? "numerical_failure" : run.stop ? "interrupted" : "completed";
   if (run.status != "completed") run.stop_reason = run.status;
   for (const auto& o : obs) o->finish(run);
-  const int code = run.status == "completed"     ? kExitOk
-                   : run.status == "interrupted" ? kExitInterrupted
-                                                 : kExitNumerical;
+  const int code = run.status == "completed" ? kExitOk
+                   : run.status == "interrupted"
+                       ? (g_stop_signal.load() == SIGTERM ? kExitTerminated : kExitInterrupted)
+                       : kExitNumerical;
   return {code, run.dir, run.status};
 }
 
