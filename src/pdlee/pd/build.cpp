@@ -195,6 +195,17 @@ PdBody build_body(const Scenario& sc) {
     const double shape = sc.pd.mass == MassMode::Sphere ? std::numbers::pi / 6.0 : 1.0;
     b.mass[i] = sc.materials[mat].density * V * shape;
   }
+  // A layer no particle centre falls in is not in the body: a coating that silently vanished.
+  if (!t.layers.empty()) {
+    std::vector<size_t> count(t.layers.size(), 0);
+    for (size_t i = 0; i < n; ++i) ++count[b.layer[i]];
+    for (size_t l = 0; l < t.layers.size(); ++l)
+      if (count[l] == 0)
+        throw InputError(t.layers[l].where, t.layers[l].key,
+                         fmt::format("layer '{}' ({:.4g} mm thick) holds no particle at the spacing {:.4g} mm: make it "
+                                     "thicker or the spacing finer",
+                                     t.layers[l].name, t.layers[l].thickness * 1e3, t.spacing * 1e3));
+  }
   // Report only the materials and pairs the PD particles use: a material given for the DEM grains
   // alone (sand) has a pair-table row, but listing "sand/gelcoat" as an interface reads as if sand
   // were part of the target. b.pair itself keeps every row; the kernels index it by material.

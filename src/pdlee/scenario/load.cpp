@@ -726,6 +726,8 @@ void read_target(MapReader t, Scenario& sc) {
     ls.material = *l.opt_string("material");
     check_material(l, "material", ls.material);
     ls.thickness = l.quantity("thickness");
+    ls.where = l.where("thickness");
+    ls.key = l.path_of("thickness");
     ls.name = l.opt_string("name").value_or(ls.material);
     l.set_out("name", ls.name);
     total += ls.thickness;

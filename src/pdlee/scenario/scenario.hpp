@@ -46,6 +46,8 @@ struct ShapeSpec {
 struct LayerSpec {
   std::string name, material;
   double thickness = 0;
+  SourceLocation where;  // its thickness's place in the input, and the key
+  std::string key;
 };
 
 struct BoundarySpec {
