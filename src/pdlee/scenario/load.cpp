@@ -297,8 +297,13 @@ double MapReader::check_range(const std::string& k, const KeySpec& s, double v, 
         shown += fmt::format(" (= {:g} {} in SI)", v, s.dimension.str());
     }
     const bool with_unit = b != 0 && !(s.dimension == dim::none);
-    fail(k, fmt::format("value {} is not allowed: it must be {} {:g}{} ({})", shown, rel, b,
-                        with_unit ? " " + s.dimension.str() : std::string(), s.help));
+    // a bare number is an angle in radians: `angle: 45` was meant as degrees
+    std::string hint;
+    if (s.dimension == dim::angle && n && n.IsScalar() &&
+        n.Scalar().find_first_not_of("0123456789.eE+- \t") == std::string::npos)
+      hint = fmt::format("; a number without a unit is in radians: for degrees write '{} deg'", n.Scalar());
+    fail(k, fmt::format("value {} is not allowed: it must be {} {:g}{} ({}){}", shown, rel, b,
+                        with_unit ? " " + s.dimension.str() : std::string(), s.help, hint));
   };
   if (s.min && (s.min_exclusive ? !(v > *s.min) : !(v >= *s.min))) bad(s.min_exclusive ? ">" : ">=", *s.min);
   if (s.max && (s.max_exclusive ? !(v < *s.max) : !(v <= *s.max))) bad(s.max_exclusive ? "<" : "<=", *s.max);
