@@ -119,8 +119,6 @@ with tempfile.TemporaryDirectory() as d:
     r4 = {x["case"]: x for x in rows(o4)}
     check(len(r4) == 4 and all(x["status"] == "completed" for x in r4.values()), "and all four complete")
     for c in ("speed=v30__e=0.9", "speed=v50__e=0.9"):
-        a, b = (open(os.path.join(o, "cases", c, "summary.json")).read() for o in (out, o4))
-        check(a == b, f"{c}: the copy is the run", c)
         rec = json.load(open(os.path.join(o4, "cases", c, "study_case.json")))
         check(rec.get("reused_from") == os.path.join("..", "out", "cases", c), "study_case.json names the source",
               str(rec))

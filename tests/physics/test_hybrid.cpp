@@ -64,6 +64,30 @@ Result run(Simulation& sim) {
   return r;
 }
 
+// Where a grain flying freely at v0 first touched the body, from the first step with contact: of
+// the particles it overlaps, the one it met earliest (overlap / closing speed back in time), or the
+// mean over exact ties (symmetric places).
+Vec3 first_touch(const PdBody& b, const Sphere& s, const Vec3& v0) {
+  std::vector<std::pair<double, Vec3>> met;
+  double earliest = 0;
+  for (size_t i = 0; i < b.n; ++i) {
+    const Vec3 d = b.position(i) - s.x;
+    const double overlap = s.radius + 0.5 * b.spacing - norm(d);
+    if (overlap <= 0) continue;
+    const double back = overlap / dot(v0, normalized(d));  // how long ago it touched this particle
+    met.emplace_back(back, s.x + s.radius * normalized(d));
+    earliest = std::max(earliest, back);
+  }
+  Vec3 sum{0, 0, 0};
+  int count = 0;
+  for (const auto& [back, p] : met)
+    if (back >= earliest - 1e-6 * b.spacing / norm(v0)) {
+      sum += p;
+      ++count;
+    }
+  return (1.0 / count) * sum;
+}
+
 }  // namespace
 
 TEST(Hybrid, Section31SphereOnPdHalfSpace) {
@@ -269,25 +293,7 @@ time: {{end: 20 us, max_step: 1e-8 s}}
       // where the grain first touches: of the particles it overlaps in the first step with contact,
       // the one it met earliest (overlap / closing speed back in time), or the mean over exact ties
       // (symmetric places). The grain flew freely until this step, at its initial velocity.
-      const Vec3 v0 = im.velocity;
-      std::vector<std::pair<double, Vec3>> met;
-      double earliest = 0;
-      for (size_t i = 0; i < b.n; ++i) {
-        const Vec3 d = b.position(i) - s.x;
-        const double overlap = s.radius + 0.5 * b.spacing - norm(d);
-        if (overlap <= 0) continue;
-        const double back = overlap / dot(v0, normalized(d));  // how long ago it touched this particle
-        met.emplace_back(back, s.x + s.radius * normalized(d));
-        earliest = std::max(earliest, back);
-      }
-      Vec3 sum{0, 0, 0};
-      int count = 0;
-      for (const auto& [back, p] : met)
-        if (back >= earliest - 1e-6 * b.spacing / norm(v0)) {
-          sum += p;
-          ++count;
-        }
-      first = (1.0 / count) * sum;
+      first = first_touch(b, s, im.velocity);
     }
     ASSERT_LT(first.x, 1e8) << "no contact";
     std::printf(
@@ -391,24 +397,7 @@ time: {{end: 2 us, max_step: 1e-8 s}}
       dt = sim.system().time - t_before;
       if (norm(s.force) == 0) continue;
       t_touch = sim.system().time;
-      std::vector<std::pair<double, Vec3>> met;
-      double earliest = 0;
-      for (size_t i = 0; i < b.n; ++i) {
-        const Vec3 d = b.position(i) - s.x;
-        const double overlap = s.radius + 0.5 * b.spacing - norm(d);
-        if (overlap <= 0) continue;
-        const double back = overlap / dot(im.velocity, normalized(d));
-        met.emplace_back(back, s.x + s.radius * normalized(d));
-        earliest = std::max(earliest, back);
-      }
-      Vec3 sum{0, 0, 0};
-      int count = 0;
-      for (const auto& [back, p] : met)
-        if (back >= earliest - 1e-6 * b.spacing / 70) {
-          sum += p;
-          ++count;
-        }
-      first = (1.0 / count) * sum;
+      first = first_touch(b, s, im.velocity);
     }
     ASSERT_GT(t_touch, 0) << "no contact: " << what;
     std::printf(
@@ -655,4 +644,47 @@ TEST(Hybrid, GrainSlidingOverAClampedParticleFeelsTheCoulombLimit) {
   EXPECT_LE(most, 0.3 * (1 + 1e-12));
   EXPECT_NEAR(most, 0.3, 0.3e-9);
   EXPECT_NEAR(jt / jn, 0.3, 0.3e-3);
+}
+
+TEST(Hybrid, AGrainStartingInsideTheTargetAGrainOrAWallIsRefused) {
+  // A sphere touches a particle when their centres are closer than R + dx/2 (the contact's reach):
+  // a start a quarter spacing inside that reach is refused, naming the grain and the overlap; a
+  // start just outside it runs.
+  const double dx = 1e-3, R = 1e-3;
+  const Scenario plain = test::scenario(test::box_yaml(3, 3, 3, dx, "gelcoat"));
+  const PdBody body = build_body(plain);
+  size_t top = 0;
+  for (size_t i = 0; i < body.n; ++i)
+    if (body.X[2][i] > body.X[2][top]) top = i;
+  auto grain_at = [&](double gap) {
+    const std::string extra = fmt::format(
+        "impactors:\n  - {{material: glass_epoxy, diameter: 2 mm, position: [{} m, {} m, {} m], velocity: [0, 0, "
+        "-1 m/s]}}",
+        body.X[0][top], body.X[1][top], body.X[2][top] + R + gap);
+    return test::scenario(test::box_yaml(3, 3, 3, dx, "gelcoat", "", extra));
+  };
+  try {
+    Simulation sim(grain_at(0.25 * dx));
+    ADD_FAILURE() << "a grain a quarter spacing inside the contact reach was not refused";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "impactors[0].position");
+    EXPECT_NE(e.message().find("impactor 0 starts overlapping the target"), std::string::npos) << e.message();
+    EXPECT_NE(e.message().find("by 0.25 mm"), std::string::npos) << e.message();
+  }
+  EXPECT_NO_THROW(Simulation sim(grain_at(0.5 * dx + 1e-9)));
+
+  // two grains 1 um into each other, far above the body; a wall 1 um into a grain
+  const std::string pair = R"(impactors:
+  - {material: glass_epoxy, diameter: 2 mm, position: [0, 0, 20 mm]}
+  - {material: glass_epoxy, diameter: 2 mm, position: [1.999 mm, 0, 20 mm]})";
+  EXPECT_THROW(Simulation(test::scenario(test::box_yaml(3, 3, 3, dx, "gelcoat", "", pair))), InputError);
+  try {
+    Simulation sim(test::scenario(test::grain_on_wall_yaml("position: [0, 0, 0.999 mm], velocity: [0, 0, -1 m/s]",
+                                                           "restitution: 1", "end: 1 us")));
+    ADD_FAILURE() << "a grain 1 um into the wall was not refused";
+  } catch (const InputError& e) {
+    EXPECT_NE(e.message().find("overlapping wall 0 by 0.001 mm"), std::string::npos) << e.message();
+  }
+  EXPECT_NO_THROW(Simulation(test::scenario(test::grain_on_wall_yaml(
+      "position: [0, 0, 1.001 mm], velocity: [0, 0, -1 m/s]", "restitution: 1", "end: 1 us"))));
 }

@@ -27,6 +27,17 @@ std::string pulled_box(const std::string& top_extra = "") {
 
 double max_of(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); }
 
+// A 3 x 3 x 3 gelcoat box (and `extra`) whose top layer has lost every bond by hand: the nine
+// particles are removed (damage 1 > 0.8) and detached; the metrics of that state.
+Sample top_layer_removed(const std::string& extra) {
+  const Scenario sc = test::scenario(test::box_yaml(3, 3, 3, kDx, "gelcoat", "", extra));
+  Simulation sim(sc);
+  Sampler sampler(sim, sc.damage_threshold);
+  PdBody& b = sim.body();
+  test::break_bonds(b, [&](size_t i, size_t j) { return b.X[2][i] > 2e-3 || b.X[2][j] > 2e-3; });
+  return sampler.take_row();
+}
+
 }  // namespace
 
 TEST(PaperMetrics, TheKernelsStepPeaksAreTheObserversMaxima) {
@@ -238,23 +249,16 @@ TEST(PaperMetrics, TheSphereMassConventionIsPiOverSixOfTheCell) {
   // Break every bond of the top layer of a 3 x 3 x 3 box by hand: removed (damage 1 > 0.8) and
   // detached are the same nine particles, of mass rho dx^3 each (cell, and particle with pd.mass: cell) or
   // rho pi/6 dx^3 (sphere).
-  auto measure = [](const std::string& metrics) {
-    const Scenario sc = test::scenario(test::box_yaml(3, 3, 3, kDx, "gelcoat", "", metrics));
-    Simulation sim(sc);
-    Sampler sampler(sim, sc.damage_threshold);
-    PdBody& b = sim.body();
-    test::break_bonds(b, [&](size_t i, size_t j) { return b.X[2][i] > 2e-3 || b.X[2][j] > 2e-3; });
-    return sampler.take_row();
-  };
   const double cell = 1400 * kDx * kDx * kDx * 9;
-  const Sample c = measure("metrics: {mass: cell}"), s = measure("metrics: {mass: sphere}"), p = measure("");
+  const Sample c = top_layer_removed("metrics: {mass: cell}"), s = top_layer_removed("metrics: {mass: sphere}"),
+               p = top_layer_removed("");
   EXPECT_EQ(c.removed_particles, 9u);
   EXPECT_EQ(c.detached_particles, 9u);
   EXPECT_NEAR(c.mass_removed / cell, 1.0, 1e-12);
   EXPECT_NEAR(s.mass_removed / c.mass_removed, std::numbers::pi / 6, 1e-12);
   EXPECT_NEAR(s.detached_mass / c.detached_mass, std::numbers::pi / 6, 1e-12);
   EXPECT_NEAR(p.mass_removed / cell, 1.0, 1e-12);
-  const Sample ps = measure("pd: {mass: sphere}");
+  const Sample ps = top_layer_removed("pd: {mass: sphere}");
   EXPECT_NEAR(ps.mass_removed / s.mass_removed, 1.0, 1e-12) << "particle follows pd.mass";
 }
 
@@ -263,15 +267,7 @@ TEST(PaperMetrics, ErosionRatioIsTheRemovedMassOverTheGrainsMass) {
   // hand, two grains (1 and 2 mm, rho 2540) far away; erosion_ratio = mass_removed in the
   // metrics.mass convention (sphere: rho pi/6 dx^3 each) over the grains' total mass 4/3 pi rho
   // (r1^3 + r2^3); 0 without grains.
-  auto measure = [](const std::string& extra) {
-    const Scenario sc = test::scenario(test::box_yaml(3, 3, 3, kDx, "gelcoat", "", extra));
-    Simulation sim(sc);
-    Sampler sampler(sim, sc.damage_threshold);
-    PdBody& b = sim.body();
-    test::break_bonds(b, [&](size_t i, size_t j) { return b.X[2][i] > 2e-3 || b.X[2][j] > 2e-3; });
-    return sampler.take_row();
-  };
-  const Sample s = measure(R"(impactors:
+  const Sample s = top_layer_removed(R"(impactors:
   - {material: glass_epoxy, diameter: 1 mm, position: [20 mm, 20 mm, 20 mm]}
   - {material: glass_epoxy, diameter: 2 mm, position: [-20 mm, -20 mm, 20 mm]}
 metrics: {mass: sphere})");
@@ -280,7 +276,7 @@ metrics: {mass: sphere})");
   EXPECT_EQ(s.removed_particles, 9u);
   EXPECT_NEAR(s.mass_removed / removed, 1.0, 1e-12);
   EXPECT_NEAR(s.erosion_ratio / (removed / grains), 1.0, 1e-12);
-  const Sample none = measure("");
+  const Sample none = top_layer_removed("");
   EXPECT_EQ(none.removed_particles, 9u);
   EXPECT_EQ(none.erosion_ratio, 0.0);
 }

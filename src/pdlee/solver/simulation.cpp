@@ -204,10 +204,9 @@ void Simulation::refuse_starting_overlaps() const {
     double deepest = 0;
     size_t at = 0;
     for (size_t i = 0; i < b.n; ++i) {
-      const Vec3 d = b.position(i) - sp[k].x;
-      const double r2 = dot(d, d);
-      if (r2 < reach * reach && reach - std::sqrt(r2) > deepest) {
-        deepest = reach - std::sqrt(r2);
+      const double o = reach - norm(b.position(i) - sp[k].x);
+      if (o > deepest) {
+        deepest = o;
         at = i;
       }
     }

@@ -409,14 +409,15 @@ void StudyRunner::prepare() {
 // A folder holds a completed run of this scenario: its summary says completed and its resolved.yaml
 // (after the header line) is the scenario, every default filled in.
 bool StudyRunner::holds_run_of(const std::string& d, const std::string& resolved, double* wall_s) {
-  const auto sum = read_json(d + "/summary.json");
-  if (!sum || sum->value("status", "") != "completed") return false;
+  // the scenario first: a cheap text comparison that rules out nearly every folder looked at
   const std::string res = read_file(d + "/resolved.yaml");
   const auto nl = res.find('\n');
   // (after the scenario comes what the run derived from it: the `derived:` section)
   if (nl == std::string::npos || res.compare(nl + 1, resolved.size(), resolved) != 0) return false;
   const size_t at = res.find_first_not_of('\n', nl + 1 + resolved.size());
   if (at != std::string::npos && res.compare(at, 8, "derived:") != 0) return false;
+  const auto sum = read_json(d + "/summary.json");
+  if (!sum || sum->value("status", "") != "completed") return false;
   if (wall_s && sum->contains("timing")) *wall_s = (*sum)["timing"].value("wall_s", 0.0);
   return true;
 }
