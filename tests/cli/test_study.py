@@ -140,7 +140,7 @@ with tempfile.TemporaryDirectory() as d:
   scenario: {PLATE}
   set: {{output.snapshots: false}}
   axes:
-    - {{name: length, key: time.end, values: {{short: 2 us, long: 150 us}}}}
+    - {{name: length, key: time.end, values: {{short: 2 us, long: 1 ms}}}}  # (long enough to outlast the study noticing the short one: it polls every 0.1 s)
 """)
     o6 = os.path.join(os.path.dirname(d), os.path.basename(d) + "_handoff")  # (not beside the others)
     p = run([hand, "-o", o6, "--jobs", "2", "--no-report", "--no-images"])
@@ -151,7 +151,7 @@ with tempfile.TemporaryDirectory() as d:
         check(long_sum["timing"]["threads"] == cores, f"the long case ends on all {cores} cores",
               str(long_sum["timing"]["threads"]))
     direct1 = os.path.join(d, "direct1")
-    q = subprocess.run([PDLEE, "run", PLATE, "-o", direct1, "-q", "--threads", "1", "--set", "time.end=150 us",
+    q = subprocess.run([PDLEE, "run", PLATE, "-o", direct1, "-q", "--threads", "1", "--set", "time.end=1 ms",
                         "--set", "output.snapshots=false", "--no-images"], capture_output=True, text=True)
     check(q.returncode == 0, "the long case run on one thread", q.stderr)
     same = json.load(open(os.path.join(direct1, "summary.json")))
