@@ -20,6 +20,7 @@ find_package(fmt REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(PNG REQUIRED)
+find_package(ZLIB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
@@ -46,7 +47,7 @@ set_source_files_properties(src/pdlee/study/study.cpp PROPERTIES COMPILE_DEFINIT
                             PDLEE_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
 target_include_directories(pdlee_core PUBLIC src ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(pdlee_core PUBLIC OpenMP::OpenMP_CXX yaml-cpp fmt::fmt nlohmann_json::nlohmann_json
-                      PNG::PNG PkgConfig::CAIRO)
+                      PNG::PNG ZLIB::ZLIB PkgConfig::CAIRO)
 
 add_executable(pdlee apps/pdlee.cpp)
 target_link_libraries(pdlee PRIVATE pdlee_core CLI11::CLI11)

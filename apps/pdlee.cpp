@@ -4,10 +4,15 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
+#include "pdlee/core/archive.hpp"
 #include "pdlee/core/error.hpp"
 #include "pdlee/core/version.hpp"
+#include "pdlee/io/checkpoint.hpp"
 #include "pdlee/scenario/scenario.hpp"
 #include "pdlee/scenario/schema.hpp"
 #include "pdlee/solver/observers/columns.hpp"
@@ -16,6 +21,19 @@
 #include "pdlee/study/study.hpp"
 
 using namespace pdlee;
+
+namespace {
+
+// A run completes by writing summary.json and then removing its checkpoints: with none left and a
+// completed summary there is nothing to resume (the process may have been killed on its way out).
+bool run_already_complete(const std::string& dir) {
+  if (!checkpoint_files(dir).empty()) return false;
+  std::ifstream f(dir + "/summary.json");
+  const auto j = nlohmann::json::parse(f, nullptr, false);
+  return !j.is_discarded() && j.is_object() && j.value("status", "") == "completed";
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -29,8 +47,24 @@ int main(int argc, char** argv) {
   bool quiet = false, no_images = false;
 
   auto* run = app.add_subcommand("run", "Run a scenario and write results/<name>/");
-  run->add_option("scenario", file, "Scenario YAML file")->required();
+  std::string resume_dir;
+  RunOptions ropt;
+  auto* scenario_opt =
+      run->add_option("scenario", file, "Scenario YAML file (with --resume: DIR/resolved.yaml if left out)");
   run->add_option("-o,--output", outdir, "Output folder (default results/<name>)");
+  auto* resume_opt =
+      run->add_option("--resume", resume_dir, "Continue the run in DIR from its newest checkpoint (DIR/checkpoint/)");
+  run->add_option("--checkpoint-steps", ropt.checkpoint_steps, "A checkpoint every N steps (default: by time only)")
+      ->check(CLI::Range(1L, 1L << 50));
+  run->add_option("--checkpoint-minutes", ropt.checkpoint_minutes,
+                  "A checkpoint every M minutes of wall time (default 10; 0: not by time)")
+      ->check(CLI::Range(0.0, 1e9));
+  run->add_option("--checkpoint-keep", ropt.checkpoint_keep, "Checkpoints kept (default 2)")
+      ->check(CLI::Range(1, 1000));
+  run->add_flag("--overwrite", ropt.overwrite,
+                "Start again in a folder that holds an interrupted run with a checkpoint (else refused)");
+  bool no_checkpoints = false;
+  run->add_flag("--no-checkpoints", no_checkpoints, "Write no checkpoint, not even when interrupted");
   run->add_option("--set", sets, "Override a key: --set time.end=\"10 us\" (repeatable)");
   run->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::Range(1, 4096));
   run->add_flag("-q,--quiet", quiet, "Print nothing but errors");
@@ -93,6 +127,16 @@ int main(int argc, char** argv) {
       sopt.reuse = !no_reuse;
       return run_study(load_study(file), sopt);
     }
+    if (*run && resume_opt->count()) {
+      if (!outdir.empty() && outdir != resume_dir)
+        throw InputError({"command line"}, "--output", "--resume DIR continues the run in DIR: leave out --output");
+      outdir = resume_dir;
+      if (!std::filesystem::exists(resume_dir + "/resolved.yaml"))
+        throw InputError({"command line"}, "--resume", resume_dir + " holds no run (no resolved.yaml)");
+      if (!scenario_opt->count()) file = resume_dir + "/resolved.yaml";
+    } else if (*run && !scenario_opt->count()) {
+      throw InputError({"command line"}, "scenario", "name the scenario file to run (or --resume DIR)");
+    }
     Scenario sc = load_scenario(file, ov);
     if (*check) {
       PdBody b = build_body(sc);
@@ -103,7 +147,14 @@ int main(int argc, char** argv) {
       return 0;
     }
     install_interrupt_handler();
-    RunOptions opt;
+    if (*run && resume_opt->count() && run_already_complete(resume_dir)) {
+      remove_checkpoints(resume_dir);  // (what a process killed while removing them left)
+      fmt::print("pdlee: {} holds a completed run (summary.json); nothing to resume\n", resume_dir);
+      return kExitOk;
+    }
+    RunOptions opt = ropt;
+    opt.resume = resume_opt->count() > 0;
+    opt.checkpoints = !no_checkpoints;
     opt.output_dir = outdir;
     opt.quiet = quiet;
     opt.state_file = state;
@@ -114,14 +165,19 @@ int main(int argc, char** argv) {
                                          : RunOptions::Progress::Auto;
     RunResult r = run_scenario(sc, opt);
     if (r.status == "interrupted")
-      fmt::print(stderr, "pdlee: interrupted; every file in {} is complete\n", r.output_dir);
+      fmt::print(stderr, "pdlee: interrupted; every file in {} is complete{}\n", r.output_dir,
+                 opt.checkpoints ? fmt::format("; continue it with: pdlee run --resume {}", r.output_dir) : "");
     if (r.status == "numerical_failure")
       fmt::print(stderr,
-                 "pdlee: error: the state became non-finite (unstable step?); the last good snapshot is kept in {}\n",
-                 r.output_dir);
+                 "pdlee: error: stopped by a guard: {}.\npdlee: likely cause: {}.\npdlee: the last good snapshot and "
+                 "checkpoints are kept in {}; summary.json says why\n",
+                 r.failure, r.failure_cause, r.output_dir);
     return r.exit_code;
   } catch (const InputError& e) {
     fmt::print(stderr, "{}\n", e.what());
+    return kExitInput;
+  } catch (const CheckpointError& e) {
+    fmt::print(stderr, "pdlee: cannot resume: {}\n", e.what());
     return kExitInput;
   } catch (const IoError& e) {
     fmt::print(stderr, "pdlee: I/O error: {}\n", e.what());

@@ -33,3 +33,7 @@ set_tests_properties(cli.bad_inputs cli.run_outputs cli.study cli.thread_determi
                      cli.vtu_fields cli.study_report cli.repeated_impacts cli.erosion_trend PROPERTIES LABELS cli)
 add_test(NAME compat.lammps_peri_pmb COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DIR}/compat/test_lammps_peri_pmb.py $<TARGET_FILE:pdlee> ${PROJECT_SOURCE_DIR})
 set_tests_properties(compat.lammps_peri_pmb PROPERTIES LABELS "compat;physics" TIMEOUT 600)
+add_test(NAME cli.checkpoint COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_checkpoint.py $<TARGET_FILE:pdlee> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.checkpoint PROPERTIES LABELS cli TIMEOUT 600)
+add_test(NAME cli.guards COMMAND ${PYTHON3_DEBIAN} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_guards.py $<TARGET_FILE:pdlee> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.guards PROPERTIES LABELS cli)

@@ -512,7 +512,9 @@ def test_interrupt(tmp, sig=signal.SIGINT):
         for f in files:
             rel = os.path.relpath(os.path.join(root, f), out)
             check(rel in known or rel.startswith("snapshots/step_") and rel.endswith(".vtu")
-                  or rel.startswith("images/") and rel.endswith(".png"), f"interrupt: {rel} is a known output")
+                  or rel.startswith("images/") and rel.endswith(".png")
+                  or rel == f"checkpoint/step_{s['derived']['steps_run']:010d}.ckpt",
+                  f"interrupt: {rel} is a known output (the checkpoint: of the last step)")
 
 
 def test_interrupt_on_snapshot_step(tmp):

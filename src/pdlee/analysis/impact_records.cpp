@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "pdlee/core/archive.hpp"
 #include "pdlee/solver/simulation.hpp"
 
 namespace pdlee {
@@ -66,6 +67,18 @@ void ImpactRecords::take(const Sample& s, const ImpactorLog& log, bool end_of_ru
   records_.push_back(std::move(r));
   row_force_ = row_von_mises_ = row_contact_ = 0;
   peak_force_ = peak_von_mises_ = peak_contact_ = 0;
+}
+
+// (found by the archive through argument-dependent lookup: in namespace pdlee, not an unnamed one)
+static void state(StateArchive& a, ImpactorLog::Rebound& r) { a(r.status, r.normal, r.e_n, r.e_t, r.speed_ratio); }
+static void state(StateArchive& a, ImpactRecords::Record& r) {
+  a(r.impactor, r.first_contact_time, r.end_of_run, r.state, r.rebound, r.grain_peak_force);
+}
+
+void ImpactRecords::state(StateArchive& a) {
+  a.tag("impact_records");
+  a(touched_, order_, t_first_, due_, every_step_, row_force_, row_von_mises_, row_contact_, peak_force_);
+  a(peak_von_mises_, peak_contact_, records_);
 }
 
 }  // namespace pdlee

@@ -43,6 +43,7 @@ class ImpactRecords {
     double grain_peak_force = 0;    // the grain's largest total contact force so far
   };
   [[nodiscard]] const std::vector<Record>& records() const { return records_; }
+  void state(class StateArchive& a);  // (checkpoints)
 
  private:
   void take(const Sample& s, const ImpactorLog& log, bool end_of_run);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "pdlee/core/archive.hpp"
 #include "pdlee/core/error.hpp"
 #include "pdlee/solver/observers/columns.hpp"
 #include "pdlee/solver/simulation.hpp"
@@ -25,10 +26,10 @@ ImpactorLog::ImpactorLog(const Simulation& sim, const std::string& dir) {
   }
   free_row_every_ = sc.time.end / 1000;
   if (dir.empty() || sp.empty()) return;
-  csv_.open(dir + "/impactors.csv");
-  if (!csv_) throw IoError("cannot write " + dir + "/impactors.csv");
-  csv_ << "time,step,dt,impactor,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz,normal_force,penetration,max_overlap,pd_contacts,"
-          "other_contacts,work_on_target\n";
+  csv_.create(dir + "/impactors.csv");
+  csv_.out()
+      << "time,step,dt,impactor,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz,normal_force,penetration,max_overlap,pd_contacts,"
+         "other_contacts,work_on_target\n";
   for (size_t k = 0; k < sp.size(); ++k) row(sim, k);
 }
 
@@ -38,7 +39,7 @@ void ImpactorLog::row(const Simulation& sim, size_t k) {
   const auto& st = sim.sphere_contact().sphere_states()[k];
   const Track& t = tracks_[k];
   const double pen = t.touching ? t.penetration(s.x) : 0.0;
-  csv_ << fmt::format(
+  csv_.out() << fmt::format(
       "{:.10g},{},{:.6g},{},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:."
       "10g},{:.10g},{:.10g},{:.10g},{},{},{:.10g}\n",
       sim.system().time, sim.system().step, sim.time_step().dt, k, s.x.x, s.x.y, s.x.z, s.v.x, s.v.y, s.v.z, s.omega.x,
@@ -86,7 +87,7 @@ void ImpactorLog::update(const Simulation& sim) {
   if (any || t >= next_free_row_) {
     for (size_t k = 0; k < sp.size(); ++k) row(sim, k);
     if (!any) next_free_row_ = t + free_row_every_;
-    csv_.flush();
+    csv_.out().flush();
   }
 }
 
@@ -130,6 +131,16 @@ nlohmann::ordered_json ImpactorLog::summary(const Simulation& sim) const {
     arr.push_back(q);
   }
   return arr;
+}
+
+void ImpactorLog::state(StateArchive& a, const std::string& dir) {
+  a.tag("impactor_log");
+  a.expect(tracks_.size(), "impactor count");
+  a(tracks_, next_free_row_, free_row_every_);
+  uint64_t size = csv_.durable_size();
+  uint8_t open = csv_.is_open();
+  a(open, size);
+  if (a.reading() && open) csv_.reopen_at(dir + "/impactors.csv", size);
 }
 
 }  // namespace pdlee

@@ -10,6 +10,7 @@
 
 #include "pdlee/core/vec3.hpp"
 #include "pdlee/dem/sphere.hpp"
+#include "pdlee/io/checkpoint.hpp"
 #include "pdlee/scenario/scenario.hpp"
 
 namespace pdlee {
@@ -19,7 +20,9 @@ class Simulation;
 class ImpactorLog {
  public:
   ImpactorLog(const Simulation& sim, const std::string& dir);  // dir empty: no file
-  void update(const Simulation& sim);                          // after every step
+  // Its state for checkpoints; reading it continues dir/impactors.csv where the checkpoint left it.
+  void state(class StateArchive& a, const std::string& dir);
+  void update(const Simulation& sim);  // after every step
   [[nodiscard]] nlohmann::ordered_json summary(const Simulation& sim) const;
 
   struct Track {
@@ -63,7 +66,7 @@ class ImpactorLog {
  private:
   void row(const Simulation& sim, size_t k);
   std::vector<Track> tracks_;
-  std::ofstream csv_;
+  ResumableFile csv_;
   double next_free_row_ = 0, free_row_every_ = 0;
 };
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "pdlee/core/archive.hpp"
 #include "pdlee/core/parallel.hpp"
 
 namespace pdlee {
@@ -310,6 +311,16 @@ double crater_depth(const PdBody& b, const std::vector<double>& damage, double t
     }
   }
   return deepest + 0.5 * b.spacing;
+}
+
+void state(StateArchive& a, Sample& s) {
+  static_assert(sizeof(Sample) == 352 || sizeof(void*) != 8, "a member was added to Sample: add it here");
+  a(s.time, s.dt, s.step, s.energy, s.external_work, s.broken_bonds, s.damaged_particles, s.removed_particles);
+  a(s.mass_removed, s.mean_displacement, s.max_force, s.max_von_mises, s.indenter_force, s.interface_broken);
+  a(s.interface_area, s.layer_damage, s.max_contact_force, s.peak_force, s.peak_von_mises, s.peak_contact_force);
+  a(s.mean_displacement_free, s.mean_displacement_free_average, s.detached_mass, s.detached_particles);
+  a(s.crater_depth, s.erosion_ratio, s.mean_displacement_attached, s.kinetic_energy_attached);
+  a(s.mean_displacement_free_projected);
 }
 
 }  // namespace pdlee

@@ -42,6 +42,8 @@ double delaminated_area(uint64_t broken_directed, const BodyGroups& g);
 // Mean damage (Eq. 7) of the particles of each layer (0 for a layer without particles).
 std::vector<double> layer_mean_damage(const PdBody& b, const BodyGroups& g, const std::vector<double>& damage);
 
+class StateArchive;
+
 struct Sample {
   double time = 0, dt = 0;
   long step = 0;
@@ -73,6 +75,7 @@ struct Sample {
   double kinetic_energy_attached = 0;           // sum of m_i |v_i|^2 / 2 (the dynamics' masses)
   double mean_displacement_free_projected = 0;  // projected_free_displacement to time.end
 };
+void state(StateArchive& a, Sample& s);  // (checkpoints)
 
 // The mass a metric gives particle i (metrics.mass): its mass in the dynamics, rho V or rho pi/6 V.
 class MetricMass {

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "pdlee/core/archive.hpp"
+
 namespace pdlee {
 
 SpherePdContact::SpherePdContact(const Scenario& sc, const PdBody& b, const std::vector<int>& sphere_material)
@@ -434,6 +436,12 @@ std::vector<std::pair<uint32_t, uint32_t>> SpherePdContact::touching_pairs_brute
       if (r2 > 0 && r2 < reach * reach) t.emplace_back(uint32_t(s), uint32_t(i));
     }
   return t;
+}
+
+void SpherePdContact::state(StateArchive& a) {
+  a.tag("sphere_contact");
+  a(history_, stored_, pair_work_, pair_power_, min_gap_, state_, particle_forces_, touching_);
+  a(candidates_, sphere_x_at_build_, u_at_build_, pd_drift_, rebuilds_);
 }
 
 }  // namespace pdlee

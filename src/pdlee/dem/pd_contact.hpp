@@ -56,6 +56,8 @@ class SpherePdContact {
   [[nodiscard]] size_t rebuilds() const { return rebuilds_; }
   [[nodiscard]] const ContactLaw& law() const { return law_; }
   [[nodiscard]] PairProps pd_pair(const Sphere& s, int sphere_index, int pd_material, double pd_mass) const;
+  // The contact histories, candidate lists and energy books, for checkpoints.
+  void state(class StateArchive& a);
 
  private:
   using History = std::unordered_map<uint64_t, Vec3>;  // tangential springs, one per contact

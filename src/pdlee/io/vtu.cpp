@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "pdlee/analysis/field_table.hpp"
+#include "pdlee/core/archive.hpp"
 #include "pdlee/core/error.hpp"
 
 namespace pdlee {
@@ -202,10 +203,19 @@ void write_grains_vtu(const std::string& path, const Simulation& sim) {
 
 void PvdCollection::add(double time, const std::string& file) {
   entries_.emplace_back(time, file);
+  write();
+}
+
+void PvdCollection::state(StateArchive& a) {
+  a(entries_);
+  if (a.reading()) write();
+}
+
+void PvdCollection::write() const {
   std::string s =
       "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  "
       "<Collection>\n";
-  for (auto& [t, f] : entries_)
+  for (const auto& [t, f] : entries_)
     s += fmt::format("    <DataSet timestep=\"{:.12g}\" group=\"\" part=\"0\" file=\"{}\"/>\n", t, f);
   s += "  </Collection>\n</VTKFile>\n";
   write_text_atomic(path_, s);

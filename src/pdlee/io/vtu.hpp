@@ -19,7 +19,12 @@ class PvdCollection {
  public:
   explicit PvdCollection(std::string path) : path_(std::move(path)) {}
   void add(double time, const std::string& relative_file);  // rewrites the .pvd each time
+  // Its entries, for checkpoints; reading them rewrites the .pvd (dropping what a killed run added since).
+  void state(class StateArchive& a);
+  [[nodiscard]] const std::vector<std::pair<double, std::string>>& entries() const { return entries_; }
+
  private:
+  void write() const;
   std::string path_;
   std::vector<std::pair<double, std::string>> entries_;
 };

@@ -8,6 +8,7 @@
 #include <immintrin.h>
 #endif
 
+#include "pdlee/core/archive.hpp"
 #include "pdlee/core/parallel.hpp"
 #include "pdlee/pd/bond_law.hpp"
 #include "pdlee/pd/kernels.hpp"
@@ -530,6 +531,19 @@ double ShortRangeContact::energy(const PdBody& b, bool bonded_pairs) const {
   });
   for (const auto& [i, j] : broken_since_build_) e += pair_energy(i, j, pair_distance(b, i, j));
   return e;
+}
+
+}  // namespace pdlee
+
+namespace pdlee {
+
+void ShortRangeContact::state(StateArchive& a) {
+  a.tag("short_range_contact");
+  a(near_, near_flag_, tiles_generation_, broken_since_build_, offset_, nbr_, dist_);
+  a(u_at_build_, drift_, grid_lo_, grid_width_, grid_n_, movers_, movers_valid_, mover_drift_, gap_, gap_drift_);
+  a(scans_, mover_checks_, rebuilds_);
+  // the build's cell order, which mover_gap reads between builds
+  a(scratch_.head, scratch_.order);
 }
 
 }  // namespace pdlee

@@ -78,6 +78,9 @@ class ShortRangeContact {
   [[nodiscard]] size_t candidate_pairs() const { return nbr_.size(); }
   [[nodiscard]] double distance() const { return distance_; }
   void build(const PdBody& b);
+  // Everything a later call reads (the lists, their build's cells and displacements, the movers),
+  // for checkpoints: a resumed run rebuilds when the uninterrupted one would.
+  void state(class StateArchive& a);
 
  private:
   // A bound on the largest |d_i - d_j| of the displacements d since the last build; also finds the

@@ -1354,6 +1354,7 @@ static Scenario load_text(const std::string& text, const std::string& display_na
     sc.time.safety_where = t.where("safety");
     sc.time.step = t.opt_quantity("step");
     sc.time.allow_unstable_step = t.boolean("allow_unstable_step");
+    sc.time.energy_tolerance = t.number("energy_tolerance");
     sc.time.contact_aware = t.enumeration("adaptive") == "contact_aware";
     sc.time.steps_per_contact = t.number("steps_per_contact");
     if (sc.time.step && sc.time.step > sc.time.end) t.fail("step", "the step is longer than the whole run");

@@ -160,7 +160,8 @@ struct TimeSpec {
   std::optional<double> max_step, step;
   double safety = 0.8;
   bool allow_unstable_step = false;
-  bool contact_aware = false;  // time.adaptive
+  double energy_tolerance = 0.1;  // the energy guard (solver/run.cpp): relative gain that stops the run; 0: off
+  bool contact_aware = false;     // time.adaptive
   double steps_per_contact = 100;
   // time.stop_when: settled: end before `end` once the impact is over (solver/observers/settle.hpp)
   bool stop_when_settled = false;

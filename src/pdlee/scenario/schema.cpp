@@ -249,6 +249,12 @@ std::vector<KeySpec> build() {
   s.push_back(positive(
       q("time.step", dim::time, "", "Fixed step; refused when above the stable step unless allow_unstable_step")));
   s.push_back(def(key("time.allow_unstable_step", KT::Bool, "Accept a fixed step above the stable one"), "false"));
+  s.push_back(def(range(key("time.energy_tolerance", KT::Number,
+                            "The energy guard: the run stops (exit 3) when the total energy exceeds the initial "
+                            "energy plus the work done on the body by more than this fraction of the larger of "
+                            "the two (docs/reliability.md); 0: no guard"),
+                        0.0, 1e9),
+                  "0.1"));
   s.push_back(e("time.adaptive", {"paper", "contact_aware"}, "paper",
                 "paper: every step is min(max_step, safety x stable, contact limit) (the paper's 1e-8 s cap "
                 "throughout); contact_aware: "

@@ -14,15 +14,33 @@ struct RunOptions {
   enum class Progress { Auto, Bar, Lines, None } progress = Progress::Auto;
   std::string state_file;  // binary final state (positions, velocities, bond states) if set
   bool write_images = true;
+  // Checkpoints (io/checkpoint.hpp) in OUT/checkpoint/: every checkpoint_steps steps (0: not by
+  // steps) and every checkpoint_minutes of wall time (0: not by time), and when a signal stops the
+  // run; the newest checkpoint_keep are kept, and all are removed once the run completes.
+  bool checkpoints = true;
+  long checkpoint_steps = 0;
+  double checkpoint_minutes = 10;
+  int checkpoint_keep = 2;
+  // Continue the run in output_dir from its newest readable checkpoint (which must have been
+  // written for the same resolved scenario) instead of starting it.
+  bool resume = false;
+  // Start a run in a folder that holds an interrupted run with a checkpoint (otherwise refused:
+  // --resume continues it).
+  bool overwrite = false;
 };
+
+// The run's folder: output_dir, or results/<name>.
+std::string run_dir(const Scenario& sc, const RunOptions& opt);
 
 struct RunResult {
   int exit_code = 0;
   std::string output_dir;
-  std::string status;  // completed, interrupted, numerical_failure
+  std::string status;                  // completed, interrupted, numerical_failure
+  std::string failure, failure_cause;  // numerical_failure: which guard tripped, and the likely cause
 };
 
-// Set by the SIGINT handler; the loop stops at the end of the current step.
+// Set by the SIGINT and SIGTERM handler; the loop stops at the end of the current step (a second
+// signal ends the process at once: every file on disk is whole, written atomically or row by row).
 extern std::atomic<bool> g_stop_requested;
 void install_interrupt_handler();
 

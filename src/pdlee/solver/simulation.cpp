@@ -8,6 +8,7 @@
 #include <limits>
 #include <numbers>
 
+#include "pdlee/core/archive.hpp"
 #include "pdlee/dem/aim.hpp"
 #include "pdlee/dem/hertz_normal.hpp"
 #include "pdlee/geometry/regions.hpp"
@@ -538,6 +539,8 @@ void Simulation::step(double t_end) {
     moved2 = std::max(moved2, m2);
   }
   const double power_before = indenter_power_;
+  last_motion_ = std::sqrt(moved2);
+  for (const auto& sp : sys_.spheres) last_motion_ = std::max(last_motion_, dt * norm(sp.v));
   phases_.integrate += omp_get_wtime() - start;
   compute_forces(t1, std::sqrt(moved2), /*then_kick=*/h);  // (with the second half kick)
   const double resume = omp_get_wtime();
@@ -607,6 +610,68 @@ Energies Simulation::energies(double known_bond_energy, double known_bonded_cont
   e.dissipated = sphere_contact_.dissipated();
   e.absorbed = absorbed_energy_;
   return e;
+}
+
+namespace {
+
+// The body's state: what the steps change. The lattice, materials and bond lists are the
+// scenario's and are built again; the checkpoint holds the particles' motion, which bonds broke,
+// the plastic sets, the energies booked per particle, the LAMMPS rule's s0, and the tiles' copy
+// of the intact bonds (their masks; the tiles' layout is built again, from the same body).
+void body_state(StateArchive& a, PdBody& b) {
+  a.tag("body");
+  a.expect(b.n, "particle count");
+  a.expect(b.bonds(), "directed bond count");
+  for (int d = 0; d < 3; ++d) a(b.u[d], b.v[d], b.f[d]);
+  std::vector<uint32_t> broken;  // (bonds do not heal: the built body's broken ones are among these)
+  if (!a.reading())
+    for (size_t k = 0; k < b.bonds(); ++k)
+      if (b.bond_code[k] & kBondBroken) broken.push_back(static_cast<uint32_t>(k));
+  a(broken);
+  if (a.reading())
+    for (uint32_t k : broken) {
+      if (k >= b.bonds()) throw CheckpointError("a broken bond beyond the body's bonds");
+      b.bond_code[k] |= kBondBroken;
+    }
+  a.sparse(b.bond_plastic);
+  a.sparse(b.released_energy);
+  a.sparse(b.plastic_work);
+  a(b.s0);
+  BondTiles& t = b.tiles;
+  a.expect(t.built, "bond tiles' presence");
+  if (t.built) {
+    a.expect(t.entry.size(), "bond tile count");
+    std::vector<uint8_t> mask(t.entry.size()), flags(t.entry.size());
+    for (size_t e = 0; e < t.entry.size(); ++e) {
+      mask[e] = t.entry[e].mask;
+      flags[e] = t.entry[e].flags;
+    }
+    a(mask, flags);
+    for (size_t e = 0; a.reading() && e < t.entry.size(); ++e) {
+      t.entry[e].mask = mask[e];
+      t.entry[e].flags = flags[e];
+    }
+    a.sparse(t.plastic);
+    a(t.generation, t.broken_log);
+  }
+}
+
+}  // namespace
+
+void Simulation::state(StateArchive& a) {
+  a.tag("simulation");
+  body_state(a, sys_.body);
+  a.tag("grains");
+  a.expect(sys_.spheres.size(), "grain count");
+  a(sys_.spheres, sys_.time, sys_.step, ts_.dt, ts_.steps);
+  contact_.state(a);
+  if (!sys_.spheres.empty()) sphere_contact_.state(a);
+  a.tag("books");
+  a.sparse(max_contact_force_);
+  a(sponge_factor_, sponge_dt_, absorbed_energy_, external_work_);
+  a(indenter_force_, indenter_energy_, indenter_power_, indenter_near_, indenter_near_center_, indenter_drift_,
+    indenter_scans_);
+  a(broken_total_, bonds_exist_, step_peaks_);  // (not phases_: timings are of this process)
 }
 
 }  // namespace pdlee

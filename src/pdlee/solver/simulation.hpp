@@ -88,6 +88,8 @@ class Simulation {
   [[nodiscard]] bool adaptive() const { return adaptive_; }  // time_step_adapts
   void set_dt(double dt) { ts_.dt = dt; }
   [[nodiscard]] uint64_t broken_this_run() const { return broken_total_; }
+  // How far the fastest particle or grain moved in the last step (m): the guards' bound (solver/run.cpp).
+  [[nodiscard]] double last_motion() const { return last_motion_; }
   // Wall time spent in each part of the steps so far (summary.json timing.phases_s).
   struct PhaseTimes {
     double bonds = 0, short_range_contact = 0, indenters = 0, spheres = 0, integrate = 0;
@@ -95,6 +97,11 @@ class Simulation {
   [[nodiscard]] const PhaseTimes& phase_times() const { return phases_; }
   [[nodiscard]] const ShortRangeContact& contact() const { return contact_; }
   const Scenario& scenario() const { return sc_; }
+  // The whole state a later step reads (the body's particles and bonds, the grains, the contact
+  // lists and histories, the step controller, the energy books), for checkpoints: a Simulation
+  // built from the same scenario that reads it back continues bit for bit as this one would.
+  // What set-up derives from the scenario alone (constants, tiles, constraints) is not written.
+  void state(class StateArchive& a);
 
  private:
   void setup();
@@ -138,6 +145,7 @@ class Simulation {
   double indenter_drift_ = 0;
   size_t indenter_scans_ = 0;
   uint64_t broken_total_ = 0;
+  double last_motion_ = 0;
   PhaseTimes phases_;
   bool bonds_exist_ = false;  // pd.failure: lammps: false during the set-up force call
   bool track_peaks_ = false;

@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "pdlee/core/units.hpp"
+#include "pdlee/io/checkpoint.hpp"
 #include "pdlee/io/vtu.hpp"
 
 extern char** environ;
@@ -288,6 +289,7 @@ struct CaseState {
   double end_time = 0, wall_s = 0;
   std::string resolved;                      // the scenario as it would run (resolved YAML)
   bool done_before = false, reused = false;  // reused: copied from another study's identical run
+  bool resumable = false;  // an interrupted run of this scenario with a checkpoint: continued, not restarted
 };
 
 std::string fmt_num(double v) { return fmt::format("{:.10g}", v); }
@@ -351,6 +353,7 @@ class StudyRunner {
  private:
   void prepare();
   static bool holds_run_of(const std::string& dir, const std::string& resolved, double* wall_s);
+  static bool holds_scenario(const std::string& dir, const std::string& resolved);
   void reuse(CaseState& cs);
   void share_cores(int cores);
   void write_outputs();
@@ -400,22 +403,29 @@ void StudyRunner::prepare() {
       cs.wall_s = wall;
       const auto rec = read_json(d + "/study_case.json");
       cs.reused = rec && rec->contains("reused_from");  // (copied by an earlier run of the study)
+    } else if (holds_scenario(d, cs.resolved) && !checkpoint_files(d).empty()) {
+      cs.resumable = true;  // (a damaged checkpoint makes the case fail with the reason; rerun it with no folder)
     } else if (o_.reuse) {
       reuse(cs);
     }
   }
 }
 
-// A folder holds a completed run of this scenario: its summary says completed and its resolved.yaml
-// (after the header line) is the scenario, every default filled in.
-bool StudyRunner::holds_run_of(const std::string& d, const std::string& resolved, double* wall_s) {
-  // the scenario first: a cheap text comparison that rules out nearly every folder looked at
+// A folder's resolved.yaml (after the header line) is this scenario, every default filled in.
+bool StudyRunner::holds_scenario(const std::string& d, const std::string& resolved) {
+  // (a cheap text comparison that rules out nearly every folder looked at)
   const std::string res = read_file(d + "/resolved.yaml");
   const auto nl = res.find('\n');
   // (after the scenario comes what the run derived from it: the `derived:` section)
   if (nl == std::string::npos || res.compare(nl + 1, resolved.size(), resolved) != 0) return false;
   const size_t at = res.find_first_not_of('\n', nl + 1 + resolved.size());
-  if (at != std::string::npos && res.compare(at, 8, "derived:") != 0) return false;
+  return at == std::string::npos || res.compare(at, 8, "derived:") == 0;
+}
+
+// A folder holds a completed run of this scenario: its summary says completed and its resolved.yaml
+// (after the header line) is the scenario, every default filled in.
+bool StudyRunner::holds_run_of(const std::string& d, const std::string& resolved, double* wall_s) {
+  if (!holds_scenario(d, resolved)) return false;  // (the scenario first: it rules out nearly every folder)
   const auto sum = read_json(d + "/summary.json");
   if (!sum || sum->value("status", "") != "completed") return false;
   if (wall_s && sum->contains("timing")) *wall_s = (*sum)["timing"].value("wall_s", 0.0);
@@ -463,10 +473,11 @@ void StudyRunner::reuse(CaseState& cs) {
 pid_t StudyRunner::spawn(CaseState& cs, int threads) {
   const std::string d = out_ + "/" + cs.dir;
   std::error_code ec;
-  fs::remove_all(d, ec);  // never a mix of two runs' files
+  if (!cs.resumable) fs::remove_all(d, ec);  // never a mix of two runs' files
   fs::create_directories(d);
-  std::vector<std::string> args{
-      self_exe(), "run", s_.scenario, "-o", d, "--progress", "none", "--threads", std::to_string(threads)};
+  // (an interrupted case continues from its checkpoint: `pdlee run` checks it is of this scenario)
+  std::vector<std::string> args{self_exe(),   "run",  s_.scenario, cs.resumable ? "--resume" : "-o", d,
+                                "--progress", "none", "--threads", std::to_string(threads)};
   if (!o_.images) args.push_back("--no-images");
   json rec;
   rec["study"] = s_.file;
@@ -481,12 +492,17 @@ pid_t StudyRunner::spawn(CaseState& cs, int threads) {
   for (const auto& a : args)
     cmd += (cmd.empty() ? "" : " ") + (a.find_first_of(" []{}*") == std::string::npos ? a : "'" + a + "'");
   rec["command"] = cmd;
+  if (cs.resumable) {
+    rec["resumed"] = true;
+    if (!o_.quiet) fmt::print("{}: resuming its interrupted run from its checkpoint\n", cs.c->name);
+  }
   write_text_atomic(d + "/study_case.json", rec.dump(2) + "\n");
 
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   const std::string log = d + "/run.log";
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  // (a resumed case's log goes on after the interrupted run's)
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | (cs.resumable ? O_APPEND : O_TRUNC), 0644);
   posix_spawn_file_actions_adddup2(&fa, 1, 2);
   posix_spawnattr_t at;
   posix_spawnattr_init(&at);

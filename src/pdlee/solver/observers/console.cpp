@@ -17,7 +17,9 @@ namespace {
 
 class Progress {
  public:
-  Progress(RunOptions::Progress mode, bool quiet, double t_end) : t_end_(t_end), start_(Clock::now()), last_(start_) {
+  Progress(RunOptions::Progress mode, bool quiet, double t_end, long first_step = 0)
+      : t_end_(t_end), first_step_(first_step), start_(Clock::now()), last_(start_) {
+    frac0_ = -1;  // (set at the first update: a resumed run's ETA from its own progress)
     if (quiet) mode = RunOptions::Progress::None;
     if (mode == RunOptions::Progress::Auto)
       mode = isatty(STDERR_FILENO) ? RunOptions::Progress::Bar : RunOptions::Progress::Lines;
@@ -32,8 +34,9 @@ class Progress {
     if (!force && since < (mode_ == RunOptions::Progress::Bar ? 0.2 : 10.0)) return;
     last_ = now;
     double frac = t_end_ > 0 ? std::min(1.0, t / t_end_) : 1.0;
-    double sps = el > 0 ? step / el : 0.0;
-    double eta = frac > 0 ? el * (1 - frac) / frac : 0.0;
+    if (frac0_ < 0) frac0_ = first_step_ > 0 ? frac : 0.0;
+    double sps = el > 0 ? (step - first_step_) / el : 0.0;
+    double eta = frac > frac0_ ? el * (1 - frac) / (frac - frac0_) : 0.0;
     if (mode_ == RunOptions::Progress::Bar) {
       int w = 30, fill = static_cast<int>(frac * w);
       fmt::print(stderr, "\r[{}{}] {:5.1f}%  t = {:.4g} s  step {}  {:.0f} steps/s  ETA {:.0f} s ",
@@ -52,6 +55,8 @@ class Progress {
  private:
   RunOptions::Progress mode_;
   double t_end_;
+  long first_step_;  // (a resumed run's rate counts its own steps)
+  double frac0_;
   Clock::time_point start_, last_;
 };
 
@@ -68,6 +73,14 @@ class Console : public Observer {
                                                  : counted(ts.steps, "step");
     fmt::print("pdlee: {} particles, {} directed bonds, {} {} dt = {:.4g} s ({}; stable {:.4g} s), {}\n", b.n,
                b.bonds(), ns, ns == 1 ? "sphere," : "spheres,", ts.dt, ts.rule, ts.stable, steps);
+  }
+  void state(Run& run, StateArchive& a) override {
+    if (!a.reading()) return;
+    progress_.emplace(run.opt.progress, run.opt.quiet, run.sc.time.end, run.step());
+    if (run.opt.quiet) return;
+    fmt::print("pdlee: resuming {} at step {}, t = {:.4g} s ({} particles, {} directed bonds)\n", run.sc.name,
+               run.step(), run.sim.system().time, run.sim.body().n, run.sim.body().bonds());
+    std::fflush(stdout);  // (a log shows where each process began, even one killed later)
   }
   void step(Run& run) override { progress_->update(run.step(), run.sim.system().time, run.last_step); }
   void finish(Run& run) override {

@@ -17,6 +17,14 @@ namespace fs = std::filesystem;
 
 namespace pdlee {
 
+// (found by the archive through argument-dependent lookup)
+static void state(StateArchive& a, RenderRequest& r) {
+  static_assert(sizeof(RenderRequest) == 416 || sizeof(void*) != 8, "a member was added to RenderRequest: add it here");
+  a(r.positions, r.values, r.particle_diameter, r.view, r.section_point, r.section_normal, r.vmin, r.vmax);
+  a(r.range_note, r.title, r.label, r.unit, r.note, r.categories, r.colormap, r.width, r.height, r.balls);
+  a(r.empty_panel);
+}
+
 namespace {
 
 // The picture quantity without its unit ("von Mises stress (Pa)" -> "von Mises stress").
@@ -137,6 +145,10 @@ class Images : public Observer {
         }
     }
     for (const auto& p : written_) run.files.push_back({"picture", p, ""});
+  }
+  void state(Run&, StateArchive& a) override {
+    a.tag("images");
+    a(panels_, written_, seconds_);
   }
   void summarize(const Run&, nlohmann::ordered_json& j) const override {
     for (const auto& p : written_) j["outputs"]["images"].push_back(fs::path(p).filename().string());

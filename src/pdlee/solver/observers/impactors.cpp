@@ -43,6 +43,15 @@ class Impactors : public Observer {
                               : fmt::format("impactor {}: {} (not rebounded: no restitution)", k, rb.status));
     }
   }
+  void state(Run& run, StateArchive& a) override {
+    a.tag("impactors");
+    if (a.reading()) {
+      log_.emplace(run.sim, "");  // (the file is reopened by its state)
+      records_.emplace(run.sim);
+    }
+    log_->state(a, run.dir);
+    records_->state(a);
+  }
   void summarize(const Run& run, nlohmann::ordered_json& j) const override {
     if (run.sim.system().spheres.empty()) return;
     j["impactors"] = log_->summary(run.sim);

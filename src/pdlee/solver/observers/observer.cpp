@@ -133,7 +133,7 @@ double seconds_since(Clock::time_point t) { return std::chrono::duration<double>
 Run::Run(const Scenario& scenario, const RunOptions& options)
     : sc(scenario),
       opt(options),
-      dir(created_dir(options.output_dir.empty() ? "results/" + scenario.name : options.output_dir)),
+      dir(created_dir(run_dir(scenario, options))),
       started(Clock::now()),
       sim(scenario),
       start_step(sim.time_step()),
@@ -143,10 +143,18 @@ Run::Run(const Scenario& scenario, const RunOptions& options)
       columns(expand_columns(sampler.groups())) {}
 
 double Run::ns_per_bond_step() const {
-  const double bond_steps = double(sim.body().bonds()) * double(std::max<long>(1, step()));
+  const long steps = step() - std::max<long>(resumed_from, 0);  // (this process's)
+  const double bond_steps = double(sim.body().bonds()) * double(std::max<long>(1, steps));
   return sim.body().bonds() ? loop_s * 1e9 / bond_steps : 0.0;
 }
 
 std::string Run::subdir(const std::string& name) const { return created_dir(dir + "/" + name); }
+
+void Sampler::state(StateArchive& a) {
+  a.tag("sampler");
+  a(last_, peak_force_, peak_von_mises_, peak_contact_force_, window_integral_, window_time_, run_times_);
+  a(run_integral_, detached_broken_, detached_, attached_, fragment_of_, attached_version_, peak_kinetic_attached_);
+  if (a.reading()) fields_step_ = -1;  // (the fields of the step are taken again when asked for)
+}
 
 }  // namespace pdlee

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "pdlee/analysis/metrics.hpp"
+#include "pdlee/core/archive.hpp"
 #include "pdlee/solver/observers/columns.hpp"
 #include "pdlee/solver/observers/settle.hpp"
 #include "pdlee/solver/run.hpp"
@@ -42,6 +43,7 @@ class Sampler {
   [[nodiscard]] uint64_t attached_version() const { return attached_version_; }
   // The largest kinetic_energy_attached of the rows so far (J).
   [[nodiscard]] double peak_kinetic_energy_attached() const { return peak_kinetic_attached_; }
+  void state(StateArchive& a);  // what it keeps between rows (checkpoints)
 
  private:
   void count_fragments();
@@ -83,6 +85,7 @@ struct Run {
   Simulation sim;
   const TimeStepInfo start_step;  // as chosen for the first step (sim.time_step() follows the run)
   const double build_s;
+  // (timings are of this process: a resumed run's count from the resume)
   double loop_s = 0;    // in Simulation::step
   double settle_s = 0;  // in SettleWatch::step (part of observers_s)
   Sampler sampler;
@@ -90,9 +93,22 @@ struct Run {
   const std::vector<Column> columns;                     // of the time series, for this body's interfaces and layers
   std::string status = "running";                        // then completed, interrupted, numerical_failure
   std::string stop_reason;                               // time_end, settled, interrupted, numerical_failure
-  bool last_step = false, stop = false, failed = false;  // of the step just taken; failed: a row is not finite
+  bool last_step = false, stop = false, failed = false;  // of the step just taken; failed: a guard tripped
+  // The guards (solver/run.cpp): what tripped and its likely cause; the energy balance so far
+  std::string failure, failure_cause;
+  struct EnergyBalance {
+    bool started = false;
+    double initial = 0, scale = 0, largest_gain = 0;  // J; the gain is E - E_0 - W
+    double floor = 0;                                 // round-off: below it no gain counts (J)
+    void state(StateArchive& a) { a(started, initial, scale, largest_gain, floor); }
+  } balance;
   std::vector<OutputFile> files;
-  std::vector<std::string> notes;  // lines the console prints after the outcome (the grains' rebound)
+  std::vector<std::string> notes;        // lines the console prints after the outcome (the grains' rebound)
+  long resumed_from = -1;                // the checkpoint's step when resumed (--resume), else -1
+  std::string resumed_path;              // and its file
+  std::vector<std::string> checkpoints;  // written by this process, in order
+  double checkpoint_s = 0;               // writing them
+  double earlier_wall_s = 0;             // resumed: the earlier processes' wall time up to the checkpoint
 
   [[nodiscard]] long step() const { return sim.system().step; }
   [[nodiscard]] double ns_per_bond_step() const;
@@ -104,7 +120,9 @@ struct Run {
 // its row, true to have a row taken at this step (the impact records take the state at the steps
 // where grains first touch); step: after every step, once the row (if any) is taken; row: at each
 // time-series row; finish: after the last step, in list order; summarize: its part of summary.json
-// (the summary observer asks every observer).
+// (the summary observer asks every observer); state: what it keeps between steps, for checkpoints,
+// both ways (core/archive.hpp): a resumed run reads it instead of calling start, and the observer
+// continues its files where the checkpoint left them.
 class Observer {
  public:
   virtual ~Observer() = default;
@@ -114,6 +132,7 @@ class Observer {
   virtual void row(Run&) {}
   virtual void finish(Run&) {}
   virtual void summarize(const Run&, nlohmann::ordered_json&) const {}
+  virtual void state(Run&, StateArchive&) {}
 };
 using Observers = std::vector<std::unique_ptr<Observer>>;
 

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <iterator>
 
+#include "pdlee/core/archive.hpp"
 #include "pdlee/solver/observers/observer.hpp"
 
 namespace pdlee {
@@ -164,6 +165,13 @@ nlohmann::ordered_json SettleWatch::summary() const {
     j["peak_kinetic_energy_attached"] = peak_at_settle_;
   }
   return j;
+}
+
+void SettleWatch::state(StateArchive& a) {
+  a.tag("settle");
+  a(next_check_, broken_, pending_, set_, set_version_, base_, base_valid_, last_break_, counted_);
+  a(in_window_at_settle_, history_, settled_, was_clear_, settled_time_, kinetic_at_settle_, peak_at_settle_);
+  a(debris_checks_);
 }
 
 }  // namespace pdlee

@@ -61,6 +61,7 @@ class SettleWatch {
   [[nodiscard]] double last_break_time() const { return last_break_; }
   // summary.json's `settle`: the criterion's values and what the run did.
   [[nodiscard]] nlohmann::ordered_json summary() const;
+  void state(class StateArchive& a);  // (checkpoints)
 
  private:
   [[nodiscard]] bool grains_clear(const Simulation& sim, const std::vector<uint8_t>& attached) const;

@@ -3,7 +3,9 @@
 // a series of their own (grains.pvd).
 #include <fmt/format.h>
 
+#include <filesystem>
 #include <optional>
+#include <set>
 
 #include "pdlee/io/vtu.hpp"
 #include "pdlee/solver/observers/observer.hpp"
@@ -26,8 +28,33 @@ class Snapshots : public Observer {
     if (grains_) run.files.push_back({"ParaView", run.dir + "/grains.pvd", "(the grains)"});
   }
   void summarize(const Run&, nlohmann::ordered_json& j) const override { j["outputs"]["snapshots"] = count_; }
+  void state(Run& run, StateArchive& a) override {
+    a.tag("snapshots");
+    uint8_t has_pvd = pvd_.has_value(), has_grains = grains_.has_value();
+    a(step_, count_, has_pvd, has_grains);
+    if (a.reading()) {
+      if (has_pvd) pvd_.emplace(run.dir + "/run.pvd");
+      if (has_grains) grains_.emplace(run.dir + "/grains.pvd");
+    }
+    if (has_pvd) pvd_->state(a);
+    if (has_grains) grains_->state(a);
+    if (a.reading()) remove_later_snapshots(run);
+  }
 
  private:
+  // Those an interrupted run wrote after its checkpoint (its final snapshot among them): every
+  // snapshot file the restored series do not list (the resumed run writes its own).
+  void remove_later_snapshots(const Run& run) const {
+    std::set<std::string> listed;
+    for (const auto* p : {&pvd_, &grains_})
+      if (*p)
+        for (const auto& e : (*p)->entries()) listed.insert(e.second);
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(run.dir + "/snapshots", ec)) {
+      const std::string rel = "snapshots/" + e.path().filename().string();
+      if (e.path().extension() == ".vtu" && !listed.count(rel)) std::filesystem::remove(e.path(), ec);
+    }
+  }
   void write(Run& run) {
     if (!run.sc.output.snapshots) return;
     // Once per step: a run interrupted on a snapshot step would otherwise write the final

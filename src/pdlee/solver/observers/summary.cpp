@@ -36,6 +36,10 @@ class Summary : public Observer {
     ++rows_;
     for (int d = 0; d < 3; ++d) peak_indenter_ = std::max(peak_indenter_, std::abs(s.indenter_force[d]));
   }
+  void state(Run&, StateArchive& a) override {
+    a.tag("summary");
+    a(peak_, rows_, peak_indenter_, dt_min_, dt_max_);
+  }
   void finish(Run& run) override {
     Json j = header(run);
     derived(run, j["derived"]);
@@ -71,6 +75,11 @@ Json Summary::header(const Run& run) {
   // why the run ended: at time.end, settled (time.stop_when: settled), interrupted, numerical_failure
   j["stop_reason"] = run.stop_reason;
   j["stop_time"] = run.sim.system().time;
+  if (run.failed)  // (numerical_failure: a guard tripped; the last good snapshot and checkpoints are kept)
+    j["failure"] = {{"reason", run.failure}, {"likely_cause", run.failure_cause}};
+  if (run.resumed_from >= 0)  // (timing is of this process, which ran the steps after from_step)
+    j["resumed"] = {
+        {"from_step", run.resumed_from}, {"checkpoint", run.resumed_path}, {"earlier_wall_s", run.earlier_wall_s}};
   if (run.sc.time.stop_when_settled) j["settle"] = run.settle.summary();  // (only then watched)
   j["particles"] = b.n;
   j["bonds"] = b.bonds();
@@ -124,6 +133,13 @@ void Summary::metrics(const Run& run, Json& j) const {
     if (c.spec->summary == InSummary::No) continue;
     j[c.spec->section][c.name] = c.json(c.spec->summary == InSummary::Peak ? peak_[k] : c.value(last));
   }
+  // The energy guard's books: E_0, the largest gain E - E_0 - W over the rows, and its fraction of
+  // the larger of E_0 and the work W (which time.energy_tolerance bounds)
+  const auto& eb = run.balance;
+  j["energy_balance"] = {{"initial", eb.initial},
+                         {"largest_gain", eb.largest_gain},
+                         {"largest_gain_fraction", eb.scale > 0 ? Json(eb.largest_gain / eb.scale) : Json(nullptr)},
+                         {"tolerance", run.sc.time.energy_tolerance}};
   if (!run.sc.indenters.empty()) {
     j["metrics"]["peak_indenter_force_component"] = peak_indenter_;  // largest |component| over the rows
     for (const auto& f : run.sim.indenter_forces()) j["indenters"].push_back({{"final_force", {f.x, f.y, f.z}}});
@@ -138,6 +154,8 @@ void Summary::timing(const Run& run, Json& t) {
   t["build_s"] = run.build_s;
   t["loop_s"] = run.loop_s;
   if (run.sc.time.stop_when_settled) t["settle_s"] = run.settle_s;  // the settle watch (time.stop_when)
+  t["checkpoint_s"] = run.checkpoint_s;                             // writing checkpoints (part of observers_s)
+  t["checkpoints_written"] = run.checkpoints.size();                // (by this process)
   t["threads"] = omp_get_max_threads();
   t["contact_list_builds"] = sim.contact().rebuilds();
   t["contact_list_scans"] = sim.contact().displacement_scans();

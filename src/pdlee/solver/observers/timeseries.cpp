@@ -2,6 +2,7 @@
 #include <fstream>
 
 #include "pdlee/core/error.hpp"
+#include "pdlee/io/checkpoint.hpp"
 #include "pdlee/solver/observers/observer.hpp"
 
 namespace pdlee {
@@ -12,11 +13,10 @@ class TimeSeries : public Observer {
  public:
   void start(Run& run) override {
     path_ = run.dir + "/timeseries.csv";
-    csv_.open(path_);
-    if (!csv_) throw IoError("cannot write " + path_);
+    csv_.create(path_);
     std::string head;
     for (const auto& c : run.columns) head += (head.empty() ? "" : ",") + c.name;
-    csv_ << head << "\n";
+    csv_.out() << head << "\n";
   }
   void row(Run& run) override {
     const Sample& s = run.sampler.last_row();
@@ -25,17 +25,25 @@ class TimeSeries : public Observer {
       if (!line.empty()) line += ',';
       line += c.text(c.value(s));
     }
-    csv_ << line << "\n";
-    csv_.flush();  // complete rows on disk whenever the run stops
+    csv_.out() << line << "\n";
+    csv_.out().flush();  // complete rows on disk whenever the run stops
   }
   void finish(Run& run) override { run.files.push_back({"series", path_, ""}); }
+  void state(Run& run, StateArchive& a) override {
+    a.tag("timeseries");
+    uint64_t size = csv_.durable_size();
+    a(size);
+    if (!a.reading()) return;
+    path_ = run.dir + "/timeseries.csv";
+    csv_.reopen_at(path_, size);
+  }
   void summarize(const Run&, nlohmann::ordered_json& j) const override {
     j["outputs"]["timeseries"] = "timeseries.csv";
   }
 
  private:
   std::string path_;
-  std::ofstream csv_;
+  ResumableFile csv_;
 };
 
 }  // namespace
