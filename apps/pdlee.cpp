@@ -7,7 +7,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "pdlee/core/archive.hpp"
 #include "pdlee/core/error.hpp"
@@ -16,6 +18,7 @@
 #include "pdlee/scenario/scenario.hpp"
 #include "pdlee/scenario/schema.hpp"
 #include "pdlee/solver/observers/columns.hpp"
+#include "pdlee/solver/preflight.hpp"
 #include "pdlee/solver/run.hpp"
 #include "pdlee/solver/simulation.hpp"
 #include "pdlee/study/study.hpp"
@@ -63,6 +66,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1000));
   run->add_flag("--overwrite", ropt.overwrite,
                 "Start again in a folder that holds an interrupted run with a checkpoint (else refused)");
+  run->add_flag("--yes", ropt.yes,
+                "Run what pdlee check warns is far beyond the usual (a day or more, a grain larger than the target) "
+                "or above the available memory");
   bool no_checkpoints = false;
   run->add_flag("--no-checkpoints", no_checkpoints, "Write no checkpoint, not even when interrupted");
   run->add_option("--set", sets, "Override a key: --set time.end=\"10 us\" (repeatable)");
@@ -140,10 +146,17 @@ int main(int argc, char** argv) {
     Scenario sc = load_scenario(file, ov);
     if (*check) {
       PdBody b = build_body(sc);
-      if (!sc.impactors.empty()) Simulation probe(sc, b);  // the start-up checks of a run (overlaps)
+      std::optional<Simulation> probe;  // the start-up checks of a run (overlaps), the contact limit
+      if (!sc.impactors.empty()) probe.emplace(sc, b);
       TimeStepInfo ts = choose_time_step(sc, stable_time_step(b));
       fmt::print("{}: valid scenario '{}'\n", file, sc.name);
       std::cout << derived_yaml(sc, b, ts, false);
+      Preflight pre;
+      run_preflight(sc, b, ts, omp_get_max_threads(), pre,
+                    probe ? probe->contact_limit() : std::numeric_limits<double>::infinity());
+      fmt::print("{}\n", describe(pre));
+      for (const auto& f : pre.findings) fmt::print("warning: {} (pdlee run refuses it without --yes)\n", f);
+      for (const auto& w : pre.warnings) fmt::print("warning: {}\n", w);
       return 0;
     }
     install_interrupt_handler();

@@ -203,6 +203,32 @@ def test_refusals(tmp):
     check(p.returncode == 2 and "holds no run" in p.stderr, "--resume of a folder without a run: exit 2", p.stderr)
 
 
+def test_result_folders(tmp):
+    """A rerun into a folder never mixes two runs' files; an interrupted run with a checkpoint is
+    not overwritten without --overwrite; a killed run's summary.json says it was running."""
+    out = os.path.join(tmp, "folder")
+    p = pdlee(["run", GRAIN, "-o", out, "--threads", "1", "--progress", "none", "--quiet", "--checkpoint-steps",
+               "200"], {"PDLEE_FAULT": "kill-in-checkpoint:3"})
+    with open(os.path.join(out, "summary.json")) as f:
+        s = json.load(f)
+    check(s["status"] == "running" and "--resume" in s["note"],
+          "a killed run's summary.json says running, and how to resume", s)
+    p = pdlee(["run", GRAIN, "-o", out, "--threads", "1", "--progress", "none", "--quiet"])
+    check(p.returncode == 2 and "--resume" in p.stderr and "--overwrite" in p.stderr,
+          "a fresh run into a folder with an interrupted run's checkpoint: refused, exit 2", p.stderr)
+    p = pdlee(["run", GRAIN, "-o", out, "--threads", "1", "--progress", "none", "--overwrite", "--set",
+               "output.interval=400", "--no-images"])
+    check(p.returncode == 0 and "replacing the earlier run" in p.stdout, "--overwrite: replaces it", p.stdout)
+    p = pdlee(["run", GRAIN, "-o", out, "--threads", "1", "--progress", "none", "--quiet", "--set",
+               "time.end=5 us", "--no-images"])
+    check(p.returncode == 0, "a shorter rerun into the same folder", p.stderr)
+    with open(os.path.join(out, "run.pvd")) as f:
+        listed = sorted(line.split('file="')[1].split('"')[0] for line in f if "file=" in line)
+    on_disk = sorted(os.path.relpath(v, out) for v in glob.glob(os.path.join(out, "snapshots", "step_*.vtu")))
+    check(listed == on_disk, "the rerun's folder holds only its own snapshots", f"{on_disk} vs {listed}")
+    check(not os.path.exists(os.path.join(out, "checkpoint")), "... and no earlier checkpoint")
+
+
 def wait_for(proc, path, t0, limit=30):
     while not os.path.exists(path) and proc.poll() is None and time.monotonic() - t0 < limit:
         time.sleep(0.01)
@@ -272,6 +298,7 @@ def main():
             test_kill_anywhere(tmp, refs[n], n)
         test_damaged_checkpoints(tmp, refs[1])
         test_refusals(tmp)
+        test_result_folders(tmp)
         test_sigterm(tmp)
         test_second_signal(tmp)
     print("PASS: killed, terminated and damaged runs resume to the uninterrupted results")

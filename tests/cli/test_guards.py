@@ -9,7 +9,14 @@ naming the step as the likely cause, keeping the last good snapshot and checkpoi
 summary.json says why. With the energy guard off, the motion guard (no particle moves half a
 spacing in a step) stops a step seven times the stable one. The repository's small valid scenarios complete, their energy gain
 well inside the tolerance.
+
+Before the run (solver/preflight.hpp): `pdlee check` prints the memory and time a run will take;
+`run` refuses a run far beyond the usual (a bare `diameter: 1`, a metre; `time.end=20`, seconds)
+without --yes, and one that needs more memory than the machine has; the memory estimate is at
+least the measured peak and at most twice it.
 """
+import resource
+import re
 import glob
 import json
 import os
@@ -75,7 +82,41 @@ def main():
             check(p.returncode == 0 and s["status"] == "completed", f"{name}: completes, no guard trips", p.stderr)
             check(g < s["energy_balance"]["tolerance"] / 3, f"{name}: largest energy gain {g:.2%} of its scale",
                   s["energy_balance"])
-    print("PASS: the guards stop the unstable run and let the valid ones be")
+        preflight(tmp)
+    print("PASS: the guards stop the unstable run and let the valid ones be; the preflight refuses the absurd")
+
+
+def preflight(tmp):
+    blade = os.path.join(SRC, "scenarios", "blade", "leading_edge_sand_impact.yaml")
+    coarse = ["--set", "target.spacing=1 mm"]
+    p = subprocess.run([PDLEE, "check", blade, *coarse, "--set", "impactors[0].diameter=1"], capture_output=True,
+                       text=True)
+    check(p.returncode == 0 and "memory: about" in p.stdout and "bare number is in metres" in p.stdout,
+          "check: prints the memory and time, and warns of a 1 m grain", p.stdout[-400:])
+    for label, sets, says in [("a 1 m grain", ["impactors[0].diameter=1"], "bare number is in metres"),
+                              ("time.end=20", ["time.end=20"], "would take about"),
+                              ("0.04 mm spacing", ["target.spacing=0.04 mm"], "the run needs about")]:
+        args = [PDLEE, "run", *([PLATE] if label == "time.end=20" else [blade, *coarse]), "-o",
+                os.path.join(tmp, "pre"), "--progress", "none"]
+        for x in sets:
+            args += ["--set", x]
+        t0 = resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime
+        p = subprocess.run(args, capture_output=True, text=True, timeout=120)
+        check(p.returncode == 2 and says in p.stderr, f"run with {label}: refused, exit 2, says why", p.stderr)
+        check(resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime - t0 < 20, f"run with {label}: refused at once")
+    # the estimate against the measured peak (GNU time's maximum resident set)
+    for f, sets in [(PLATE, []), (blade, ["target.spacing=1 mm", "time.end=0.1 us"])]:
+        args = [f, "--progress", "none", "--no-images", "--no-checkpoints"]
+        for x in sets:
+            args += ["--set", x]
+        p = subprocess.run(["/usr/bin/time", "-f", "maxrss %M", PDLEE, "run", *args, "-o", os.path.join(tmp, "rss"),
+                            "--threads", "1"], capture_output=True, text=True, timeout=300)
+        rss = int(re.search(r"maxrss (\d+)", p.stderr).group(1)) * 1024
+        est = re.search(r"memory: about (\d+) MB", p.stdout)
+        check(est is not None, f"{os.path.basename(f)}: run prints its memory estimate", p.stdout[:300])
+        est = int(est.group(1)) * 1e6
+        check(rss <= est <= 2 * rss, f"{os.path.basename(f)}: estimate {est / 1e6:.0f} MB against a peak of "
+              f"{rss / 1e6:.0f} MB: at least it, at most twice")
 
 
 if __name__ == "__main__":

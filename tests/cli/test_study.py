@@ -5,7 +5,7 @@ missing cases; --only, --scale and bad study files.
 
 usage: test_study.py PDLEE SRC
 """
-import csv, json, os, shutil, signal, subprocess, sys, tempfile, time
+import csv, glob, json, os, shutil, signal, subprocess, sys, tempfile, time
 
 sys.path.insert(0, os.path.dirname(__file__))
 from checks import check  # noqa: E402
@@ -181,13 +181,33 @@ with tempfile.TemporaryDirectory() as d:
     proc = subprocess.Popen([PDLEE, "study", slow, "-o", o3, "--jobs", "1", "--no-report"], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, env=env)
     first = os.path.join(o3, "cases", "speed=v30__e=0.5", "summary.json")
+
+    def completed(path):  # (a running case's summary.json says "running")
+        try:
+            with open(path) as f:
+                return json.load(f).get("status") == "completed"
+        except (OSError, ValueError):
+            return False
+
     t0 = time.time()
-    while not os.path.exists(first) and time.time() - t0 < 600:
+    while not completed(first) and time.time() - t0 < 600:
         time.sleep(0.05)
-    time.sleep(0.3)  # into the second case
     p = run([slow, "-o", o3, "--no-report"])
     check(p.returncode == 4 and "another pdlee study is running" in p.stderr,
           "a second study in the same folder is refused while the first runs", p.stdout + p.stderr)
+
+    def running_case():  # a case under way (its handler of signals is in place once it says so)
+        for path in glob.glob(os.path.join(o3, "cases", "*", "summary.json")):
+            try:
+                with open(path) as f:
+                    if json.load(f).get("status") == "running":
+                        return path
+            except (OSError, ValueError):
+                pass
+        return None
+
+    while running_case() is None and proc.poll() is None and time.time() - t0 < 600:
+        time.sleep(0.01)
     proc.send_signal(signal.SIGINT)
     out3, err3 = proc.communicate(timeout=600)
     check(proc.returncode == 130, "an interrupted study exits 130", f"{proc.returncode}: {out3} {err3}")
@@ -196,10 +216,20 @@ with tempfile.TemporaryDirectory() as d:
     check(0 < len(done) < 6, f"study.csv: {len(done)} completed, the rest not", str([x["status"] for x in r]))
     check(all(x["mass_removed"] == "" for x in r if x["status"] != "completed"),
           "the unfinished cases have no metrics in study.csv")
+    cut = [x["case"] for x in r if x["status"] == "interrupted"]
+    check(len(cut) == 1, "the case running at the interrupt is interrupted", str([x["status"] for x in r]))
+    cut_dir = os.path.join(o3, "cases", cut[0])
+    check(glob.glob(os.path.join(cut_dir, "checkpoint", "step_*.ckpt")), "... and left a checkpoint")
     before = mtimes(o3)
     p = run([slow, "-o", o3, "--no-report"])
     check(p.returncode == 0 and f"{len(done)} done before" in p.stdout, "running it again: the finished ones are done",
           p.stdout + p.stderr)
+    check(f"{cut[0]}: resuming its interrupted run from its checkpoint" in p.stdout,
+          "the interrupted case resumes from its checkpoint", p.stdout)
+    with open(os.path.join(cut_dir, "study_case.json")) as f:
+        check(json.load(f).get("resumed") is True, "its study_case.json says resumed")
+    with open(os.path.join(cut_dir, "summary.json")) as f:
+        check(json.load(f)["resumed"]["from_step"] > 0, "its summary.json says from which step")
     after = mtimes(o3)
     check(all(after[c] == before[c] for c in done), "and are not run again")
     check(len(rows(o3)) == 6 and all(x["status"] == "completed" for x in rows(o3)), "all six complete")

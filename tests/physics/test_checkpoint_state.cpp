@@ -104,6 +104,18 @@ TEST(StateArchive, RefusesATruncatedOrForeignState) {
   Simulation b(sc);
   StateArchive cut{std::string_view(s).substr(0, s.size() / 2)};
   EXPECT_THROW(b.state(cut), CheckpointError);
+  // a sparse array's size is bounded by the run's (the bytes cannot bound it: the fuzzer's
+  // out-of-memory finding, fuzz/corpus/checkpoint/regression_sparse_size_oom)
+  {
+    std::string big;
+    StateArchive w(&big);
+    std::vector<double> v(3, 1.0);
+    w.sparse(v, 3);
+    big.replace(0, 8, std::string("\xff\xff\xff\xff\xff\x00\x00\x00", 8));  // (its size: ~1e12)
+    std::vector<double> r;
+    StateArchive in{std::string_view(big)};
+    EXPECT_THROW(in.sparse(r, 1000), CheckpointError);
+  }
   // another body (a different spacing) is refused by its particle count, not read out of step
   const Scenario other = load_scenario(std::string(PDLEE_SOURCE_DIR) + "/tests/fixtures/good/fracture_plate.yaml",
                                        {{"target.spacing", "2 mm"}});

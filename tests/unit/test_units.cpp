@@ -27,4 +27,8 @@ TEST(Units, RejectsBadText) {
   EXPECT_NE(why.find("furlongs"), std::string::npos);
   EXPECT_FALSE(parse_quantity("2 m/s/s", &why));
   EXPECT_FALSE(parse_quantity("2 m/", &why));
+  // an exponent beyond +-12 (the fuzzer's first finding: J^1303332880 overflowed the dimension)
+  EXPECT_FALSE(parse_quantity("0 J0000000000000000001303332880", &why));
+  EXPECT_NE(why.find("beyond"), std::string::npos) << why;
+  EXPECT_TRUE(parse_quantity("1 m^12", &why));
 }

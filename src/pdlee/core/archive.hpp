@@ -32,9 +32,13 @@ class CheckpointError : public std::runtime_error {
 class StateArchive;
 
 template <class T>
-concept HasStateMember = requires(T& x, StateArchive& a) { x.state(a); };
+concept HasStateMember = requires(T& x, StateArchive& a) {
+  x.state(a);
+};
 template <class T>
-concept HasStateFunction = requires(T& x, StateArchive& a) { state(a, x); };
+concept HasStateFunction = requires(T& x, StateArchive& a) {
+  state(a, x);
+};
 
 class StateArchive {
  public:
@@ -61,14 +65,17 @@ class StateArchive {
     (one(xs), ...);
   }
 
-  // Mostly-zero arrays (released energy, plastic sets): the size and the non-zero entries.
+  // Mostly-zero arrays (released energy, plastic sets): the size and the non-zero entries. Reading
+  // refuses a size above max_size (the array's size in this run: the bytes cannot bound it).
   template <class T>
-    requires std::is_arithmetic_v<T>
-  void sparse(std::vector<T>& v) {
+  requires std::is_arithmetic_v<T>
+  void sparse(std::vector<T>& v, uint64_t max_size) {
     uint64_t n = v.size(), nz = 0;
     (*this)(n);
     if (reading()) {
-      check_count(n, 0);
+      if (n > max_size)
+        throw CheckpointError("a sparse array of " + std::to_string(n) + " entries where at most " +
+                              std::to_string(max_size) + " fit");
       v.assign(n, T{});
       (*this)(nz);
       check_count(nz, sizeof(uint64_t) + sizeof(T));

@@ -127,6 +127,10 @@ std::optional<Quantity> parse_unit(std::string_view unit, std::string* why) {
         if (why) *why = fmt::format("bad exponent in unit '{}'", unit);
         return std::nullopt;
       }
+      if (power > 12 || power < -12) {  // (no unit needs more; a larger one would overflow the dimension)
+        if (why) *why = fmt::format("exponent {} in unit '{}' is beyond +-12", power, unit);
+        return std::nullopt;
+      }
       j = k;
     }
     power *= sign;

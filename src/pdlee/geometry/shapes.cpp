@@ -244,8 +244,12 @@ void order_along_longest_runs(LatticeFill& L) {
   L.depth = std::move(depth);
 }
 
-LatticeFill fill_lattice(const TargetSpec& t, const SourceLocation& where) {
-  LatticeFill L;
+namespace {
+
+// The lattice of the shape's bounding box (checked for size), and f(i, j, k, p) for each of its
+// points inside the shape, in the fill's order.
+template <class F>
+void for_each_lattice_point(const TargetSpec& t, const SourceLocation& where, LatticeFill& L, F&& f, int every_k = 1) {
   const double dx = t.spacing;
   const LatticeBox B = lattice_box(t.shape, dx, t.lattice_origin);
   for (int d = 0; d < 3; ++d) {
@@ -258,14 +262,36 @@ LatticeFill fill_lattice(const TargetSpec& t, const SourceLocation& where) {
   L.origin = B.origin;
   double cells = double(L.dims[0]) * L.dims[1] * L.dims[2];
   if (cells > 2e9) throw InputError(where, "target.spacing", "more than 2e9 lattice cells in the bounding box");
-  for (int k = 0; k < L.dims[2]; ++k)
+  for (int k = 0; k < L.dims[2]; k += every_k)
     for (int j = 0; j < L.dims[1]; ++j)
       for (int i = 0; i < L.dims[0]; ++i) {
         Vec3 p = L.origin + dx * Vec3{double(i), double(j), double(k)};
-        if (!inside_shape(t.shape, p, t.lattice_origin ? kBoundaryTolerance * dx : 0.0)) continue;
-        L.cell.push_back({i, j, k});
-        L.depth.push_back(surface_depth(t.shape, p));
+        if (inside_shape(t.shape, p, t.lattice_origin ? kBoundaryTolerance * dx : 0.0)) f(i, j, k, p);
       }
+}
+
+}  // namespace
+
+size_t estimate_lattice_points(const TargetSpec& t, const SourceLocation& where) {
+  // every plane of a box up to 2e7 cells, else a sample of evenly spaced planes (the counts of the
+  // others taken as their mean: an estimate within a few per cent for the shapes pdlee fills)
+  const LatticeBox B = lattice_box(t.shape, t.spacing, t.lattice_origin);
+  const double cells = B.cells[0] * B.cells[1] * B.cells[2];
+  const int every = static_cast<int>(std::clamp(std::ceil(cells / 2e7), 1.0, std::max(1.0, B.cells[2] / 16)));
+  LatticeFill L;
+  size_t n = 0;
+  for_each_lattice_point(
+      t, where, L, [&](int, int, int, Vec3) { ++n; }, every);
+  const int planes = (L.dims[2] + every - 1) / every;
+  return static_cast<size_t>(double(n) * L.dims[2] / planes);
+}
+
+LatticeFill fill_lattice(const TargetSpec& t, const SourceLocation& where) {
+  LatticeFill L;
+  for_each_lattice_point(t, where, L, [&](int i, int j, int k, Vec3 p) {
+    L.cell.push_back({i, j, k});
+    L.depth.push_back(surface_depth(t.shape, p));
+  });
   if (L.cell.empty())
     throw InputError(where, "target.shape",
                      "the shape contains no lattice points: it is empty or smaller than the spacing");

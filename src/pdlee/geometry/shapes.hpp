@@ -52,6 +52,9 @@ LatticeBox lattice_box(const ShapeSpec& s, double dx, const std::optional<Vec3>&
 
 // Fills the bounding box of the shape on the lattice. Throws InputError if nothing is inside.
 LatticeFill fill_lattice(const TargetSpec& t, const SourceLocation& where);
+// How many points fill_lattice would give, without storing them (the memory estimate): exact for
+// up to 2e7 cells in the bounding box, else from a sample of its planes.
+size_t estimate_lattice_points(const TargetSpec& t, const SourceLocation& where);
 
 // Layer index for a depth (the innermost layer extends to the back of the body).
 int layer_at_depth(const std::vector<LayerSpec>& layers, double depth);

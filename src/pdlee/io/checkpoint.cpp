@@ -168,8 +168,8 @@ LoadedCheckpoint read_checkpoint_file(const std::string& path) {
   std::memcpy(&format, all.data() + 8, 4);
   std::memcpy(&head_size, all.data() + 12, 8);
   if (format != kFormat)
-    throw CheckpointError(fmt::format("format {} (this pdlee reads format {}): resume it with the pdlee that wrote it",
-                                      format, kFormat));
+    throw CheckpointError(
+        fmt::format("format {} (this pdlee reads format {}): resume it with the pdlee that wrote it", format, kFormat));
   if (head_size > all.size() - fixed || all.size() - fixed - head_size < 4)
     throw CheckpointError(fmt::format("truncated ({} bytes): its header is incomplete", all.size()));
   const std::string_view head(all.data() + fixed, head_size);
@@ -208,9 +208,9 @@ LoadedCheckpoint read_checkpoint(const std::string& dir, const std::string& scen
       continue;
     }
     if (c.info.scenario != scenario)
-      throw CheckpointError(fmt::format(
-          "{} was written for another scenario ({}); a checkpoint continues only the run it was written by", f,
-          first_difference(c.info.scenario, scenario)));
+      throw CheckpointError(
+          fmt::format("{} was written for another scenario ({}); a checkpoint continues only the run it was written by",
+                      f, first_difference(c.info.scenario, scenario)));
     c.skipped = std::move(skipped);
     return c;
   }
@@ -223,7 +223,6 @@ void remove_checkpoints(const std::string& dir) {
   std::error_code ec;
   fs::remove_all(dir + "/checkpoint", ec);
 }
-
 
 void ResumableFile::create(const std::string& path) {
   path_ = path;
@@ -249,9 +248,10 @@ void ResumableFile::reopen_at(const std::string& path, uint64_t size) {
   std::error_code ec;
   const auto have = fs::file_size(path, ec);
   if (ec || have < size)
-    throw CheckpointError(fmt::format("{} holds {} bytes, fewer than the {} the checkpoint wrote: the folder was "
-                                      "changed after the run stopped",
-                                      path, ec ? 0 : have, size));
+    throw CheckpointError(
+        fmt::format("{} holds {} bytes, fewer than the {} the checkpoint wrote: the folder was "
+                    "changed after the run stopped",
+                    path, ec ? 0 : have, size));
   fs::resize_file(path, size, ec);
   if (ec) throw IoError(fmt::format("cannot truncate {}: {}", path, ec.message()));
   out_.open(path, std::ios::binary | std::ios::app);

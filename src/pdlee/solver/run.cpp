@@ -17,6 +17,7 @@
 #include "pdlee/io/checkpoint.hpp"
 #include "pdlee/io/vtu.hpp"
 #include "pdlee/solver/observers/observer.hpp"
+#include "pdlee/solver/preflight.hpp"
 
 namespace pdlee {
 
@@ -325,7 +326,26 @@ std::string derived_yaml(const Scenario& sc, const PdBody& b, const TimeStepInfo
 
 RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   if (!opt.resume) prepare_dir(sc, opt);
+  Preflight pre = memory_preflight(sc);  // (before the build allocates)
+  if (pre.available_bytes > 0 && pre.memory_bytes > pre.available_bytes && !opt.yes)
+    throw InputError({sc.source_file}, "target.spacing",
+                     fmt::format("the run needs about {:.3g} GB ({} particles, up to {} directed bonds), more than "
+                                 "the {:.3g} GB available: use a larger spacing or a smaller target, or --yes to "
+                                 "try anyway",
+                                 pre.memory_bytes / 1e9, pre.particles, pre.directed_bonds, pre.available_bytes / 1e9));
   Run run(sc, opt);
+  run_preflight(sc, run.sim.body(), run.start_step, omp_get_max_threads(), pre,
+                run.sim.system().spheres.empty() ? std::numeric_limits<double>::infinity() : run.sim.contact_limit());
+  if (!pre.findings.empty() && !opt.resume) {
+    std::string what;
+    for (const auto& f : pre.findings) what += "\n  " + f;
+    if (!opt.yes)
+      throw InputError({sc.source_file}, "--yes",
+                       "this run is far beyond the usual; pass --yes to run it anyway:" + what);
+    fmt::print(stderr, "pdlee: warning: running with --yes:{}\n", what);
+  }
+  if (!opt.quiet) fmt::print("pdlee: {}\n", describe(pre));
+  for (const auto& w : pre.warnings) fmt::print(stderr, "pdlee: warning: {}\n", w);
   const Observers obs = make_observers();
   RowClock clock(sc);
   Checkpointer checkpoints(opt);

@@ -27,6 +27,9 @@ struct RunOptions {
   // Start a run in a folder that holds an interrupted run with a checkpoint (otherwise refused:
   // --resume continues it).
   bool overwrite = false;
+  // Run what the preflight finds far beyond the usual (solver/preflight.hpp), or above the
+  // available memory, instead of refusing it.
+  bool yes = false;
 };
 
 // The run's folder: output_dir, or results/<name>.

@@ -633,9 +633,9 @@ void body_state(StateArchive& a, PdBody& b) {
       if (k >= b.bonds()) throw CheckpointError("a broken bond beyond the body's bonds");
       b.bond_code[k] |= kBondBroken;
     }
-  a.sparse(b.bond_plastic);
-  a.sparse(b.released_energy);
-  a.sparse(b.plastic_work);
+  a.sparse(b.bond_plastic, b.bonds());
+  a.sparse(b.released_energy, b.n);
+  a.sparse(b.plastic_work, b.n);
   a(b.s0);
   BondTiles& t = b.tiles;
   a.expect(t.built, "bond tiles' presence");
@@ -651,7 +651,7 @@ void body_state(StateArchive& a, PdBody& b) {
       t.entry[e].mask = mask[e];
       t.entry[e].flags = flags[e];
     }
-    a.sparse(t.plastic);
+    a.sparse(t.plastic, kTile * t.entry.size());
     a(t.generation, t.broken_log);
   }
 }
@@ -667,7 +667,7 @@ void Simulation::state(StateArchive& a) {
   contact_.state(a);
   if (!sys_.spheres.empty()) sphere_contact_.state(a);
   a.tag("books");
-  a.sparse(max_contact_force_);
+  a.sparse(max_contact_force_, sys_.body.n);
   a(sponge_factor_, sponge_dt_, absorbed_energy_, external_work_);
   a(indenter_force_, indenter_energy_, indenter_power_, indenter_near_, indenter_near_center_, indenter_drift_,
     indenter_scans_);
