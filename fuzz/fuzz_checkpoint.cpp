@@ -3,6 +3,7 @@
 // CheckpointError; a payload whose checksums hold (the fuzzer cannot forge them often, so the
 // payload is also read without them) must be read into a simulation of a small scenario or
 // refused, never crash, overrun a buffer or allocate without bound.
+#include <unistd.h>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -10,7 +11,6 @@
 #include <memory>
 #include <string>
 #include <string_view>
-#include <unistd.h>
 
 #include "pdlee/core/archive.hpp"
 #include "pdlee/core/error.hpp"
@@ -67,9 +67,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string bytes(reinterpret_cast<const char*>(data), size);
   // the file reader, from a file as pdlee reads it
   static const std::string path = "/tmp/pdlee_fuzz_checkpoint_" + std::to_string(getpid()) + ".ckpt";
-  {
-    std::ofstream(path, std::ios::binary) << bytes;
-  }
+  { std::ofstream(path, std::ios::binary) << bytes; }
   try {
     (void)pdlee::read_checkpoint_file(path);
   } catch (const pdlee::CheckpointError&) {

@@ -594,7 +594,7 @@ TEST(BondTiles, ThreadCountsGiveTheSameBits) {
       ASSERT_EQ(team, threads) << "OpenMP gave fewer threads (OMP_THREAD_LIMIT?)";
       auto same = [&](const std::vector<double>& x, const std::vector<double>& y, const char* what) {
         ASSERT_EQ(x.size(), y.size());
-        EXPECT_EQ(std::memcmp(x.data(), y.data(), x.size() * sizeof(double)), 0)
+        EXPECT_TRUE(x.empty() || std::memcmp(x.data(), y.data(), x.size() * sizeof(double)) == 0)
             << cs.name << ", " << threads << " threads: " << what;
       };
       for (int d = 0; d < 3; ++d) same(o.b.f[d], one.b.f[d], "forces");
