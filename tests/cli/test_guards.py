@@ -93,15 +93,21 @@ def preflight(tmp):
                        text=True)
     check(p.returncode == 0 and "memory: about" in p.stdout and "bare number is in metres" in p.stdout,
           "check: prints the memory and time, and warns of a 1 m grain", p.stdout[-400:])
-    for label, sets, says in [("a 1 m grain", ["impactors[0].diameter=1"], "bare number is in metres"),
-                              ("time.end=20", ["time.end=20"], "would take about"),
-                              ("0.04 mm spacing", ["target.spacing=0.04 mm"], "the run needs about")]:
+    # (the memory limit first: should the refusal fail, the test stops before the 640 GB run)
+    for label, sets, says in [  # (the blade at 0.5 mm needs about 309 MB: more than a job limited to 100 MB)
+            ("PDLEE_MEMORY_LIMIT=1e8", [], "more than the 0.1 GB available"),
+            ("a 1 m grain", ["impactors[0].diameter=1"], "bare number is in metres"),
+            ("time.end=20", ["time.end=20"], "would take about"),
+            ("0.04 mm spacing", ["target.spacing=0.04 mm"], "the run needs about")]:
         args = [PDLEE, "run", *([PLATE] if label == "time.end=20" else [blade, *coarse]), "-o",
                 os.path.join(tmp, "pre"), "--progress", "none"]
         for x in sets:
             args += ["--set", x]
         t0 = resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime
-        p = subprocess.run(args, capture_output=True, text=True, timeout=120)
+        env = dict(os.environ, PDLEE_MEMORY_LIMIT="1e8") if label.startswith("PDLEE_MEMORY") else None
+        if label.startswith("PDLEE_MEMORY"):
+            args = [PDLEE, "run", blade, "-o", os.path.join(tmp, "pre"), "--progress", "none"]
+        p = subprocess.run(args, capture_output=True, text=True, timeout=120, env=env)
         check(p.returncode == 2 and says in p.stderr, f"run with {label}: refused, exit 2, says why", p.stderr)
         check(resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime - t0 < 20, f"run with {label}: refused at once")
     # the estimate against the measured peak (GNU time's maximum resident set)

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -37,13 +38,24 @@ std::string duration_text(double s) {
 }  // namespace
 
 double available_memory() {
-  std::ifstream f("/proc/meminfo");
-  std::string key;
-  double kb = 0;
-  std::string unit;
-  while (f >> key >> kb >> unit)
-    if (key == "MemAvailable:") return kb * 1024;
-  return 0;
+  double avail = 0;
+  {
+    std::ifstream f("/proc/meminfo");
+    std::string key, unit;
+    double kb = 0;
+    while (f >> key >> kb >> unit)
+      if (key == "MemAvailable:") avail = kb * 1024;
+  }
+  // a cluster job's share (cgroup v2): its limit less what it uses
+  std::ifstream mx("/sys/fs/cgroup/memory.max"), cur("/sys/fs/cgroup/memory.current");
+  double limit = 0, used = 0;
+  if (mx >> limit && cur >> used && limit > used) avail = avail > 0 ? std::min(avail, limit - used) : limit - used;
+  // PDLEE_MEMORY_LIMIT=<bytes> (a job's own limit, or the tests')
+  if (const char* e = std::getenv("PDLEE_MEMORY_LIMIT")) {
+    const double l = std::atof(e);
+    if (l > 0) avail = avail > 0 ? std::min(avail, l) : l;
+  }
+  return avail;
 }
 
 Preflight memory_preflight(const Scenario& sc) {

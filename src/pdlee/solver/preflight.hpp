@@ -49,7 +49,8 @@ Preflight memory_preflight(const Scenario& sc);
 // taken as the smaller of it and the base step throughout, an upper bound on the steps.
 void run_preflight(const Scenario& sc, const PdBody& b, const TimeStepInfo& ts, int threads, Preflight& p,
                    double contact_limit = std::numeric_limits<double>::infinity());
-// The machine's available memory (bytes; 0 when /proc/meminfo cannot be read).
+// The memory available to the run (bytes; 0: unknown): /proc/meminfo's MemAvailable, within the
+// cgroup's memory.max (a cluster job's share) and the environment's PDLEE_MEMORY_LIMIT (bytes).
 double available_memory();
 // "memory: about 188 MB (of 20.1 GB available); time: 1197 steps (estimated), about 4 s on 2 threads"
 std::string describe(const Preflight& p);
