@@ -116,6 +116,14 @@ TEST(StateArchive, RefusesATruncatedOrForeignState) {
     StateArchive in{std::string_view(big)};
     EXPECT_THROW(in.sparse(r, 1000), CheckpointError);
   }
+  // a flag is a byte of 0 or 1: any other is refused, not loaded as a bool (undefined behaviour:
+  // the fuzzer's finding, fuzz/corpus/checkpoint/regression_invalid_bool)
+  {
+    const std::string bad("\x27", 1);
+    StateArchive in{std::string_view(bad)};
+    bool flag = false;
+    EXPECT_THROW(in(flag), CheckpointError);
+  }
   // another body (a different spacing) is refused by its particle count, not read out of step
   const Scenario other = load_scenario(std::string(PDLEE_SOURCE_DIR) + "/tests/fixtures/good/fracture_plate.yaml",
                                        {{"target.spacing", "2 mm"}});

@@ -133,6 +133,12 @@ nlohmann::ordered_json ImpactorLog::summary(const Simulation& sim) const {
   return arr;
 }
 
+void ImpactorLog::Track::state(StateArchive& a) {
+  static_assert(sizeof(Track) == 296 || sizeof(void*) != 8, "a member was added to Track: add it here");
+  a(v0, w0, dir0, aim_normal, v_free, v_in, v_out, first_normal_impulse, peak_force, contact_time, t_first, t_last);
+  a(max_penetration, max_overlap, work_on_target, power, x_first, overlap_first, contacts, touching);
+}
+
 void ImpactorLog::state(StateArchive& a, const std::string& dir) {
   a.tag("impactor_log");
   a.expect(tracks_.size(), "impactor count");

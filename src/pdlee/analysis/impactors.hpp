@@ -40,6 +40,7 @@ class ImpactorLog {
     // penetration (Fig. 4): the approach along the line of flight since first contact, plus the
     // overlap at that first step
     [[nodiscard]] double penetration(Vec3 x) const { return overlap_first + dot(x - x_first, dir0); }
+    void state(class StateArchive& a);  // (member by member: a flag is checked, not copied)
   };
   [[nodiscard]] const std::vector<Track>& tracks() const { return tracks_; }
 

@@ -135,7 +135,12 @@ class StateArchive {
 
   template <class T>
   void one(T& x) {
-    if constexpr (HasStateMember<T>) {
+    if constexpr (std::is_same_v<T, bool>) {  // (a byte other than 0 or 1 is no bool: refused, not loaded)
+      uint8_t b = x;
+      bytes(&b, 1);
+      if (b > 1) throw CheckpointError("a flag of value " + std::to_string(b) + " at byte " + std::to_string(pos_));
+      x = b != 0;
+    } else if constexpr (HasStateMember<T>) {
       x.state(*this);
     } else if constexpr (HasStateFunction<T>) {
       state(*this, x);
