@@ -93,7 +93,7 @@ def preflight(tmp):
                        text=True)
     check(p.returncode == 0 and "memory: about" in p.stdout and "bare number is in metres" in p.stdout,
           "check: prints the memory and time, and warns of a 1 m grain", p.stdout[-400:])
-    # (the memory limit first: should the refusal fail, the test stops before the 640 GB run)
+    # (the memory limit first: should the refusal fail, the test stops before the 416 GB run)
     for label, sets, says in [  # (the blade at 0.5 mm needs about 309 MB: more than a job limited to 100 MB)
             ("PDLEE_MEMORY_LIMIT=1e8", [], "more than the 0.1 GB available"),
             ("a 1 m grain", ["impactors[0].diameter=1"], "bare number is in metres"),
