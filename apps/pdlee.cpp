@@ -5,10 +5,8 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <limits>
-#include <nlohmann/json.hpp>
 #include <optional>
 
 #include "pdlee/core/archive.hpp"
@@ -30,10 +28,7 @@ namespace {
 // A run completes by writing summary.json and then removing its checkpoints: with none left and a
 // completed summary there is nothing to resume (the process may have been killed on its way out).
 bool run_already_complete(const std::string& dir) {
-  if (!checkpoint_files(dir).empty()) return false;
-  std::ifstream f(dir + "/summary.json");
-  const auto j = nlohmann::json::parse(f, nullptr, false);
-  return !j.is_discarded() && j.is_object() && j.value("status", "") == "completed";
+  return checkpoint_files(dir).empty() && summary_says_completed(dir);
 }
 
 }  // namespace

@@ -255,9 +255,7 @@ void prepare_dir(const Scenario& sc, const RunOptions& opt) {
   if (!fs::exists(dir + "/resolved.yaml", ec) && !fs::exists(dir + "/summary.json", ec)) return;
   const auto ck = checkpoint_files(dir);
   if (!ck.empty() && !opt.overwrite) {
-    std::ifstream f(dir + "/summary.json");
-    const auto j = nlohmann::json::parse(f, nullptr, false);
-    const bool done = !j.is_discarded() && j.is_object() && j.value("status", "") == "completed";
+    const bool done = summary_says_completed(dir);
     if (!done)
       throw InputError({"command line"}, opt.output_dir.empty() ? "scenario" : "--output",
                        fmt::format("{} holds an interrupted run with a checkpoint ({}): continue it with `pdlee run "
@@ -291,6 +289,12 @@ void write_resolved(Run& run) {
 }
 
 }  // namespace
+
+bool summary_says_completed(const std::string& dir) {
+  std::ifstream f(dir + "/summary.json");
+  const auto j = nlohmann::json::parse(f, nullptr, false);
+  return !j.is_discarded() && j.is_object() && j.value("status", "") == "completed";
+}
 
 std::string run_dir(const Scenario& sc, const RunOptions& opt) {
   return opt.output_dir.empty() ? "results/" + sc.name : opt.output_dir;

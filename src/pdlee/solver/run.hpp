@@ -34,6 +34,8 @@ struct RunOptions {
 
 // The run's folder: output_dir, or results/<name>.
 std::string run_dir(const Scenario& sc, const RunOptions& opt);
+// DIR/summary.json says the run completed (a running or interrupted run's says otherwise).
+bool summary_says_completed(const std::string& dir);
 
 struct RunResult {
   int exit_code = 0;
